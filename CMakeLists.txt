@@ -1,0 +1,76 @@
+cmake_minimum_required(VERSION 3.25)
+project(clutterest VERSION 0.1.0 LANGUAGES C CXX)  # C: PCL's I/O pulls VTK, whose MPI lookup needs it
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(CLUTTEREST_BUILD_TESTS "Build the Catch2 tests" ${PROJECT_IS_TOP_LEVEL})
+option(CLUTTEREST_BUILD_EXAMPLES "Build the examples, the Bullet adapter and the programs" ${PROJECT_IS_TOP_LEVEL})
+option(CLUTTEREST_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(CLUTTEREST_WITH_PCL "Provide the clutterest::pcl adapter target" ON)
+option(CLUTTEREST_WITH_FCL "Provide the clutterest::fcl adapter target" ON)
+option(CLUTTEREST_NATIVE "Compile our own tests, examples and benchmarks for this machine's instruction set (-march=native); installed headers impose nothing" ${PROJECT_IS_TOP_LEVEL})
+option(CLUTTEREST_HEADER_CHECK "Compile every public header on its own (one TU per header)" ${PROJECT_IS_TOP_LEVEL})
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+
+# ---- core: header-only, Eigen (+ header-only nanoflann) --------------------------------------
+add_library(clutterest INTERFACE)
+add_library(clutterest::clutterest ALIAS clutterest)
+target_include_directories(clutterest INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(clutterest INTERFACE cxx_std_20)
+target_link_libraries(clutterest INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+set(clutterest_targets clutterest)
+
+# ---- adapters ---------------------------------------------------------------------------------
+if(CLUTTEREST_WITH_PCL)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree io)
+  add_library(clutterest_pcl INTERFACE)
+  add_library(clutterest::pcl ALIAS clutterest_pcl)
+  set_target_properties(clutterest_pcl PROPERTIES EXPORT_NAME pcl)
+  target_link_libraries(clutterest_pcl INTERFACE clutterest pcl_common pcl_kdtree pcl_io)
+  list(APPEND clutterest_targets clutterest_pcl)
+endif()
+if(CLUTTEREST_WITH_FCL)
+  find_package(fcl 0.7 REQUIRED)
+  add_library(clutterest_fcl INTERFACE)
+  add_library(clutterest::fcl ALIAS clutterest_fcl)
+  set_target_properties(clutterest_fcl PROPERTIES EXPORT_NAME fcl)
+  target_link_libraries(clutterest_fcl INTERFACE clutterest fcl)
+  list(APPEND clutterest_targets clutterest_fcl)
+endif()
+
+# ---- flags for our own code only (never exported) ---------------------------------------------
+add_library(clutterest_dev INTERFACE)
+target_compile_options(clutterest_dev INTERFACE -Wall -Wextra -Werror)
+if(CLUTTEREST_NATIVE)
+  target_compile_options(clutterest_dev INTERFACE -march=native)
+endif()
+
+# ---- install + export -------------------------------------------------------------------------
+install(DIRECTORY include/clutterest DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS ${clutterest_targets} EXPORT clutterestTargets)
+set(clutterest_cmake_dir ${CMAKE_INSTALL_DATADIR}/cmake/clutterest)
+install(EXPORT clutterestTargets NAMESPACE clutterest:: DESTINATION ${clutterest_cmake_dir})
+configure_package_config_file(cmake/clutterestConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/clutterestConfig.cmake INSTALL_DESTINATION ${clutterest_cmake_dir})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/clutterestConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/clutterestConfig.cmake
+  ${PROJECT_BINARY_DIR}/clutterestConfigVersion.cmake DESTINATION ${clutterest_cmake_dir})
+install(FILES models/default.clt DESTINATION ${CMAKE_INSTALL_DATADIR}/clutterest/models OPTIONAL)
+
+# ---- our programs -----------------------------------------------------------------------------
+if(CLUTTEREST_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(CLUTTEREST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CLUTTEREST_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,13 @@
+# One Google Benchmark executable per benchmarks/bench_*.cpp.
+find_package(benchmark REQUIRED)
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src IN LISTS bench_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  set(libs clutterest::clutterest)
+  if(name MATCHES "_pcl$" AND TARGET clutterest::pcl)
+    set(libs clutterest::pcl)
+  endif()
+  target_link_libraries(${name} PRIVATE ${libs} clutterest_dev benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE CLUTTEREST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

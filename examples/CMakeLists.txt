@@ -1,0 +1,15 @@
+# Every folder under examples/ with a CMakeLists.txt is one example program or adapter.
+# Shared program code (common/) and the Bullet adapter (bullet/) come first: programs link them.
+foreach(first common bullet)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${first}/CMakeLists.txt)
+    add_subdirectory(${first})
+  endif()
+endforeach()
+file(GLOB example_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT example_dirs)
+foreach(d IN LISTS example_dirs)
+  get_filename_component(name ${d} NAME)
+  if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt AND NOT name MATCHES "^(common|bullet)$")
+    add_subdirectory(${name})
+  endif()
+endforeach()

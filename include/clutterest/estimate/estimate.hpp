@@ -1,0 +1,32 @@
+#pragma once
+// Result types of scale and shape estimation, shared by estimators, fusion, strategies and
+// the explorer.
+
+#include "clutterest/core/types.hpp"
+#include "clutterest/geometry/object_frame.hpp"
+
+namespace clutterest {
+
+/// Eq. (6): the refined scale proposal of highest confidence; Eq. (4): U_scale = 1 - confidence.
+struct ScaleEstimate {
+  Vec3 factors = Vec3::Ones();  ///< anisotropic scale factors (ax, ay, az), object frame
+  float uncertainty = 1.0f;     ///< U_scale in [0, 1]
+};
+
+/// The completed shape, world frame, with per-point shape uncertainty U_shape = 1 - g(p).
+struct ShapeEstimate {
+  Cloud points;         ///< 3 x M, world frame, metres
+  Scalars uncertainty;  ///< M values in [0, 1]
+};
+
+/// Everything known about one object after one observation.
+struct ObjectEstimate {
+  int instance = 0;      ///< instance id in the observation's mask
+  Cloud partial;         ///< observed partial cloud, world frame
+  ObjectFrame frame;     ///< object frame of the partial cloud
+  ScaleEstimate scale;
+  ShapeEstimate shape;
+  Scalars fused;         ///< per-point fused uncertainty (Eq. 7), same size as shape.points
+};
+
+}  // namespace clutterest

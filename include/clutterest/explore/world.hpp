@@ -1,0 +1,52 @@
+#pragma once
+// The World concept: what the InteractiveExplorer needs from a simulator or a real robot.
+// observe() -> a top-down RGB-D frame with instance masks; execute(push) -> what happened.
+
+#include <concepts>
+#include <string>
+
+#include "clutterest/core/image.hpp"
+#include "clutterest/interaction/push.hpp"
+#include "clutterest/sensing/camera.hpp"
+
+namespace clutterest {
+
+struct Observation {
+  DepthImage depth;     ///< metres along the optical axis, 0 = no return
+  InstanceMask mask;    ///< 0 = background, 1..N = objects (ids need not be stable across frames)
+  ColorImage color;     ///< may be empty
+  Camera camera;
+};
+
+enum class PushStatus {
+  executed,     ///< the arm performed the push
+  unreachable,  ///< inverse kinematics found no solution for a waypoint
+  collision,    ///< the descent or the sweep would hit something it must not (table, arm)
+  failed,       ///< the motion was attempted but did not complete (e.g. tracking error)
+  rejected,     ///< refused before execution (feasibility check, out of workspace)
+};
+
+inline const char* to_string(PushStatus s) {
+  switch (s) {
+    case PushStatus::executed: return "executed";
+    case PushStatus::unreachable: return "unreachable";
+    case PushStatus::collision: return "collision";
+    case PushStatus::failed: return "failed";
+    case PushStatus::rejected: return "rejected";
+  }
+  return "unknown";
+}
+
+struct PushOutcome {
+  PushStatus status = PushStatus::executed;
+  std::string message;          ///< human-readable detail, empty when executed cleanly
+  int objects_off_table = 0;    ///< objects that left the workspace during this push
+};
+
+template <class W>
+concept World = requires(W world, const Push& push) {
+  { world.observe() } -> std::convertible_to<Observation>;
+  { world.execute(push) } -> std::convertible_to<PushOutcome>;
+};
+
+}  // namespace clutterest

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(clutterest_consumer LANGUAGES C CXX)
+find_package(clutterest 0.1 CONFIG REQUIRED COMPONENTS pcl)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE clutterest::clutterest clutterest::pcl)
