@@ -23,6 +23,6 @@ TEST_CASE("CLUTTEREST_CHECK passes silently and evaluates its message lazily", "
     ++evaluated;
     return std::string("never");
   };
-  CHECK_NOTHROW(CLUTTEREST_CHECK(1 + 1 == 2, message()));
+  CHECK_NOTHROW([&] { CLUTTEREST_CHECK(1 + 1 == 2, message()); }());
   CHECK(evaluated == 0);
 }

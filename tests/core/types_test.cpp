@@ -7,7 +7,7 @@
 using namespace clutterest;
 
 TEST_CASE("transform applies rotation then translation to every column", "[core]") {
-  const Pose p = pose_from_xyz_yaw(Vec3(1, 2, 3), static_cast<float>(M_PI / 2));
+  const Pose p = pose_from_xyz_yaw(Vec3(1, 2, 3), 1.5707963267948966f);
   Cloud c(3, 2);
   c << 1, 0,  //
       0, 1,   //

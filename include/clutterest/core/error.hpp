@@ -2,6 +2,7 @@
 // Errors raised at the API edge: every public entry point validates its input and throws
 // clutterest::Error with what was wrong.
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -16,16 +17,14 @@ class Error : public std::runtime_error {
 namespace detail {
 [[noreturn]] inline void throw_check_failure(const char* condition, const std::string& message,
                                              const char* file, int line) {
-  std::string text = message;
-  text += " (check failed: ";
-  text += condition;
-  text += " at ";
   // Only the file name, not the build machine's path.
-  std::string path = file;
-  const auto slash = path.find_last_of("/\\");
-  text += slash == std::string::npos ? path : path.substr(slash + 1);
-  text += ":" + std::to_string(line) + ")";
-  throw Error(text);
+  const char* base = file;
+  for (const char* c = file; *c; ++c) {
+    if (*c == '/' || *c == '\\') base = c + 1;
+  }
+  std::ostringstream text;
+  text << message << " (check failed: " << condition << " at " << base << ":" << line << ")";
+  throw Error(text.str());
 }
 }  // namespace detail
 
