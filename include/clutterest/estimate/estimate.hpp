@@ -2,6 +2,9 @@
 // Result types of scale and shape estimation, shared by estimators, fusion, strategies and
 // the explorer.
 
+#include <concepts>
+#include <cstdint>
+
 #include "clutterest/core/types.hpp"
 #include "clutterest/geometry/object_frame.hpp"
 
@@ -27,6 +30,22 @@ struct ObjectEstimate {
   ScaleEstimate scale;
   ShapeEstimate shape;
   Scalars fused;         ///< per-point fused uncertainty (Eq. 7), same size as shape.points
+};
+
+/// A scale estimator: partial cloud (world frame) and its object frame -> scale factors with
+/// U_scale (Eq. 3-6). `seed` drives the proposal sampling.
+template <class E>
+concept ScaleEstimatorLike = requires(const E e, const Cloud& partial, const ObjectFrame& frame,
+                                      std::uint64_t seed) {
+  { e.estimate(partial, frame, seed) } -> std::convertible_to<ScaleEstimate>;
+};
+
+/// A shape estimator: partial cloud (world frame), its object frame and the estimated scale ->
+/// completed shape in the world frame with per-point U_shape.
+template <class E>
+concept ShapeEstimatorLike = requires(const E e, const Cloud& partial, const ObjectFrame& frame,
+                                      const ScaleEstimate& scale, std::uint64_t seed) {
+  { e.estimate(partial, frame, scale, seed) } -> std::convertible_to<ShapeEstimate>;
 };
 
 }  // namespace clutterest
