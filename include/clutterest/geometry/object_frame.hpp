@@ -2,8 +2,6 @@
 // The object frame (DESIGN.md section 1, step 2): origin at the partial cloud's centroid, x axis
 // along the footprint's major principal axis (yaw about world z), z up.
 
-#include <Eigen/Eigenvalues>
-
 #include <cmath>
 
 #include "clutterest/core/types.hpp"
@@ -20,24 +18,29 @@ struct ObjectFrame {
   Pose to_object() const { return to_world().inverse(Eigen::Isometry); }
 };
 
-/// The frame of a partial cloud: centroid, and yaw from the principal axes of its x-y footprint.
+/// The frame of a partial cloud: centroid, and yaw of the major principal axis of its x-y
+/// footprint. For the footprint covariance [[sxx, sxy], [sxy, syy]] that axis is at
+/// yaw = atan2(2 sxy, sxx - syy) / 2 (closed form; yaw = 0 for an isotropic footprint).
 inline ObjectFrame object_frame(const Cloud& cloud) {
   check_cloud(cloud, "object_frame: cloud");
   ObjectFrame f;
   const Eigen::Vector3d c = cloud.cast<double>().rowwise().mean();
   f.centroid = c.cast<float>();
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
   for (Eigen::Index i = 0; i < cloud.cols(); ++i) {
-    const Eigen::Vector2d d = cloud.col(i).head<2>().cast<double>() - c.head<2>();
-    cov += d * d.transpose();
+    const double dx = static_cast<double>(cloud(0, i)) - c.x();
+    const double dy = static_cast<double>(cloud(1, i)) - c.y();
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  const Eigen::Vector2d major = eig.eigenvectors().col(1);  // largest eigenvalue last
-  double yaw = std::atan2(major.y(), major.x());
+  // (Closed form rather than Eigen's SelfAdjointEigenSolver, whose 2x2 Householder step trips
+  // GCC 12's maybe-uninitialized warning with AVX-512.)
+  double yaw = 0.5 * std::atan2(2.0 * sxy, sxx - syy);  // in [-pi/2, pi/2]
   const double pi = 3.14159265358979323846;
   if (yaw <= -pi / 2) yaw += pi;
-  if (yaw > pi / 2) yaw -= pi;
   f.yaw = static_cast<float>(yaw);
+  if (f.yaw <= static_cast<float>(-pi / 2)) f.yaw = static_cast<float>(pi / 2);
   return f;
 }
 
