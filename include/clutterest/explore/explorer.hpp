@@ -1,0 +1,270 @@
+#pragma once
+// InteractiveExplorer: the perception-action loop (DESIGN.md section 1, steps 1-7).
+//   observe -> per-object scale and shape estimation -> fusion (Eq. (7)) -> height and
+//   uncertainty maps -> stop rule -> strategy (ranked candidates) -> feasibility check (first
+//   accepted candidate) -> push -> repeat.
+// Every step is recorded: the estimates, the maps, the candidates and their checks, the push and
+// the world's outcome.
+//
+// Per-object budgets need to know which object of a new observation is which object of the
+// previous one (mask ids need not be stable). Objects are matched to the previous step's by the
+// overlap of their visible pixels in the height map (IoU >= match_iou, greedy, best first), the
+// rest by x-y centroid distance (<= match_distance, greedy, nearest first); unmatched objects
+// start new tracks with no pushes. The matching is used only for the push counts.
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <tuple>
+#include <vector>
+
+#include "clutterest/core/parallel.hpp"
+#include "clutterest/core/random.hpp"
+#include "clutterest/estimate/estimate.hpp"
+#include "clutterest/explore/world.hpp"
+#include "clutterest/interaction/feasibility.hpp"
+#include "clutterest/interaction/strategy.hpp"
+#include "clutterest/uncertainty/fusion.hpp"
+#include "clutterest/uncertainty/map.hpp"
+
+namespace clutterest {
+
+/// One perception-action cycle.
+struct ExplorationStep {
+  int index = 0;
+  std::vector<ObjectEstimate> estimates;   ///< one per object in the observation
+  HeightMap heights;                       ///< empty images unless keep_maps
+  UncertaintyMap uncertainty;              ///< images empty unless keep_maps; objects always kept
+  std::vector<float> object_uncertainty;   ///< per estimate, mean over its footprint
+  std::vector<int> tracks;                 ///< per estimate: track id (stable across steps)
+  std::vector<int> push_counts;            ///< per estimate: pushes before this step
+  std::vector<Push> candidates;            ///< the strategy's ranked list
+  std::vector<FeasibilityResult> checks;   ///< one per candidate examined, in order
+  std::optional<Push> push;                ///< the push sent to the world (after the checks)
+  std::optional<PushOutcome> outcome;      ///< what the world reported
+  StopReason stop = StopReason::none;      ///< set on the last step only
+};
+
+struct ExplorationResult {
+  std::vector<ExplorationStep> steps;
+  StopReason stop = StopReason::none;
+  int pushes = 0;    ///< pushes sent to the world
+  int executed = 0;  ///< of which the world reported `executed`
+
+  const ExplorationStep& last() const {
+    CLUTTEREST_CHECK(!steps.empty(), "exploration result has no steps");
+    return steps.back();
+  }
+};
+
+/// Matches the current objects to the previous ones (see the file comment). Returns, per
+/// current object, the index of the matched previous object or -1.
+inline std::vector<int> match_objects(const HeightMap& prev_map,
+                                      const std::vector<ObjectEstimate>& prev,
+                                      const HeightMap& cur_map,
+                                      const std::vector<ObjectEstimate>& cur, float min_iou,
+                                      float max_distance) {
+  const std::size_t np = prev.size(), nc = cur.size();
+  std::vector<int> match(nc, -1);
+  if (np == 0 || nc == 0) return match;
+  std::vector<int> overlap(np * nc, 0), area_p(np, 0), area_c(nc, 0);
+  const bool same_grid = prev_map.instance.width == cur_map.instance.width &&
+                         prev_map.instance.height == cur_map.instance.height &&
+                         !cur_map.instance.empty();
+  if (same_grid) {
+    for (std::size_t i = 0; i < cur_map.instance.data.size(); ++i) {
+      const int a = prev_map.instance.data[i], b = cur_map.instance.data[i];
+      if (a > 0 && static_cast<std::size_t>(a) <= np) ++area_p[a - 1];
+      if (b > 0 && static_cast<std::size_t>(b) <= nc) ++area_c[b - 1];
+      if (a > 0 && b > 0 && static_cast<std::size_t>(a) <= np && static_cast<std::size_t>(b) <= nc) {
+        ++overlap[(a - 1) * nc + (b - 1)];
+      }
+    }
+  }
+  std::vector<std::tuple<float, std::size_t, std::size_t>> pairs;
+  for (std::size_t p = 0; p < np; ++p) {
+    for (std::size_t c = 0; c < nc; ++c) {
+      const int inter = overlap[p * nc + c];
+      if (inter == 0) continue;
+      const float iou = static_cast<float>(inter) / static_cast<float>(area_p[p] + area_c[c] - inter);
+      if (iou >= min_iou) pairs.emplace_back(-iou, p, c);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<bool> used(np, false);
+  for (const auto& [neg, p, c] : pairs) {
+    if (used[p] || match[c] >= 0) continue;
+    used[p] = true, match[c] = static_cast<int>(p);
+  }
+  pairs.clear();
+  for (std::size_t p = 0; p < np; ++p) {
+    if (used[p]) continue;
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (match[c] >= 0) continue;
+      const float d = (prev[p].frame.centroid.head<2>() - cur[c].frame.centroid.head<2>()).norm();
+      if (d <= max_distance) pairs.emplace_back(d, p, c);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  for (const auto& [d, p, c] : pairs) {
+    if (used[p] || match[c] >= 0) continue;
+    used[p] = true, match[c] = static_cast<int>(p);
+  }
+  return match;
+}
+
+template <ShapeEstimatorLike ShapeEst, ScaleEstimatorLike ScaleEst, UncertaintyFusion Fusion,
+          InteractionStrategy Strategy, PushChecker Checker = WorkspaceClip>
+struct InteractiveExplorer {
+  struct Settings {
+    PushBudget budget;               ///< 2 per object, 10 in all, threshold 0.15
+    MapBuilder::Settings map;        ///< grid (500 x 500, 2 mm), splat, unseen rule
+    int threads = 1;                 ///< per-object estimation threads (0 = all cores)
+    std::uint64_t seed = 0;          ///< object i at step s: derive_seed(seed, s * 1000 + i)
+    int min_object_points = 10;      ///< smaller instances are ignored
+    float match_iou = 0.3f;          ///< see match_objects
+    float match_distance = 0.2f;     ///< metres
+    bool keep_maps = true;           ///< keep every step's map images in the record
+  };
+
+  ShapeEst shape;
+  ScaleEst scale;
+  Fusion fusion;
+  Strategy strategy;
+  Checker checker;
+  Settings settings;
+
+  /// Steps 1-4 on one observation: per-object partial clouds, scale, shape, fusion. Object i
+  /// (in ascending mask-id order) is seeded with derive_seed(seed, step * 1000 + i): the result
+  /// does not depend on the thread count.
+  std::vector<ObjectEstimate> estimate(const Observation& obs, int step) const {
+    obs.camera.validate();
+    CLUTTEREST_CHECK(obs.depth.width == obs.camera.intrinsics.width &&
+                         obs.depth.height == obs.camera.intrinsics.height,
+                     "observation: depth image " + std::to_string(obs.depth.width) + " x " +
+                         std::to_string(obs.depth.height) + " does not match the camera's " +
+                         std::to_string(obs.camera.intrinsics.width) + " x " +
+                         std::to_string(obs.camera.intrinsics.height));
+    CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
+                     "observation: instance mask size does not match the depth image");
+    CLUTTEREST_CHECK(settings.min_object_points >= 1, "explorer: min_object_points must be >= 1");
+    // One pass: world points per mask id.
+    std::map<int, std::vector<Vec3>> points;
+    for (int v = 0; v < obs.depth.height; ++v) {
+      for (int u = 0; u < obs.depth.width; ++u) {
+        const int id = obs.mask(u, v);
+        const float d = obs.depth(u, v);
+        if (id == 0 || !(d > 0.0f) || !std::isfinite(d)) continue;
+        points[id].push_back(obs.camera.camera_to_world *
+                             obs.camera.unproject(static_cast<float>(u), static_cast<float>(v), d));
+      }
+    }
+    std::vector<ObjectEstimate> out;
+    for (const auto& [id, pts] : points) {
+      if (static_cast<int>(pts.size()) < settings.min_object_points) continue;
+      ObjectEstimate e;
+      e.instance = id;
+      e.partial.resize(3, static_cast<Eigen::Index>(pts.size()));
+      for (std::size_t i = 0; i < pts.size(); ++i) e.partial.col(static_cast<Eigen::Index>(i)) = pts[i];
+      out.push_back(std::move(e));
+    }
+    parallel_for(out.size(), settings.threads, [&](std::size_t i) {
+      ObjectEstimate& e = out[i];
+      const std::uint64_t s =
+          derive_seed(settings.seed, static_cast<std::uint64_t>(step) * 1000u + i);
+      e.frame = object_frame(e.partial);
+      e.scale = scale.estimate(e.partial, e.frame, derive_seed(s, 0));
+      e.shape = shape.estimate(e.partial, e.frame, e.scale, derive_seed(s, 1));
+      e.fused = fusion.fuse(e.shape, e.scale);
+    });
+    return out;
+  }
+
+  /// Runs the loop on `world` until the stop rule (or a budget) ends it.
+  template <World W>
+  ExplorationResult run(W& world) const {
+    settings.budget.validate();
+    MapBuilder builder{settings.map};
+    ExplorationResult result;
+    std::vector<int> track_pushes;  // per track id
+    const ExplorationStep* prev = nullptr;
+    HeightMap prev_heights;
+    for (int step = 0;; ++step) {
+      ExplorationStep rec;
+      rec.index = step;
+      const Observation obs = world.observe();
+      rec.estimates = estimate(obs, step);
+      HeightMap heights = builder.heights(obs, rec.estimates);
+      UncertaintyMap umap = builder.uncertainty(rec.estimates, heights);
+      rec.object_uncertainty = umap.object_means();
+
+      // Tracks and per-object push counts.
+      const std::vector<int> match =
+          prev ? match_objects(prev_heights, prev->estimates, heights, rec.estimates,
+                               settings.match_iou, settings.match_distance)
+               : std::vector<int>(rec.estimates.size(), -1);
+      for (std::size_t i = 0; i < rec.estimates.size(); ++i) {
+        if (match[i] >= 0) {
+          rec.tracks.push_back(prev->tracks[static_cast<std::size_t>(match[i])]);
+        } else {
+          rec.tracks.push_back(static_cast<int>(track_pushes.size()));
+          track_pushes.push_back(0);
+        }
+        rec.push_counts.push_back(track_pushes[static_cast<std::size_t>(rec.tracks.back())]);
+      }
+
+      PushContext ctx{rec.estimates, heights, umap, rec.push_counts, result.pushes,
+                      settings.budget, derive_seed(settings.seed ^ 0x5eed5eed5eedull,
+                                                   static_cast<std::uint64_t>(step))};
+      StopReason stop = stop_reason(ctx);
+      if (stop == StopReason::none) {
+        rec.candidates = strategy.candidates(ctx);
+        for (const Push& c : rec.candidates) {
+          FeasibilityResult r;
+          if (c.object >= 0 && (static_cast<std::size_t>(c.object) >= rec.estimates.size() ||
+                                rec.push_counts[static_cast<std::size_t>(c.object)] >=
+                                    settings.budget.per_object)) {
+            r.push = c;
+            r.reason = "object " + std::to_string(c.object) + " has no push budget left";
+          } else {
+            r = checker.check(c, ctx);
+          }
+          rec.checks.push_back(r);
+          if (r.feasible) {
+            rec.push = r.push;
+            break;
+          }
+        }
+        if (rec.candidates.empty()) stop = StopReason::no_candidates;
+        else if (!rec.push) stop = StopReason::no_feasible_push;
+      }
+      if (stop == StopReason::none) {
+        rec.outcome = world.execute(*rec.push);
+        ++result.pushes;
+        if (rec.outcome->status == PushStatus::executed) ++result.executed;
+        if (rec.push->object >= 0) {
+          ++track_pushes[static_cast<std::size_t>(rec.tracks[static_cast<std::size_t>(rec.push->object)])];
+        }
+      }
+      rec.stop = stop;
+      prev_heights = heights;
+      if (settings.keep_maps) {
+        rec.heights = std::move(heights);
+        rec.uncertainty = std::move(umap);
+      } else {
+        rec.heights.grid = heights.grid;
+        rec.uncertainty.grid = umap.grid;
+        rec.uncertainty.objects = std::move(umap.objects);
+      }
+      result.steps.push_back(std::move(rec));
+      prev = &result.steps.back();
+      if (stop != StopReason::none) {
+        result.stop = stop;
+        return result;
+      }
+    }
+  }
+};
+
+}  // namespace clutterest

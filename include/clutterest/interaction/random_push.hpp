@@ -1,0 +1,58 @@
+#pragma once
+// The seed's random baseline: a random object, a random start on its footprint, a random
+// direction, the same fixed distance. Reproducible per seed (PushContext::seed); the push's end
+// stays on the map grid (directions that would leave it are redrawn).
+
+#include <cmath>
+#include <vector>
+
+#include "clutterest/core/random.hpp"
+#include "clutterest/interaction/strategy.hpp"
+
+namespace clutterest {
+
+struct RandomPush {
+  struct Settings {
+    float distance = 0.15f;
+    float push_height = 0.02f;
+    int num_candidates = 8;       ///< independent draws, in draw order (fallbacks for feasibility)
+    bool only_uncertain = false;  ///< draw only among objects above the threshold
+    int direction_tries = 64;     ///< redraws of a direction whose end leaves the grid
+  };
+  Settings settings;
+
+  std::vector<Push> candidates(const PushContext& ctx) const {
+    ctx.validate();
+    CLUTTEREST_CHECK(settings.distance > 0.0f, "RandomPush: distance must be positive");
+    CLUTTEREST_CHECK(settings.num_candidates >= 1, "RandomPush: num_candidates must be >= 1");
+    std::vector<std::size_t> eligible;
+    for (std::size_t k = 0; k < ctx.estimates.size(); ++k) {
+      if (settings.only_uncertain ? uncertain_target(ctx, k) : pushable(ctx, k)) eligible.push_back(k);
+    }
+    std::vector<Push> out;
+    if (eligible.empty()) return out;
+    const MapGrid& g = ctx.uncertainty.grid;
+    Rng rng(ctx.seed);
+    for (int c = 0; c < settings.num_candidates; ++c) {
+      const std::size_t k = eligible[rng.below(eligible.size())];
+      const ObjectFootprint& fp = ctx.uncertainty.objects[k];
+      const Vec2 s = g.centre(fp.pixels[rng.below(fp.pixels.size())]);
+      for (int t = 0; t < settings.direction_tries; ++t) {
+        const double a = rng.uniform(0.0, 6.283185307179586);
+        const Vec3 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), 0.0f);
+        const Vec2 e = s + settings.distance * d.head<2>();
+        if (!g.contains(e.x(), e.y())) continue;
+        Push p;
+        p.start = Vec3(s.x(), s.y(), settings.push_height);
+        p.direction = d;
+        p.distance = settings.distance;
+        p.object = static_cast<int>(k);
+        out.push_back(p);
+        break;
+      }
+    }
+    return out;
+  }
+};
+
+}  // namespace clutterest

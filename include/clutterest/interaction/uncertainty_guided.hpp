@@ -1,0 +1,75 @@
+#pragma once
+// The seed's uncertainty-guided push (Sec. III-D, Eq. (8)-(9)):
+//   Eq. (8): the target is the object of highest mean uncertainty;
+//   Eq. (9): the push starts at the target's pixel of maximum uncertainty and points towards its
+//            pixel of minimum uncertainty (dense -> sparse); fixed distance (15 cm), parallel to
+//            the table.
+// The seed's Fig. 4 caption reads start and direction the other way round (start at the minimum,
+// push towards the maximum); `Reading::figure4` selects that reading.
+
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+#include "clutterest/interaction/strategy.hpp"
+
+namespace clutterest {
+
+struct UncertaintyGuidedPush {
+  enum class Reading {
+    equations,  ///< Eq. (9): start at the maximum, towards the minimum (default)
+    figure4,    ///< Fig. 4 caption: start at the minimum, towards the maximum
+  };
+  struct Settings {
+    float distance = 0.15f;     ///< push length, metres
+    float push_height = 0.02f;  ///< height of the pusher tip above the table, metres
+    Reading reading = Reading::equations;
+    int max_candidates = 0;     ///< 0 = one candidate per eligible object
+  };
+  Settings settings;
+
+  /// One candidate per uncertain, pushable object, by decreasing mean uncertainty (Eq. (8));
+  /// the first one is the seed's choice.
+  std::vector<Push> candidates(const PushContext& ctx) const {
+    ctx.validate();
+    CLUTTEREST_CHECK(settings.distance > 0.0f, "UncertaintyGuidedPush: distance must be positive");
+    CLUTTEREST_CHECK(settings.push_height >= 0.0f,
+                     "UncertaintyGuidedPush: push_height must be non-negative");
+    std::vector<std::size_t> order;
+    for (std::size_t k = 0; k < ctx.estimates.size(); ++k) {
+      if (uncertain_target(ctx, k)) order.push_back(k);
+    }
+    const auto& objects = ctx.uncertainty.objects;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return objects[a].mean > objects[b].mean;
+    });
+    if (settings.max_candidates > 0 && order.size() > static_cast<std::size_t>(settings.max_candidates)) {
+      order.resize(static_cast<std::size_t>(settings.max_candidates));
+    }
+    std::vector<Push> out;
+    out.reserve(order.size());
+    for (std::size_t k : order) out.push_back(push_for(ctx.uncertainty, k));
+    return out;
+  }
+
+  /// Eq. (9) for object k of the map.
+  Push push_for(const UncertaintyMap& map, std::size_t k) const {
+    const ObjectFootprint& fp = map.objects.at(k);
+    CLUTTEREST_CHECK(!fp.empty(), "UncertaintyGuidedPush: object " + std::to_string(k) +
+                                      " has an empty footprint");
+    const bool eq = settings.reading == Reading::equations;
+    const Vec2 from = map.grid.centre(eq ? fp.argmax : fp.argmin);
+    const Vec2 to = map.grid.centre(eq ? fp.argmin : fp.argmax);
+    // A uniform footprint has no gradient: push from the start through the object's centre.
+    const Vec2 c = footprint_centroid(map.grid, fp);
+    const Vec3 fallback = planar_direction(from, c);
+    Push p;
+    p.start = Vec3(from.x(), from.y(), settings.push_height);
+    p.direction = planar_direction(from, to, fallback);
+    p.distance = settings.distance;
+    p.object = static_cast<int>(k);
+    return p;
+  }
+};
+
+}  // namespace clutterest

@@ -1,0 +1,124 @@
+#pragma once
+// Uncertainty fusion (seed Sec. III-C): per-point fused uncertainty from the per-point shape
+// uncertainty U_shape_ij and the per-object scale uncertainty U_scale_j.
+//
+// A fusion policy is a small type with `fuse(shape, scale) -> Scalars` (one value per shape
+// point, in [0, 1]). RadialExpFusion is the seed's Eq. (7); LinearFusion and MaxFusion are
+// alternatives without the radial term.
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <string>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/types.hpp"
+#include "clutterest/estimate/estimate.hpp"
+
+namespace clutterest {
+
+template <class F>
+concept UncertaintyFusion = requires(const F f, const ShapeEstimate& shape,
+                                     const ScaleEstimate& scale) {
+  { f.fuse(shape, scale) } -> std::convertible_to<Scalars>;
+};
+
+namespace detail {
+inline void check_fusion_input(const ShapeEstimate& shape, const ScaleEstimate& scale,
+                               const char* who) {
+  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(),
+                   std::string(who) + ": shape has " + std::to_string(shape.points.cols()) +
+                       " points but " + std::to_string(shape.uncertainty.size()) +
+                       " uncertainties");
+  CLUTTEREST_CHECK(shape.points.allFinite() && shape.uncertainty.allFinite(),
+                   std::string(who) + ": shape contains NaN or infinite values");
+  CLUTTEREST_CHECK(std::isfinite(scale.uncertainty),
+                   std::string(who) + ": scale uncertainty is not finite");
+}
+}  // namespace detail
+
+/// Centre and radius used by Eq. (7): the object's centre is the mean of its completed points in
+/// the x-y plane, r the radius of the circumscribed circle about it (the largest x-y distance
+/// of a completed point), d_i the x-y distance of point i to the centre. Top-down, because the
+/// fused values are projected onto the top-down map.
+struct RadialGeometry {
+  Vec2 centre = Vec2::Zero();
+  float radius = 0.0f;
+};
+
+inline RadialGeometry radial_geometry(const Cloud& points) {
+  RadialGeometry g;
+  if (points.cols() == 0) return g;
+  g.centre = points.topRows<2>().cast<double>().rowwise().mean().cast<float>();
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    g.radius = std::max(g.radius, (points.col(i).head<2>() - g.centre).norm());
+  }
+  return g;
+}
+
+/// Eq. (7): U_ij = lambda * U_shape_ij + (1 - lambda) * U_scale_j * exp(-(r - d) / r).
+/// Points on the rim (d = r) carry the whole scale uncertainty, the centre exp(-1) of it: a
+/// wrong scale moves the rim most. Output is clamped to [0, 1].
+struct RadialExpFusion {
+  struct Settings {
+    float lambda = 0.8f;  ///< weight of the shape term (seed: 0.8)
+  };
+  Settings settings;
+
+  Scalars fuse(const ShapeEstimate& shape, const ScaleEstimate& scale) const {
+    detail::check_fusion_input(shape, scale, "RadialExpFusion");
+    const float lambda = settings.lambda;
+    CLUTTEREST_CHECK(lambda >= 0.0f && lambda <= 1.0f,
+                     "RadialExpFusion: lambda must be in [0, 1], got " + std::to_string(lambda));
+    const RadialGeometry g = radial_geometry(shape.points);
+    Scalars out(shape.points.cols());
+    for (Eigen::Index i = 0; i < shape.points.cols(); ++i) {
+      const float d = (shape.points.col(i).head<2>() - g.centre).norm();
+      // A single point (r = 0) is its own rim.
+      const float radial = g.radius > 0.0f ? std::exp(-(g.radius - d) / g.radius) : 1.0f;
+      const float u = lambda * shape.uncertainty[i] + (1.0f - lambda) * scale.uncertainty * radial;
+      out[i] = std::clamp(u, 0.0f, 1.0f);
+    }
+    return out;
+  }
+};
+
+/// U_ij = lambda * U_shape_ij + (1 - lambda) * U_scale_j (Eq. (7) without the radial term).
+struct LinearFusion {
+  struct Settings {
+    float lambda = 0.8f;
+  };
+  Settings settings;
+
+  Scalars fuse(const ShapeEstimate& shape, const ScaleEstimate& scale) const {
+    detail::check_fusion_input(shape, scale, "LinearFusion");
+    const float lambda = settings.lambda;
+    CLUTTEREST_CHECK(lambda >= 0.0f && lambda <= 1.0f,
+                     "LinearFusion: lambda must be in [0, 1], got " + std::to_string(lambda));
+    // Plain loops: GCC 12 with AVX-512 reports a false maybe-uninitialized on Eigen's
+    // scalar cwiseMax/cwiseMin.
+    Scalars out(shape.uncertainty.size());
+    for (Eigen::Index i = 0; i < out.size(); ++i) {
+      out[i] = std::clamp(lambda * shape.uncertainty[i] + (1.0f - lambda) * scale.uncertainty,
+                          0.0f, 1.0f);
+    }
+    return out;
+  }
+};
+
+/// U_ij = max(U_shape_ij, U_scale_j): pessimistic, no weight to tune.
+struct MaxFusion {
+  struct Settings {};
+  Settings settings;
+
+  Scalars fuse(const ShapeEstimate& shape, const ScaleEstimate& scale) const {
+    detail::check_fusion_input(shape, scale, "MaxFusion");
+    Scalars out(shape.uncertainty.size());
+    for (Eigen::Index i = 0; i < out.size(); ++i) {
+      out[i] = std::clamp(std::max(shape.uncertainty[i], scale.uncertainty), 0.0f, 1.0f);
+    }
+    return out;
+  }
+};
+
+}  // namespace clutterest

@@ -1,0 +1,263 @@
+#pragma once
+// Top-down maps over the workspace (seed Sec. III-C, DESIGN.md section 1, step 5):
+//  - HeightMap: the observed height map (highest observed point per pixel) and the observed
+//    instance map (which object the camera saw there);
+//  - UncertaintyMap: fused per-point uncertainties projected top-down (per pixel, the highest),
+//    raised where the camera did not see the object, with per-object footprints and means.
+//
+// Pixel convention (MapGrid): u (column) grows along +x, v (row) grows along -y, so a PNG of the
+// map looks like the default top-down camera's image. Pixel (u, v) covers
+// x in [x_min + u * res, x_min + (u + 1) * res), y in (y_max - (v + 1) * res, y_max - v * res].
+// Defaults: 500 x 500 pixels of 2 mm over x, y in [-0.5, 0.5] m.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/image.hpp"
+#include "clutterest/core/types.hpp"
+#include "clutterest/estimate/estimate.hpp"
+#include "clutterest/explore/world.hpp"
+#include "clutterest/sensing/camera.hpp"
+
+namespace clutterest {
+
+/// The map's pixel grid over the workspace.
+struct MapGrid {
+  int width = 500;           ///< pixels along +x
+  int height = 500;          ///< pixels along -y
+  float resolution = 0.002f; ///< metres per pixel
+  float x_min = -0.5f;       ///< world x of the left edge
+  float y_max = 0.5f;        ///< world y of the top edge
+
+  float x_max() const { return x_min + static_cast<float>(width) * resolution; }
+  float y_min() const { return y_max - static_cast<float>(height) * resolution; }
+  int size() const { return width * height; }
+
+  void validate() const {
+    CLUTTEREST_CHECK(width > 0 && height > 0, "map grid size must be positive, got " +
+                                                  std::to_string(width) + " x " +
+                                                  std::to_string(height));
+    CLUTTEREST_CHECK(resolution > 0.0f && std::isfinite(resolution),
+                     "map grid resolution must be positive and finite, got " +
+                         std::to_string(resolution));
+    CLUTTEREST_CHECK(std::isfinite(x_min) && std::isfinite(y_max), "map grid origin must be finite");
+  }
+
+  /// True when (x, y) lies on the grid.
+  bool contains(float x, float y) const {
+    int u = 0, v = 0;
+    return pixel(x, y, u, v);
+  }
+  /// Pixel of (x, y); false (and u, v untouched) when it is off the grid. Computed in double
+  /// with a 1e-4 pixel nudge so that decimal boundaries (x = 0 with 2 mm pixels) land where
+  /// they read, despite 0.002f not being exact.
+  bool pixel(float x, float y, int& u, int& v) const {
+    if (!std::isfinite(x) || !std::isfinite(y)) return false;
+    const double res = resolution;
+    const double fu = std::floor((static_cast<double>(x) - x_min) / res + 1e-4);
+    const double fv = std::floor((static_cast<double>(y_max) - y) / res + 1e-4);
+    if (fu < 0.0 || fv < 0.0 || fu >= width || fv >= height) return false;
+    u = static_cast<int>(fu);
+    v = static_cast<int>(fv);
+    return true;
+  }
+  /// World x-y of the centre of pixel (u, v).
+  Vec2 centre(int u, int v) const {
+    return Vec2(x_min + (static_cast<float>(u) + 0.5f) * resolution,
+                y_max - (static_cast<float>(v) + 0.5f) * resolution);
+  }
+  /// World x-y of the centre of the pixel with linear index v * width + u.
+  Vec2 centre(int index) const { return centre(index % width, index / width); }
+};
+
+/// The observed height map and instance map.
+struct HeightMap {
+  MapGrid grid;
+  Image<float> height;          ///< metres above the table; NaN where no point was observed
+  Image<std::uint16_t> instance;///< 0 = table / unknown, k = estimates[k - 1] (highest point's object)
+
+  bool observed(int u, int v) const { return !std::isnan(height(u, v)); }
+};
+
+/// One object's part of the uncertainty map: the pixels its completed shape projects to.
+struct ObjectFootprint {
+  std::vector<int> pixels;         ///< linear indices v * width + u, ascending
+  std::vector<float> uncertainty;  ///< per pixel: highest fused value there, raised where unseen
+  std::vector<std::uint8_t> seen;  ///< per pixel: 1 when the camera saw this object there
+  float mean = 1.0f;  ///< mean over the pixels; 1 (unknown) when the footprint is empty
+  float max = 1.0f;
+  float min = 1.0f;
+  int argmax = -1;    ///< linear pixel index of the maximum (first in scan order on ties)
+  int argmin = -1;    ///< linear pixel index of the minimum (first in scan order on ties)
+
+  bool empty() const { return pixels.empty(); }
+};
+
+/// The uncertainty map: per pixel, the highest uncertainty of any object there.
+struct UncertaintyMap {
+  MapGrid grid;
+  Image<float> uncertainty;      ///< 0 where no object projects
+  Image<std::uint16_t> owner;    ///< 0 = none, k = estimates[k - 1] (the object of the maximum)
+  std::vector<ObjectFootprint> objects;  ///< one per estimate, same order
+
+  /// Per-object mean uncertainty (the quantity of Eq. (8) and of the stop rule).
+  std::vector<float> object_means() const {
+    std::vector<float> m;
+    m.reserve(objects.size());
+    for (const auto& o : objects) m.push_back(o.mean);
+    return m;
+  }
+};
+
+/// Builds the height map from an observation and the uncertainty map from fused estimates.
+///
+/// The unseen-pixel rule (DESIGN.md section 1, step 5): a footprint pixel of object k counts as
+/// seen when the observed instance map shows object k there; at every other footprint pixel
+/// (hidden under or behind another object, outside the camera's view, or where the camera saw
+/// the table although the completion claims the object) the fused value u is raised to
+///   u' = 1 - (1 - u) * (1 - unseen_raise)          (unseen_raise = 0.5 by default),
+/// i.e. halfway to 1. Why this rule: it keeps u' in [0, 1] without clamping (an additive bonus
+/// would saturate and flatten the map), it is monotone (the estimator's ordering inside the unseen
+/// region survives, so Eq. (9)'s max -> min direction still means something there), and it makes
+/// an unseen pixel never less uncertain than a seen one of the same fused value.
+struct MapBuilder {
+  struct Settings {
+    MapGrid grid;
+    int splat_radius = 1;        ///< each completed point marks a (2r+1)^2 pixel square
+    float unseen_raise = 0.5f;   ///< fraction of the way to 1 that unseen pixels are raised
+  };
+  Settings settings;
+
+  /// Height map of world points with per-point labels (0 = table, k = estimates[k - 1]).
+  HeightMap heights(const Cloud& points, const std::vector<std::uint16_t>& labels) const {
+    const MapGrid& g = settings.grid;
+    g.validate();
+    CLUTTEREST_CHECK(static_cast<Eigen::Index>(labels.size()) == points.cols(),
+                     "MapBuilder::heights: " + std::to_string(points.cols()) + " points but " +
+                         std::to_string(labels.size()) + " labels");
+    HeightMap m;
+    m.grid = g;
+    m.height = Image<float>(g.width, g.height, std::numeric_limits<float>::quiet_NaN());
+    m.instance = Image<std::uint16_t>(g.width, g.height, 0);
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      const Vec3 p = points.col(i);
+      if (!p.allFinite()) continue;
+      int u = 0, v = 0;
+      if (!g.pixel(p.x(), p.y(), u, v)) continue;
+      float& h = m.height(u, v);
+      if (std::isnan(h) || p.z() > h) {
+        h = p.z();
+        m.instance(u, v) = labels[static_cast<std::size_t>(i)];
+      }
+    }
+    return m;
+  }
+
+  /// Height map of an observation. Mask ids are mapped to estimate indices through
+  /// ObjectEstimate::instance; ids without an estimate (and the background) get label 0.
+  HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates) const {
+    CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
+                     "MapBuilder::heights: instance mask is " + std::to_string(obs.mask.width) +
+                         " x " + std::to_string(obs.mask.height) + " but depth is " +
+                         std::to_string(obs.depth.width) + " x " + std::to_string(obs.depth.height));
+    std::unordered_map<int, std::uint16_t> label_of;
+    for (std::size_t k = 0; k < estimates.size(); ++k) {
+      label_of[estimates[k].instance] = static_cast<std::uint16_t>(k + 1);
+    }
+    const Cloud all = depth_to_cloud(obs.depth, obs.camera);
+    std::vector<std::uint16_t> labels;
+    labels.reserve(static_cast<std::size_t>(all.cols()));
+    // depth_to_cloud walks the pixels in the same order and skips the same ones.
+    for (int v = 0; v < obs.depth.height; ++v) {
+      for (int u = 0; u < obs.depth.width; ++u) {
+        const float d = obs.depth(u, v);
+        if (!(d > 0.0f) || !std::isfinite(d)) continue;
+        const auto it = label_of.find(obs.mask(u, v));
+        labels.push_back(obs.mask(u, v) != 0 && it != label_of.end() ? it->second : 0);
+      }
+    }
+    return heights(all, labels);
+  }
+
+  /// Projects each estimate's completed points with their fused uncertainties (per pixel, the
+  /// highest), applies the unseen-pixel rule against `observed`, and summarises each object.
+  UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates,
+                             const HeightMap& observed) const {
+    const MapGrid& g = settings.grid;
+    g.validate();
+    CLUTTEREST_CHECK(settings.splat_radius >= 0 && settings.splat_radius < 50,
+                     "MapBuilder: splat_radius must be in [0, 50), got " +
+                         std::to_string(settings.splat_radius));
+    CLUTTEREST_CHECK(settings.unseen_raise >= 0.0f && settings.unseen_raise <= 1.0f,
+                     "MapBuilder: unseen_raise must be in [0, 1], got " +
+                         std::to_string(settings.unseen_raise));
+    CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
+                         observed.instance.width == g.width && observed.instance.height == g.height,
+                     "MapBuilder::uncertainty: the height map's size does not match the grid");
+    CLUTTEREST_CHECK(estimates.size() < 65535, "MapBuilder: too many objects");
+    UncertaintyMap m;
+    m.grid = g;
+    m.uncertainty = Image<float>(g.width, g.height, 0.0f);
+    m.owner = Image<std::uint16_t>(g.width, g.height, 0);
+    m.objects.resize(estimates.size());
+
+    Image<float> scratch(g.width, g.height, -1.0f);  // this object's per-pixel max, -1 = untouched
+    std::vector<int> touched;
+    const int r = settings.splat_radius;
+    const float keep = 1.0f - settings.unseen_raise;
+    for (std::size_t k = 0; k < estimates.size(); ++k) {
+      const ObjectEstimate& e = estimates[k];
+      CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
+                       "MapBuilder::uncertainty: object " + std::to_string(k) + " has " +
+                           std::to_string(e.shape.points.cols()) + " points but " +
+                           std::to_string(e.fused.size()) + " fused uncertainties");
+      touched.clear();
+      for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
+        const Vec3 p = e.shape.points.col(i);
+        const float f = e.fused[i];
+        if (!p.allFinite() || !std::isfinite(f)) continue;
+        int u0 = 0, v0 = 0;
+        if (!g.pixel(p.x(), p.y(), u0, v0)) continue;
+        for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v) {
+          for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) {
+            float& s = scratch(u, v);
+            if (s < 0.0f) touched.push_back(v * g.width + u);
+            s = std::max(s, std::clamp(f, 0.0f, 1.0f));
+          }
+        }
+      }
+      std::sort(touched.begin(), touched.end());
+      ObjectFootprint& fp = m.objects[k];
+      fp.pixels = touched;
+      fp.uncertainty.resize(touched.size());
+      fp.seen.resize(touched.size());
+      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+      double sum = 0.0;
+      for (std::size_t j = 0; j < touched.size(); ++j) {
+        const int idx = touched[j];
+        float& s = scratch.data[static_cast<std::size_t>(idx)];
+        const bool seen = observed.instance.data[static_cast<std::size_t>(idx)] == label;
+        const float u = seen ? s : 1.0f - (1.0f - s) * keep;  // the unseen-pixel rule
+        s = -1.0f;
+        fp.uncertainty[j] = u;
+        fp.seen[j] = seen ? 1 : 0;
+        sum += u;
+        if (fp.argmax < 0 || u > fp.max) fp.max = u, fp.argmax = idx;
+        if (fp.argmin < 0 || u < fp.min) fp.min = u, fp.argmin = idx;
+        float& global = m.uncertainty.data[static_cast<std::size_t>(idx)];
+        std::uint16_t& owner = m.owner.data[static_cast<std::size_t>(idx)];
+        if (owner == 0 || u > global) global = u, owner = label;
+      }
+      if (!touched.empty()) fp.mean = static_cast<float>(sum / static_cast<double>(touched.size()));
+    }
+    return m;
+  }
+};
+
+}  // namespace clutterest

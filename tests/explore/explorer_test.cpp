@@ -1,0 +1,170 @@
+#include "clutterest/explore/explorer.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <set>
+
+#include "clutterest/estimate/passthrough.hpp"
+#include "clutterest/explore/scripted_world.hpp"
+#include "clutterest/interaction/exposure_push.hpp"
+#include "clutterest/interaction/random_push.hpp"
+#include "clutterest/interaction/uncertainty_guided.hpp"
+
+using namespace clutterest;
+
+namespace {
+// Clutter in a scripted form: the shape uncertainty of a point falls with its distance from the
+// workspace centre, where the objects start. Pushing an object outwards makes it certain.
+struct CentreFieldShape {
+  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame&, const ScaleEstimate&,
+                         std::uint64_t) const {
+    ShapeEstimate s;
+    s.points = partial;
+    s.uncertainty.resize(partial.cols());
+    for (Eigen::Index i = 0; i < partial.cols(); ++i) {
+      s.uncertainty[i] = 0.6f * std::exp(-partial.col(i).head<2>().norm() / 0.05f);
+    }
+    return s;
+  }
+};
+static_assert(ShapeEstimatorLike<CentreFieldShape>);
+
+ScriptedWorld cluster() {
+  return ScriptedWorld({ScriptedObject::box({-0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}),
+                        ScriptedObject::box({0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}, 0.3f),
+                        ScriptedObject::cylinder({0.0f, 0.08f}, 0.05f, 0.06f)});
+}
+
+template <class Strategy>
+using Explorer = InteractiveExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, Strategy,
+                                     HeightMapClearance>;
+
+template <class Strategy>
+Explorer<Strategy> make_explorer() {
+  Explorer<Strategy> e;
+  e.fusion.settings.lambda = 1.0f;  // fused = the field
+  e.scale.settings.uncertainty = 0.0f;
+  return e;
+}
+
+void check_budgets(const ExplorationResult& r, const PushBudget& b) {
+  CHECK(r.pushes <= b.total);
+  std::map<int, int> per_track;
+  for (const auto& s : r.steps) {
+    if (!s.push) continue;
+    REQUIRE(s.push->object >= 0);
+    ++per_track[s.tracks[static_cast<std::size_t>(s.push->object)]];
+  }
+  for (const auto& [t, n] : per_track) CHECK(n <= b.per_object);
+}
+}  // namespace
+
+TEST_CASE("explorer on the scripted world stops by the rule and records every step", "[explorer]") {
+  ScriptedWorld world = cluster();
+  auto ex = make_explorer<UncertaintyGuidedPush>();
+  const ExplorationResult r = ex.run(world);
+  CHECK(r.stop == StopReason::all_certain);
+  REQUIRE(r.pushes >= 1);
+  CHECK(r.executed == r.pushes);
+  REQUIRE(r.steps.size() == static_cast<std::size_t>(r.pushes) + 1);
+  CHECK(world.pushes.size() == static_cast<std::size_t>(r.pushes));
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const ExplorationStep& s = r.steps[k];
+    CHECK(s.index == static_cast<int>(k));
+    REQUIRE(s.estimates.size() == 3);
+    CHECK(s.object_uncertainty.size() == 3);
+    CHECK(s.tracks.size() == 3);
+    CHECK(s.heights.height.width == 500);
+    CHECK(s.uncertainty.uncertainty.width == 500);
+    for (const auto& e : s.estimates) CHECK(e.fused.size() == e.shape.points.cols());
+    const bool last = k + 1 == r.steps.size();
+    CHECK(s.push.has_value() == !last);
+    CHECK(s.outcome.has_value() == !last);
+    CHECK((s.stop == StopReason::none) == !last);
+    if (!last) {
+      CHECK(!s.candidates.empty());
+      CHECK(!s.checks.empty());
+      CHECK(s.checks.back().feasible);
+      CHECK(s.outcome->status == PushStatus::executed);
+      // The push went to the most uncertain object (Eq. (8)).
+      const auto& u = s.object_uncertainty;
+      CHECK(u[static_cast<std::size_t>(s.push->object)] == *std::max_element(u.begin(), u.end()));
+    }
+  }
+  for (float u : r.last().object_uncertainty) CHECK(u < 0.15f);
+  CHECK(*std::max_element(r.steps[0].object_uncertainty.begin(), r.steps[0].object_uncertainty.end()) > 0.15f);
+  check_budgets(r, ex.settings.budget);
+  // The three objects keep their tracks.
+  for (const auto& s : r.steps) CHECK(std::set<int>(s.tracks.begin(), s.tracks.end()) == std::set<int>{0, 1, 2});
+}
+
+TEST_CASE("explorer: budgets hold, unstable ids are tracked, threads do not change results",
+          "[explorer]") {
+  auto ex = make_explorer<UncertaintyGuidedPush>();
+  ex.settings.budget.threshold = 0.0f;  // never certain: only budgets end the run
+  ex.settings.keep_maps = false;
+  ScriptedWorld world = cluster();
+  world.settings.shuffle_ids = true;
+  world.settings.seed = 5;
+  const ExplorationResult r = ex.run(world);
+  CHECK((r.stop == StopReason::no_candidates || r.stop == StopReason::no_feasible_push));
+  CHECK(r.pushes <= 6);
+  check_budgets(r, ex.settings.budget);
+  for (const auto& s : r.steps) CHECK(std::set<int>(s.tracks.begin(), s.tracks.end()) == std::set<int>{0, 1, 2});
+  CHECK(r.steps[0].heights.height.empty());  // keep_maps = false
+  CHECK(r.steps[0].uncertainty.objects.size() == 3);
+
+  ex.settings.budget.total = 2;
+  ScriptedWorld w2 = cluster();
+  const ExplorationResult t = ex.run(w2);
+  CHECK(t.stop == StopReason::total_budget);
+  CHECK(t.pushes == 2);
+
+  // Thread count: identical estimates.
+  ScriptedWorld w3 = cluster();
+  const Observation obs = w3.observe();
+  ex.settings.threads = 1;
+  const auto one = ex.estimate(obs, 3);
+  ex.settings.threads = 2;
+  const auto two = ex.estimate(obs, 3);
+  REQUIRE(one.size() == two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    CHECK(one[i].instance == two[i].instance);
+    CHECK(one[i].fused == two[i].fused);
+    CHECK(one[i].shape.points == two[i].shape.points);
+  }
+}
+
+TEST_CASE("explorer runs the random and exposure strategies within budgets", "[explorer]") {
+  {
+    auto ex = make_explorer<RandomPush>();
+    ex.settings.seed = 11;
+    ex.settings.keep_maps = false;
+    ScriptedWorld w = cluster();
+    const auto r = ex.run(w);
+    CHECK(r.stop != StopReason::none);
+    check_budgets(r, ex.settings.budget);
+    ScriptedWorld w2 = cluster();
+    const auto again = ex.run(w2);  // same seed, same pushes
+    REQUIRE(again.pushes == r.pushes);
+    for (std::size_t k = 0; k < w.pushes.size(); ++k) CHECK(w.pushes[k].start == w2.pushes[k].start);
+  }
+  {
+    auto ex = make_explorer<ExposurePush>();
+    ex.settings.keep_maps = false;
+    ScriptedWorld w = cluster();
+    const auto r = ex.run(w);
+    CHECK(r.stop != StopReason::none);
+    CHECK(r.pushes >= 1);
+    check_budgets(r, ex.settings.budget);
+  }
+}
+
+TEST_CASE("explorer: an empty scene stops at once", "[explorer]") {
+  ScriptedWorld w;
+  auto ex = make_explorer<UncertaintyGuidedPush>();
+  const auto r = ex.run(w);
+  CHECK(r.stop == StopReason::no_objects);
+  CHECK(r.steps.size() == 1);
+  CHECK(r.pushes == 0);
+}

@@ -1,0 +1,87 @@
+#include "clutterest/uncertainty/fusion.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace clutterest;
+
+namespace {
+ShapeEstimate four_points() {
+  ShapeEstimate s;
+  s.points.resize(3, 4);
+  s.points.col(0) = Vec3(1.0f, 0.0f, 0.3f);
+  s.points.col(1) = Vec3(-1.0f, 0.0f, 0.0f);
+  s.points.col(2) = Vec3(0.0f, 0.5f, 0.1f);
+  s.points.col(3) = Vec3(0.0f, -0.5f, 0.2f);
+  s.uncertainty.resize(4);
+  s.uncertainty << 0.1f, 0.2f, 0.3f, 0.4f;
+  return s;
+}
+ScaleEstimate scale_u(float u) {
+  ScaleEstimate s;
+  s.uncertainty = u;
+  return s;
+}
+}  // namespace
+
+static_assert(UncertaintyFusion<RadialExpFusion>);
+static_assert(UncertaintyFusion<LinearFusion>);
+static_assert(UncertaintyFusion<MaxFusion>);
+
+TEST_CASE("Eq. (7) matches hand-computed values", "[fusion]") {
+  // Centre (0, 0) in x-y, r = 1; d = 1, 1, 0.5, 0.5; U_scale = 0.5, lambda = 0.8.
+  const RadialGeometry g = radial_geometry(four_points().points);
+  CHECK(g.centre.norm() < 1e-6f);
+  CHECK(g.radius == Approx(1.0f));
+  const Scalars u = RadialExpFusion{}.fuse(four_points(), scale_u(0.5f));
+  REQUIRE(u.size() == 4);
+  const double e = std::exp(-0.5);
+  CHECK(u[0] == Approx(0.8 * 0.1 + 0.2 * 0.5 * 1.0));
+  CHECK(u[1] == Approx(0.8 * 0.2 + 0.2 * 0.5 * 1.0));
+  CHECK(u[2] == Approx(0.8 * 0.3 + 0.2 * 0.5 * e));
+  CHECK(u[3] == Approx(0.8 * 0.4 + 0.2 * 0.5 * e));
+  CHECK(u[2] == Approx(0.3006531).epsilon(1e-5));
+
+  RadialExpFusion f;
+  f.settings.lambda = 1.0f;  // shape only
+  const Scalars s = f.fuse(four_points(), scale_u(0.9f));
+  CHECK(s[3] == Approx(0.4f));
+  f.settings.lambda = 0.0f;  // scale only: exp(-(r - d) / r)
+  const Scalars c = f.fuse(four_points(), scale_u(1.0f));
+  CHECK(c[0] == Approx(1.0f));
+  CHECK(c[2] == Approx(e));
+}
+
+TEST_CASE("linear and max fusion", "[fusion]") {
+  const Scalars l = LinearFusion{}.fuse(four_points(), scale_u(0.5f));
+  CHECK(l[0] == Approx(0.18f));
+  CHECK(l[3] == Approx(0.42f));
+  const Scalars m = MaxFusion{}.fuse(four_points(), scale_u(0.25f));
+  CHECK(m[0] == Approx(0.25f));
+  CHECK(m[2] == Approx(0.3f));
+  CHECK(m[3] == Approx(0.4f));
+}
+
+TEST_CASE("fusion output stays in [0, 1]; a single point is its own rim", "[fusion]") {
+  ShapeEstimate s;
+  s.points = Cloud::Zero(3, 1);
+  s.uncertainty = Scalars::Constant(1, 1.0f);
+  CHECK(RadialExpFusion{}.fuse(s, scale_u(1.0f))[0] == Approx(1.0f));
+  s.uncertainty[0] = 0.0f;
+  CHECK(RadialExpFusion{}.fuse(s, scale_u(0.5f))[0] == Approx(0.1f));
+  ShapeEstimate empty;
+  CHECK(RadialExpFusion{}.fuse(empty, scale_u(0.5f)).size() == 0);
+}
+
+TEST_CASE("fusion rejects bad input", "[fusion]") {
+  ShapeEstimate s = four_points();
+  s.uncertainty.resize(3);
+  CHECK_THROWS_AS(RadialExpFusion{}.fuse(s, scale_u(0.5f)), Error);
+  s = four_points();
+  s.points(0, 0) = std::nanf("");
+  CHECK_THROWS_AS(LinearFusion{}.fuse(s, scale_u(0.5f)), Error);
+  RadialExpFusion f;
+  f.settings.lambda = 1.5f;
+  CHECK_THROWS_WITH(f.fuse(four_points(), scale_u(0.5f)), Catch::Contains("lambda"));
+}
