@@ -269,6 +269,21 @@ TEST_CASE("render: table extent, background, no table") {
   CHECK(g.color(320, 320).r == static_cast<int>(std::round(200 * (s.ambient + (1 - s.ambient) * l.z()))));
 }
 
+TEST_CASE("render_into reuses a frame and gives the same result as render") {
+  const Camera cam = small_camera();
+  const std::vector<TriangleMesh> a{box_at(Vec3(0.1f, 0.1f, 0.1f), Vec3(0, 0, 0.05f))};
+  const std::vector<TriangleMesh> b{translated(make_sphere(0.05f), Vec3(0.1f, 0, 0.05f))};
+  RenderedFrame frame;
+  render_into(frame, cam, a);
+  render_into(frame, cam, b);
+  const RenderedFrame fresh = render(cam, b);
+  CHECK(frame.depth.data == fresh.depth.data);
+  CHECK(frame.mask.data == fresh.mask.data);
+  render_into(frame, Camera::top_down(), b);  // another size
+  CHECK(frame.depth.width == 640);
+  CHECK(frame.depth.data == render(Camera::top_down(), b).depth.data);
+}
+
 TEST_CASE("render validates its input") {
   const Camera cam = Camera::top_down();
   const TriangleMesh box = make_box(Vec3(0.1f, 0.1f, 0.1f));

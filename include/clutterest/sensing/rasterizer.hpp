@@ -68,11 +68,12 @@ namespace detail {
 /// Rasteriser state for one frame: inverse-depth buffer, ids, colours.
 class FrameRasterizer {
  public:
-  FrameRasterizer(const Camera& camera, const RenderSettings& settings)
-      : k_(camera.intrinsics), settings_(settings), w_(k_.width), h_(k_.height) {
-    inv_depth_.assign(static_cast<std::size_t>(w_) * h_, 0.0f);
-    frame_.mask = InstanceMask(w_, h_, 0);
-    frame_.color = ColorImage(w_, h_, settings.background);
+  /// Draws into `frame` (its buffers are reused when they already have the camera's size).
+  FrameRasterizer(const Camera& camera, const RenderSettings& settings, RenderedFrame& frame)
+      : k_(camera.intrinsics), settings_(settings), w_(k_.width), h_(k_.height), frame_(frame) {
+    reset(frame_.depth, 0.0f);  // holds 1 / z until finish()
+    reset(frame_.mask, std::uint16_t{0});
+    reset(frame_.color, settings.background);
     const Pose world_to_camera = camera.camera_to_world.inverse(Eigen::Isometry);
     r_ = world_to_camera.linear();
     t_ = world_to_camera.translation();
@@ -96,16 +97,24 @@ class FrameRasterizer {
     }
   }
 
-  RenderedFrame finish() {
-    frame_.depth = DepthImage(w_, h_, 0.0f);
-    for (std::size_t i = 0; i < inv_depth_.size(); ++i) {
-      if (inv_depth_[i] > 0.0f) frame_.depth.data[i] = 1.0f / inv_depth_[i];
+  /// Turns the inverse-depth buffer into depth.
+  void finish() {
+    for (float& d : frame_.depth.data) {
+      if (d > 0.0f) d = 1.0f / d;
     }
-    return std::move(frame_);
   }
 
  private:
   using V3d = Eigen::Vector3d;
+
+  template <class T>
+  void reset(Image<T>& image, T value) {
+    if (image.width == w_ && image.height == h_) {
+      std::fill(image.data.begin(), image.data.end(), value);
+    } else {
+      image = Image<T>(w_, h_, value);
+    }
+  }
 
   void draw_triangle(const Vec3& a, const Vec3& b, const Vec3& c, std::uint16_t id, Rgb color) {
     const V3d pa = a.cast<double>(), pb = b.cast<double>(), pc = c.cast<double>();
@@ -201,6 +210,7 @@ class FrameRasterizer {
       return e;
     };
     std::array<Edge, 3> edges{make_edge(p0, p1), make_edge(p1, p2), make_edge(p2, p0)};
+    float* inv_depth = frame_.depth.data.data();
     for (std::int64_t y = y0; y <= y1; ++y) {
       std::int64_t e0 = edges[0].row + edges[0].bias, e1 = edges[1].row + edges[1].bias,
                    e2 = edges[2].row + edges[2].bias;
@@ -210,8 +220,8 @@ class FrameRasterizer {
         if ((e0 | e1 | e2) >= 0) {
           const float inv = static_cast<float>(row_inv + A * static_cast<double>(x));
           const std::size_t i = row_index + static_cast<std::size_t>(x);
-          if (inv > inv_depth_[i]) {
-            inv_depth_[i] = inv;
+          if (inv > inv_depth[i]) {
+            inv_depth[i] = inv;
             frame_.mask.data[i] = id;
             frame_.color.data[i] = color;
           }
@@ -231,8 +241,7 @@ class FrameRasterizer {
   Vec3 t_;
   Vec3 light_;
   std::array<std::array<double, 4>, 5> planes_{};
-  std::vector<float> inv_depth_;
-  RenderedFrame frame_;
+  RenderedFrame& frame_;
 };
 
 }  // namespace detail
@@ -240,8 +249,10 @@ class FrameRasterizer {
 /// Renders the world-frame meshes (mesh k gets instance id k + 1 and colour colors[k], or
 /// instance_color(k) when `colors` is empty) and, when settings.render_table, the table square
 /// at z = 0 (id 0). Throws clutterest::Error on invalid camera, meshes, colours or settings.
-inline RenderedFrame render(const Camera& camera, const std::vector<TriangleMesh>& world_meshes,
-                            const std::vector<Rgb>& colors = {}, const RenderSettings& settings = {}) {
+/// `frame` is overwritten; its buffers are reused when it already has the camera's size (no
+/// allocation per frame in a camera loop).
+inline void render_into(RenderedFrame& frame, const Camera& camera, const std::vector<TriangleMesh>& world_meshes,
+                        const std::vector<Rgb>& colors = {}, const RenderSettings& settings = {}) {
   camera.validate();
   CLUTTEREST_CHECK(colors.empty() || colors.size() == world_meshes.size(),
                    "render: got " + std::to_string(colors.size()) + " colours for " +
@@ -259,7 +270,7 @@ inline RenderedFrame render(const Camera& camera, const std::vector<TriangleMesh
   for (std::size_t k = 0; k < world_meshes.size(); ++k) {
     if (!world_meshes[k].empty()) check_mesh(world_meshes[k], "render: mesh " + std::to_string(k));
   }
-  detail::FrameRasterizer raster(camera, settings);
+  detail::FrameRasterizer raster(camera, settings, frame);
   for (std::size_t k = 0; k < world_meshes.size(); ++k) {
     if (world_meshes[k].empty()) continue;
     raster.draw(world_meshes[k], static_cast<std::uint16_t>(k + 1), colors.empty() ? instance_color(k) : colors[k]);
@@ -277,7 +288,15 @@ inline RenderedFrame render(const Camera& camera, const std::vector<TriangleMesh
         2, 3;
     raster.draw(table, 0, settings.table_color);
   }
-  return raster.finish();
+  raster.finish();
+}
+
+/// As render_into(), into a new frame.
+inline RenderedFrame render(const Camera& camera, const std::vector<TriangleMesh>& world_meshes,
+                            const std::vector<Rgb>& colors = {}, const RenderSettings& settings = {}) {
+  RenderedFrame frame;
+  render_into(frame, camera, world_meshes, colors, settings);
+  return frame;
 }
 
 /// Adds N(0, sigma^2) noise (clutterest::Rng, seeded) to every pixel with depth > 0; results
