@@ -1,0 +1,20 @@
+# libFuzzer targets (clang only): configure with the `fuzz` preset, run e.g.
+#   build/fuzz/fuzz/fuzz_cloud_io fuzz/corpus/cloud_io -max_total_time=600
+# Inputs that once crashed live in fuzz/regressions/<target>/ and are replayed by the test suite.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CLUTTEREST_BUILD_FUZZERS needs clang (use the `fuzz` preset)")
+endif()
+file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(src IN LISTS fuzz_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  set(libs clutterest::clutterest)
+  if(name MATCHES "cloud_io")
+    set(libs clutterest::pcl)
+  elseif(name MATCHES "obj")
+    set(libs clutterest_app)
+  endif()
+  target_link_libraries(${name} PRIVATE ${libs})
+endforeach()
