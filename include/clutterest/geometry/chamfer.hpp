@@ -10,8 +10,10 @@
 //                        + (1/|B|) sum_b min_a |a - b|^2)    (square metres)
 // Some papers report the sum d_AB + d_BA instead (twice `mean`); we never do.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "clutterest/core/parallel.hpp"
@@ -73,13 +75,47 @@ inline ChamferResult combine(const DirectedDistance& ab, const DirectedDistance&
 }
 }  // namespace detail
 
+namespace detail {
+/// The columns of a cloud in Morton (z-curve) order of their cells on a 1024^3 grid over its
+/// bounds: consecutive queries then visit the same part of the target tree (about 2x faster
+/// than random order on 100k points).
+inline std::vector<std::uint32_t> spatial_order(const Cloud& cloud) {
+  const Vec3 lo = cloud.rowwise().minCoeff();
+  const Vec3 extent = cloud.rowwise().maxCoeff() - lo;
+  const float scale = 1023.0f / std::max(extent.maxCoeff(), 1e-30f);
+  auto spread = [](std::uint64_t x) {  // 10 bits -> every third bit
+    x = (x | (x << 16)) & 0x030000FFull;
+    x = (x | (x << 8)) & 0x0300F00Full;
+    x = (x | (x << 4)) & 0x030C30C3ull;
+    x = (x | (x << 2)) & 0x09249249ull;
+    return x;
+  };
+  std::vector<std::uint64_t> keys(static_cast<std::size_t>(cloud.cols()));
+  for (Eigen::Index i = 0; i < cloud.cols(); ++i) {
+    std::uint64_t code = 0;
+    for (int d = 0; d < 3; ++d) {
+      const auto q = static_cast<std::uint64_t>(
+          std::clamp((cloud(d, i) - lo[d]) * scale, 0.0f, 1023.0f));
+      code |= spread(q) << d;
+    }
+    keys[static_cast<std::size_t>(i)] = (code << 32) | static_cast<std::uint64_t>(i);
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> order(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) order[i] = static_cast<std::uint32_t>(keys[i]);
+  return order;
+}
+}  // namespace detail
+
 /// Mean distance from every point of `queries` (non-empty, finite) to its nearest point in
 /// `target`, on `threads` threads (0 = all cores; the result does not depend on it).
 inline DirectedDistance directed_distance(const Cloud& queries, const KdTree& target,
                                           int threads = 1) {
   check_cloud(queries, "directed_distance: queries");
+  const std::vector<std::uint32_t> order = detail::spatial_order(queries);
   return detail::directed_mean(queries.cols(), threads, [&](Eigen::Index i) {
-    return static_cast<double>(target.nearest(queries.col(i)).squared_distance);
+    return static_cast<double>(
+        target.nearest(queries.col(order[static_cast<std::size_t>(i)])).squared_distance);
   });
 }
 

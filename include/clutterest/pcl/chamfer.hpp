@@ -7,6 +7,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cstdint>
 #include <vector>
 
 #include "clutterest/geometry/chamfer.hpp"
@@ -16,12 +17,13 @@ namespace clutterest {
 
 namespace detail {
 inline DirectedDistance directed_distance_pcl(const ::pcl::PointCloud<::pcl::PointXYZ>& queries,
+                                              const std::vector<std::uint32_t>& order,
                                               const ::pcl::KdTreeFLANN<::pcl::PointXYZ>& target) {
   std::vector<int> index(1);
   std::vector<float> d2(1);
-  // Same chunked summation as the core version, so both give the same sums.
+  // Same query order and chunked summation as the core version, so both give the same sums.
   return directed_mean(static_cast<Eigen::Index>(queries.size()), 1, [&](Eigen::Index i) {
-    target.nearestKSearch(queries[static_cast<std::size_t>(i)], 1, index, d2);
+    target.nearestKSearch(queries[order[static_cast<std::size_t>(i)]], 1, index, d2);
     return static_cast<double>(d2[0]);
   });
 }
@@ -31,13 +33,14 @@ inline DirectedDistance directed_distance_pcl(const ::pcl::PointCloud<::pcl::Poi
 inline ChamferResult chamfer_distance_pcl(const ::pcl::PointCloud<::pcl::PointXYZ>::ConstPtr& a,
                                           const ::pcl::PointCloud<::pcl::PointXYZ>::ConstPtr& b) {
   CLUTTEREST_CHECK(a && b, "chamfer_distance_pcl: null cloud");
-  check_cloud(from_pcl(*a), "chamfer_distance_pcl: cloud a");
-  check_cloud(from_pcl(*b), "chamfer_distance_pcl: cloud b");
+  const Cloud ca = from_pcl(*a), cb = from_pcl(*b);
+  check_cloud(ca, "chamfer_distance_pcl: cloud a");
+  check_cloud(cb, "chamfer_distance_pcl: cloud b");
   ::pcl::KdTreeFLANN<::pcl::PointXYZ> tree_a, tree_b;  // exact search (epsilon 0)
   tree_a.setInputCloud(a);
   tree_b.setInputCloud(b);
-  return detail::combine(detail::directed_distance_pcl(*a, tree_b),
-                         detail::directed_distance_pcl(*b, tree_a));
+  return detail::combine(detail::directed_distance_pcl(*a, detail::spatial_order(ca), tree_b),
+                         detail::directed_distance_pcl(*b, detail::spatial_order(cb), tree_a));
 }
 
 /// Symmetric Chamfer distance between clouds `a` and `b` through PCL's kd-tree.
