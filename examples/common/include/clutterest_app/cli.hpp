@@ -1,0 +1,41 @@
+#pragma once
+// The error wrapper for program mains: `return run_main(argc, argv, body);` turns a
+// clutterest::Error into one line "<program>: error: <what>" on stderr and exit code 1, any other
+// std::exception into the same line and exit code 2. CLI11 parse errors (and --help) are handled
+// by CLI11's own exit() inside the body (use CLI11_PARSE or catch CLI::ParseError there), or here
+// when they escape.
+
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "clutterest/core/error.hpp"
+
+namespace clutterest_app {
+
+template <class F>
+int run_main(int argc, char** argv, F&& body) {
+  const std::string name =
+      argc > 0 && argv && argv[0] ? std::filesystem::path(argv[0]).filename().string() : "program";
+  try {
+    return body(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return 0;
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const clutterest::Error& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (...) {
+    std::cerr << name << ": error: unknown exception\n";
+    return 2;
+  }
+}
+
+}  // namespace clutterest_app
