@@ -1,0 +1,145 @@
+#pragma once
+// PointNet-style encoder (Qi et al. 2017, without the input transforms): a shared per-point MLP
+// with ReLU after every layer, then a max-pool over each object's points. Batched over objects:
+// the points of all objects are the columns of one C_in x N_total matrix, and `offsets` (B + 1
+// entries, offsets[0] = 0, offsets[B] = N_total) says which columns belong to object b.
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Eigen AVX-512 GEMM, see nn/layers.hpp
+#endif
+#include <Eigen/Core>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/random.hpp"
+#include "clutterest/nn/layers.hpp"
+
+namespace clutterest::nn {
+
+struct PointEncoderArchitecture {
+  int in_channels = 3;               ///< per-point input channels (xyz, plus optional features)
+  std::vector<int> widths{64, 128, 256};  ///< per-point layer widths; the last is the feature size
+
+  int feature_size() const { return widths.empty() ? in_channels : widths.back(); }
+  void validate() const {
+    CLUTTEREST_CHECK(in_channels > 0, "point encoder: in_channels must be positive");
+    CLUTTEREST_CHECK(!widths.empty(), "point encoder: needs at least one layer");
+    for (int w : widths) CLUTTEREST_CHECK(w > 0, "point encoder: widths must be positive");
+  }
+  bool operator==(const PointEncoderArchitecture&) const = default;
+};
+
+/// Offsets for B objects of n points each: {0, n, 2n, ..., Bn}.
+inline std::vector<Eigen::Index> uniform_offsets(Eigen::Index objects, Eigen::Index points_each) {
+  std::vector<Eigen::Index> o(static_cast<std::size_t>(objects) + 1);
+  for (Eigen::Index b = 0; b <= objects; ++b) o[static_cast<std::size_t>(b)] = b * points_each;
+  return o;
+}
+
+inline void check_offsets(const std::vector<Eigen::Index>& offsets, Eigen::Index columns,
+                          const std::string& who) {
+  CLUTTEREST_CHECK(offsets.size() >= 2, who + ": offsets need at least 2 entries (one object)");
+  CLUTTEREST_CHECK(offsets.front() == 0 && offsets.back() == columns,
+                   who + ": offsets must start at 0 and end at the number of points (" +
+                       std::to_string(columns) + ")");
+  for (std::size_t b = 0; b + 1 < offsets.size(); ++b)
+    CLUTTEREST_CHECK(offsets[b + 1] > offsets[b], who + ": object " + std::to_string(b) +
+                                                      " has no points (offsets must increase)");
+}
+
+struct PointEncoderCache {
+  std::vector<Matrix> act;            ///< act[0] = input, act[k] = output of layer k (after ReLU)
+  std::vector<Eigen::Index> offsets;  ///< object offsets of the forward pass
+  Eigen::MatrixXi argmax;             ///< F x B: column of the max of feature f in object b
+};
+
+class PointEncoder {
+ public:
+  PointEncoderArchitecture architecture;
+  std::vector<Dense> layers;
+
+  PointEncoder() = default;
+  explicit PointEncoder(const PointEncoderArchitecture& a, std::uint64_t seed = 1) : architecture(a) {
+    a.validate();
+    int in = a.in_channels;
+    for (std::size_t k = 0; k < a.widths.size(); ++k) {
+      layers.emplace_back(in, a.widths[k]);
+      layers.back().init(derive_seed(seed, k));
+      in = a.widths[k];
+    }
+  }
+
+  /// Global features (F x B) of the objects whose points are the columns of X (C_in x N_total).
+  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, PointEncoderCache& c) const {
+    CLUTTEREST_CHECK(X.rows() == architecture.in_channels,
+                     "point encoder: input has " + std::to_string(X.rows()) +
+                         " channels, the encoder takes " + std::to_string(architecture.in_channels));
+    CLUTTEREST_CHECK(X.allFinite(), "point encoder: input contains NaN or infinite values");
+    check_offsets(offsets, X.cols(), "point encoder");
+    c.offsets = offsets;
+    c.act.resize(layers.size() + 1);
+    c.act[0] = X;
+    for (std::size_t k = 0; k < layers.size(); ++k) {
+      layers[k].forward(c.act[k], c.act[k + 1]);
+      relu_inplace(c.act[k + 1]);
+    }
+    const Matrix& H = c.act.back();
+    const Eigen::Index B = static_cast<Eigen::Index>(offsets.size()) - 1;
+    Matrix F(H.rows(), B);
+    c.argmax.resize(H.rows(), B);
+    for (Eigen::Index b = 0; b < B; ++b) {
+      const Eigen::Index lo = offsets[static_cast<std::size_t>(b)];
+      const Eigen::Index hi = offsets[static_cast<std::size_t>(b) + 1];
+      for (Eigen::Index f = 0; f < H.rows(); ++f) {
+        float best = -std::numeric_limits<float>::infinity();
+        Eigen::Index arg = lo;
+        for (Eigen::Index i = lo; i < hi; ++i) {
+          if (H(f, i) > best) {
+            best = H(f, i);
+            arg = i;
+          }
+        }
+        F(f, b) = best;
+        c.argmax(f, b) = static_cast<int>(arg);
+      }
+    }
+    return F;
+  }
+
+  /// Backward from dL/dF (F x B): routes each feature's gradient to its argmax point, then
+  /// through the shared MLP; accumulates parameter gradients; writes dL/dX when dX is non-null.
+  void backward(const PointEncoderCache& c, const Matrix& dF, Matrix* dX) {
+    CLUTTEREST_CHECK(c.act.size() == layers.size() + 1 && dF.rows() == c.argmax.rows() &&
+                         dF.cols() == c.argmax.cols(),
+                     "point encoder backward: gradient does not match the forward pass");
+    Matrix d = Matrix::Zero(c.act.back().rows(), c.act.back().cols());
+    for (Eigen::Index b = 0; b < dF.cols(); ++b)
+      for (Eigen::Index f = 0; f < dF.rows(); ++f) d(f, c.argmax(f, b)) += dF(f, b);
+    Matrix dprev;
+    for (std::size_t k = layers.size(); k-- > 0;) {
+      relu_backward_inplace(d, c.act[k + 1]);
+      const bool need_input_grad = k > 0 || dX != nullptr;
+      layers[k].backward(c.act[k], d, need_input_grad ? &dprev : nullptr);
+      if (need_input_grad) d.swap(dprev);
+    }
+    if (dX) *dX = d;
+  }
+
+  void zero_grad() {
+    for (auto& l : layers) l.zero_grad();
+  }
+  void collect(std::vector<NamedTensor>& out, const std::string& prefix) {
+    for (std::size_t k = 0; k < layers.size(); ++k)
+      layers[k].collect(out, prefix + "." + std::to_string(k));
+  }
+};
+
+}  // namespace clutterest::nn
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

@@ -1,0 +1,99 @@
+#pragma once
+// ProposalOptimizer policies (DESIGN.md section 3): one update of a batch of proposals given the
+// gradient of the loss with respect to them. Each policy has Settings, a State made by
+// init(proposals) and step(state, proposals, gradient), which allocates nothing.
+
+#include <cmath>
+#include <concepts>
+#include <cstddef>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/types.hpp"
+#include "clutterest/nn/adam.hpp"
+
+namespace clutterest {
+
+template <class O>
+concept ProposalOptimizer = requires(const O o, typename O::State& s, Cloud& x, const Cloud& g) {
+  { o.init(x) } -> std::same_as<typename O::State>;
+  o.step(s, x, g);
+};
+
+/// Adam on the proposals (the seed: lr 0.1). Same arithmetic as nn::Adam and PyTorch.
+struct AdamOptimizer {
+  struct Settings {
+    float lr = 0.1f;
+    float beta1 = 0.9f;
+    float beta2 = 0.999f;
+    float eps = 1e-8f;
+  };
+  struct State {
+    Cloud m, v;
+    long t = 0;
+  };
+  Settings settings;
+
+  nn::AdamSettings adam_settings() const {
+    nn::AdamSettings a;
+    a.lr = settings.lr;
+    a.beta1 = settings.beta1;
+    a.beta2 = settings.beta2;
+    a.eps = settings.eps;
+    return a;
+  }
+  State init(const Cloud& x) const {
+    nn::check_adam_settings(adam_settings());
+    return {Cloud::Zero(3, x.cols()), Cloud::Zero(3, x.cols()), 0};
+  }
+  void step(State& s, Cloud& x, const Cloud& g) const {
+    const nn::AdamSettings a = adam_settings();
+    ++s.t;
+    nn::adam_update(x.data(), g.data(), s.m.data(), s.v.data(), static_cast<std::size_t>(x.size()),
+                    a, nn::adam_step_constants(a, s.t));
+  }
+};
+
+/// Plain gradient descent: x -= lr * g.
+struct GradientDescent {
+  struct Settings {
+    float lr = 0.01f;
+  };
+  struct State {};
+  Settings settings;
+
+  State init(const Cloud&) const {
+    CLUTTEREST_CHECK(settings.lr > 0.0f, "GradientDescent: lr must be positive");
+    return {};
+  }
+  void step(State&, Cloud& x, const Cloud& g) const { x -= settings.lr * g; }
+};
+
+/// Heavy-ball momentum: v = mu v + g; x -= lr * v (PyTorch's SGD with momentum, dampening 0).
+struct MomentumDescent {
+  struct Settings {
+    float lr = 0.01f;
+    float momentum = 0.9f;
+  };
+  struct State {
+    Cloud velocity;
+    long t = 0;
+  };
+  Settings settings;
+
+  State init(const Cloud& x) const {
+    CLUTTEREST_CHECK(settings.lr > 0.0f, "MomentumDescent: lr must be positive");
+    CLUTTEREST_CHECK(settings.momentum >= 0.0f && settings.momentum < 1.0f,
+                     "MomentumDescent: momentum must be in [0, 1)");
+    return {Cloud::Zero(3, x.cols()), 0};
+  }
+  void step(State& s, Cloud& x, const Cloud& g) const {
+    if (s.t++ == 0) {
+      s.velocity = g;  // PyTorch initialises the buffer with the first gradient
+    } else {
+      s.velocity = settings.momentum * s.velocity + g;
+    }
+    x -= settings.lr * s.velocity;
+  }
+};
+
+}  // namespace clutterest

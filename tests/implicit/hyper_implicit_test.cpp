@@ -1,0 +1,73 @@
+// GCC 12 false positive in Eigen's AVX-512 reductions (see nn/layers.hpp).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include "clutterest/implicit/hyper_implicit.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "../nn/gradcheck.hpp"
+
+using namespace clutterest;
+
+static_assert(ImplicitFunction<HyperImplicit>);
+static_assert(ImplicitSource<HyperSource>);
+static_assert(ImplicitSource<FixedSource<HyperImplicit>>);
+
+TEST_CASE("HyperImplicit gradient matches finite differences", "[implicit][gradient]") {
+  nn::ImplicitArchitecture a;
+  const HyperImplicit f(a, nn::random_implicit_parameters(a, 21, 0.2f));
+  Cloud p = gradcheck::random_matrix(3, 40, 22, 0.3);
+  Scalars g;
+  Cloud dg;
+  f.gradient(p, g, dg);
+  const Eigen::VectorXf R = gradcheck::random_matrix(40, 1, 23);
+  const Cloud weighted = dg * R.asDiagonal();
+  auto loss = [&] {
+    Scalars gg;
+    f.evaluate(p, gg);
+    return gradcheck::dot(R, gg);
+  };
+  CHECK(gradcheck::relative_error(loss, p.data(), weighted.data(), p.size(), 1e-3f) < 2e-2);
+}
+
+TEST_CASE("HyperImplicit fast path equals the Eigen reference", "[implicit]") {
+  for (const std::vector<int>& widths : {std::vector<int>{3, 32, 32, 32, 1},
+                                         std::vector<int>{3, 32, 1}, std::vector<int>{3, 16, 8, 1}}) {
+    nn::ImplicitArchitecture a;
+    a.widths = widths;
+    const HyperImplicit f(a, nn::random_implicit_parameters(a, 31, 0.2f));
+    for (Eigen::Index n : {1, 47, 48, 49, 200}) {
+      const Cloud p = gradcheck::random_matrix(3, n, 32 + n, 0.3);
+      Scalars g, gr;
+      Cloud dg, dgr;
+      f.gradient(p, g, dg);
+      f.gradient_reference(p, gr, dgr);
+      CHECK((g - gr).cwiseAbs().maxCoeff() < 1e-5f);
+      CHECK((dg - dgr).cwiseAbs().maxCoeff() < 1e-4f * std::max(1.0f, dgr.cwiseAbs().maxCoeff()));
+      Scalars ge;
+      f.evaluate(p, ge);
+      CHECK((ge - gr).cwiseAbs().maxCoeff() < 1e-5f);
+    }
+  }
+}
+
+TEST_CASE("HyperImplicit validates its parameters", "[implicit]") {
+  nn::ImplicitArchitecture a;
+  CHECK_THROWS_AS(HyperImplicit(a, nn::Vector::Zero(10)), Error);
+  nn::Vector p = nn::random_implicit_parameters(a, 1);
+  p[5] = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_AS(HyperImplicit(a, p), Error);
+  Scalars g;
+  CHECK_THROWS_AS(HyperImplicit().evaluate(Cloud::Zero(3, 2), g), Error);
+}
+
+TEST_CASE("HyperSource runs the hyper-network for one object", "[implicit]") {
+  nn::HyperNetworkArchitecture a;
+  a.encoder.widths = {16, 32};
+  a.trunk = {32};
+  HyperSource s{nn::HyperNetwork(a, 3)};
+  CHECK(s.input_channels() == 3);
+  const HyperImplicit f = s.implicit_for(gradcheck::random_matrix(3, 50, 4, 0.3));
+  CHECK(f.parameters().size() == 2370);
+  CHECK_THROWS_AS(HyperSource().implicit_for(nn::Matrix::Zero(3, 4)), Error);
+}

@@ -1,0 +1,109 @@
+// GCC 12 false positive in Eigen's AVX-512 reductions (see nn/layers.hpp).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include "clutterest/refine/proposal_refiner.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "clutterest/implicit/analytic.hpp"
+#include "clutterest/implicit/hyper_implicit.hpp"
+
+using namespace clutterest;
+
+static_assert(ProposalOptimizer<AdamOptimizer>);
+static_assert(ProposalOptimizer<GradientDescent>);
+static_assert(ProposalOptimizer<MomentumDescent>);
+static_assert(ProposalSampler<GaussianSampler>);
+
+TEST_CASE("refined proposals on an analytic sphere lie on the sphere", "[refine]") {
+  const SphereImplicit sphere{{Vec3(0.05f, -0.02f, 0.0f), 0.3f}, 0.01f};
+  ProposalRefiner<SphereImplicit> refiner;
+  refiner.settings.proposals = 2000;
+  refiner.settings.iterations = 60;
+  refiner.settings.max_uncertainty = 0.009f;  // |d| < 0.95e-3 accepted
+  refiner.optimizer.settings.lr = 0.02f;
+  const RefineResult r = refiner.refine(sphere, 7);
+  INFO("accepted " << r.points.cols());
+  CHECK(r.points.cols() > 1000);  // most proposals reach the surface
+  for (Eigen::Index i = 0; i < r.points.cols(); ++i) {
+    CHECK(std::abs((r.points.col(i) - sphere.sdf.center).norm() - 0.3f) < 1e-3f);
+    CHECK(r.uncertainty[i] < 0.009f);
+  }
+  // Uncertainties are 1 - g at the returned points.
+  Scalars g;
+  sphere.evaluate(r.points, g);
+  CHECK((Scalars::Ones(g.size()) - g).isApprox(r.uncertainty));
+}
+
+TEST_CASE("refined proposals on an analytic box lie on its faces", "[refine]") {
+  const Vec3 h(0.3f, 0.2f, 0.15f);
+  const BoxImplicit box{{Vec3::Zero(), h}, 0.01f};
+  ProposalRefiner<BoxImplicit> refiner;
+  refiner.settings.proposals = 2000;
+  refiner.settings.iterations = 60;
+  refiner.settings.max_uncertainty = 0.009f;
+  refiner.optimizer.settings.lr = 0.02f;
+  const RefineResult r = refiner.refine(box, 9);
+  INFO("accepted " << r.points.cols());
+  CHECK(r.points.cols() > 500);
+  int on_face = 0;
+  for (Eigen::Index i = 0; i < r.points.cols(); ++i) {
+    const Vec3 a = r.points.col(i).cwiseAbs();
+    const bool inside = (a.array() <= h.array() + 1e-3f).all();
+    const bool face = ((a - h).cwiseAbs().array() < 1e-3f).any();
+    on_face += inside && face;
+  }
+  CHECK(on_face == r.points.cols());
+}
+
+TEST_CASE("keep = every_iteration collects accepted points of every iterate", "[refine]") {
+  const SphereImplicit sphere{{Vec3::Zero(), 0.3f}, 0.05f};
+  ProposalRefiner<SphereImplicit> refiner;
+  refiner.settings.proposals = 500;
+  refiner.settings.iterations = 10;
+  const RefineResult fin = refiner.refine(sphere, 3);
+  refiner.settings.keep = Keep::every_iteration;
+  const RefineResult all = refiner.refine(sphere, 3);
+  CHECK(all.points.cols() > fin.points.cols());
+  CHECK(all.proposals == fin.proposals);  // same trajectory
+  CHECK((all.uncertainty.array() < 0.2f).all());
+  // The final iterate's accepted points are the last ones collected.
+  CHECK(all.points.rightCols(fin.points.cols()) == fin.points);
+}
+
+TEST_CASE("proposals stay inside the clamp box", "[refine]") {
+  const SphereImplicit far{{Vec3(2.0f, 0, 0), 0.1f}, 0.05f};  // attracts proposals outside
+  ProposalRefiner<SphereImplicit> refiner;
+  refiner.settings.proposals = 300;
+  refiner.sampler.settings.sigma = Vec3::Constant(1.0f);
+  const RefineResult r = refiner.refine(far, 4);
+  CHECK(r.proposals.maxCoeff() <= 0.6f);
+  CHECK(r.proposals.minCoeff() >= -0.6f);
+}
+
+TEST_CASE("same seed gives the same refined points, bit for bit", "[refine]") {
+  nn::ImplicitArchitecture a;
+  const HyperImplicit f(a, nn::random_implicit_parameters(a, 5, 0.5f));
+  ProposalRefiner<HyperImplicit> refiner;
+  refiner.settings.proposals = 1000;
+  refiner.settings.max_uncertainty = 0.5f;
+  const RefineResult r1 = refiner.refine(f, 42);
+  const RefineResult r2 = refiner.refine(f, 42);
+  CHECK(r1.proposals == r2.proposals);
+  CHECK(r1.points == r2.points);
+  CHECK(r1.uncertainty == r2.uncertainty);
+  CHECK(refiner.refine(f, 43).proposals != r1.proposals);
+}
+
+TEST_CASE("refiner rejects impossible settings", "[refine]") {
+  const SphereImplicit s;
+  ProposalRefiner<SphereImplicit> refiner;
+  refiner.settings.max_uncertainty = 0.0f;
+  CHECK_THROWS_AS(refiner.refine(s, 1), Error);
+  refiner.settings.max_uncertainty = 0.2f;
+  refiner.settings.box_min = Vec3::Constant(1.0f);
+  CHECK_THROWS_AS(refiner.refine(s, 1), Error);
+  refiner.settings.box_min = Vec3::Constant(-1.0f);
+  refiner.settings.proposals = 0;
+  CHECK_THROWS_AS(refiner.refine(s, 1), Error);
+}
