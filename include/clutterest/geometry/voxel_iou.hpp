@@ -150,23 +150,56 @@ struct ColumnHit {
 /// The solid interior of `mesh` on grid `spec`: voxels whose centre has winding number > 0.
 /// Meant for closed meshes (TriangleMesh convention: counter-clockwise seen from outside);
 /// result.open_columns reports rays that did not close.
+namespace detail {
+inline VoxelGrid voxelize_solid_unchecked(const TriangleMesh& mesh, const VoxelGridSpec& spec);
+}
+
 inline VoxelGrid voxelize_solid(const TriangleMesh& mesh, const VoxelGridSpec& spec) {
   check_mesh(mesh, "voxelize_solid: mesh");
   CLUTTEREST_CHECK(spec.voxel > 0.0 && (spec.dims.array() > 0).all(),
                    "voxelize_solid: grid spec is empty (use voxel_grid_spec)");
+  return detail::voxelize_solid_unchecked(mesh, spec);
+}
+
+/// (The work of voxelize_solid, for validated input.)
+inline VoxelGrid detail::voxelize_solid_unchecked(const TriangleMesh& mesh,
+                                                  const VoxelGridSpec& spec) {
   VoxelGrid grid(spec);
   const double v = spec.voxel;
   const int nx = spec.dims.x(), ny = spec.dims.y(), nz = spec.dims.z();
   std::vector<detail::ColumnHit> hits;
   hits.reserve(static_cast<std::size_t>(nx) * ny / 2 + 16);
 
+  auto index = [](double x, int n) {  // clamped in double first: no int overflow
+    return static_cast<int>(std::clamp(x, -1.0, static_cast<double>(n)));
+  };
+  // Every vertex in column units: u = (x - origin) / voxel - 0.5, so column i's centre is u = i.
+  Eigen::Matrix2Xd uv(2, mesh.num_vertices());
+  for (Eigen::Index k = 0; k < mesh.num_vertices(); ++k) {
+    uv(0, k) = (static_cast<double>(mesh.vertices(0, k)) - spec.origin.x()) / v - 0.5;
+    uv(1, k) = (static_cast<double>(mesh.vertices(1, k)) - spec.origin.y()) / v - 0.5;
+  }
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    const int a = mesh.faces(0, f), b = mesh.faces(1, f), c = mesh.faces(2, f);
+    // Columns whose centre lies in the face's x-y bounds (widened by 1e-7 voxel against
+    // rounding: the exact inside test below has the last word). Most faces of a fine mesh
+    // contain no column centre and stop here.
+    const double umin = std::min({uv(0, a), uv(0, b), uv(0, c)});
+    const double umax = std::max({uv(0, a), uv(0, b), uv(0, c)});
+    const int i0 = std::max(0, index(std::ceil(umin - 1e-7), nx));
+    const int i1 = std::min(nx - 1, index(std::floor(umax + 1e-7), nx));
+    if (i0 > i1) continue;
+    const double vmin = std::min({uv(1, a), uv(1, b), uv(1, c)});
+    const double vmax = std::max({uv(1, a), uv(1, b), uv(1, c)});
+    const int j0 = std::max(0, index(std::ceil(vmin - 1e-7), ny));
+    const int j1 = std::min(ny - 1, index(std::floor(vmax + 1e-7), ny));
+    if (j0 > j1) continue;
     Eigen::Vector2d p[3];
     double z[3];
-    for (int c = 0; c < 3; ++c) {
-      const auto vert = mesh.vertices.col(mesh.faces(c, f));
-      p[c] = Eigen::Vector2d(vert.x(), vert.y());
-      z[c] = vert.z();
+    for (int k = 0; k < 3; ++k) {
+      const auto vert = mesh.vertices.col(mesh.faces(k, f));
+      p[k] = Eigen::Vector2d(vert.x(), vert.y());
+      z[k] = vert.z();
     }
     // Projected orientation: > 0 up-facing (counter-clockwise from above), < 0 down-facing.
     const double area2 = detail::edge_function(p[0], p[1], p[2]);
@@ -176,18 +209,6 @@ inline VoxelGrid voxelize_solid(const TriangleMesh& mesh, const VoxelGridSpec& s
       std::swap(p[1], p[2]);
       std::swap(z[1], z[2]);
     }
-    const double xmin = std::min({p[0].x(), p[1].x(), p[2].x()});
-    const double xmax = std::max({p[0].x(), p[1].x(), p[2].x()});
-    const double ymin = std::min({p[0].y(), p[1].y(), p[2].y()});
-    const double ymax = std::max({p[0].y(), p[1].y(), p[2].y()});
-    // Columns whose centre origin + (i + 0.5) v lies in [min, max].
-    auto index = [](double x, int n) {  // clamped in double first: no int overflow
-      return static_cast<int>(std::clamp(x, -1.0, static_cast<double>(n)));
-    };
-    const int i0 = std::max(0, index(std::ceil((xmin - spec.origin.x()) / v - 0.5), nx));
-    const int i1 = std::min(nx - 1, index(std::floor((xmax - spec.origin.x()) / v - 0.5), nx));
-    const int j0 = std::max(0, index(std::ceil((ymin - spec.origin.y()) / v - 0.5), ny));
-    const int j1 = std::min(ny - 1, index(std::floor((ymax - spec.origin.y()) / v - 0.5), ny));
     const bool own0 = detail::edge_owns_boundary(p[1], p[2]);  // edge opposite vertex 0
     const bool own1 = detail::edge_owns_boundary(p[2], p[0]);
     const bool own2 = detail::edge_owns_boundary(p[0], p[1]);
@@ -207,7 +228,21 @@ inline VoxelGrid voxelize_solid(const TriangleMesh& mesh, const VoxelGridSpec& s
     }
   }
 
-  std::sort(hits.begin(), hits.end());
+  // Group the hits by column (counting sort), then order each column's few hits by z.
+  std::vector<std::uint32_t> start(static_cast<std::size_t>(nx) * ny + 1, 0);
+  for (const auto& hit : hits) ++start[static_cast<std::size_t>(hit.column) + 1];
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  {
+    std::vector<detail::ColumnHit> grouped(hits.size());
+    std::vector<std::uint32_t> next(start.begin(), start.end() - 1);
+    for (const auto& hit : hits) grouped[next[static_cast<std::size_t>(hit.column)]++] = hit;
+    hits.swap(grouped);
+  }
+  for (std::size_t c = 0; c + 1 < start.size(); ++c) {
+    if (start[c + 1] - start[c] > 1) {
+      std::sort(hits.begin() + start[c], hits.begin() + start[c + 1]);
+    }
+  }
   // Sweep each column upwards; fill voxel centres between crossings where the winding is > 0.
   auto first_voxel_at_or_above = [&](double zz) {
     return static_cast<int>(std::clamp(std::ceil((zz - spec.origin.z()) / v - 0.5), 0.0,
@@ -265,10 +300,11 @@ inline double voxel_iou(const VoxelGrid& a, const VoxelGrid& b) {
 /// `voxel` metres on a common grid over both bounding boxes. The error is of the order of
 /// (surface area x voxel) / volume: a 64-voxel grid across an object gives about 1-2 %.
 inline double voxel_iou(const TriangleMesh& a, const TriangleMesh& b, float voxel) {
-  Eigen::AlignedBox3f box = bounds(a);
+  Eigen::AlignedBox3f box = bounds(a);  // (validates both meshes)
   box.extend(bounds(b));
   const VoxelGridSpec spec = voxel_grid_spec(box, voxel);
-  return voxel_iou(voxelize_solid(a, spec), voxelize_solid(b, spec));
+  return voxel_iou(detail::voxelize_solid_unchecked(a, spec),
+                   detail::voxelize_solid_unchecked(b, spec));
 }
 
 /// As above with the voxel size chosen so that the larger extent of the two shapes' common
