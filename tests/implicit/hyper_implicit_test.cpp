@@ -71,3 +71,26 @@ TEST_CASE("HyperSource runs the hyper-network for one object", "[implicit]") {
   CHECK(f.parameters().size() == 2370);
   CHECK_THROWS_AS(HyperSource().implicit_for(nn::Matrix::Zero(3, 4)), Error);
 }
+
+TEST_CASE("both kernel backends equal the Eigen reference", "[implicit]") {
+  nn::ImplicitArchitecture a;
+  const nn::Vector params = nn::random_implicit_parameters(a, 41, 0.3f);
+  const HyperImplicit f(a, params);
+  CHECK(f.fast());
+  nn::ImplicitArchitecture other;
+  other.widths = {3, 16, 1};
+  CHECK_FALSE(HyperImplicit(other, nn::random_implicit_parameters(other, 1)).fast());
+  const nn::kernel::PackedImplicit packed(a, params.data());
+  const Cloud p = gradcheck::random_matrix(3, 100, 42, 0.4);
+  Scalars gr;
+  Cloud dgr;
+  f.gradient_reference(p, gr, dgr);
+  Scalars g(100);
+  Cloud dg(3, 100);
+  nn::kernel::run<nn::kernel::Portable>(packed, p.data(), 100, g.data(), dg.data());
+  CHECK((g - gr).cwiseAbs().maxCoeff() < 1e-5f);
+  CHECK((dg - dgr).cwiseAbs().maxCoeff() < 1e-4f);
+  nn::kernel::run<nn::kernel::Best>(packed, p.data(), 100, g.data(), dg.data());
+  CHECK((g - gr).cwiseAbs().maxCoeff() < 1e-5f);
+  CHECK((dg - dgr).cwiseAbs().maxCoeff() < 1e-4f);
+}
