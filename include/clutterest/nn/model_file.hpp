@@ -9,6 +9,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Eigen AVX-512, see nn/layers.hpp
 #endif
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -284,6 +285,26 @@ inline HyperNetwork network_from_record(const NetworkRecord& r,
   } catch (const Error& e) {
     throw Error(who + ": wrong architecture (" + e.what() + ")");
   }
+  // Count the architecture's parameters without allocating: a hostile file may describe a
+  // network of terabytes; the tensors it actually holds are bounded by its payload.
+  double expected_values = 0.0;
+  {
+    const auto& a = r.architecture;
+    double in = a.encoder.in_channels;
+    for (int w : a.encoder.widths) expected_values += (in + 1.0) * w, in = w;
+    for (int w : a.trunk) expected_values += (in + 1.0) * w, in = w;
+    double implicit = 0.0;
+    for (int l = 0; l < a.implicit.layers(); ++l)
+      implicit += (static_cast<double>(a.implicit.in(l)) + 2.0) * a.implicit.out(l);
+    expected_values += (in + 1.0) * implicit;
+  }
+  double stored_values = 0.0;
+  for (const auto& [name, value] : r.tensors) stored_values += static_cast<double>(value.size());
+  if (expected_values != stored_values)
+    throw Error(who + ": wrong architecture (the architecture has " +
+                std::to_string(static_cast<long long>(std::min(expected_values, 9e18))) +
+                " parameters, the file holds " +
+                std::to_string(static_cast<long long>(stored_values)) + ")");
   HyperNetwork net(r.architecture, 1);
   auto params = net.parameters();
   if (params.size() != r.tensors.size())
