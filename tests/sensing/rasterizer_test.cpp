@@ -184,6 +184,21 @@ TEST_CASE("render: triangles crossing the near plane and behind the camera are c
   for (std::size_t i = 0; i < f.mask.data.size(); ++i) CHECK(f.mask.data[i] != 2);
 }
 
+TEST_CASE("render: without back-face culling, inside-out meshes still match the ray caster") {
+  const Camera cam = small_camera();
+  std::vector<TriangleMesh> meshes{flipped(box_at(Vec3(0.1f, 0.08f, 0.06f), Vec3(0.05f, 0.0f, 0.03f), 0.2f)),
+                                   flipped(translated(make_sphere(0.04f, 16, 8), Vec3(-0.1f, 0.05f, 0.04f)))};
+  RenderSettings s;
+  s.cull_back_faces = false;
+  compare_with_reference(render(cam, meshes, {}, s), ray_cast(cam, meshes, 0.6f));
+  // With culling, an inside-out box shows its far faces: at its centre, the bottom (z = 0).
+  const RenderedFrame culled = render(cam, meshes);
+  const Vec3 uvd = cam.project(cam.camera_to_world.inverse(Eigen::Isometry) * Vec3(0.05f, 0.0f, 0.03f));
+  const int u = static_cast<int>(std::lround(uvd.x())), v = static_cast<int>(std::lround(uvd.y()));
+  CHECK(culled.mask(u, v) == 1);
+  CHECK(culled.depth(u, v) == Approx(1.0f).margin(1e-5));
+}
+
 TEST_CASE("render: touching boxes are separated exactly in the mask") {
   const Camera cam = Camera::top_down(1.0f);
   // Two boxes sharing the face x = 0.
