@@ -104,7 +104,7 @@ TEST_CASE("voxelize_solid: overlapping parts count as their union; cavities are 
 
 TEST_CASE("voxel_iou: open meshes are reported", "[geometry][voxel_iou]") {
   TriangleMesh open = box_mesh(Vec3(0, 0, 0), Vec3(0.1f, 0.1f, 0.1f));
-  open.faces = open.faces.rightCols(10);  // drop the bottom face (the first two triangles)
+  open.faces = open.faces.rightCols(10).eval();  // drop the bottom face (the first two triangles)
   const VoxelGrid g = voxelize_solid(open, voxel_grid_spec(bounds(open), 0.01f));
   CHECK(g.open_columns == 100);
 }
