@@ -190,6 +190,8 @@ void refine_hyperpcr_20_objects(benchmark::State& state) {
   std::vector<HyperImplicit> objects;
   for (int i = 0; i < 20; ++i) objects.push_back(bench_implicit(bench_network(), static_cast<std::uint64_t>(i)));
   const auto refiner = bench_refiner();
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
   for (auto _ : state) {
     std::vector<Eigen::Index> accepted(20);
     parallel_for(20, threads, [&](std::size_t i) {
@@ -197,6 +199,11 @@ void refine_hyperpcr_20_objects(benchmark::State& state) {
     });
     benchmark::DoNotOptimize(accepted.data());
   }
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  // CPU time of all threads per iteration: with free cores, wall time = this / threads, so the
+  // speed-up over one thread follows from it even on a loaded machine.
+  const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+  state.counters["process_cpu_ms"] = 1e3 * cpu / static_cast<double>(state.iterations());
   set_counters(state, 20.0 * static_cast<double>(kProposals) * kIterations);
 }
 BENCHMARK(refine_hyperpcr_20_objects)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
