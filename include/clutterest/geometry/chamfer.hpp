@@ -65,7 +65,7 @@ DirectedDistance directed_mean(Eigen::Index n, int threads, const SquaredDistanc
   return out;
 }
 
-inline ChamferResult combine(const DirectedDistance& ab, const DirectedDistance& ba) {
+inline ChamferResult combine_directed(const DirectedDistance& ab, const DirectedDistance& ba) {
   ChamferResult r;
   r.mean_a_to_b = ab.mean;
   r.mean_b_to_a = ba.mean;
@@ -132,8 +132,8 @@ inline Eigen::VectorXf nearest_distances(const Cloud& queries, const KdTree& tar
 /// Symmetric Chamfer distance between the clouds of two kd-trees (see the file comment for the
 /// exact definition and units). Build the trees once to compare one cloud with many.
 inline ChamferResult chamfer_distance(const KdTree& a, const KdTree& b, int threads = 1) {
-  return detail::combine(directed_distance(a.points(), b, threads),
-                         directed_distance(b.points(), a, threads));
+  return detail::combine_directed(directed_distance(a.points(), b, threads),
+                                  directed_distance(b.points(), a, threads));
 }
 
 /// Symmetric Chamfer distance between clouds `a` and `b` (non-empty, finite; metres) on
