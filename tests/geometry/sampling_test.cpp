@@ -37,9 +37,9 @@ TEST_CASE("sample_surface: face counts follow the face areas (chi-square)",
     const double expected = n * areas[f] / total;
     chi2 += (counts[f] - expected) * (counts[f] - expected) / expected;
   }
+  INFO("chi2 = " << chi2);
   // 39 degrees of freedom: mean 39, P(chi2 > 80) ~ 1e-4.
   CHECK(chi2 < 80.0);
-  INFO("chi2 = " << chi2);
   CHECK(chi2 > 10.0);  // far too good a fit would mean the counts are not random
 }
 
