@@ -46,7 +46,9 @@ endif()
 
 # ---- flags for our own code only (never exported) ---------------------------------------------
 add_library(clutterest_dev INTERFACE)
-target_compile_options(clutterest_dev INTERFACE -Wall -Wextra -Werror)
+# GCC 12 with AVX-512 reports false maybe-uninitialized warnings inside Eigen reductions.
+target_compile_options(clutterest_dev INTERFACE -Wall -Wextra -Werror
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(CLUTTEREST_NATIVE)
   target_compile_options(clutterest_dev INTERFACE -march=native)
 endif()
