@@ -33,7 +33,7 @@ TEST_CASE("16-bit grey PNG round trip keeps every value", "[map]") {
   CHECK(back.image.data == img.data);
   // No temporary left behind.
   for (const auto& e : std::filesystem::directory_iterator(out_dir())) {
-    CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+    CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
   }
 }
 

@@ -181,29 +181,73 @@ struct InteractiveExplorer {
     return out;
   }
 
+  /// Steps 1-5 on one observation: estimates and maps (push_counts all 0, tracks empty).
+  ExplorationStep perceive(const Observation& obs, int index) const {
+    const MapBuilder builder{settings.map};
+    ExplorationStep rec;
+    rec.index = index;
+    rec.estimates = estimate(obs, index);
+    rec.heights = builder.heights(obs, rec.estimates);
+    rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights);
+    rec.object_uncertainty = rec.uncertainty.object_means();
+    rec.push_counts.assign(rec.estimates.size(), 0);
+    return rec;
+  }
+
+  /// Steps 6-7 for a perceived step (with rec.push_counts set): the stop rule, the strategy's
+  /// ranked candidates and the feasibility checks. Sets rec.candidates, rec.checks, rec.push
+  /// (the first accepted candidate) and rec.stop (none when a push was chosen). This is the call
+  /// a robot integration makes once per observation.
+  void choose(ExplorationStep& rec, int pushes_done) const {
+    settings.budget.validate();
+    CLUTTEREST_CHECK(rec.push_counts.size() == rec.estimates.size(),
+                     "explorer: push_counts must have one entry per estimate");
+    const PushContext ctx{rec.estimates, rec.heights, rec.uncertainty, rec.push_counts,
+                          pushes_done, settings.budget,
+                          derive_seed(settings.seed ^ 0x5eed5eed5eedull,
+                                      static_cast<std::uint64_t>(rec.index))};
+    rec.candidates.clear();
+    rec.checks.clear();
+    rec.push.reset();
+    rec.stop = stop_reason(ctx);
+    if (rec.stop != StopReason::none) return;
+    rec.candidates = strategy.candidates(ctx);
+    for (const Push& c : rec.candidates) {
+      FeasibilityResult r;
+      if (c.object >= 0 && (static_cast<std::size_t>(c.object) >= rec.estimates.size() ||
+                            rec.push_counts[static_cast<std::size_t>(c.object)] >=
+                                settings.budget.per_object)) {
+        r.push = c;
+        r.reason = "object " + std::to_string(c.object) + " has no push budget left";
+      } else {
+        r = checker.check(c, ctx);
+      }
+      rec.checks.push_back(r);
+      if (r.feasible) {
+        rec.push = r.push;
+        return;
+      }
+    }
+    rec.stop = rec.candidates.empty() ? StopReason::no_candidates : StopReason::no_feasible_push;
+  }
+
   /// Runs the loop on `world` until the stop rule (or a budget) ends it.
   template <World W>
   ExplorationResult run(W& world) const {
     settings.budget.validate();
-    MapBuilder builder{settings.map};
     ExplorationResult result;
     std::vector<int> track_pushes;  // per track id
     const ExplorationStep* prev = nullptr;
     HeightMap prev_heights;
     for (int step = 0;; ++step) {
-      ExplorationStep rec;
-      rec.index = step;
-      const Observation obs = world.observe();
-      rec.estimates = estimate(obs, step);
-      HeightMap heights = builder.heights(obs, rec.estimates);
-      UncertaintyMap umap = builder.uncertainty(rec.estimates, heights);
-      rec.object_uncertainty = umap.object_means();
+      ExplorationStep rec = perceive(world.observe(), step);
 
       // Tracks and per-object push counts.
       const std::vector<int> match =
-          prev ? match_objects(prev_heights, prev->estimates, heights, rec.estimates,
+          prev ? match_objects(prev_heights, prev->estimates, rec.heights, rec.estimates,
                                settings.match_iou, settings.match_distance)
                : std::vector<int>(rec.estimates.size(), -1);
+      rec.tracks.clear();
       for (std::size_t i = 0; i < rec.estimates.size(); ++i) {
         if (match[i] >= 0) {
           rec.tracks.push_back(prev->tracks[static_cast<std::size_t>(match[i])]);
@@ -211,35 +255,11 @@ struct InteractiveExplorer {
           rec.tracks.push_back(static_cast<int>(track_pushes.size()));
           track_pushes.push_back(0);
         }
-        rec.push_counts.push_back(track_pushes[static_cast<std::size_t>(rec.tracks.back())]);
+        rec.push_counts[i] = track_pushes[static_cast<std::size_t>(rec.tracks.back())];
       }
 
-      PushContext ctx{rec.estimates, heights, umap, rec.push_counts, result.pushes,
-                      settings.budget, derive_seed(settings.seed ^ 0x5eed5eed5eedull,
-                                                   static_cast<std::uint64_t>(step))};
-      StopReason stop = stop_reason(ctx);
-      if (stop == StopReason::none) {
-        rec.candidates = strategy.candidates(ctx);
-        for (const Push& c : rec.candidates) {
-          FeasibilityResult r;
-          if (c.object >= 0 && (static_cast<std::size_t>(c.object) >= rec.estimates.size() ||
-                                rec.push_counts[static_cast<std::size_t>(c.object)] >=
-                                    settings.budget.per_object)) {
-            r.push = c;
-            r.reason = "object " + std::to_string(c.object) + " has no push budget left";
-          } else {
-            r = checker.check(c, ctx);
-          }
-          rec.checks.push_back(r);
-          if (r.feasible) {
-            rec.push = r.push;
-            break;
-          }
-        }
-        if (rec.candidates.empty()) stop = StopReason::no_candidates;
-        else if (!rec.push) stop = StopReason::no_feasible_push;
-      }
-      if (stop == StopReason::none) {
+      choose(rec, result.pushes);
+      if (rec.stop == StopReason::none) {
         rec.outcome = world.execute(*rec.push);
         ++result.pushes;
         if (rec.outcome->status == PushStatus::executed) ++result.executed;
@@ -247,16 +267,16 @@ struct InteractiveExplorer {
           ++track_pushes[static_cast<std::size_t>(rec.tracks[static_cast<std::size_t>(rec.push->object)])];
         }
       }
-      rec.stop = stop;
-      prev_heights = heights;
       if (settings.keep_maps) {
-        rec.heights = std::move(heights);
-        rec.uncertainty = std::move(umap);
+        prev_heights = rec.heights;
       } else {
-        rec.heights.grid = heights.grid;
-        rec.uncertainty.grid = umap.grid;
-        rec.uncertainty.objects = std::move(umap.objects);
+        prev_heights = std::move(rec.heights);
+        rec.heights = HeightMap{};
+        rec.heights.grid = prev_heights.grid;
+        rec.uncertainty.uncertainty = Image<float>();
+        rec.uncertainty.owner = Image<std::uint16_t>();
       }
+      const StopReason stop = rec.stop;
       result.steps.push_back(std::move(rec));
       prev = &result.steps.back();
       if (stop != StopReason::none) {

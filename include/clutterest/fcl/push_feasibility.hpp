@@ -16,7 +16,9 @@
 //  - finally the push is clipped to the workspace (clip_to_workspace).
 
 // GCC 12 with AVX-512 reports false maybe-uninitialized warnings inside Eigen code that FCL's
-// templates instantiate; they are silenced for this header only.
+// templates instantiate. GCC judges them by the location of Eigen's code, so they are silenced
+// only when Eigen is first included here: include this header before any other (as the first
+// include of the TU).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <fcl/geometry/shape/box.h>

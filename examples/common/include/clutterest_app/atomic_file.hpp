@@ -24,11 +24,13 @@ inline void write_atomic(const std::string& path,
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   CLUTTEREST_CHECK(fs::is_directory(dir), "output directory '" + dir.string() + "' does not exist");
-  // Built with += : GCC 12 reports a false -Wrestrict on "." + std::string.
+  // ".<stem>.tmp<pid><ext>": hidden, unique per process, and it keeps the extension for writers
+  // that dispatch on it. Built with += : GCC 12 reports a false -Wrestrict on "." + std::string.
   std::string name = ".";
-  name += target.filename().string();
-  name += ".tmp.";
+  name += target.stem().string();
+  name += ".tmp";
   name += std::to_string(::getpid());
+  name += target.extension().string();
   const fs::path tmp = dir / name;
   try {
     write(tmp.string());

@@ -1,0 +1,5 @@
+# plan_push needs the FCL adapter (collision-checked pushes).
+if(TARGET clutterest::fcl)
+  add_executable(plan_push main.cpp)
+  target_link_libraries(plan_push PRIVATE clutterest_app clutterest::fcl clutterest_dev)
+endif()

@@ -1,0 +1,129 @@
+// End-to-end check of examples/plan_push: inputs rendered from a scripted scene, the program run
+// as a process, its outputs read back. Needs the plan_push target built (it is part of `all`).
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "clutterest/explore/scripted_world.hpp"
+#include "clutterest_app/json.hpp"
+#include "clutterest_app/png.hpp"
+
+using namespace clutterest;
+using namespace clutterest_app;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/plan_push/plan_push";
+const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/plan_push";
+
+void write_inputs(const std::string& dir, const Observation& obs) {
+  fs::create_directories(dir);
+  Image<std::uint16_t> depth(obs.depth.width, obs.depth.height, 0);
+  for (std::size_t i = 0; i < depth.data.size(); ++i) {
+    depth.data[i] = static_cast<std::uint16_t>(std::lround(obs.depth.data[i] * 1000.0f));
+  }
+  write_png_gray16(dir + "/depth.png", depth);
+  write_png_gray16(dir + "/mask.png", obs.mask);
+  write_text_atomic(dir + "/camera.json", to_json(obs.camera).dump(2));
+}
+
+struct Run {
+  int code = -1;
+  std::string err;
+};
+Run run(const std::string& args) {
+  const std::string err = kDir + "/stderr.txt";
+  const int status = std::system((kExe + " " + args + " > /dev/null 2> " + err).c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  return r;
+}
+}  // namespace
+
+TEST_CASE("plan_push end to end on a scripted scene", "[explorer]") {
+  INFO("build the plan_push target first: " + kExe);
+  REQUIRE(fs::exists(kExe));
+  ScriptedWorld world({ScriptedObject::box({-0.05f, 0.0f}, {0.05f, 0.07f, 0.1f}, 0.3f),
+                       ScriptedObject::box({0.02f, 0.0f}, {0.06f, 0.06f, 0.05f}),
+                       ScriptedObject::cylinder({0.0f, 0.08f}, 0.06f, 0.08f)});
+  const std::string in = kDir + "/in";
+  write_inputs(in, world.observe());
+  const std::string out = kDir + "/out";
+  fs::remove_all(out);
+  const std::string common = "--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " +
+                             in + "/camera.json --estimator passthrough --threads 1";
+  const Run ok = run(common + " --out " + out);
+  INFO(ok.err);
+  REQUIRE(ok.code == 0);
+  for (const char* f : {"uncertainty.png", "height.png", "instance.png", "plan.json",
+                        "completed_1.ply", "completed_2.ply", "completed_3.ply"}) {
+    CHECK(fs::exists(out + "/" + f));
+  }
+  const json plan = read_json_file(out + "/plan.json");
+  CHECK(plan.at("stop") == "none");
+  REQUIRE(plan.at("push").is_object());
+  const Push p = push_from_json(plan.at("push"));
+  CHECK(p.distance == Approx(0.15f));
+  CHECK(plan.at("objects").size() == 3);
+  CHECK(plan.at("checks").back().at("feasible") == true);
+  const GrayPng u = read_png_gray(out + "/uncertainty.png");
+  CHECK(u.image.width == 500);
+
+  // Exposure strategy and the shape-scene FCL check also run.
+  CHECK(run(common + " --out " + out + "2 --strategy exposure --checker fcl-shapes").code == 0);
+  // A threshold nobody exceeds: no push, stop reason recorded.
+  REQUIRE(run(common + " --out " + out + "3 --threshold 1").code == 0);
+  CHECK(read_json_file(out + "3/plan.json").at("push").is_null());
+  CHECK(read_json_file(out + "3/plan.json").at("stop") == "all_certain");
+}
+
+TEST_CASE("plan_push: bad inputs end with one clear line and a non-zero exit", "[explorer]") {
+  INFO("build the plan_push target first: " + kExe);
+  REQUIRE(fs::exists(kExe));
+  ScriptedWorld world({ScriptedObject::box({0.0f, 0.0f}, {0.05f, 0.05f, 0.05f})});
+  const std::string in = kDir + "/bad";
+  write_inputs(in, world.observe());
+  const std::string out = " --out " + kDir + "/bad_out --estimator passthrough";
+  auto one_line = [](const Run& r) {
+    return std::count(r.err.begin(), r.err.end(), '\n') == 1 && r.err.find("error: ") != std::string::npos;
+  };
+  // Camera of another size.
+  Camera small = Camera::top_down();
+  small.intrinsics.width = 320;
+  write_text_atomic(in + "/small.json", to_json(small).dump());
+  Run r = run("--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " + in + "/small.json" + out);
+  CHECK(r.code == 1);
+  CHECK(one_line(r));
+  CHECK_THAT(r.err, Catch::Contains("but the camera is 320 x 640"));
+  // 8-bit depth.
+  unsigned char px[4] = {1, 2, 3, 4};
+  REQUIRE(stbi_write_png((in + "/depth8.png").c_str(), 2, 2, 1, px, 2) != 0);
+  r = run("--depth " + in + "/depth8.png --mask " + in + "/mask.png --camera " + in + "/camera.json" + out);
+  CHECK(r.code == 1);
+  CHECK(one_line(r));
+  CHECK_THAT(r.err, Catch::Contains("16-bit"));
+  // Broken camera JSON.
+  write_text_atomic(in + "/broken.json", "{\"width\": 640,");
+  r = run("--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " + in + "/broken.json" + out);
+  CHECK(r.code == 1);
+  CHECK(one_line(r));
+  CHECK_THAT(r.err, Catch::Contains("cannot parse JSON"));
+  // Missing model.
+  r = run("--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " + in +
+          "/camera.json --model /nonexistent.clt --out " + kDir + "/bad_out");
+  CHECK(r.code == 1);
+  CHECK(one_line(r));
+  CHECK_THAT(r.err, Catch::Contains("not found"));
+  // Missing file (CLI11's own check): non-zero too.
+  r = run("--depth /nonexistent.png --mask " + in + "/mask.png --camera " + in + "/camera.json" + out);
+  CHECK(r.code != 0);
+}
