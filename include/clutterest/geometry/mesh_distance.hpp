@@ -66,29 +66,42 @@ class MeshDistanceGrid {
     lo_ = mesh.vertices.rowwise().minCoeff().array() - radius;
     const Vec3 hi = mesh.vertices.rowwise().maxCoeff().array() + radius;
     const Vec3 ext = hi - lo_;
-    // Cells of at least 2 * radius, at most ~64^3 cells.
-    cell_ = std::max(2.0f * radius, ext.maxCoeff() / 64.0f);
+    // Cells of at least 2 * radius, at most ~32^3 cells.
+    cell_ = std::max(2.0f * radius, ext.maxCoeff() / 32.0f);
     for (int k = 0; k < 3; ++k) dims_[k] = std::max(1, static_cast<int>(std::ceil(ext[k] / cell_)));
-    std::vector<std::vector<int>> bins(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]);
-    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-      Vec3 tlo = mesh.vertices.col(mesh.faces(0, f)), thi = tlo;
-      for (int j = 1; j < 3; ++j) {
-        tlo = tlo.cwiseMin(mesh.vertices.col(mesh.faces(j, f)));
-        thi = thi.cwiseMax(mesh.vertices.col(mesh.faces(j, f)));
+    const std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+    // Two passes (count, then fill) into one flat array: no per-cell allocations.
+    start_.assign(cells + 1, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::size_t> fill;
+      if (pass == 1) {
+        for (std::size_t i = 0; i < cells; ++i) start_[i + 1] += start_[i];
+        faces_.resize(start_[cells]);
+        fill.assign(start_.begin(), start_.end() - 1);
       }
-      int a[3], b[3];
-      for (int k = 0; k < 3; ++k) {
-        a[k] = cell_index(tlo[k] - radius, k);
-        b[k] = cell_index(thi[k] + radius, k);
+      for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+        Vec3 tlo = mesh.vertices.col(mesh.faces(0, f)), thi = tlo;
+        for (int j = 1; j < 3; ++j) {
+          tlo = tlo.cwiseMin(mesh.vertices.col(mesh.faces(j, f)));
+          thi = thi.cwiseMax(mesh.vertices.col(mesh.faces(j, f)));
+        }
+        int a[3], b[3];
+        for (int k = 0; k < 3; ++k) {
+          a[k] = cell_index(tlo[k] - radius, k);
+          b[k] = cell_index(thi[k] + radius, k);
+        }
+        for (int z = a[2]; z <= b[2]; ++z)
+          for (int y = a[1]; y <= b[1]; ++y)
+            for (int x = a[0]; x <= b[0]; ++x) {
+              const std::size_t c = flat(x, y, z);
+              if (pass == 0) {
+                ++start_[c + 1];
+              } else {
+                faces_[fill[c]++] = static_cast<int>(f);
+              }
+            }
       }
-      for (int z = a[2]; z <= b[2]; ++z)
-        for (int y = a[1]; y <= b[1]; ++y)
-          for (int x = a[0]; x <= b[0]; ++x) bins[flat(x, y, z)].push_back(static_cast<int>(f));
     }
-    start_.assign(bins.size() + 1, 0);
-    for (std::size_t i = 0; i < bins.size(); ++i) start_[i + 1] = start_[i] + bins[i].size();
-    faces_.reserve(start_.back());
-    for (const auto& b : bins) faces_.insert(faces_.end(), b.begin(), b.end());
   }
 
   float radius() const { return radius_; }

@@ -1,0 +1,2 @@
+add_executable(train_model main.cpp)
+target_link_libraries(train_model PRIVATE clutterest_app clutterest_dev)

@@ -1,0 +1,249 @@
+// train_model: trains the shape and the scale hyper-networks of the prism-guided estimators
+// (binary cross-entropy, Adam, batch 32) on views rendered like the simulator's (train/views.hpp),
+// with a progress bar, periodic checkpoints, resume, and the final model file.
+//
+//   train_model --views 30000 --minutes 60 --out models/default.clt --work build/train/run
+
+#include "clutterest/train/dataset.hpp"  // first: Eigen under the nn pragma
+
+#include <CLI/CLI.hpp>
+#include <malloc.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest/train/model_io.hpp"
+
+using namespace clutterest;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string clock_text(double seconds) {
+  const long s = static_cast<long>(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+struct Options {
+  std::size_t views = 30000;
+  std::size_t validation = 256;
+  double minutes = 60.0;
+  long steps = 0;  // 0 = until the time budget
+  int batch = 32;
+  float lr = 1e-4f;
+  float scale_lr = 0.0f;  // 0 = lr
+  int threads = 2;
+  std::uint64_t seed = 1;
+  std::string out = "models/default.clt";
+  std::string work = "build/train/run";
+  double checkpoint_seconds = 300.0;
+  bool resume = false;
+  bool scale = true;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"Train the shape and scale hyper-networks of clutterest"};
+  app.add_option("--views", o.views, "training views (rendered once, cached)");
+  app.add_option("--validation", o.validation, "held-out validation views (loss only)");
+  app.add_option("--minutes", o.minutes, "training time budget (minutes)");
+  app.add_option("--steps", o.steps, "stop after this many steps (0 = time budget only)");
+  app.add_option("--batch", o.batch, "batch size");
+  app.add_option("--lr", o.lr, "Adam learning rate (shape network)");
+  app.add_option("--scale-lr", o.scale_lr, "Adam learning rate of the scale network (0 = --lr)");
+  app.add_option("--threads", o.threads, "threads (0 = all cores)");
+  app.add_option("--seed", o.seed, "seed of the training views and of the training");
+  app.add_option("--out", o.out, "final model file");
+  app.add_option("--work", o.work, "work directory: view cache, checkpoints, loss log");
+  app.add_option("--checkpoint-seconds", o.checkpoint_seconds, "seconds between checkpoints");
+  app.add_flag("--resume", o.resume, "continue from the checkpoints in --work");
+  app.add_flag("!--no-scale", o.scale, "train the shape network only");
+  CLI11_PARSE(app, argc, argv);
+  // Keep the large, short-lived training matrices in the heap: without this every forward pass
+  // maps and faults in fresh pages (measured 4x slower steps).
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  try {
+    CLUTTEREST_CHECK(o.batch > 0 && o.views >= static_cast<std::size_t>(o.batch),
+                     "need --batch > 0 and at least one batch of views");
+    CLUTTEREST_CHECK(o.minutes > 0.0 || o.steps > 0, "need --minutes > 0 or --steps > 0");
+    fs::create_directories(o.work);
+    const auto objects = ycb_catalogue();
+    DatasetSettings ds;
+    ds.seed = o.seed;
+    ds.threads = o.threads;
+    const bool tty = isatty(2);
+    const auto t_start = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    };
+
+    // ---- views: rendered once, cached --------------------------------------------------------
+    const std::uint64_t key = derive_seed(o.seed, o.views * 1000003ull + kModelInputVersion);
+    const std::string cache = o.work + "/views.bin";
+    std::vector<PreparedView> views;
+    if (fs::exists(cache)) {
+      try {
+        views = load_views(cache, key);
+        std::fprintf(stderr, "loaded %zu views from %s\n", views.size(), cache.c_str());
+      } catch (const Error& e) {
+        std::fprintf(stderr, "ignoring the view cache (%s)\n", e.what());
+        views.clear();
+      }
+    }
+    if (views.size() != o.views) {
+      views = generate_views(objects, ds, 0, o.views, [&](std::size_t done) {
+        if (tty || done == o.views || done % 2560 == 0)
+          std::fprintf(stderr, "%srendering views %zu/%zu (%.0f views/s)%s", tty ? "\r" : "", done, o.views,
+                       double(done) / std::max(1e-9, elapsed()), tty && done < o.views ? "" : "\n");
+      });
+      save_views(cache, views, key);
+    }
+    // Validation views: another seed (never used for training).
+    DatasetSettings vs = ds;
+    vs.seed = derive_seed(o.seed, 0xA11DA7E);
+    const auto val_views = generate_views(objects, vs, 0, o.validation, [](std::size_t) {});
+    std::fprintf(stderr, "views ready after %s\n", clock_text(elapsed()).c_str());
+
+    // ---- networks ---------------------------------------------------------------------------
+    TrainerSettings shape_ts, scale_ts;
+    shape_ts.adam.lr = o.lr;
+    scale_ts.adam.lr = o.scale_lr > 0.0f ? o.scale_lr : o.lr;
+    shape_ts.threads = scale_ts.threads = o.threads;
+    HyperTrainer shape(nn::HyperNetwork(shape_architecture(), derive_seed(o.seed, 11)), shape_ts);
+    HyperTrainer scale(nn::HyperNetwork(scale_architecture(), derive_seed(o.seed, 12)), scale_ts);
+    const std::string shape_ckpt = o.work + "/shape.ckpt", scale_ckpt = o.work + "/scale.ckpt";
+    if (o.resume && fs::exists(shape_ckpt)) {
+      shape.load_checkpoint(shape_ckpt);
+      if (o.scale && fs::exists(scale_ckpt)) scale.load_checkpoint(scale_ckpt);
+      std::fprintf(stderr, "resumed at step %ld\n", shape.steps());
+    }
+    const ExampleSettings& es = ds.examples;
+    // Fixed validation examples.
+    std::vector<TrainingExample> val_shape(val_views.size()), val_scale(val_views.size());
+    parallel_for(val_views.size(), o.threads, [&](std::size_t i) {
+      val_shape[i] = shape_example(val_views[i], objects, es, derive_seed(99, i));
+      val_scale[i] = scale_example(val_views[i], es, derive_seed(98, i));
+    });
+    std::vector<const TrainingExample*> vsp, vcp;
+    for (std::size_t i = 0; i < val_views.size(); ++i) {
+      vsp.push_back(&val_shape[i]);
+      vcp.push_back(&val_scale[i]);
+    }
+
+    // ---- training loop ----------------------------------------------------------------------
+    const std::size_t per_epoch = views.size() / static_cast<std::size_t>(o.batch);
+    std::ofstream log(o.work + "/loss.csv", o.resume ? std::ios::app : std::ios::trunc);
+    if (!o.resume) log << "step,epoch,seconds,shape_loss,shape_acc,scale_loss,scale_acc,val_shape_loss,val_shape_acc,val_scale_loss,val_scale_acc\n";
+    const double budget = o.minutes * 60.0;
+    const auto t_train = std::chrono::steady_clock::now();
+    auto train_elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_train).count();
+    };
+    double last_ckpt = 0.0, last_print = -1e9, ema_shape = -1, ema_scale = -1;
+    long step0 = shape.steps();
+    std::vector<TrainingExample> bs(static_cast<std::size_t>(o.batch)), bc(static_cast<std::size_t>(o.batch));
+    std::vector<std::size_t> order;
+    long epoch_of_order = -1;
+    auto metadata = [&] {
+      return std::vector<std::pair<std::string, std::string>>{
+          {"train_steps", std::to_string(shape.steps())},
+          {"train_views", std::to_string(views.size())},
+          {"train_seed", std::to_string(o.seed)},
+          {"train_batch", std::to_string(o.batch)},
+          {"train_lr", std::to_string(o.lr)},
+          {"trainer", "examples/train_model"}};
+    };
+    auto save_all = [&] {
+      shape.save_checkpoint(shape_ckpt + ".tmp");
+      fs::rename(shape_ckpt + ".tmp", shape_ckpt);
+      if (o.scale) {
+        scale.save_checkpoint(scale_ckpt + ".tmp");
+        fs::rename(scale_ckpt + ".tmp", scale_ckpt);
+      }
+      save_model(o.work + "/model.clt", shape.net, scale.net, metadata());
+    };
+    for (;;) {
+      const long step = shape.steps();
+      const double t = train_elapsed();
+      if ((o.steps > 0 && step >= o.steps) || (o.minutes > 0.0 && t >= budget)) break;
+      const long epoch = step / static_cast<long>(per_epoch);
+      if (epoch != epoch_of_order) {  // a seeded permutation per epoch
+        order.resize(views.size());
+        std::iota(order.begin(), order.end(), 0);
+        Rng rng(derive_seed(o.seed, 5000 + static_cast<std::uint64_t>(epoch)));
+        for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+        epoch_of_order = epoch;
+      }
+      const std::size_t base = static_cast<std::size_t>(step % static_cast<long>(per_epoch)) * static_cast<std::size_t>(o.batch);
+      parallel_for(static_cast<std::size_t>(o.batch), o.threads, [&](std::size_t i) {
+        const PreparedView& v = views[order[base + i]];
+        const std::uint64_t sd = derive_seed(derive_seed(o.seed, 7000 + static_cast<std::uint64_t>(step)), i);
+        bs[i] = shape_example(v, objects, es, sd);
+        if (o.scale) bc[i] = scale_example(v, es, derive_seed(sd, 1));
+      });
+      std::vector<const TrainingExample*> ps, pc;
+      for (int i = 0; i < o.batch; ++i) {
+        ps.push_back(&bs[static_cast<std::size_t>(i)]);
+        pc.push_back(&bc[static_cast<std::size_t>(i)]);
+      }
+      const BatchLoss ls = shape.step(ps);
+      BatchLoss lc;
+      if (o.scale) lc = scale.step(pc);
+      ema_shape = ema_shape < 0 ? ls.loss : 0.98 * ema_shape + 0.02 * ls.loss;
+      ema_scale = ema_scale < 0 ? lc.loss : 0.98 * ema_scale + 0.02 * lc.loss;
+      const long done = shape.steps() - step0;
+      const double t2 = train_elapsed();
+      const bool validate = shape.steps() % 200 == 0;
+      if (validate) {
+        const BatchLoss a = shape.evaluate(vsp);
+        const BatchLoss b = o.scale ? scale.evaluate(vcp) : BatchLoss{};
+        log << shape.steps() << "," << epoch << "," << t2 << "," << ls.loss << "," << ls.accuracy << ","
+            << lc.loss << "," << lc.accuracy << "," << a.loss << "," << a.accuracy << "," << b.loss << ","
+            << b.accuracy << "\n";
+        log.flush();
+        std::fprintf(stderr, "%sstep %ld  validation: shape %.4f (acc %.3f)  scale %.4f (acc %.3f)\n",
+                     tty ? "\n" : "", shape.steps(), a.loss, a.accuracy, b.loss, b.accuracy);
+      }
+      if (t2 - last_print >= (tty ? 1.0 : 30.0)) {
+        last_print = t2;
+        const double rate = double(done) * o.batch / std::max(1e-9, t2);
+        double frac = o.minutes > 0.0 ? t2 / budget : 0.0;
+        if (o.steps > 0) frac = std::max(frac, double(shape.steps()) / double(o.steps));
+        frac = std::min(frac, 1.0);
+        const double eta = frac > 0 ? t2 / frac - t2 : 0.0;
+        char bar[31];
+        const int filled = static_cast<int>(frac * 30);
+        for (int k = 0; k < 30; ++k) bar[k] = k < filled ? '#' : '.';
+        bar[30] = 0;
+        std::fprintf(stderr, "%s[%s] %3.0f%% step %ld epoch %ld  shape %.4f  scale %.4f  %.0f samples/s  ETA %s%s",
+                     tty ? "\r" : "", bar, 100 * frac, shape.steps(), epoch, ema_shape, ema_scale, rate,
+                     clock_text(eta).c_str(), tty ? "" : "\n");
+      }
+      if (t2 - last_ckpt >= o.checkpoint_seconds) {
+        last_ckpt = t2;
+        save_all();
+      }
+    }
+    save_all();
+    fs::path out(o.out);
+    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    save_model(o.out, shape.net, scale.net, metadata());
+    std::fprintf(stderr, "\ndone: %ld steps (%ld this run) in %s; model written to %s (%ju bytes)\n", shape.steps(),
+                 shape.steps() - step0, clock_text(train_elapsed()).c_str(), o.out.c_str(),
+                 static_cast<std::uintmax_t>(fs::file_size(out)));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "train_model: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,275 @@
+#pragma once
+// Training of a hyper-network (shape or scale) with binary cross-entropy on labelled queries
+// (DESIGN.md section 1; seed: Adam lr 1e-4, batch 32).
+//
+// One step over a batch: the batch is cut into a fixed number of shards (independent of the
+// thread count); each shard runs forward + backward on its own replica of the network, and the
+// shard gradients are summed in shard order. The result is bit-identical for any thread count.
+// Adam keeps its moments here (nn::adam_update does the arithmetic) so that a checkpoint can
+// store and restore them exactly.
+
+// The nn headers come first: they silence GCC 12's false -Wmaybe-uninitialized in Eigen's
+// AVX-512 GEMM, which only works when they are the first to include Eigen (nn/layers.hpp).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include "clutterest/nn/layers.hpp"
+#include "clutterest/nn/adam.hpp"
+#include "clutterest/nn/hyper_network.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/parallel.hpp"
+#include "clutterest/core/types.hpp"
+
+namespace clutterest {
+
+/// One training example: the network input of one object and its labelled queries.
+struct TrainingExample {
+  nn::Matrix input;  ///< channels x N (normalised frame)
+  Cloud queries;     ///< 3 x Q, where the implicit is evaluated
+  Scalars labels;    ///< Q values in [0, 1]
+};
+
+struct TrainerSettings {
+  nn::AdamSettings adam{1e-4f, 0.9f, 0.999f, 1e-8f, 0.0f};  ///< the seed's lr 1e-4
+  int shards = 8;           ///< fixed split of a batch (determinism does not depend on threads)
+  int threads = 2;          ///< worker threads (0 = all cores)
+  float positive_weight = 1.0f;  ///< BCE weight of label-1 queries (class balance)
+
+  void validate() const {
+    nn::check_adam_settings(adam);
+    CLUTTEREST_CHECK(shards >= 1, "trainer: shards must be >= 1");
+    CLUTTEREST_CHECK(threads >= 0, "trainer: threads must be >= 0");
+    CLUTTEREST_CHECK(positive_weight > 0.0f, "trainer: positive_weight must be positive");
+  }
+};
+
+/// BCE statistics of a batch.
+struct BatchLoss {
+  double loss = 0.0;      ///< mean over examples of the mean (weighted) BCE over queries
+  double accuracy = 0.0;  ///< mean share of queries classified right at g = 0.5
+};
+
+namespace detail {
+
+/// Weighted BCE of one example on its logits; writes dL/dlogit (already divided by Q and by the
+/// batch size `batch`) into dlogit when non-null. Returns {loss, accuracy}.
+inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, const Scalars& y,
+                                               float positive_weight, double batch,
+                                               Eigen::RowVectorXf* dlogit) {
+  const Eigen::Index q = logit.size();
+  double loss = 0.0, correct = 0.0;
+  if (dlogit) dlogit->resize(q);
+  const double scale = 1.0 / (static_cast<double>(q) * batch);
+  for (Eigen::Index i = 0; i < q; ++i) {
+    const double z = logit[i], t = y[i];
+    const double w = t > 0.5 ? positive_weight : 1.0;
+    // log(1 + exp(-|z|)) + max(z, 0) - z t: stable BCE with logits.
+    loss += w * (std::max(z, 0.0) - z * t + std::log1p(std::exp(-std::abs(z))));
+    correct += ((z > 0.0) == (t > 0.5)) ? 1.0 : 0.0;
+    if (dlogit) {
+      const double g = 1.0 / (1.0 + std::exp(-z));
+      (*dlogit)[i] = static_cast<float>(w * (g - t) * scale);
+    }
+  }
+  return {loss / static_cast<double>(q), correct / static_cast<double>(q)};
+}
+
+}  // namespace detail
+
+class HyperTrainer {
+ public:
+  TrainerSettings settings;
+  nn::HyperNetwork net;
+
+  HyperTrainer() = default;
+  HyperTrainer(nn::HyperNetwork network, const TrainerSettings& s) : settings(s), net(std::move(network)) {
+    s.validate();
+    CLUTTEREST_CHECK(!net.empty(), "trainer: the network is empty");
+    for (const auto& p : net.parameters()) {
+      m_.push_back(nn::Matrix::Zero(p.tensor->value.rows(), p.tensor->value.cols()));
+      v_.push_back(nn::Matrix::Zero(p.tensor->value.rows(), p.tensor->value.cols()));
+    }
+  }
+
+  long steps() const { return t_; }
+
+  /// One Adam step on the mean loss of `batch`; returns the batch's loss before the step.
+  BatchLoss step(const std::vector<const TrainingExample*>& batch) {
+    settings.validate();
+    CLUTTEREST_CHECK(!batch.empty(), "trainer: empty batch");
+    const int shards = std::min<int>(settings.shards, static_cast<int>(batch.size()));
+    if (static_cast<int>(replicas_.size()) != shards) replicas_.assign(static_cast<std::size_t>(shards), net);
+    std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
+    parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
+      nn::HyperNetwork& r = replicas_[s];
+      copy_values(net, r);
+      r.zero_grad();
+      shard_loss[s] = run(r, batch, shard_range(batch.size(), shards, s), true);
+    });
+    // Deterministic reduction: shard order.
+    auto master = net.parameters();
+    std::vector<std::vector<nn::NamedTensor>> rp;
+    for (auto& r : replicas_) rp.push_back(r.parameters());
+    BatchLoss total;
+    for (int s = 0; s < shards; ++s) {
+      total.loss += shard_loss[static_cast<std::size_t>(s)].loss;
+      total.accuracy += shard_loss[static_cast<std::size_t>(s)].accuracy;
+    }
+    total.loss /= static_cast<double>(batch.size());
+    total.accuracy /= static_cast<double>(batch.size());
+    ++t_;
+    const nn::AdamStepConstants c = nn::adam_step_constants(settings.adam, t_);
+    for (std::size_t k = 0; k < master.size(); ++k) {
+      nn::Matrix& g = master[k].tensor->grad;
+      g = rp[0][k].tensor->grad;
+      for (int s = 1; s < shards; ++s) g += rp[static_cast<std::size_t>(s)][k].tensor->grad;
+      nn::Tensor& p = *master[k].tensor;
+      nn::adam_update(p.value.data(), g.data(), m_[k].data(), v_[k].data(),
+                      static_cast<std::size_t>(p.value.size()), settings.adam, c);
+    }
+    return total;
+  }
+
+  /// Loss of the current network on `batch` (no update).
+  BatchLoss evaluate(const std::vector<const TrainingExample*>& batch) const {
+    CLUTTEREST_CHECK(!batch.empty(), "trainer: empty batch");
+    const int shards = std::min<int>(settings.shards, static_cast<int>(batch.size()));
+    std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
+    nn::HyperNetwork& n = const_cast<nn::HyperNetwork&>(net);  // forward only; no grads touched
+    parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
+      shard_loss[s] = run(n, batch, shard_range(batch.size(), shards, s), false);
+    });
+    BatchLoss total;
+    for (const auto& l : shard_loss) {
+      total.loss += l.loss;
+      total.accuracy += l.accuracy;
+    }
+    total.loss /= static_cast<double>(batch.size());
+    total.accuracy /= static_cast<double>(batch.size());
+    return total;
+  }
+
+  /// Checkpoint: network values, Adam moments and step count (raw floats, this machine's order).
+  void save_checkpoint(const std::string& path) const {
+    std::ofstream f(path, std::ios::binary);
+    CLUTTEREST_CHECK(f.good(), "trainer: cannot write checkpoint '" + path + "'");
+    const char magic[8] = {'C', 'L', 'T', 'C', 'K', 'P', 'T', '1'};
+    f.write(magic, 8);
+    f.write(reinterpret_cast<const char*>(&t_), sizeof(t_));
+    auto params = const_cast<nn::HyperNetwork&>(net).parameters();
+    const std::uint64_t n = params.size();
+    f.write(reinterpret_cast<const char*>(&n), sizeof(n));
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      for (const nn::Matrix* m : {static_cast<const nn::Matrix*>(&params[k].tensor->value), &m_[k], &v_[k]}) {
+        const std::uint64_t sz = static_cast<std::uint64_t>(m->size());
+        f.write(reinterpret_cast<const char*>(&sz), sizeof(sz));
+        f.write(reinterpret_cast<const char*>(m->data()), static_cast<std::streamsize>(sz * sizeof(float)));
+      }
+    }
+    CLUTTEREST_CHECK(f.good(), "trainer: writing checkpoint '" + path + "' failed");
+  }
+
+  /// Restores a checkpoint written by save_checkpoint for the same architecture.
+  void load_checkpoint(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    CLUTTEREST_CHECK(f.good(), "trainer: cannot read checkpoint '" + path + "'");
+    char magic[8];
+    f.read(magic, 8);
+    CLUTTEREST_CHECK(f.good() && std::string(magic, 8) == "CLTCKPT1",
+                     "trainer: '" + path + "' is not a clutterest checkpoint");
+    long t = 0;
+    f.read(reinterpret_cast<char*>(&t), sizeof(t));
+    auto params = net.parameters();
+    std::uint64_t n = 0;
+    f.read(reinterpret_cast<char*>(&n), sizeof(n));
+    CLUTTEREST_CHECK(f.good() && n == params.size(),
+                     "trainer: checkpoint '" + path + "' has a different architecture");
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      for (nn::Matrix* m : {&params[k].tensor->value, &m_[k], &v_[k]}) {
+        std::uint64_t sz = 0;
+        f.read(reinterpret_cast<char*>(&sz), sizeof(sz));
+        CLUTTEREST_CHECK(f.good() && sz == static_cast<std::uint64_t>(m->size()),
+                         "trainer: checkpoint '" + path + "' does not match tensor '" +
+                             params[k].name + "'");
+        f.read(reinterpret_cast<char*>(m->data()), static_cast<std::streamsize>(sz * sizeof(float)));
+      }
+    }
+    CLUTTEREST_CHECK(f.good(), "trainer: checkpoint '" + path + "' is truncated");
+    t_ = t;
+  }
+
+ private:
+  static std::pair<std::size_t, std::size_t> shard_range(std::size_t n, int shards, std::size_t s) {
+    const std::size_t S = static_cast<std::size_t>(shards);
+    return {n * s / S, n * (s + 1) / S};
+  }
+
+  static void copy_values(const nn::HyperNetwork& from, nn::HyperNetwork& to) {
+    auto a = const_cast<nn::HyperNetwork&>(from).parameters();
+    auto b = to.parameters();
+    for (std::size_t k = 0; k < a.size(); ++k) b[k].tensor->value = a[k].tensor->value;
+  }
+
+  // Forward (+ backward into r's grads when `train`) over batch[range]; returns summed stats.
+  BatchLoss run(nn::HyperNetwork& r, const std::vector<const TrainingExample*>& batch,
+                std::pair<std::size_t, std::size_t> range, bool train) const {
+    const auto [lo, hi] = range;
+    const int channels = r.input_channels();
+    Eigen::Index total = 0;
+    std::vector<Eigen::Index> offsets{0};
+    for (std::size_t i = lo; i < hi; ++i) {
+      const TrainingExample& e = *batch[i];
+      CLUTTEREST_CHECK(e.input.rows() == channels && e.input.cols() > 0 && e.input.allFinite(),
+                       "trainer: example input must be " + std::to_string(channels) +
+                           " x N (N > 0), finite");
+      CLUTTEREST_CHECK(e.queries.cols() > 0 && e.labels.size() == e.queries.cols(),
+                       "trainer: example needs queries with one label each");
+      total += e.input.cols();
+      offsets.push_back(total);
+    }
+    nn::Matrix X(channels, total);
+    for (std::size_t i = lo; i < hi; ++i)
+      X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
+    nn::HyperNetworkCache cache;
+    const nn::Matrix params = r.forward(X, offsets, cache);
+    nn::Matrix dparams;
+    if (train) dparams = nn::Matrix::Zero(params.rows(), params.cols());
+    nn::ImplicitCache ic;
+    Eigen::RowVectorXf dlogit;
+    BatchLoss out;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const Eigen::Index b = static_cast<Eigen::Index>(i - lo);
+      const TrainingExample& e = *batch[i];
+      nn::implicit_forward(r.architecture.implicit, params.col(b).data(), e.queries, ic);
+      const auto [l, acc] = detail::bce_on_logits(ic.logit, e.labels, settings.positive_weight,
+                                                  static_cast<double>(batch.size()),
+                                                  train ? &dlogit : nullptr);
+      out.loss += l;
+      out.accuracy += acc;
+      if (train)
+        nn::implicit_backward(r.architecture.implicit, params.col(b).data(), ic, dlogit,
+                              dparams.col(b).data(), nullptr);
+    }
+    if (train) r.backward(cache, dparams);
+    return out;
+  }
+
+  std::vector<nn::Matrix> m_, v_;
+  long t_ = 0;
+  std::vector<nn::HyperNetwork> replicas_;
+};
+
+}  // namespace clutterest
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

@@ -1,0 +1,126 @@
+#include <catch2/catch.hpp>
+
+#include "clutterest/train/trainer.hpp"  // first: see the note in the header
+
+#include <cstdio>
+
+#include "../geometry/test_meshes.hpp"
+#include "clutterest/train/labels.hpp"
+
+using namespace clutterest;
+
+namespace {
+
+nn::HyperNetworkArchitecture tiny_architecture() {
+  nn::HyperNetworkArchitecture a;
+  a.encoder.in_channels = 3;
+  a.encoder.widths = {16, 32};
+  a.trunk = {32};
+  a.implicit.widths = {3, 8, 8, 1};
+  return a;
+}
+
+// Boxes of different sizes: input = surface samples, queries labelled on the true box.
+std::vector<TrainingExample> box_examples(int n) {
+  std::vector<TrainingExample> out;
+  ShapeQuerySettings qs;
+  qs.uniform = 64;
+  qs.near_surface = 64;
+  qs.on_surface = 64;
+  qs.surface_threshold = 0.05f;  // a thick shell keeps the tiny problem learnable
+  qs.volume_min = Vec3::Constant(-0.6f);
+  qs.volume_max = Vec3::Constant(0.6f);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 h(0.2f + 0.05f * float(i % 3), 0.3f - 0.05f * float(i % 2), 0.25f);
+    const TriangleMesh box = test::box_mesh(-h, h);
+    TrainingExample e;
+    e.input = sample_surface(box, 64, 100 + i);
+    const LabeledQueries q = shape_queries(box, Cloud(3, 0), qs, 200 + i);
+    e.queries = q.points;
+    e.labels = q.labels;
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::vector<const TrainingExample*> pointers(const std::vector<TrainingExample>& v) {
+  std::vector<const TrainingExample*> p;
+  for (const auto& e : v) p.push_back(&e);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("a tiny training run on a fixed mini-batch halves the loss") {
+  const auto examples = box_examples(8);
+  const auto batch = pointers(examples);
+  TrainerSettings s;
+  s.adam.lr = 3e-3f;
+  s.shards = 4;
+  HyperTrainer trainer(nn::HyperNetwork(tiny_architecture(), 1), s);
+  const double before = trainer.evaluate(batch).loss;
+  for (int it = 0; it < 150; ++it) trainer.step(batch);
+  const double after = trainer.evaluate(batch).loss;
+  INFO("loss " << before << " -> " << after);
+  CHECK(after < 0.5 * before);
+  CHECK(trainer.steps() == 150);
+}
+
+TEST_CASE("training steps are identical for any thread count") {
+  const auto examples = box_examples(6);
+  const auto batch = pointers(examples);
+  TrainerSettings s;
+  s.adam.lr = 1e-3f;
+  s.shards = 3;
+  s.threads = 1;
+  HyperTrainer a(nn::HyperNetwork(tiny_architecture(), 2), s);
+  s.threads = 2;
+  HyperTrainer b(nn::HyperNetwork(tiny_architecture(), 2), s);
+  for (int it = 0; it < 5; ++it) {
+    const BatchLoss la = a.step(batch), lb = b.step(batch);
+    REQUIRE(la.loss == lb.loss);
+  }
+  const auto pa = a.net.parameters(), pb = b.net.parameters();
+  for (std::size_t k = 0; k < pa.size(); ++k) REQUIRE(pa[k].tensor->value == pb[k].tensor->value);
+}
+
+TEST_CASE("the BCE gradient matches finite differences") {
+  Eigen::RowVectorXf z(4);
+  z << -2.0f, -0.1f, 0.3f, 4.0f;
+  Scalars y(4);
+  y << 0, 1, 0, 1;
+  Eigen::RowVectorXf d;
+  detail::bce_on_logits(z, y, 2.0f, 1.0, &d);
+  for (int i = 0; i < 4; ++i) {
+    Eigen::RowVectorXf a = z, b = z;
+    a[i] += 1e-3f;
+    b[i] -= 1e-3f;
+    const double fd = (detail::bce_on_logits(a, y, 2.0f, 1.0, nullptr).first -
+                       detail::bce_on_logits(b, y, 2.0f, 1.0, nullptr).first) / 2e-3;
+    CHECK(d[i] == Approx(fd).epsilon(1e-2).margin(1e-4));
+  }
+}
+
+TEST_CASE("checkpoints restore the network and Adam exactly") {
+  const auto examples = box_examples(4);
+  const auto batch = pointers(examples);
+  TrainerSettings s;
+  s.adam.lr = 1e-3f;
+  HyperTrainer a(nn::HyperNetwork(tiny_architecture(), 3), s);
+  for (int it = 0; it < 3; ++it) a.step(batch);
+  const std::string path = std::string(CLUTTEREST_BINARY_DIR) + "/trainer_test.ckpt";
+  a.save_checkpoint(path);
+  HyperTrainer b(nn::HyperNetwork(tiny_architecture(), 99), s);
+  b.load_checkpoint(path);
+  CHECK(b.steps() == 3);
+  a.step(batch);
+  b.step(batch);
+  const auto pa = a.net.parameters(), pb = b.net.parameters();
+  for (std::size_t k = 0; k < pa.size(); ++k) REQUIRE(pa[k].tensor->value == pb[k].tensor->value);
+  auto other = tiny_architecture();
+  other.trunk = {16};
+  HyperTrainer c(nn::HyperNetwork(other, 1), s);
+  CHECK_THROWS_AS(c.load_checkpoint(path), Error);
+  CHECK_THROWS_AS(c.load_checkpoint(path + ".missing"), Error);
+  std::remove(path.c_str());
+}
