@@ -45,3 +45,50 @@ inline int model_reader(const std::uint8_t* data, std::size_t size) {
 }
 
 }  // namespace clutterest::fuzz
+
+#include <cstring>
+#include <memory>
+
+#include "clutterest/estimate/scale_estimator.hpp"
+#include "clutterest/estimate/shape_estimator.hpp"
+#include "clutterest/geometry/object_frame.hpp"
+
+namespace clutterest::fuzz {
+
+/// A small random-weight hyper-network (the loader and the weights are not under test here).
+inline std::shared_ptr<const nn::HyperNetwork> fuzz_network(int in_channels) {
+  nn::HyperNetworkArchitecture a;
+  a.encoder.in_channels = in_channels;
+  a.encoder.widths = {16, 16};
+  a.trunk = {16};
+  return std::make_shared<const nn::HyperNetwork>(a, 7);
+}
+
+/// Feeds arbitrary floats (x, y, z triples) to the object frame, the scale estimator and the
+/// shape estimator. Accepting or throwing clutterest::Error are the only allowed outcomes; an
+/// accepted estimate must be finite with uncertainties in [0, 1].
+inline int shape_estimation(const std::uint8_t* data, std::size_t size) {
+  const std::size_t n = size / 12;
+  Cloud partial(3, static_cast<Eigen::Index>(n));
+  if (n > 0) std::memcpy(partial.data(), data, n * 12);
+  static const auto shape_net = fuzz_network(3);
+  ScaleEstimator<> scale_est{HyperSource(shape_net)};
+  ShapeEstimator<> shape_est{HyperSource(shape_net)};
+  scale_est.refiner.settings.proposals = 64;
+  scale_est.refiner.settings.iterations = 3;
+  shape_est.refiner.settings.proposals = 128;
+  shape_est.refiner.settings.iterations = 3;
+  try {
+    const ObjectFrame frame = object_frame(partial);
+    const ScaleEstimate s = scale_est.estimate(partial, frame, 1);
+    if (!s.factors.allFinite() || !(s.uncertainty >= 0.0f && s.uncertainty <= 1.0f)) __builtin_trap();
+    const ShapeEstimate e = shape_est.estimate(partial, frame, s, 2);
+    if (!e.points.allFinite() || e.uncertainty.size() != e.points.cols()) __builtin_trap();
+    for (Eigen::Index i = 0; i < e.uncertainty.size(); ++i)
+      if (!(e.uncertainty[i] >= 0.0f && e.uncertainty[i] <= 1.0f)) __builtin_trap();
+  } catch (const Error&) {
+  }
+  return 0;
+}
+
+}  // namespace clutterest::fuzz
