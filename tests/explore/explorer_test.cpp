@@ -62,8 +62,11 @@ void check_budgets(const ExplorationResult& r, const PushBudget& b) {
 TEST_CASE("explorer on the scripted world stops by the rule and records every step", "[explorer]") {
   ScriptedWorld world = cluster();
   auto ex = make_explorer<UncertaintyGuidedPush>();
-  const ExplorationResult r = ex.run(world);
+  std::vector<int> seen_steps;
+  const ExplorationResult r = ex.run(world, [&](const ExplorationStep& s) { seen_steps.push_back(s.index); });
   CHECK(r.stop == StopReason::all_certain);
+  CHECK(seen_steps.size() == r.steps.size());
+  CHECK(seen_steps.back() == static_cast<int>(r.steps.size()) - 1);
   REQUIRE(r.pushes >= 1);
   CHECK(r.executed == r.pushes);
   REQUIRE(r.steps.size() == static_cast<std::size_t>(r.pushes) + 1);

@@ -114,6 +114,11 @@ inline std::vector<int> match_objects(const HeightMap& prev_map,
   return match;
 }
 
+/// The default per-step callback of InteractiveExplorer::run: does nothing.
+struct NoStepCallback {
+  void operator()(const ExplorationStep&) const {}
+};
+
 template <ShapeEstimatorLike ShapeEst, ScaleEstimatorLike ScaleEst, UncertaintyFusion Fusion,
           InteractionStrategy Strategy, PushChecker Checker = WorkspaceClip>
 struct InteractiveExplorer {
@@ -231,9 +236,11 @@ struct InteractiveExplorer {
     rec.stop = rec.candidates.empty() ? StopReason::no_candidates : StopReason::no_feasible_push;
   }
 
-  /// Runs the loop on `world` until the stop rule (or a budget) ends it.
-  template <World W>
-  ExplorationResult run(W& world) const {
+  /// Runs the loop on `world` until the stop rule (or a budget) ends it. `on_step(step)` is
+  /// called with every recorded step as soon as it is complete (after its push was executed),
+  /// e.g. to write figures or log progress while the loop runs.
+  template <World W, class OnStep = NoStepCallback>
+  ExplorationResult run(W& world, OnStep&& on_step = {}) const {
     settings.budget.validate();
     ExplorationResult result;
     std::vector<int> track_pushes;  // per track id
@@ -279,6 +286,7 @@ struct InteractiveExplorer {
       const StopReason stop = rec.stop;
       result.steps.push_back(std::move(rec));
       prev = &result.steps.back();
+      on_step(result.steps.back());
       if (stop != StopReason::none) {
         result.stop = stop;
         return result;
