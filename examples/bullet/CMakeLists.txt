@@ -1,0 +1,13 @@
+# clutterest_bullet: the Bullet adapter (BulletWorld: table, clutter, top-down camera, UR5 pusher).
+# Bullet is found with CMake's own FindBullet module (no imported target on Debian).
+find_package(Bullet REQUIRED)
+
+add_library(clutterest_bullet STATIC
+  src/bullet_world.cpp
+  src/ur5_arm.cpp)
+target_include_directories(clutterest_bullet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(clutterest_bullet SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+target_link_libraries(clutterest_bullet
+  PUBLIC clutterest::clutterest clutterest_app ${BULLET_LIBRARIES}
+  PRIVATE clutterest_dev)
+target_compile_features(clutterest_bullet PUBLIC cxx_std_20)

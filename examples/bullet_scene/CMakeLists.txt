@@ -1,0 +1,2 @@
+add_executable(bullet_scene main.cpp)
+target_link_libraries(bullet_scene PRIVATE clutterest_bullet clutterest_dev)

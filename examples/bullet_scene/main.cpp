@@ -1,0 +1,95 @@
+// bullet_scene: builds a cluttered scene by seed, renders one frame, executes one push with the
+// simulated UR5 and prints the object poses before and after (a debugging aid).
+//
+//   bullet_scene [--objects N] [--region M] [--seed S] [--push x y z dx dy] [--challenging]
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest_bullet/bullet_world.hpp"
+
+using namespace clutterest;
+using namespace clutterest::bullet;
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void print_poses(const BulletWorld& world, const std::vector<ObjectModel>& models, const SceneReport& scene) {
+  for (int i = 0; i < world.num_objects(); ++i) {
+    const Pose p = world.pose(i);
+    const Vec3 t = p.translation();
+    const float yaw = std::atan2(p.linear()(1, 0), p.linear()(0, 0));
+    std::printf("  %2d %-16s  x %+.3f  y %+.3f  z %.3f  yaw %+.2f  up.z %+.2f%s\n", i,
+                models[static_cast<std::size_t>(scene.model_indices[static_cast<std::size_t>(i)])].name.c_str(),
+                t.x(), t.y(), t.z(), yaw, p.linear()(2, 2), world.off_table(i) ? "  OFF TABLE" : "");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Build a Bullet clutter scene by seed, execute one UR5 push, print poses"};
+  int n = 20;
+  double region = 0.5;
+  std::uint64_t seed = 1;
+  bool challenging = false;
+  std::vector<float> push_args;
+  app.add_option("--objects", n, "number of objects (10 / 15 / 20)");
+  app.add_option("--region", region, "side of the square drop region, metres");
+  app.add_option("--seed", seed, "scene seed");
+  app.add_flag("--challenging", challenging, "20 objects over a 0.25 m region");
+  app.add_option("--push", push_args, "push: x y z dx dy (world, metres); default: at the heap centre")->expected(5);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const std::vector<ObjectModel> models = ycb_catalogue();
+    ClutterSettings clutter = challenging ? ClutterSettings::challenging() : ClutterSettings::with(n, region);
+    BulletWorld world;
+    const SceneReport scene = world.generate(models, clutter, seed);
+    std::printf("scene: %d objects, region %.2f m, seed %llu: %s in %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), "
+                "%d drops unsettled, %d off the table%s%s\n",
+                clutter.num_objects, clutter.region, static_cast<unsigned long long>(seed),
+                scene.settled ? "settled" : "NOT settled", scene.steps,
+                scene.steps * world.settings().physics.time_step, scene.wall_seconds, scene.cpu_seconds, scene.drops_unsettled, scene.objects_off_table,
+                scene.message.empty() ? "" : ": ", scene.message.c_str());
+    print_poses(world, models, scene);
+
+    auto t0 = std::chrono::steady_clock::now();
+    const Observation obs = world.observe();
+    std::printf("observe: %d x %d frame in %.1f ms\n", obs.depth.width, obs.depth.height, ms_since(t0));
+
+    Push push;
+    if (push_args.size() == 5) {
+      push.start = Vec3(push_args[0], push_args[1], push_args[2]);
+      push.direction = Vec3(push_args[3], push_args[4], 0.0f).normalized();
+    } else {
+      // Default: from 0.1 m left of the heap's first object towards it.
+      const std::vector<int> on = world.on_table();
+      const Vec3 c = on.empty() ? Vec3(Vec3::Zero()) : Vec3(world.pose(on.front()).translation());
+      push.start = Vec3(c.x() - 0.1f, c.y(), 0.02f);
+      push.direction = Vec3::UnitX();
+    }
+    const PushOutcome out = world.execute(push);
+    const PushRecord& rec = world.last_push();
+    std::printf("push from (%.3f, %.3f, %.3f) along (%.2f, %.2f): %s%s%s; swept from (%.3f, %.3f) to (%.3f, %.3f), "
+                "%d backoffs, %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), %d off the table\n",
+                push.start.x(), push.start.y(), push.start.z(), push.direction.x(), push.direction.y(),
+                to_string(out.status), out.message.empty() ? "" : ": ", out.message.c_str(), rec.start.x(),
+                rec.start.y(), rec.end.x(), rec.end.y(), rec.backoffs, rec.steps,
+                rec.steps * world.settings().physics.time_step, rec.wall_seconds, rec.cpu_seconds, out.objects_off_table);
+    print_poses(world, models, scene);
+    t0 = std::chrono::steady_clock::now();
+    world.observe();
+    std::printf("observe: %.1f ms\n", ms_since(t0));
+  } catch (const Error& e) {
+    std::fprintf(stderr, "bullet_scene: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,228 @@
+#include "clutterest_bullet/bullet_world.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest/objects/primitives.hpp"
+
+using namespace clutterest;
+using namespace clutterest::bullet;
+
+namespace {
+
+ObjectModel box_model(const Vec3& size, float mass) {
+  ObjectModel o;
+  o.name = "box";
+  o.category = "box";
+  o.mesh = make_box(size);
+  o.mass = mass;
+  o.convex_parts = {o.mesh};
+  return o;
+}
+
+// The catalogue's smaller objects, concave ones (mug, bowl) included.
+std::vector<ObjectModel> small_set() {
+  const std::vector<ObjectModel> all = ycb_catalogue();
+  std::vector<ObjectModel> out;
+  for (const char* name : {"tuna_fish_can", "gelatin_box", "apple", "mug", "foam_brick", "bowl"}) {
+    out.push_back(find_object(all, name));
+  }
+  return out;
+}
+
+BulletWorld::Settings no_arm() {
+  BulletWorld::Settings s;
+  s.with_arm = false;
+  return s;
+}
+
+bool same_bits(const Pose& a, const Pose& b) { return std::memcmp(a.data(), b.data(), sizeof(float) * 16) == 0; }
+
+}  // namespace
+
+TEST_CASE("BulletWorld: a box dropped on the table comes to rest on it", "[bullet][world]") {
+  BulletWorld world(no_arm());
+  const ObjectModel box = box_model(Vec3(0.1f, 0.08f, 0.06f), 0.3f);
+  world.add_object(box, pose_from_xyz_yaw(Vec3(0.1f, -0.05f, 0.05f), 0.3f));
+  const SettleReport r = world.settle(600);
+  CHECK(r.settled);
+  const Pose p = world.pose(0);
+  // Resting on its 0.06 m face: centre 0.03 m above the table (+ the 1 mm collision margin).
+  CHECK(p.translation().z() == Approx(0.03f).margin(0.003f));
+  CHECK(p.translation().x() == Approx(0.1f).margin(0.01f));
+  CHECK(p.linear().col(2).z() == Approx(1.0f).margin(1e-3f));
+  CHECK_FALSE(world.off_table(0));
+}
+
+TEST_CASE("BulletWorld: objects outside the workspace are marked off the table", "[bullet][world]") {
+  BulletWorld world(no_arm());
+  const ObjectModel box = box_model(Vec3(0.05f, 0.05f, 0.05f), 0.1f);
+  world.add_object(box, pose_from_xyz_yaw(Vec3(0.0f, 0.0f, 0.03f), 0.0f));
+  world.add_object(box, pose_from_xyz_yaw(Vec3(0.7f, 0.0f, 0.03f), 0.0f));  // beyond the edge
+  world.settle(120);
+  CHECK_FALSE(world.off_table(0));
+  CHECK(world.off_table(1));
+  CHECK(world.num_off_table() == 1);
+  CHECK(world.on_table() == std::vector<int>{0});
+}
+
+TEST_CASE("BulletWorld: camera depth of a box at a known pose is analytic to 1 mm", "[bullet][world][camera]") {
+  BulletWorld world(no_arm());
+  const ObjectModel box = box_model(Vec3(0.10f, 0.08f, 0.06f), 0.3f);
+  world.add_object(box, pose_from_xyz_yaw(Vec3(0.05f, 0.02f, 0.03f), 0.0f));
+  const Observation obs = world.observe();
+  const Camera& cam = obs.camera;
+  REQUIRE(obs.depth.width == cam.intrinsics.width);
+  // The box top (z = 0.06) seen from the camera 1 m above the table: depth 0.94 m.
+  const Vec3 top_centre = cam.camera_to_world.inverse(Eigen::Isometry) * Vec3(0.05f, 0.02f, 0.06f);
+  const Vec3 px = cam.project(top_centre);
+  const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+  CHECK(obs.depth(u, v) == Approx(0.94f).margin(1e-3f));
+  CHECK(obs.mask(u, v) == 1);
+  // A table pixel: depth 1.0, background id 0.
+  const Vec3 t = cam.project(cam.camera_to_world.inverse(Eigen::Isometry) * Vec3(-0.3f, -0.3f, 0.0f));
+  CHECK(obs.depth(static_cast<int>(t.x()), static_cast<int>(t.y())) == Approx(1.0f).margin(1e-3f));
+  CHECK(obs.mask(static_cast<int>(t.x()), static_cast<int>(t.y())) == 0);
+  // Every box pixel lies on the top face.
+  int n = 0;
+  for (int vv = 0; vv < obs.depth.height; ++vv)
+    for (int uu = 0; uu < obs.depth.width; ++uu)
+      if (obs.mask(uu, vv) == 1) {
+        ++n;
+        REQUIRE(obs.depth(uu, vv) == Approx(0.94f).margin(1e-3f));
+      }
+  // 0.10 x 0.08 m at 600 / 0.94 px per metre.
+  const double expected = (0.10 * 600 / 0.94) * (0.08 * 600 / 0.94);
+  CHECK(n == Approx(expected).epsilon(0.05));
+}
+
+TEST_CASE("BulletWorld: masks separate two touching boxes", "[bullet][world][camera]") {
+  BulletWorld world(no_arm());
+  const ObjectModel box = box_model(Vec3(0.06f, 0.06f, 0.04f), 0.2f);
+  world.add_object(box, pose_from_xyz_yaw(Vec3(-0.03f, 0.0f, 0.02f), 0.0f));
+  world.add_object(box, pose_from_xyz_yaw(Vec3(0.03f, 0.0f, 0.02f), 0.0f));
+  const Observation obs = world.observe();
+  int n1 = 0, n2 = 0;
+  for (int v = 0; v < obs.mask.height; ++v)
+    for (int u = 0; u < obs.mask.width; ++u) {
+      const auto id = obs.mask(u, v);
+      if (id == 0) continue;
+      const Vec3 p = obs.camera.camera_to_world * obs.camera.unproject(float(u), float(v), obs.depth(u, v));
+      // id 1 left of the seam x = 0, id 2 right of it (to within a pixel, 1.6 mm).
+      if (id == 1) {
+        ++n1;
+        REQUIRE(p.x() < 0.002f);
+      } else {
+        ++n2;
+        REQUIRE(id == 2);
+        REQUIRE(p.x() > -0.002f);
+      }
+    }
+  CHECK(n1 > 1000);
+  CHECK(n2 == Approx(n1).epsilon(0.05));
+}
+
+TEST_CASE("BulletWorld: depth noise is seeded", "[bullet][world][camera]") {
+  BulletWorld::Settings s = no_arm();
+  s.depth_noise = 0.002f;
+  s.noise_seed = 7;
+  BulletWorld a(s), b(s);
+  const Observation oa = a.observe(), ob = b.observe();
+  CHECK(oa.depth.data == ob.depth.data);
+  double sum = 0, sum2 = 0;
+  for (float d : oa.depth.data) {
+    if (d <= 0) continue;
+    sum += d - 1.0;
+    sum2 += (d - 1.0) * (d - 1.0);
+  }
+  const double n = static_cast<double>(std::count_if(oa.depth.data.begin(), oa.depth.data.end(), [](float d) { return d > 0; }));
+  CHECK(std::abs(sum / n) < 1e-4);
+  CHECK(std::sqrt(sum2 / n) == Approx(0.002).epsilon(0.05));
+  CHECK(a.observe().depth.data != oa.depth.data);  // the next frame draws new noise
+}
+
+TEST_CASE("BulletWorld: the same seed gives the same scene, bit for bit", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  ClutterSettings c = ClutterSettings::with(6, 0.25);
+  c.max_steps_per_drop = 60;  // short: determinism does not need a settled heap
+  c.max_final_steps = 60;
+  BulletWorld a(no_arm()), b(no_arm());
+  const SceneReport ra = a.generate(models, c, 42);
+  const SceneReport rb = b.generate(models, c, 42);
+  REQUIRE(a.num_objects() == 6);
+  CHECK(ra.model_indices == rb.model_indices);
+  CHECK(ra.steps == rb.steps);
+  for (int i = 0; i < 6; ++i) CHECK(same_bits(a.pose(i), b.pose(i)));
+  // Regenerating in the same world reproduces it too.
+  a.generate(models, c, 42);
+  for (int i = 0; i < 6; ++i) CHECK(same_bits(a.pose(i), b.pose(i)));
+  // Another seed, another scene.
+  b.generate(models, c, 43);
+  bool differ = false;
+  for (int i = 0; i < 6; ++i) differ = differ || !same_bits(a.pose(i), b.pose(i));
+  CHECK(differ);
+}
+
+TEST_CASE("BulletWorld: a settled heap is at rest on the table", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  BulletWorld world(no_arm());
+  const SceneReport r = world.generate(models, ClutterSettings::with(6, 0.25), 3);
+  CHECK(r.settled);
+  CHECK(r.message.empty());
+  // Every model used before repeats.
+  std::set<int> first(r.model_indices.begin(), r.model_indices.begin() + 6);
+  CHECK(first.size() == 6);
+  for (int i : world.on_table()) {
+    const Pose p = world.pose(i);
+    CHECK(std::abs(p.translation().x()) < 0.5f);
+    CHECK(p.translation().z() > 0.0f);
+    CHECK(p.translation().z() < 0.3f);
+  }
+  // Ground-truth meshes sit on or above the table.
+  for (int i : world.on_table()) CHECK(world.world_mesh(i).vertices.row(2).minCoeff() > -0.003f);
+  // Settling reports the step limit instead of failing.
+  const SceneReport tight = world.generate(models, [] {
+    ClutterSettings c = ClutterSettings::with(4, 0.25);
+    c.max_steps_per_drop = 2;
+    c.max_final_steps = 3;
+    return c;
+  }(), 3);
+  CHECK_FALSE(tight.settled);
+  CHECK_FALSE(tight.message.empty());
+}
+
+TEST_CASE("BulletWorld: bad input is rejected with clear errors", "[bullet][world]") {
+  BulletWorld world(no_arm());
+  ObjectModel empty;
+  empty.name = "nothing";
+  CHECK_THROWS_WITH(world.add_object(empty, Pose::Identity()), Catch::Contains("nothing"));
+  CHECK_THROWS_AS(world.generate({}, ClutterSettings{}, 1), Error);
+  ClutterSettings bad;
+  bad.num_objects = 0;
+  CHECK_THROWS_AS(world.generate(small_set(), bad, 1), Error);
+  Push p;
+  p.direction = Vec3(1, 1, 0);  // not unit
+  CHECK_THROWS_AS(world.execute(p), Error);
+  p.direction = Vec3::UnitX();
+  CHECK(world.execute(p).status == PushStatus::rejected);  // no arm
+}
+
+TEST_CASE("BulletWorld: concave objects collide as their convex parts, not their hull", "[bullet][world]") {
+  const std::vector<ObjectModel> all = ycb_catalogue();
+  const ObjectModel& bowl = find_object(all, "bowl");
+  const ObjectModel& orange = find_object(all, "orange");
+  REQUIRE(bowl.convex_parts.size() > 1);
+  BulletWorld world(no_arm());
+  const float bowl_h = bounds(bowl.mesh).sizes().z();
+  world.add_object(bowl, pose_from_xyz_yaw(Vec3(0, 0, 0.5f * bowl_h + 0.001f), 0.0f));
+  world.add_object(orange, pose_from_xyz_yaw(Vec3(0, 0, bowl_h + 0.05f), 0.0f));
+  world.settle(480);
+  // Inside the bowl the orange's centre is well below rim + radius (where a hull would hold it).
+  const float r = 0.5f * bounds(orange.mesh).sizes().z();
+  CHECK(world.pose(1).translation().z() < bowl_h + r - 0.015f);
+  CHECK(world.pose(1).translation().head<2>().norm() < 0.03f);
+}
