@@ -55,14 +55,18 @@ TEST_CASE("map figures of a scripted scene", "[map]") {
   const PushContext ctx{est, hm, um, counts, 0, PushBudget{}, 0};
   const auto cand = ex.strategy.candidates(ctx);
   REQUIRE(!cand.empty());
-  const FeasibilityResult r = ex.checker.check(cand[0], ctx);
+  // The first candidate the checker accepts (as the explorer does).
+  FeasibilityResult r;
+  std::size_t chosen = 0;
+  for (; chosen < cand.size() && !r.feasible; ++chosen) r = ex.checker.check(cand[chosen], ctx);
   REQUIRE(r.feasible);
+  --chosen;
   const std::string dir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/figures";
   std::filesystem::create_directories(dir);
   write_png_rgb(dir + "/height.png", render_height_map(hm));
   write_png_rgb(dir + "/instance.png", render_instance_map(hm.instance));
   ColorImage u = render_uncertainty_map(um, &r.push);
-  draw_push(u, um.grid, cand[0], {120, 120, 255});  // the unshifted candidate, blue
+  draw_push(u, um.grid, cand[chosen], {120, 120, 255});  // the unshifted candidate, blue
   draw_push(u, um.grid, r.push);
   write_png_rgb(dir + "/uncertainty.png", u);
   // The arrow starts at the push start pixel.

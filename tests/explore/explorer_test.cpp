@@ -29,11 +29,16 @@ struct CentreFieldShape {
 };
 static_assert(ShapeEstimatorLike<CentreFieldShape>);
 
+// A coarser camera and map than the defaults keep the test fast under the sanitizers:
+// 320 x 320 pixels (3.3 mm at the table) onto a 250 x 250 map of 4 mm.
 ScriptedWorld cluster() {
-  return ScriptedWorld({ScriptedObject::box({-0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}),
-                        ScriptedObject::box({0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}, 0.3f),
-                        ScriptedObject::cylinder({0.0f, 0.08f}, 0.05f, 0.06f)});
+  ScriptedWorld w({ScriptedObject::box({-0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}),
+                   ScriptedObject::box({0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}, 0.3f),
+                   ScriptedObject::cylinder({0.0f, 0.08f}, 0.05f, 0.06f)});
+  w.settings.camera.intrinsics = {320, 320, 300.0f, 300.0f, 159.5f, 159.5f};
+  return w;
 }
+constexpr int kMapPixels = 250;
 
 template <class Strategy>
 using Explorer = InteractiveExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, Strategy,
@@ -44,6 +49,8 @@ Explorer<Strategy> make_explorer() {
   Explorer<Strategy> e;
   e.fusion.settings.lambda = 1.0f;  // fused = the field
   e.scale.settings.uncertainty = 0.0f;
+  e.settings.map.grid.width = e.settings.map.grid.height = kMapPixels;
+  e.settings.map.grid.resolution = 0.004f;
   return e;
 }
 
@@ -77,8 +84,8 @@ TEST_CASE("explorer on the scripted world stops by the rule and records every st
     REQUIRE(s.estimates.size() == 3);
     CHECK(s.object_uncertainty.size() == 3);
     CHECK(s.tracks.size() == 3);
-    CHECK(s.heights.height.width == 500);
-    CHECK(s.uncertainty.uncertainty.width == 500);
+    CHECK(s.heights.height.width == kMapPixels);
+    CHECK(s.uncertainty.uncertainty.width == kMapPixels);
     for (const auto& e : s.estimates) CHECK(e.fused.size() == e.shape.points.cols());
     const bool last = k + 1 == r.steps.size();
     CHECK(s.push.has_value() == !last);

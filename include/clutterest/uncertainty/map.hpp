@@ -117,12 +117,13 @@ struct UncertaintyMap {
 
 /// Builds the height map from an observation and the uncertainty map from fused estimates.
 ///
-/// The unseen-pixel rule (DESIGN.md section 1, step 5): a footprint pixel of object k counts as
-/// seen when the observed instance map shows object k there; at every other footprint pixel
+/// The unseen-pixel rule (DESIGN.md section 1, step 5): a completed point of object k counts as
+/// seen when the observed instance map shows object k at the point's pixel; every other point
 /// (hidden under or behind another object, outside the camera's view, or where the camera saw
-/// the table although the completion claims the object) the fused value u is raised to
+/// the table although the completion claims the object) has its fused value u raised to
 ///   u' = 1 - (1 - u) * (1 - unseen_raise)          (unseen_raise = 0.5 by default),
-/// i.e. halfway to 1. Why this rule: it keeps u' in [0, 1] without clamping (an additive bonus
+/// i.e. halfway to 1, before it is splatted (so the splat ring around a seen object does not
+/// count as unseen). ObjectFootprint::seen marks the pixels where the camera saw the object. Why this rule: it keeps u' in [0, 1] without clamping (an additive bonus
 /// would saturate and flatten the map), it is monotone (the estimator's ordering inside the unseen
 /// region survives, so Eq. (9)'s max -> min direction still means something there), and it makes
 /// an unseen pixel never less uncertain than a seen one of the same fused value.
@@ -213,6 +214,7 @@ struct MapBuilder {
     const float keep = 1.0f - settings.unseen_raise;
     for (std::size_t k = 0; k < estimates.size(); ++k) {
       const ObjectEstimate& e = estimates[k];
+      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
       CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
                        "MapBuilder::uncertainty: object " + std::to_string(k) + " has " +
                            std::to_string(e.shape.points.cols()) + " points but " +
@@ -224,11 +226,15 @@ struct MapBuilder {
         if (!p.allFinite() || !std::isfinite(f)) continue;
         int u0 = 0, v0 = 0;
         if (!g.pixel(p.x(), p.y(), u0, v0)) continue;
+        // The unseen-pixel rule is judged at the point's own pixel, then the value is splatted:
+        // the splat ring must not turn into "unseen" table pixels.
+        const float c = std::clamp(f, 0.0f, 1.0f);
+        const float val = observed.instance(u0, v0) == label ? c : 1.0f - (1.0f - c) * keep;
         for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v) {
           for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) {
             float& s = scratch(u, v);
             if (s < 0.0f) touched.push_back(v * g.width + u);
-            s = std::max(s, std::clamp(f, 0.0f, 1.0f));
+            s = std::max(s, val);
           }
         }
       }
@@ -237,13 +243,12 @@ struct MapBuilder {
       fp.pixels = touched;
       fp.uncertainty.resize(touched.size());
       fp.seen.resize(touched.size());
-      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
       double sum = 0.0;
       for (std::size_t j = 0; j < touched.size(); ++j) {
         const int idx = touched[j];
         float& s = scratch.data[static_cast<std::size_t>(idx)];
         const bool seen = observed.instance.data[static_cast<std::size_t>(idx)] == label;
-        const float u = seen ? s : 1.0f - (1.0f - s) * keep;  // the unseen-pixel rule
+        const float u = s;
         s = -1.0f;
         fp.uncertainty[j] = u;
         fp.seen[j] = seen ? 1 : 0;
