@@ -27,6 +27,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+std::string metres(double v) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << v << " m";
+  return s.str();
+}
+
 std::string fmt(const Eigen::Vector3d& p) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
@@ -544,7 +552,7 @@ struct BulletWorld::Impl {
     const double err = (tip_world() - tip).norm();
     if (err > a.max_tracking_error) {
       r.ok = false;
-      r.message = std::string(what) + ": tool tip " + std::to_string(err) + " m from its target " + fmt(tip);
+      r.message = std::string(what) + ": tool tip " + metres(err) + " from its target " + fmt(tip);
     }
     return r;
   }
@@ -794,8 +802,8 @@ struct BulletWorld::Impl {
       move_home();
       settle(a.settle_after_push_steps);
       out.objects_off_table = count_off() - off_before;
-      return finish(PushStatus::collision, "descent blocked within " + std::to_string(a.max_backoff) +
-                                               " m behind the start: " + why);
+      return finish(PushStatus::collision, "descent blocked within " + metres(a.max_backoff) +
+                                               " behind the start: " + why);
     }
     last.start = start.cast<float>();
     // 3. Sweep along the push direction (seed Sec. III-D: parallel to the table).
@@ -812,7 +820,7 @@ struct BulletWorld::Impl {
     if (!home_ok) return finish(PushStatus::failed, "the arm did not return home");
     std::string msg;
     if (last.backoffs > 0) {
-      msg = "started " + std::to_string(last.backoffs * a.backoff_step) + " m behind the requested start";
+      msg = "started " + metres(last.backoffs * a.backoff_step) + " behind the requested start";
     }
     return finish(PushStatus::executed, msg);
   }
@@ -924,7 +932,7 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
   const SettleReport fin = impl_->settle(clutter.max_final_steps);
   rep.steps += fin.steps;
   rep.settled = fin.settled;
-  rep.objects_off_table = impl_->remove_outside();
+  impl_->remove_outside();
   rep.objects_off_table = impl_->count_off();
   if (!rep.settled) {
     rep.message = "the heap did not come to rest within " + std::to_string(clutter.max_final_steps) + " steps";
