@@ -1,0 +1,128 @@
+// run_experiment: the seed's evaluation (Sec. IV, Tables I-II, Fig. 7 and 9) in the Bullet world.
+// Random clutter at easy / normal / hard (10 / 15 / 20 objects) and challenging scenes (20 objects
+// over a narrow drop region); Baseline (no push), RandomPush, UncertaintyGuidedPush and
+// ExposurePush, each at every stop-rule threshold, on the same scenes and seeds.
+//
+//   run_experiment [--scenes 10] [--difficulty easy,normal,hard,challenging]
+//                  [--methods baseline,random,guided,exposure] [--thresholds 0.15,0.2,0.25]
+//                  [--seed 1] [--threads 2] [--objects DIR] [--out DIR]
+//                  [--estimator prism|learned] [--model FILE] [--shard i/n]
+//   run_experiment merge --out DIR [--from DIR ...]
+//
+// Every finished episode is written at once (atomically) under DIR/episodes/ and a rerun skips
+// it. An unsharded run ends with the report (results.json, scenes.csv, objects.csv,
+// tradeoff.csv, tables.md, plots/*.png); sharded runs (--shard i/n, e.g. a Slurm array or GNU
+// parallel, all with the same options) are joined by `merge`.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "clutterest_app/cli.hpp"
+#include "clutterest_app/default_model.hpp"
+#include "report.hpp"
+#include "sweep.hpp"
+
+using namespace clutterest_experiment;
+
+namespace {
+
+void parse_shard(const std::string& s, SweepSettings& st) {
+  const auto slash = s.find('/');
+  CLUTTEREST_CHECK(slash != std::string::npos, "--shard must be i/n (e.g. 0/4), got '" + s + "'");
+  try {
+    st.shard_index = std::stoi(s.substr(0, slash));
+    st.shard_count = std::stoi(s.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw clutterest::Error("--shard must be i/n with integers, got '" + s + "'");
+  }
+}
+
+std::vector<float> parse_thresholds(const std::string& s) {
+  std::vector<float> t;
+  for (const auto& p : split_list(s)) {
+    try {
+      t.push_back(std::stof(p));
+    } catch (const std::exception&) {
+      throw clutterest::Error("--thresholds: '" + p + "' is not a number");
+    }
+  }
+  return t;
+}
+
+void print_report(const Report& rep, const std::string& out) {
+  for (const auto& w : rep.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::printf("%s", rep.markdown.c_str());
+  std::printf("wrote %s/results.json, scenes.csv, objects.csv, tradeoff.csv, tables.md", out.c_str());
+  for (const auto& p : rep.pngs) std::printf(", %s", p.c_str());
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return clutterest_app::run_main(argc, argv, [](int argc, char** argv) {
+    CLI::App app{"Reproduce the seed's Tables I-II and Fig. 7/9 in the Bullet world"};
+    SweepSettings s;
+    std::string difficulty = "easy,normal,hard,challenging", methods = "baseline,random,guided,exposure";
+    std::string thresholds = "0.15,0.2,0.25", shard;
+    bool no_progress = false, no_plots = false;
+    app.add_option("--scenes", s.scenes, "scenes per difficulty")->capture_default_str();
+    app.add_option("--difficulty", difficulty, "any of easy,normal,hard,challenging")->capture_default_str();
+    app.add_option("--methods", methods, "any of baseline,random,guided,exposure")->capture_default_str();
+    app.add_option("--thresholds", thresholds, "stop-rule uncertainty thresholds")->capture_default_str();
+    app.add_option("--seed", s.seed, "sweep seed (scene seeds derive from it)")->capture_default_str();
+    app.add_option("--threads", s.threads, "episodes in parallel (0 = all cores)")->capture_default_str();
+    app.add_option("--objects", s.objects_dir, "directory of .obj objects instead of the YCB catalogue");
+    app.add_option("--out", s.out, "output directory")->capture_default_str();
+    app.add_option("--estimator", s.estimator, "prism (classical) or learned (the model file)")->capture_default_str();
+    app.add_option("--model", s.model, "model file for --estimator learned (default: models/default.clt)");
+    app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")->capture_default_str();
+    app.add_option("--shard", shard, "run shard i of n (0-based), e.g. 0/4; join with `merge`");
+    app.add_option("--total", s.total, "total push budget per scene")->capture_default_str();
+    app.add_option("--per-object", s.per_object, "push budget per object")->capture_default_str();
+    app.add_option("--num-objects", s.num_objects, "override the difficulty's object count (0 = keep)");
+    bool no_reuse = false;
+    app.add_flag("--no-reuse", no_reuse, "re-estimate objects whose partial cloud did not change");
+    app.add_flag("--no-progress", no_progress, "no progress bar");
+    app.add_flag("--no-plots", no_plots, "skip gnuplot");
+
+    CLI::App* merge = app.add_subcommand("merge", "join the episodes of shard runs and write the report");
+    std::vector<std::string> from;
+    merge->add_option("--from", from, "sweep output directories to join (default: --out itself)");
+    app.parse(argc, argv);
+
+    s.difficulties = split_list(difficulty);
+    s.methods = split_list(methods);
+    s.thresholds = parse_thresholds(thresholds);
+    s.progress = !no_progress;
+    s.reuse_estimates = !no_reuse;
+    if (!shard.empty()) parse_shard(shard, s);
+
+    if (merge->parsed()) {
+      if (from.empty()) from.push_back(s.out);
+      const SweepData d = load_sweep(from, s.out);
+      CLUTTEREST_CHECK(!d.episodes.empty(), "merge: no episodes found under " + from.front() + "/episodes");
+      const Report rep = write_report(s.out, d, s.methods, !no_plots);
+      print_report(rep, s.out);
+      return 0;
+    }
+
+    if (s.estimator == "learned" && s.model.empty()) s.model = clutterest_app::find_default_model(argv[0]);
+    const RunSummary sum = run_sweep(s);
+    std::fprintf(stderr, "%zu episodes in this %s: %zu already done, %zu run in %.1f s\n", sum.items,
+                 s.shard_count > 1 ? "shard" : "sweep", sum.skipped, sum.ran, sum.wall_seconds);
+    if (s.shard_count > 1) {
+      std::fprintf(stderr, "shard %d/%d done; when every shard is done: run_experiment merge --out %s\n",
+                   s.shard_index, s.shard_count, s.out.c_str());
+      return 0;
+    }
+    const SweepData d = load_sweep({s.out});
+    const Report rep = write_report(s.out, d, s.methods, !no_plots);
+    print_report(rep, s.out);
+    return 0;
+  });
+}

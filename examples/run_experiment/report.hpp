@@ -1,0 +1,628 @@
+#pragma once
+// Aggregation and reports of a sweep (sweep.hpp): results.json (one row per difficulty, method and
+// threshold), CSV per scene and method, per object, the accuracy-efficiency trade-off, a markdown
+// table in the layout of the seed's Tables I and II, and gnuplot figures (Fig. 7: CD and better
+// rate by difficulty; Fig. 9: per challenging scene; CD against motions).
+//
+// Statistics (seed Sec. IV): per row, pooled over the evaluated objects of all its scenes
+//   cd_mean     mean Chamfer distance (m) after the interactions (the stop step)
+//   cd_sq_mean  mean of the squared-distance Chamfer variant (m^2)
+//   better_rate share of objects whose CD dropped (after < before), Eq. (10)
+//   motions     mean pushes per scene
+// Baseline is step 0 (no push): after = before, better rate 0, 0 motions.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "clutterest_app/atomic_file.hpp"
+#include "clutterest_app/json.hpp"
+#include "episode.hpp"
+#include "sweep.hpp"
+
+namespace clutterest_experiment {
+
+/// All episodes of a sweep, by difficulty and scene.
+struct SweepData {
+  json config;                          ///< config.json of the (first) source directory
+  std::vector<float> thresholds;
+  std::string key;
+  /// [difficulty][scene][method or method_tX] -> episode
+  std::map<std::string, std::map<int, std::map<std::string, EpisodeFile>>> episodes;
+  std::vector<std::string> warnings;
+};
+
+inline std::string record_name(const EpisodeFile& f) {
+  if (f.record.rule != ThresholdRule::dependent) return f.record.method;
+  char t[32];
+  std::snprintf(t, sizeof t, "_t%.4f", static_cast<double>(f.record.threshold));
+  return f.record.method + t;
+}
+
+/// Reads the episodes under each directory's episodes/ (all must share the run key). When `into`
+/// is not empty, files not yet there are copied into <into>/episodes (the merge step).
+inline SweepData load_sweep(const std::vector<std::string>& dirs, const std::string& into = "") {
+  CLUTTEREST_CHECK(!dirs.empty(), "merge: no input directory");
+  SweepData d;
+  for (const std::string& dir : dirs) {
+    const fs::path cfg_path = fs::path(dir) / "config.json";
+    CLUTTEREST_CHECK(fs::is_regular_file(cfg_path), "'" + dir + "' has no config.json (not a sweep output)");
+    const json cfg = clutterest_app::read_json_file(cfg_path.string());
+    const std::string key = cfg.value("key", "");
+    if (d.key.empty()) {
+      d.key = key;
+      d.config = cfg;
+      d.thresholds = cfg.at("thresholds").get<std::vector<float>>();
+      if (!into.empty() && !fs::exists(fs::path(into) / "config.json")) {
+        fs::create_directories(into);
+        clutterest_app::write_text_atomic((fs::path(into) / "config.json").string(), cfg.dump(2) + "\n");
+      }
+    }
+    CLUTTEREST_CHECK(key == d.key, "'" + dir + "' was run with another configuration (key " + key +
+                                       ", expected " + d.key + ")");
+    CLUTTEREST_CHECK(cfg.at("thresholds").get<std::vector<float>>() == d.thresholds,
+                     "'" + dir + "' has other thresholds than the first directory");
+    const fs::path root = fs::path(dir) / "episodes";
+    if (!fs::is_directory(root)) continue;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+      if (e.is_regular_file() && e.path().extension() == ".json" && e.path().filename().string()[0] != '.')
+        files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& p : files) {
+      EpisodeFile f = read_episode(p.string());
+      CLUTTEREST_CHECK(f.key == d.key, "episode '" + p.string() + "' has run key " + f.key +
+                                           ", the sweep's is " + d.key);
+      if (!into.empty()) {
+        const fs::path target = fs::path(into) / fs::relative(p, dir);
+        if (!fs::exists(target) || !fs::equivalent(target, p)) {
+          fs::create_directories(target.parent_path());
+          std::ifstream in(p, std::ios::binary);
+          std::stringstream ss;
+          ss << in.rdbuf();
+          clutterest_app::write_text_atomic(target.string(), ss.str());
+        }
+      }
+      const std::string name = record_name(f);
+      d.episodes[f.difficulty][f.scene][name] = std::move(f);
+    }
+  }
+  // Consistency: every method of a scene starts from the same step 0.
+  for (const auto& [diff, scenes] : d.episodes) {
+    for (const auto& [scene, methods] : scenes) {
+      const EpisodeFile* ref = nullptr;
+      for (const auto& [name, f] : methods) {
+        if (!ref) {
+          ref = &f;
+          continue;
+        }
+        const auto& a = ref->record.steps.front().objects;
+        const auto& b = f.record.steps.front().objects;
+        bool same = a.size() == b.size() && ref->record.evaluated == f.record.evaluated;
+        for (std::size_t k = 0; same && k < a.size(); ++k)
+          same = (std::isnan(a[k].cd) && std::isnan(b[k].cd)) || a[k].cd == b[k].cd;
+        if (!same)
+          d.warnings.push_back(diff + " scene " + std::to_string(scene) + ": step 0 of '" + name +
+                               "' differs from '" + ref->record.method + "' (non-deterministic world?)");
+      }
+    }
+  }
+  return d;
+}
+
+/// The baseline episode of a scene: its own, or any method's (step 0 is shared).
+inline const EpisodeRecord* baseline_of(const std::map<std::string, EpisodeFile>& methods) {
+  const auto it = methods.find("baseline");
+  if (it != methods.end()) return &it->second.record;
+  return methods.empty() ? nullptr : &methods.begin()->second.record;
+}
+
+/// One method's episode of a scene at a threshold (nullptr when not run).
+inline const EpisodeRecord* record_of(const std::map<std::string, EpisodeFile>& methods,
+                                      const std::string& method, float threshold) {
+  if (method == "baseline") return baseline_of(methods);
+  const auto it = methods.find(method);
+  if (it != methods.end()) return &it->second.record;
+  for (const auto& [name, f] : methods)
+    if (f.record.method == method && f.record.threshold == threshold) return &f.record;
+  return nullptr;
+}
+
+/// The outcome of `method` on a scene at `threshold` and `total` (Baseline: no push).
+inline Outcome scene_outcome(const EpisodeRecord& rec, const std::string& method, float threshold, int total) {
+  if (method == "baseline") {
+    Outcome o = outcome_at(rec, rec.threshold, 0);
+    return o;
+  }
+  return outcome_at(rec, threshold, std::min(total, rec.total));
+}
+
+/// Pooled statistics of several scene outcomes.
+struct Stats {
+  int scenes = 0;
+  std::size_t objects = 0;
+  double cd_before = 0.0, cd = 0.0, cd_sq = 0.0, better = 0.0, motions = 0.0, executed = 0.0;
+  int off_table = 0;
+
+  void add(const Outcome& o) {
+    ++scenes;
+    for (std::size_t i = 0; i < o.after.size(); ++i) {
+      cd_before += o.before[i];
+      cd += o.after[i];
+      cd_sq += o.after_sq[i];
+      better += o.after[i] < o.before[i] ? 1.0 : 0.0;
+    }
+    objects += o.after.size();
+    motions += o.motions;
+    executed += o.executed;
+    off_table += o.off_table;
+  }
+  double n() const { return objects ? static_cast<double>(objects) : std::nan(""); }
+  double cd_mean() const { return cd / n(); }
+  double cd_sq_mean() const { return cd_sq / n(); }
+  double cd_before_mean() const { return cd_before / n(); }
+  double better_rate() const { return better / n(); }
+  double motions_mean() const { return scenes ? motions / scenes : std::nan(""); }
+  double executed_mean() const { return scenes ? executed / scenes : std::nan(""); }
+};
+
+struct Row {
+  std::string difficulty, method;
+  float threshold = 0.0f;
+  Stats stats;
+};
+
+/// Methods present in the data, in the canonical order (baseline first when any episode exists).
+inline std::vector<std::string> methods_in(const SweepData& d, const std::vector<std::string>& wanted) {
+  std::set<std::string> present;
+  for (const auto& [diff, scenes] : d.episodes)
+    for (const auto& [scene, methods] : scenes)
+      for (const auto& [name, f] : methods) present.insert(f.record.method);
+  std::vector<std::string> out;
+  for (const auto& m : all_methods()) {
+    if (std::find(wanted.begin(), wanted.end(), m) == wanted.end()) continue;
+    if (m == "baseline" ? !present.empty() : present.count(m) > 0) out.push_back(m);
+  }
+  return out;
+}
+
+inline std::vector<std::string> difficulties_in(const SweepData& d) {
+  std::vector<std::string> out;
+  for (const auto& x : all_difficulties())
+    if (d.episodes.count(x)) out.push_back(x);
+  return out;
+}
+
+/// One row per (difficulty, method, threshold).
+inline std::vector<Row> aggregate(const SweepData& d, const std::vector<std::string>& methods, int total) {
+  std::vector<Row> rows;
+  for (const auto& diff : difficulties_in(d)) {
+    const auto& scenes = d.episodes.at(diff);
+    for (const auto& m : methods) {
+      for (float t : d.thresholds) {
+        Row r{diff, m, t, {}};
+        for (const auto& [scene, eps] : scenes) {
+          const EpisodeRecord* rec = record_of(eps, m, t);
+          if (rec) r.stats.add(scene_outcome(*rec, m, t, total));
+        }
+        if (r.stats.scenes > 0) rows.push_back(r);
+      }
+    }
+  }
+  return rows;
+}
+
+inline json rows_json(const std::vector<Row>& rows) {
+  json a = json::array();
+  for (const Row& r : rows) {
+    const Stats& s = r.stats;
+    a.push_back({{"difficulty", r.difficulty},
+                 {"method", r.method},
+                 {"threshold", r.threshold},
+                 {"scenes", s.scenes},
+                 {"cd_mean", number_or_null(s.cd_mean())},
+                 {"cd_sq_mean", number_or_null(s.cd_sq_mean())},
+                 {"better_rate", number_or_null(s.better_rate())},
+                 {"motions", number_or_null(s.motions_mean())},
+                 {"objects", s.objects},
+                 {"cd_before_mean", number_or_null(s.cd_before_mean())},
+                 {"executed", number_or_null(s.executed_mean())},
+                 {"off_table", s.off_table}});
+  }
+  return a;
+}
+
+// ---- formatting helpers ----
+
+inline std::string fmt(double x, int prec) {
+  if (!std::isfinite(x)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, x);
+  return b;
+}
+inline std::string pct(double x, int prec = 1) { return std::isfinite(x) ? fmt(100.0 * x, prec) + " %" : "-"; }
+inline std::string thr(float t) { return fmt(t, 2); }
+
+inline const Row* find_row(const std::vector<Row>& rows, const std::string& diff, const std::string& m, float t) {
+  for (const Row& r : rows)
+    if (r.difficulty == diff && r.method == m && r.threshold == t) return &r;
+  return nullptr;
+}
+
+/// Relative CD reduction of `a` against `b`: (b - a) / b.
+inline double reduction(double a, double b) { return b > 0.0 ? (b - a) / b : std::nan(""); }
+
+// ---- CSV ----
+
+inline std::string scenes_csv(const SweepData& d, const std::vector<std::string>& methods, int total) {
+  std::ostringstream o;
+  o << std::setprecision(9);
+  o << "difficulty,scene,scene_seed,method,threshold,objects,excluded,cd_before,cd_after,cd_sq_before,cd_sq_after,"
+       "better_rate,motions,executed,off_table,episode_seconds,physics_seconds\n";
+  for (const auto& diff : difficulties_in(d)) {
+    for (const auto& [scene, eps] : d.episodes.at(diff)) {
+      for (const auto& m : methods) {
+        for (float t : d.thresholds) {
+          const EpisodeRecord* rec = record_of(eps, m, t);
+          if (!rec) continue;
+          const Outcome oc = scene_outcome(*rec, m, t, total);
+          Stats s;
+          s.add(oc);
+          double bsq = 0.0;
+          for (double x : oc.before_sq) bsq += x;
+          const auto& f = eps.begin()->second;
+          o << diff << ',' << scene << ',' << f.scene_seed << ',' << m << ',' << t << ',' << s.objects << ','
+            << (rec->num_objects() - rec->num_evaluated()) << ',' << s.cd_before_mean() << ',' << s.cd_mean() << ','
+            << bsq / s.n() << ',' << s.cd_sq_mean() << ',' << s.better_rate() << ',' << oc.motions << ','
+            << oc.executed << ',' << oc.off_table << ',' << (m == "baseline" ? 0.0 : rec->wall_seconds) << ','
+            << (m == "baseline" ? 0.0 : rec->physics_seconds) << '\n';
+        }
+      }
+    }
+  }
+  return o.str();
+}
+
+inline std::string objects_csv(const SweepData& d, const std::vector<std::string>& methods, int total) {
+  std::ostringstream o;
+  o << std::setprecision(9);
+  o << "difficulty,scene,method,threshold,object,name,category,cd_before,cd_after,cd_sq_before,cd_sq_after,"
+       "visible_at_end,off_table\n";
+  for (const auto& diff : difficulties_in(d)) {
+    for (const auto& [scene, eps] : d.episodes.at(diff)) {
+      for (const auto& m : methods) {
+        for (float t : d.thresholds) {
+          const EpisodeRecord* rec = record_of(eps, m, t);
+          if (!rec) continue;
+          const Outcome oc = scene_outcome(*rec, m, t, total);
+          const StepRecord& end = rec->steps[static_cast<std::size_t>(oc.stop)];
+          for (std::size_t i = 0; i < oc.objects.size(); ++i) {
+            const std::size_t k = static_cast<std::size_t>(oc.objects[i]);
+            o << diff << ',' << scene << ',' << m << ',' << t << ',' << k << ',' << rec->names[k] << ','
+              << rec->categories[k] << ',' << oc.before[i] << ',' << oc.after[i] << ',' << oc.before_sq[i] << ','
+              << oc.after_sq[i] << ',' << (end.objects[k].visible ? 1 : 0) << ','
+              << (end.objects[k].off_table ? 1 : 0) << '\n';
+          }
+        }
+      }
+    }
+  }
+  return o.str();
+}
+
+/// CD after k pushes (k = 0..total) at the lowest threshold: the trade-off curve (prefix rule).
+struct CurvePoint {
+  std::string difficulty, method;
+  int budget = 0;
+  Stats stats;
+};
+inline std::vector<CurvePoint> tradeoff(const SweepData& d, const std::vector<std::string>& methods, int total) {
+  std::vector<CurvePoint> out;
+  const float t0 = d.thresholds.front();
+  for (const auto& diff : difficulties_in(d)) {
+    for (const auto& m : methods) {
+      if (m == "baseline") continue;
+      if (make_strategy(m).rule() == ThresholdRule::dependent) continue;
+      for (int k = 0; k <= total; ++k) {
+        CurvePoint p{diff, m, k, {}};
+        for (const auto& [scene, eps] : d.episodes.at(diff)) {
+          const EpisodeRecord* rec = record_of(eps, m, t0);
+          if (rec) p.stats.add(outcome_at(*rec, t0, std::min(k, rec->total)));
+        }
+        if (p.stats.scenes > 0) out.push_back(p);
+      }
+    }
+  }
+  return out;
+}
+
+inline std::string tradeoff_csv(const std::vector<CurvePoint>& pts) {
+  std::ostringstream o;
+  o << std::setprecision(9);
+  o << "difficulty,method,budget,scenes,motions,cd_mean,cd_sq_mean,better_rate\n";
+  for (const auto& p : pts)
+    o << p.difficulty << ',' << p.method << ',' << p.budget << ',' << p.stats.scenes << ','
+      << p.stats.motions_mean() << ',' << p.stats.cd_mean() << ',' << p.stats.cd_sq_mean() << ','
+      << p.stats.better_rate() << '\n';
+  return o.str();
+}
+
+// ---- markdown (the layout of the seed's Tables I and II) ----
+
+inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
+                                   const std::vector<std::string>& methods, int total) {
+  std::ostringstream o;
+  const std::vector<std::string> diffs = difficulties_in(d);
+  std::vector<std::string> random_diffs;
+  for (const auto& x : diffs)
+    if (x != "challenging") random_diffs.push_back(x);
+
+  auto table1 = [&](const std::vector<std::string>& cols, const std::string& title) {
+    o << "### " << title << "\n\n";
+    o << "CD: mean Chamfer distance after the interactions (mm); CD²: squared variant (mm²); BR: better "
+         "rate (Eq. (10)); M: mean motions (pushes per scene); ΔCD: CD reduction against Baseline.\n\n";
+    o << "| Method | Threshold |";
+    for (const auto& c : cols) o << ' ' << c << " CD | CD² | BR | M | ΔCD |";
+    o << "\n|---|---|";
+    for (std::size_t i = 0; i < cols.size(); ++i) o << "---|---|---|---|---|";
+    o << '\n';
+    for (const auto& m : methods) {
+      for (float t : d.thresholds) {
+        if (m == "baseline" && t != d.thresholds.front()) continue;  // threshold-free
+        o << "| " << method_label(m) << " | " << (m == "baseline" ? std::string("any") : thr(t)) << " |";
+        for (const auto& c : cols) {
+          const Row* r = find_row(rows, c, m, t);
+          const Row* b = find_row(rows, c, "baseline", t);
+          if (!r) {
+            o << " - | - | - | - | - |";
+            continue;
+          }
+          const double red = b ? reduction(r->stats.cd_mean(), b->stats.cd_mean()) : std::nan("");
+          o << ' ' << fmt(1e3 * r->stats.cd_mean(), 2) << " | " << fmt(1e6 * r->stats.cd_sq_mean(), 1) << " | "
+            << (m == "baseline" ? std::string("-") : pct(r->stats.better_rate())) << " | "
+            << fmt(r->stats.motions_mean(), 2) << " | " << (m == "baseline" ? std::string("-") : pct(red)) << " |";
+        }
+        o << '\n';
+      }
+    }
+    o << '\n';
+  };
+  if (!random_diffs.empty()) table1(random_diffs, "Table I: random clutter (easy 10 / normal 15 / hard 20 objects)");
+  if (std::find(diffs.begin(), diffs.end(), "challenging") != diffs.end()) {
+    table1({"challenging"}, "Table I (cont.): challenging scenes (20 objects, narrow drop region)");
+    // Table II: per challenging scene.
+    const auto& scenes = d.episodes.at("challenging");
+    o << "### Table II: challenging scenes, one column per scene (CD in mm / better rate / motions)\n\n";
+    o << "| Method | Threshold |";
+    for (const auto& [scene, eps] : scenes) o << " S" << scene + 1 << " |";
+    o << " mean |\n|---|---|";
+    for (std::size_t i = 0; i <= scenes.size(); ++i) o << "---|";
+    o << '\n';
+    for (const auto& m : methods) {
+      for (float t : d.thresholds) {
+        if (m == "baseline" && t != d.thresholds.front()) continue;
+        o << "| " << method_label(m) << " | " << (m == "baseline" ? std::string("any") : thr(t)) << " |";
+        for (const auto& [scene, eps] : scenes) {
+          const EpisodeRecord* rec = record_of(eps, m, t);
+          if (!rec) {
+            o << " - |";
+            continue;
+          }
+          Stats s;
+          s.add(scene_outcome(*rec, m, t, total));
+          o << ' ' << fmt(1e3 * s.cd_mean(), 2);
+          if (m != "baseline") o << " / " << pct(s.better_rate(), 0) << " / " << fmt(s.motions_mean(), 0);
+          o << " |";
+        }
+        const Row* r = find_row(rows, "challenging", m, t);
+        o << ' ' << (r ? fmt(1e3 * r->stats.cd_mean(), 2) : std::string("-"));
+        if (r && m != "baseline") o << " / " << pct(r->stats.better_rate(), 0) << " / " << fmt(r->stats.motions_mean(), 1);
+        o << " |\n";
+      }
+    }
+    o << '\n';
+  }
+  // Relative reductions (the seed's headline numbers are of this kind).
+  o << "### Relative CD reductions\n\n| Difficulty | Threshold | guided vs baseline | random vs baseline | "
+       "exposure vs baseline | guided vs random | exposure vs guided |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& diff : diffs) {
+    for (float t : d.thresholds) {
+      const Row* b = find_row(rows, diff, "baseline", t);
+      const Row* g = find_row(rows, diff, "guided", t);
+      const Row* r = find_row(rows, diff, "random", t);
+      const Row* e = find_row(rows, diff, "exposure", t);
+      auto red = [](const Row* a, const Row* ref) {
+        return a && ref ? pct(reduction(a->stats.cd_mean(), ref->stats.cd_mean())) : std::string("-");
+      };
+      o << "| " << diff << " | " << thr(t) << " | " << red(g, b) << " | " << red(r, b) << " | " << red(e, b)
+        << " | " << red(g, r) << " | " << red(e, g) << " |\n";
+    }
+  }
+  o << '\n';
+  return o.str();
+}
+
+// ---- gnuplot figures ----
+
+/// Writes the data files and scripts under <out>/plots and runs gnuplot (pngcairo). Returns the
+/// PNG paths written; a missing gnuplot is reported, not fatal.
+inline std::vector<std::string> write_plots(const std::string& out, const SweepData& d, const std::vector<Row>& rows,
+                                            const std::vector<std::string>& methods,
+                                            const std::vector<CurvePoint>& curve, int total,
+                                            std::vector<std::string>& warnings) {
+  const fs::path dir = fs::path(out) / "plots";
+  fs::create_directories(dir);
+  const std::vector<std::string> diffs = difficulties_in(d);
+  const float tp = d.thresholds.front();  // the figures' threshold (the lowest: most pushes)
+  std::vector<std::string> pngs;
+  auto quoted = [](const std::string& s) { return "\"" + s + "\""; };
+
+  // Fig. 7: CD and better rate by difficulty, one bar per method.
+  {
+    std::ostringstream dat;
+    dat << "difficulty";
+    for (const auto& m : methods) dat << ' ' << quoted(method_label(m));
+    for (const auto& m : methods) dat << ' ' << quoted(method_label(m) + " BR");
+    dat << '\n';
+    for (const auto& diff : diffs) {
+      dat << diff;
+      for (const auto& m : methods) {
+        const Row* r = find_row(rows, diff, m, tp);
+        dat << ' ' << (r ? fmt(1e3 * r->stats.cd_mean(), 4) : "NaN");
+      }
+      for (const auto& m : methods) {
+        const Row* r = find_row(rows, diff, m, tp);
+        dat << ' ' << (r && m != "baseline" ? fmt(100.0 * r->stats.better_rate(), 2) : "NaN");
+      }
+      dat << '\n';
+    }
+    clutterest_app::write_text_atomic((dir / "fig7.dat").string(), dat.str());
+  }
+  // Fig. 9: per challenging scene.
+  const bool challenging = d.episodes.count("challenging") > 0;
+  if (challenging) {
+    std::ostringstream dat;
+    dat << "scene";
+    for (const auto& m : methods) dat << ' ' << quoted(method_label(m));
+    for (const auto& m : methods) dat << ' ' << quoted(method_label(m) + " BR");
+    dat << '\n';
+    for (const auto& [scene, eps] : d.episodes.at("challenging")) {
+      dat << 'S' << scene + 1;
+      std::vector<std::string> br;
+      for (const auto& m : methods) {
+        const EpisodeRecord* rec = record_of(eps, m, tp);
+        Stats s;
+        if (rec) s.add(scene_outcome(*rec, m, tp, total));
+        dat << ' ' << (rec ? fmt(1e3 * s.cd_mean(), 4) : "NaN");
+        br.push_back(rec && m != "baseline" ? fmt(100.0 * s.better_rate(), 2) : "NaN");
+      }
+      for (const auto& b : br) dat << ' ' << b;
+      dat << '\n';
+    }
+    clutterest_app::write_text_atomic((dir / "fig9.dat").string(), dat.str());
+  }
+  // Trade-off: one block per (difficulty, method) for the budget curve; threshold points.
+  {
+    std::ostringstream dat, pts;
+    for (const auto& diff : diffs) {
+      for (const auto& m : methods) {
+        if (m == "baseline") continue;
+        dat << "# " << diff << ' ' << m << '\n';
+        for (const auto& p : curve)
+          if (p.difficulty == diff && p.method == m)
+            dat << p.stats.motions_mean() << ' ' << 1e3 * p.stats.cd_mean() << ' ' << p.budget << '\n';
+        dat << "\n\n";
+        pts << "# " << diff << ' ' << m << '\n';
+        for (float t : d.thresholds) {
+          const Row* r = find_row(rows, diff, m, t);
+          if (r) pts << r->stats.motions_mean() << ' ' << 1e3 * r->stats.cd_mean() << ' ' << t << '\n';
+        }
+        pts << "\n\n";
+      }
+    }
+    clutterest_app::write_text_atomic((dir / "tradeoff_curve.dat").string(), dat.str());
+    clutterest_app::write_text_atomic((dir / "tradeoff_thresholds.dat").string(), pts.str());
+  }
+
+  const int nm = static_cast<int>(methods.size());
+  std::ostringstream gp;
+  gp << "# generated by run_experiment (report.hpp); run from this directory: gnuplot figures.gp\n"
+     << "set terminal pngcairo size 1200,480 font 'DejaVu Sans,11'\n"
+     << "set style data histograms\nset style histogram clustered gap 1\n"
+     << "set style fill solid 0.85 border -1\nset boxwidth 0.9\nset grid ytics\n"
+     << "set key top left\nset datafile missing 'NaN'\n";
+  gp << "set output 'fig7.png'\nset multiplot layout 1,2 title 'Fig. 7: by difficulty (threshold "
+     << thr(tp) << ")'\n";
+  gp << "set title 'Chamfer distance (mm, lower is better)'\nset yrange [0:*]\n";
+  gp << "plot for [i=2:" << nm + 1 << "] 'fig7.dat' using i:xtic(1) title columnheader(i)\n";
+  gp << "set title 'Better rate (%)'\nset yrange [0:100]\n";
+  gp << "plot for [i=" << nm + 2 << ":" << 2 * nm + 1 << "] 'fig7.dat' using i:xtic(1) title columnheader(i)\n";
+  gp << "unset multiplot\n";
+  if (challenging) {
+    gp << "set output 'fig9.png'\nset multiplot layout 2,1 title 'Fig. 9: challenging scenes (threshold " << thr(tp)
+       << ")'\nset terminal pngcairo size 1200,800\n";
+    gp << "set title 'Chamfer distance (mm)'\nset yrange [0:*]\n";
+    gp << "plot for [i=2:" << nm + 1 << "] 'fig9.dat' using i:xtic(1) title columnheader(i)\n";
+    gp << "set title 'Better rate (%)'\nset yrange [0:100]\n";
+    gp << "plot for [i=" << nm + 2 << ":" << 2 * nm + 1 << "] 'fig9.dat' using i:xtic(1) title columnheader(i)\n";
+    gp << "unset multiplot\n";
+  }
+  // Trade-off: one panel per difficulty.
+  const int nd = static_cast<int>(diffs.size());
+  const int cols = nd > 1 ? 2 : 1, rws = (nd + 1) / 2;
+  gp << "set terminal pngcairo size " << 600 * cols << "," << 420 * rws << " font 'DejaVu Sans,10'\n"
+     << "set output 'tradeoff.png'\nset style data linespoints\nset yrange [*:*]\nset xrange [0:*]\n"
+     << "set key top right\nset multiplot layout " << rws << "," << cols
+     << " title 'Accuracy vs efficiency: CD after k pushes (lines, k = 0..budget) and at each threshold (big "
+        "points)'\n";
+  std::vector<std::string> push_methods;
+  for (const auto& m : methods)
+    if (m != "baseline") push_methods.push_back(m);
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
+  for (int di = 0; di < nd; ++di) {
+    gp << "set title '" << diffs[static_cast<std::size_t>(di)] << "'\nset xlabel 'mean motions'\nset ylabel 'CD (mm)'\n";
+    gp << "plot ";
+    for (std::size_t mi = 0; mi < push_methods.size(); ++mi) {
+      const int block = di * static_cast<int>(push_methods.size()) + static_cast<int>(mi);
+      const char* c = colors[(mi + 1) % 5];
+      if (mi) gp << ", ";
+      gp << "'tradeoff_curve.dat' index " << block << " using 1:2 with linespoints lw 2 pt 7 ps 0.6 lc rgb '" << c
+         << "' title '" << method_label(push_methods[mi]) << "', "
+         << "'tradeoff_thresholds.dat' index " << block << " using 1:2 with points pt 5 ps 1.6 lc rgb '" << c
+         << "' notitle";
+    }
+    gp << '\n';
+  }
+  gp << "unset multiplot\n";
+  clutterest_app::write_text_atomic((dir / "figures.gp").string(), gp.str());
+
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot figures.gp 2> gnuplot.log";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    warnings.push_back("gnuplot failed (exit " + std::to_string(rc) + "), see " + (dir / "gnuplot.log").string());
+    return pngs;
+  }
+  for (const char* f : {"fig7.png", "fig9.png", "tradeoff.png"})
+    if (fs::exists(dir / f)) pngs.push_back((dir / f).string());
+  return pngs;
+}
+
+/// Everything the merge step writes into `out`.
+struct Report {
+  std::vector<Row> rows;
+  std::vector<std::string> pngs, warnings;
+  std::string markdown;
+};
+
+inline Report write_report(const std::string& out, const SweepData& d, const std::vector<std::string>& wanted,
+                           bool plots = true) {
+  Report rep;
+  const int total = d.config.at("run").at("total").get<int>();
+  const std::vector<std::string> methods = methods_in(d, wanted);
+  rep.rows = aggregate(d, methods, total);
+  rep.warnings = d.warnings;
+  fs::create_directories(out);
+  clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(), rows_json(rep.rows).dump(2) + "\n");
+  clutterest_app::write_text_atomic((fs::path(out) / "scenes.csv").string(), scenes_csv(d, methods, total));
+  clutterest_app::write_text_atomic((fs::path(out) / "objects.csv").string(), objects_csv(d, methods, total));
+  const std::vector<CurvePoint> curve = tradeoff(d, methods, total);
+  clutterest_app::write_text_atomic((fs::path(out) / "tradeoff.csv").string(), tradeoff_csv(curve));
+  rep.markdown = tables_markdown(d, rep.rows, methods, total);
+  clutterest_app::write_text_atomic((fs::path(out) / "tables.md").string(), rep.markdown);
+  if (plots) rep.pngs = write_plots(out, d, rep.rows, methods, curve, total, rep.warnings);
+  return rep;
+}
+
+}  // namespace clutterest_experiment

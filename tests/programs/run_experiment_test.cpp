@@ -1,0 +1,314 @@
+// run_experiment: the episode's prefix rule (exact, against real reruns), the scoring, and tiny
+// Bullet sweeps (valid results.json, resume skips finished episodes, shard + merge == unsharded).
+#include "../../examples/run_experiment/report.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "clutterest/estimate/passthrough.hpp"
+#include "clutterest/explore/scripted_world.hpp"
+#include "clutterest/objects/primitives.hpp"
+
+using namespace clutterest;
+using namespace clutterest_experiment;
+namespace fs = std::filesystem;
+
+namespace {
+
+// ScriptedWorld with the truth the evaluation needs (mask id k + 1 = object k).
+struct TruthWorld {
+  ScriptedWorld world;
+  std::vector<ObjectModel> models;
+
+  explicit TruthWorld(std::vector<ScriptedObject> objs) : world(std::move(objs)) {
+    for (const ScriptedObject& o : world.objects) {
+      ObjectModel m;
+      m.name = o.kind == ScriptedObject::Kind::box ? "box" : "cylinder";
+      m.category = m.name;
+      m.mesh = o.kind == ScriptedObject::Kind::box ? make_box(o.size) : make_cylinder(0.5f * o.size.x(), o.size.z());
+      models.push_back(m);
+    }
+  }
+  Observation observe() { return world.observe(); }
+  PushOutcome execute(const Push& p) { return world.execute(p); }
+  int num_objects() const { return static_cast<int>(models.size()); }
+  const ObjectModel& model(int i) const { return models[static_cast<std::size_t>(i)]; }
+  Pose pose(int i) const {
+    const ScriptedObject& o = world.objects[static_cast<std::size_t>(i)];
+    return pose_from_xyz_yaw(Vec3(o.centre.x(), o.centre.y(), 0.5f * o.size.z()), o.yaw);
+  }
+  bool off_table(int) const { return false; }
+};
+static_assert(GroundTruthWorld<TruthWorld>);
+
+std::vector<ScriptedObject> cluster() {
+  return {ScriptedObject::box(Vec2(0.0f, 0.0f), Vec3(0.06f, 0.04f, 0.05f), 0.3f),
+          ScriptedObject::box(Vec2(0.055f, 0.01f), Vec3(0.05f, 0.05f, 0.09f)),
+          ScriptedObject::cylinder(Vec2(-0.05f, 0.05f), 0.05f, 0.07f),
+          ScriptedObject::box(Vec2(0.15f, -0.12f), Vec3(0.04f, 0.08f, 0.03f), -0.5f)};
+}
+
+template <class Strategy>
+using TestExplorer = InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, Strategy, WorkspaceClip>;
+
+template <class Strategy>
+EpisodeRecord run(const Strategy& strategy, ThresholdRule rule, float threshold, int total) {
+  TestExplorer<Strategy> ex;
+  ex.strategy = strategy;
+  ex.settings.budget.threshold = threshold;
+  ex.settings.budget.total = total;
+  ex.settings.seed = 7;
+  ex.settings.keep_maps = false;
+  TruthWorld w(cluster());
+  EpisodeSettings es;
+  es.truth_points = 256;
+  es.rule = rule;
+  return run_episode(ex, w, es, "test");
+}
+
+void require_same_prefix(const EpisodeRecord& full, const EpisodeRecord& direct, int stop) {
+  REQUIRE(static_cast<int>(direct.steps.size()) == stop + 1);
+  for (int j = 0; j <= stop; ++j) {
+    const StepRecord& a = full.steps[static_cast<std::size_t>(j)];
+    const StepRecord& b = direct.steps[static_cast<std::size_t>(j)];
+    REQUIRE(a.means == b.means);
+    for (std::size_t k = 0; k < a.objects.size(); ++k) {
+      REQUIRE(a.objects[k].cd == b.objects[k].cd);
+      REQUIRE(a.objects[k].cd_sq == b.objects[k].cd_sq);
+    }
+    if (j < stop) {
+      REQUIRE(a.push.has_value());
+      REQUIRE(b.push.has_value());
+      REQUIRE(a.push->start == b.push->start);
+      REQUIRE(a.push->direction == b.push->direction);
+    }
+  }
+}
+
+// Thresholds that make the stop rule bite at different steps: the recorded means themselves.
+std::vector<float> probe_thresholds(const EpisodeRecord& rec) {
+  std::vector<float> t;
+  for (const StepRecord& s : rec.steps)
+    for (float m : s.means) t.push_back(std::nextafter(m, 2.0f));
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("episode: a scored run has one record per step and exact step-0 scores") {
+  const EpisodeRecord rec = run(UncertaintyGuidedPush{}, ThresholdRule::sorted_prefix, 0.0f, 3);
+  REQUIRE(rec.num_objects() == 4);
+  REQUIRE(rec.num_evaluated() == 4);
+  REQUIRE(rec.steps.size() >= 2);
+  REQUIRE(rec.steps.back().stop != "none");
+  for (const StepRecord& s : rec.steps) {
+    for (const ObjectStep& o : s.objects) {
+      REQUIRE(std::isfinite(o.cd));
+      REQUIRE(o.cd > 0.0);
+      REQUIRE(o.cd < 0.05);
+      REQUIRE(o.cd_sq > 0.0);
+      REQUIRE(o.cd_sq <= o.cd * o.cd * 4.0 + 1e-9);  // loose: squared variant is of the same order
+    }
+  }
+  // The baseline (budget 0) is step 0 of any run.
+  const Outcome base = outcome_at(rec, rec.threshold, 0);
+  REQUIRE(base.motions == 0);
+  REQUIRE(base.before == base.after);
+  const Outcome fin = outcome_at(rec, rec.threshold, rec.total);
+  REQUIRE(fin.motions == static_cast<int>(rec.steps.size()) - 1);
+}
+
+TEST_CASE("episode: an unseen object keeps its last estimate, scored where it truly is") {
+  // Object 1 stands fully under nothing; object 0 is visible: all evaluated at step 0.
+  const EpisodeRecord rec = run(RandomPush{}, ThresholdRule::independent, 0.0f, 2);
+  for (std::size_t s = 0; s < rec.steps.size(); ++s)
+    for (const ObjectStep& o : rec.steps[s].objects) {
+      if (o.visible) REQUIRE(o.estimate_step == static_cast<int>(s));
+      else REQUIRE(o.estimate_step < static_cast<int>(s));
+    }
+}
+
+TEST_CASE("episode: prefix rule equals a direct run at a higher threshold (guided, sorted prefix)") {
+  const EpisodeRecord full = run(UncertaintyGuidedPush{}, ThresholdRule::sorted_prefix, 0.0f, 4);
+  const std::vector<float> probes = probe_thresholds(full);
+  REQUIRE(probes.size() >= 3);
+  int distinct = 0, last = -1;
+  for (float t : probes) {
+    const int stop = stop_step(full, t, full.total);
+    const EpisodeRecord direct = run(UncertaintyGuidedPush{}, ThresholdRule::sorted_prefix, t, 4);
+    require_same_prefix(full, direct, stop);
+    distinct += stop != last;
+    last = stop;
+  }
+  REQUIRE(distinct >= 2);  // the probes really stopped at different steps
+}
+
+TEST_CASE("episode: prefix rule equals direct runs for threshold-free strategies and smaller budgets") {
+  const EpisodeRecord full = run(ExposurePush{}, ThresholdRule::independent, 0.0f, 4);
+  for (float t : probe_thresholds(full)) {
+    const int stop = stop_step(full, t, full.total);
+    require_same_prefix(full, run(ExposurePush{}, ThresholdRule::independent, t, 4), stop);
+  }
+  for (int total = 0; total < 4; ++total) {
+    const int stop = stop_step(full, full.threshold, total);
+    REQUIRE(stop == std::min(total, static_cast<int>(full.steps.size()) - 1));
+    require_same_prefix(full, run(ExposurePush{}, ThresholdRule::independent, 0.0f, total), stop);
+  }
+}
+
+TEST_CASE("episode: stop_step rejects what the prefix rule cannot answer") {
+  EpisodeRecord rec = run(RandomPush{}, ThresholdRule::independent, 0.1f, 1);
+  REQUIRE_THROWS_AS(stop_step(rec, 0.05f, 1), Error);  // below the recorded threshold
+  REQUIRE_THROWS_AS(stop_step(rec, 0.1f, 2), Error);   // above the recorded budget
+  rec.rule = ThresholdRule::dependent;
+  REQUIRE_THROWS_AS(stop_step(rec, 0.2f, 1), Error);
+  REQUIRE_NOTHROW(stop_step(rec, 0.1f, 1));
+}
+
+TEST_CASE("sweep: work items, sharding and file names") {
+  SweepSettings s;
+  s.scenes = 2;
+  s.difficulties = {"hard", "easy"};
+  s.methods = {"baseline", "random", "guided"};
+  const auto items = work_items(s);
+  REQUIRE(items.size() == 2 * 2 * 2);  // baseline rides on the push methods' step 0
+  REQUIRE(items.front().difficulty == "easy");  // canonical difficulty order
+  REQUIRE(items.front().path("o") == "o/episodes/easy/scene_000/random.json");
+  s.methods = {"baseline"};
+  REQUIRE(work_items(s).size() == 4);
+  REQUIRE(scene_seed(1, "easy", 0) != scene_seed(1, "easy", 1));
+  REQUIRE(scene_seed(1, "easy", 0) != scene_seed(1, "hard", 0));
+  s.methods = {"bogus"};
+  REQUIRE_THROWS_AS(s.validate(), Error);
+}
+
+// ---- tiny Bullet sweeps ----
+
+namespace {
+
+SweepSettings tiny(const std::string& out) {
+  SweepSettings s;
+  s.out = out;
+  s.difficulties = {"easy"};
+  s.scenes = 1;
+  s.num_objects = 3;
+  s.total = 1;
+  s.thresholds = {0.1f, 0.3f};
+  s.threads = 1;
+  s.truth_points = 256;
+  s.progress = false;
+  return s;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::path(CLUTTEREST_BINARY_DIR) / "test_scratch" / ("run_experiment_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finished scene") {
+  const fs::path out = scratch("tiny");
+  SweepSettings s = tiny(out.string());
+  s.methods = {"baseline", "random"};
+  const RunSummary first = run_sweep(s);
+  REQUIRE(first.items == 1);
+  REQUIRE(first.ran == 1);
+  REQUIRE(fs::is_regular_file(out / "episodes/easy/scene_000/random.json"));
+
+  const SweepData d = load_sweep({out.string()});
+  REQUIRE(d.warnings.empty());
+  const Report rep = write_report(out.string(), d, s.methods, false);
+  const json rows = clutterest_app::read_json_file((out / "results.json").string());
+  REQUIRE(rows.is_array());
+  REQUIRE(rows.size() == 4);  // (baseline, random) x 2 thresholds
+  for (const json& r : rows) {
+    for (const char* k : {"difficulty", "method", "threshold", "scenes", "cd_mean", "cd_sq_mean", "better_rate", "motions"})
+      REQUIRE(r.contains(k));
+    REQUIRE(r["scenes"] == 1);
+    REQUIRE(r["cd_mean"].get<double>() > 0.0);
+    REQUIRE(r["better_rate"].get<double>() >= 0.0);
+    REQUIRE(r["better_rate"].get<double>() <= 1.0);
+    if (r["method"] == "baseline") {
+      REQUIRE(r["motions"].get<double>() == 0.0);
+      REQUIRE(r["better_rate"].get<double>() == 0.0);
+    } else {
+      REQUIRE(r["motions"].get<double>() <= 1.0);
+    }
+  }
+  REQUIRE(fs::is_regular_file(out / "tables.md"));
+  REQUIRE(fs::is_regular_file(out / "scenes.csv"));
+
+  const auto stamp = fs::last_write_time(out / "episodes/easy/scene_000/random.json");
+  const RunSummary again = run_sweep(s);
+  REQUIRE(again.items == 1);
+  REQUIRE(again.skipped == 1);
+  REQUIRE(again.ran == 0);
+  REQUIRE(fs::last_write_time(out / "episodes/easy/scene_000/random.json") == stamp);
+
+  // Another run configuration in the same directory is refused.
+  SweepSettings other = s;
+  other.total = 2;
+  REQUIRE_THROWS_AS(run_sweep(other), Error);
+}
+
+TEST_CASE("sweep: shards merged equal the unsharded run") {
+  const fs::path whole = scratch("whole"), a = scratch("shard_a"), b = scratch("shard_b"),
+                 merged = scratch("merged");
+  SweepSettings s = tiny(whole.string());
+  s.scenes = 2;
+  s.methods = {"baseline"};
+  run_sweep(s);
+  write_report(whole.string(), load_sweep({whole.string()}), s.methods, false);
+
+  SweepSettings sa = s, sb = s;
+  sa.out = a.string(), sa.shard_index = 0, sa.shard_count = 2;
+  sb.out = b.string(), sb.shard_index = 1, sb.shard_count = 2;
+  REQUIRE(run_sweep(sa).ran == 1);
+  REQUIRE(run_sweep(sb).ran == 1);
+  const SweepData d = load_sweep({a.string(), b.string()}, merged.string());
+  write_report(merged.string(), d, s.methods, false);
+  REQUIRE(fs::is_regular_file(merged / "episodes/easy/scene_001/baseline.json"));
+
+  const json w = clutterest_app::read_json_file((whole / "results.json").string());
+  const json m = clutterest_app::read_json_file((merged / "results.json").string());
+  REQUIRE(w.size() == 2);
+  REQUIRE(w == m);
+}
+
+TEST_CASE("estimate cache: bit-identical partial clouds reuse their estimates, others do not") {
+  EstimateCache cache;
+  Cloud a(3, 4);
+  a << 0, 1, 2, 3, 0, 1, 2, 3, 0, 0, 0, 1;
+  Cloud b = a;
+  b(2, 3) = std::nextafter(1.0f, 2.0f);  // one ulp away
+  ScaleEstimate s;
+  s.factors = Vec3(0.5f, 0.6f, 0.7f);
+  s.uncertainty = 0.2f;
+  ShapeEstimate sh;
+  sh.points = a;
+  sh.uncertainty = Scalars::Constant(4, 0.1f);
+  REQUIRE_FALSE(cache.scale(a).has_value());
+  cache.put_scale(a, s);
+  cache.put_shape(a, s, sh);
+  REQUIRE(cache.scale(a).has_value());
+  REQUIRE(cache.scale(a)->factors == s.factors);
+  REQUIRE(cache.shape(a, s).has_value());
+  REQUIRE(cache.shape(a, s)->points == a);
+  REQUIRE_FALSE(cache.scale(b).has_value());
+  ScaleEstimate s2 = s;
+  s2.factors.x() = 0.51f;
+  REQUIRE_FALSE(cache.shape(a, s2).has_value());
+  const auto st = cache.stats();
+  REQUIRE(st.scale_hits == 2);
+  REQUIRE(st.shape_hits == 2);
+  REQUIRE(st.scale_misses == 2);
+  REQUIRE(st.shape_misses == 1);
+}
