@@ -6,6 +6,7 @@
 #include <cstring>
 #include <set>
 
+#include "clutterest/core/parallel.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/objects/primitives.hpp"
 
@@ -225,4 +226,23 @@ TEST_CASE("BulletWorld: concave objects collide as their convex parts, not their
   const float r = 0.5f * bounds(orange.mesh).sizes().z();
   CHECK(world.pose(1).translation().z() < bowl_h + r - 0.015f);
   CHECK(world.pose(1).translation().head<2>().norm() < 0.03f);
+}
+
+TEST_CASE("BulletWorld: worlds on two threads reproduce the serial scenes", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  ClutterSettings c = ClutterSettings::with(4, 0.25);
+  c.max_steps_per_drop = 60;
+  c.max_final_steps = 60;
+  auto scene = [&](std::size_t i) {
+    BulletWorld w(no_arm());
+    w.generate(models, c, 100 + i);
+    return w.poses();
+  };
+  std::vector<std::vector<Pose>> serial(2), threaded(2);
+  for (std::size_t i = 0; i < 2; ++i) serial[i] = scene(i);
+  parallel_for(2, 2, [&](std::size_t i) { threaded[i] = scene(i); });
+  for (std::size_t i = 0; i < 2; ++i) {
+    REQUIRE(serial[i].size() == threaded[i].size());
+    for (std::size_t k = 0; k < serial[i].size(); ++k) CHECK(same_bits(serial[i][k], threaded[i][k]));
+  }
 }

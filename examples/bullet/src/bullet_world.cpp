@@ -5,6 +5,7 @@
 #include <ctime>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <utility>
 
@@ -96,6 +97,15 @@ MassProperties mass_properties(const TriangleMesh& mesh) {
   const Eigen::Matrix3d inertia = cov.trace() * Eigen::Matrix3d::Identity() - cov;
   m.inertia_per_kg = inertia.diagonal().cwiseMax(1e-9);
   return m;
+}
+
+// Bullet's deactivation time is a process-wide global. Worlds may be built on several threads
+// (one world per thread is fine): write it under a lock and only when it changes, so worlds
+// that share the setting never race on it.
+void set_deactivation_time(double seconds) {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (gDeactivationTime != btScalar(seconds)) gDeactivationTime = btScalar(seconds);
 }
 
 // At most `k` of the points: farthest-point sampling from the point farthest from the centroid
@@ -203,7 +213,7 @@ struct BulletWorld::Impl {
     solver = std::make_unique<btMultiBodyConstraintSolver>();
     world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
                                                         config.get());
-    gDeactivationTime = btScalar(ph.deactivation_time);  // process-wide in Bullet
+    set_deactivation_time(ph.deactivation_time);
     world->setGravity(btVector3(0, 0, btScalar(-ph.gravity)));
     world->getSolverInfo().m_numIterations = ph.solver_iterations;
     world->getSolverInfo().m_splitImpulse = 1;

@@ -12,6 +12,8 @@
 // Determinism: a fresh Bullet world per scene, single-threaded, fixed time step without
 // interpolation substeps, seeded clutterest::Rng: the same seed gives bit-identical poses.
 // This header does not include Bullet; programs need only Eigen and the core.
+// Threads: one BulletWorld per thread is fine (each owns its Bullet world); a world is not
+// thread-safe itself.
 
 #include <cstdint>
 #include <memory>
@@ -52,6 +54,7 @@ struct PhysicsSettings {
   int rest_steps = 24;               ///< window (steps): no net motion over it -> settled (put to sleep)
   /// Seconds below the sleep thresholds before Bullet itself puts a body to sleep (sets Bullet's
   /// process-wide gDeactivationTime, default 2 s there): resting objects stop costing time.
+  /// Worlds that run at the same time (threads) must agree on it.
   double deactivation_time = 0.25;
 };
 
