@@ -1,0 +1,686 @@
+#pragma once
+// ObjectMemory: keeps every object's identity through the interactions and fuses its views
+// (docs/memory.md). Neither the seed nor HyperPCR remembers; this is what lets a side seen before
+// a push still count after it.
+//
+// Per observation, update(views, obs, step) takes one partial cloud per object (world frame; the
+// observation's mask ids are NOT used: they need not be stable) and the observation (its depth
+// image and camera, for the visibility tests of the fitness check):
+//  1. Association, pass 1 (objects that stayed): every track's accumulated cloud at its last
+//     pose is projected top-down (predicted mask) and compared with each view's projection
+//     (observed mask); pairs with IoU >= min_mask_iou, best first, are registered from the
+//     identity guess and kept when the fitness check accepts.
+//  2. Association, pass 2 (objects that moved): each remaining view is tried against the
+//     max_candidates nearest remaining tracks (x-y distance of the view's centroid to the
+//     track's last view centroid <= gate_distance), from the guesses "centroid onto centroid,
+//     then a yaw of theta about it", theta in yaw_hypotheses; per pair the best-scoring
+//     alignment is judged, and the accepted pairs are assigned greedily, highest score first.
+//  3. Each matched track's pose becomes motion * pose and the view is merged into its
+//     accumulated cloud (object frame, bounded voxel filter: 3 mm, at most 4096 points). The
+//     views left start new tracks (frame: object_frame of the view). Tracks not seen are kept
+//     for max_lost_steps observations (they may reappear), then forgotten.
+//
+// The registration (source = the view, voxel-downsampled; target = the track's accumulated cloud
+// at its last pose) comes from a `Registration` policy; the fitness check is ours and does not
+// trust the backend's score (FitnessCheckSettings).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/parallel.hpp"
+#include "clutterest/core/types.hpp"
+#include "clutterest/explore/world.hpp"
+#include "clutterest/geometry/kdtree.hpp"
+#include "clutterest/geometry/object_frame.hpp"
+#include "clutterest/geometry/registration.hpp"
+#include "clutterest/geometry/voxel_filter.hpp"
+#include "clutterest/uncertainty/map.hpp"
+#include "clutterest/uncertainty/memory_map.hpp"
+
+namespace clutterest {
+
+// ---- views of an observation -----------------------------------------------------------------
+
+/// One object's part of an observation: its mask id and its partial cloud (world frame).
+struct PartialView {
+  int instance = 0;
+  Cloud points = Cloud(3, 0);
+};
+
+/// The partial cloud of every mask id with at least `min_points` valid depth pixels, in ascending
+/// id order (the explorer's order of estimates).
+inline std::vector<PartialView> partial_views(const Observation& obs, int min_points = 10) {
+  obs.camera.validate();
+  CLUTTEREST_CHECK(obs.depth.width == obs.camera.intrinsics.width &&
+                       obs.depth.height == obs.camera.intrinsics.height &&
+                       obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
+                   "partial_views: depth, mask and camera sizes differ");
+  CLUTTEREST_CHECK(min_points >= 1, "partial_views: min_points must be >= 1");
+  std::map<int, std::vector<Vec3>> points;
+  for (int v = 0; v < obs.depth.height; ++v) {
+    for (int u = 0; u < obs.depth.width; ++u) {
+      const int id = obs.mask(u, v);
+      const float d = obs.depth(u, v);
+      if (id == 0 || !(d > 0.0f) || !std::isfinite(d)) continue;
+      points[id].push_back(obs.camera.camera_to_world *
+                           obs.camera.unproject(static_cast<float>(u), static_cast<float>(v), d));
+    }
+  }
+  std::vector<PartialView> out;
+  for (const auto& [id, pts] : points) {
+    if (static_cast<int>(pts.size()) < min_points) continue;
+    PartialView pv;
+    pv.instance = id;
+    pv.points.resize(3, static_cast<Eigen::Index>(pts.size()));
+    for (std::size_t i = 0; i < pts.size(); ++i) pv.points.col(static_cast<Eigen::Index>(i)) = pts[i];
+    out.push_back(std::move(pv));
+  }
+  return out;
+}
+
+/// The clouds of the views, in order.
+inline std::vector<Cloud> view_clouds(const std::vector<PartialView>& views) {
+  std::vector<Cloud> out;
+  out.reserve(views.size());
+  for (const auto& v : views) out.push_back(v.points);
+  return out;
+}
+
+// ---- visibility in a depth frame -------------------------------------------------------------
+
+/// What a camera frame says about a world point p (camera depth z of p, observed depth D at its
+/// pixel, tolerance tol):
+enum class Visibility : std::uint8_t {
+  unknown,       ///< outside the image, behind the camera, or no depth return at its pixel
+  occluded,      ///< D < z - tol: something in front of p hid it
+  visible,       ///< |D - z| <= tol: the camera saw a surface at p
+  seen_through,  ///< D > z + tol at the pixel and its 8 neighbours: the camera saw past p, so
+                 ///< nothing was at p (free space)
+};
+
+/// One observation's depth image and camera, kept for visibility tests.
+struct DepthFrame {
+  DepthImage depth;
+  Camera camera;
+  Pose world_to_camera = Pose::Identity();
+
+  DepthFrame() = default;
+  DepthFrame(DepthImage d, const Camera& c)
+      : depth(std::move(d)), camera(c), world_to_camera(c.camera_to_world.inverse(Eigen::Isometry)) {
+    camera.validate();
+    CLUTTEREST_CHECK(depth.width == camera.intrinsics.width && depth.height == camera.intrinsics.height,
+                     "DepthFrame: depth image size does not match the camera");
+  }
+
+  Visibility visibility(const Vec3& p_world, float tol) const {
+    const Vec3 p = world_to_camera * p_world;
+    if (!(p.z() > 1e-6f)) return Visibility::unknown;
+    const Vec3 px = camera.project(p);
+    const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+    if (!depth.contains(u, v)) return Visibility::unknown;
+    const float d = depth(u, v);
+    if (!(d > 0.0f)) return Visibility::unknown;
+    if (d < p.z() - tol) return Visibility::occluded;
+    if (d <= p.z() + tol) return Visibility::visible;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        if (!depth.contains(u + du, v + dv)) return Visibility::unknown;
+        const float n = depth(u + du, v + dv);
+        if (!(n > p.z() + tol)) return Visibility::visible;  // an edge: do not claim free space
+      }
+    return Visibility::seen_through;
+  }
+
+  /// Share of `points` that this frame sees through (0 for an empty cloud).
+  float seen_through_fraction(const Cloud& points, float tol) const {
+    if (points.cols() == 0) return 0.0f;
+    Eigen::Index n = 0;
+    for (Eigen::Index i = 0; i < points.cols(); ++i)
+      n += visibility(points.col(i), tol) == Visibility::seen_through;
+    return static_cast<float>(n) / static_cast<float>(points.cols());
+  }
+};
+
+// ---- the fitness check -----------------------------------------------------------------------
+
+/// The fitness check. The registration gives T (view -> the track's cloud at its last pose); the
+/// object's motion since then is M = T^-1. Each point v of the (downsampled) view, mapped back to
+/// T * v, is
+///   an inlier        when a point of the track's cloud lies within inlier_distance;
+///   new              otherwise, when the track's last frame did not see that place (occluded,
+///                    e.g. a wall facing away or a part under a neighbour, or unknown): surface
+///                    the memory has not seen, neither evidence for nor against;
+///   contradicting    otherwise, when the last frame saw through that place (free space);
+///   an outlier       otherwise (the last frame saw a surface there that the track lacks).
+/// The expected points are the non-new ones. The alignment is accepted when all hold:
+///   converged                 the registration says so;
+///   inlier_fraction >= min    inliers / expected points;
+///   overlap >= min_overlap    inliers / all view points (enough shared surface to judge);
+///   inlier_rmse <= max        RMSE of the inliers;
+///   seen_before <= max        contradicting / all view points (the view claims surface where
+///                             the track's last frame saw free space: another, larger object);
+///   seen_now <= max           share of the moved track cloud M * cloud that the current frame
+///                             sees through (the track claims surface where the camera now sees
+///                             free space: another, smaller object);
+///   tilt <= max_tilt          pushes slide objects upright; a toppled object starts a new track;
+///   |lift| <= max_lift        vertical displacement of the last view's centroid (objects stay
+///                             on the table);
+///   translation <= max        displacement of the last view's centroid.
+/// Alignments are ranked by score = 1 - cost - seen_before - seen_now - rotation_prior * angle / pi,
+/// cost = (sum over inliers of d^2 / r^2 + outliers + contradicting) / expected points (a
+/// truncated quadratic that does not charge new surface); the small rotation prior breaks the
+/// ties of symmetric objects in favour of the smaller turn (pushes translate more than they turn).
+struct FitnessCheckSettings {
+  float inlier_distance = 0.005f;    ///< r, m
+  float visibility_tolerance = 0.01f;///< depth tolerance of the visibility tests, m
+  float min_inlier_fraction = 0.6f;
+  float min_overlap = 0.25f;
+  float max_inlier_rmse = 0.003f;    ///< m
+  float max_seen_before = 0.05f;
+  float max_seen_now = 0.05f;
+  float max_tilt = 0.5f;             ///< rad
+  float max_lift = 0.015f;           ///< m
+  float max_translation = 0.35f;     ///< m
+  float rotation_prior = 0.1f;
+
+  void validate() const {
+    CLUTTEREST_CHECK(inlier_distance > 0.0f && visibility_tolerance > 0.0f && max_inlier_rmse > 0.0f &&
+                         max_translation > 0.0f,
+                     "FitnessCheckSettings: distances must be positive");
+    for (float f : {min_inlier_fraction, min_overlap, max_seen_before, max_seen_now})
+      CLUTTEREST_CHECK(f >= 0.0f && f <= 1.0f, "FitnessCheckSettings: fractions must be in [0, 1]");
+    CLUTTEREST_CHECK(max_tilt >= 0.0f && max_lift >= 0.0f && rotation_prior >= 0.0f,
+                     "FitnessCheckSettings: max_tilt, max_lift and rotation_prior must be >= 0");
+  }
+};
+
+/// One judged alignment of a view with a track.
+struct AlignmentCheck {
+  bool accepted = false;
+  std::string reason;                 ///< the first failed criterion; empty when accepted
+  Pose motion = Pose::Identity();     ///< world-frame motion since the track's last observation
+  int hypothesis = -1;                ///< -1: identity guess (pass 1); k: yaw_hypotheses[k]
+  bool converged = false;
+  double registration_fitness = std::numeric_limits<double>::infinity();  ///< backend's score
+  Eigen::Index points = 0;            ///< view points judged
+  Eigen::Index inliers = 0;
+  Eigen::Index fresh = 0;             ///< new surface (not seen by the track's last frame)
+  float inlier_fraction = 0.0f;       ///< inliers / expected (= points - fresh)
+  float overlap = 0.0f;               ///< inliers / points
+  float inlier_rmse = std::numeric_limits<float>::infinity();  ///< m
+  float cost = 1.0f;                  ///< truncated quadratic over the expected points
+  float seen_before = 1.0f;
+  float seen_now = 1.0f;
+  float rotation = 0.0f;              ///< rad, angle of the motion's rotation
+  float tilt = 0.0f;                  ///< rad
+  float lift = 0.0f;                  ///< m
+  float translation = 0.0f;           ///< m
+
+  /// Ranking of alignments (higher is better), see FitnessCheckSettings.
+  float score(float rotation_prior) const {
+    return 1.0f - cost - seen_before - seen_now - rotation_prior * rotation / 3.14159265f;
+  }
+};
+
+// ---- top-down masks --------------------------------------------------------------------------
+
+/// Top-down pixels (linear indices, ascending, unique) of the points that fall on the grid.
+inline std::vector<int> footprint_pixels(const Cloud& points, const MapGrid& grid) {
+  std::vector<int> px;
+  px.reserve(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    int u = 0, v = 0;
+    if (grid.pixel(points(0, i), points(1, i), u, v)) px.push_back(v * grid.width + u);
+  }
+  std::sort(px.begin(), px.end());
+  px.erase(std::unique(px.begin(), px.end()), px.end());
+  return px;
+}
+
+/// IoU of two ascending pixel lists (0 when both are empty).
+inline float pixel_iou(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.empty() && b.empty()) return 0.0f;
+  std::size_t i = 0, j = 0, inter = 0;
+  while (i < a.size() && j < b.size()) {
+    if (a[i] < b[j]) {
+      ++i;
+    } else if (b[j] < a[i]) {
+      ++j;
+    } else {
+      ++inter, ++i, ++j;
+    }
+  }
+  return static_cast<float>(inter) / static_cast<float>(a.size() + b.size() - inter);
+}
+
+// ---- tracks ----------------------------------------------------------------------------------
+
+/// One tracked object.
+struct Track {
+  int id = -1;
+  Pose pose = Pose::Identity();  ///< object frame -> world, at the last observation
+  WeightedCloud model;           ///< accumulated cloud, object frame (bounded voxel filter)
+  float voxel = 0.0f;            ///< voxel size of the last filter (grows when the bound bites)
+  Vec3 last_view_centroid = Vec3::Zero();  ///< world, centroid of the last view
+  std::shared_ptr<const DepthFrame> last_frame;  ///< the frame of the last view
+  int first_step = 0;
+  int last_step = 0;
+  int observations = 0;          ///< views merged
+
+  /// The accumulated cloud at the track's pose (world frame).
+  Cloud world_cloud() const { return transform(pose, model.points); }
+  /// The accumulated cloud and its view counts, for MemoryMapBuilder.
+  RememberedSurface remembered() const { return RememberedSurface{world_cloud(), model.views}; }
+};
+
+enum class AssociationKind {
+  created,  ///< no track fitted: a new track
+  kept,     ///< pass 1: mask overlap, identity guess
+  moved,    ///< pass 2: centroid and yaw guesses
+};
+
+inline const char* to_string(AssociationKind k) {
+  switch (k) {
+    case AssociationKind::created: return "created";
+    case AssociationKind::kept: return "kept";
+    case AssociationKind::moved: return "moved";
+  }
+  return "unknown";
+}
+
+/// What update() did with one view.
+struct ViewAssociation {
+  int track = -1;                 ///< track id the view now belongs to
+  AssociationKind kind = AssociationKind::created;
+  AlignmentCheck check;           ///< the accepted alignment (default for created)
+  int candidates = 0;             ///< track candidates judged for this view (both passes)
+  int rejected = 0;               ///< of which the fitness check rejected
+  Eigen::Index model_points = 0;  ///< accumulated points after the merge
+};
+
+struct MemoryUpdate {
+  std::vector<ViewAssociation> views;  ///< one per view, same order
+  std::vector<int> lost;               ///< tracks not seen in this observation (kept)
+  std::vector<int> forgotten;          ///< tracks dropped in this update
+  int registrations = 0;               ///< align() calls
+};
+
+struct ObjectMemorySettings {
+  BoundedVoxelSettings accumulation;   ///< 3 mm voxels, at most 4096 points per object
+  float registration_voxel = 0.003f;   ///< the view is downsampled to this for align(), m
+  MapGrid grid;                        ///< top-down grid of the pass-1 masks
+  float min_mask_iou = 0.3f;           ///< pass 1
+  float gate_distance = 0.3f;          ///< pass 2, m (pushes are 15 cm)
+  int max_candidates = 3;              ///< pass 2: nearest tracks tried per view
+  std::vector<float> yaw_hypotheses = {0.0f, 0.5235988f, -0.5235988f, 1.0471976f, -1.0471976f,
+                                       1.5707964f, 3.1415927f};  ///< rad, pass 2
+  FitnessCheckSettings fitness;
+  int max_lost_steps = 5;              ///< unseen for more observations than this: forgotten
+  int threads = 1;                     ///< registrations in parallel (0 = all cores)
+  /// Align a second time with the view's expected part only (the new surface removed).
+  bool refine_on_expected = true;
+
+  void validate() const {
+    accumulation.validate();
+    fitness.validate();
+    grid.validate();
+    CLUTTEREST_CHECK(registration_voxel > 0.0f && std::isfinite(registration_voxel),
+                     "ObjectMemorySettings: registration_voxel must be positive");
+    CLUTTEREST_CHECK(min_mask_iou > 0.0f && min_mask_iou <= 1.0f,
+                     "ObjectMemorySettings: min_mask_iou must be in (0, 1]");
+    CLUTTEREST_CHECK(gate_distance >= 0.0f && max_candidates >= 0 && max_lost_steps >= 0,
+                     "ObjectMemorySettings: gate_distance, max_candidates, max_lost_steps must be >= 0");
+    for (float y : yaw_hypotheses)
+      CLUTTEREST_CHECK(std::isfinite(y), "ObjectMemorySettings: yaw hypotheses must be finite");
+  }
+};
+
+template <Registration Reg>
+class ObjectMemory {
+ public:
+  using Settings = ObjectMemorySettings;
+  Settings settings;
+  Reg registration;
+
+  ObjectMemory() = default;
+  explicit ObjectMemory(Reg r, Settings s = Settings()) : settings(std::move(s)), registration(std::move(r)) {}
+
+  /// Tracks alive (seen within max_lost_steps): older tracks first, new ones appended.
+  const std::vector<Track>& tracks() const { return tracks_; }
+  /// The track with this id, or nullptr.
+  const Track* find(int id) const {
+    for (const Track& t : tracks_)
+      if (t.id == id) return &t;
+    return nullptr;
+  }
+  const Track& track(int id) const {
+    const Track* t = find(id);
+    CLUTTEREST_CHECK(t != nullptr, "ObjectMemory: no track with id " + std::to_string(id));
+    return *t;
+  }
+  void clear() {
+    tracks_.clear();
+    next_id_ = 0;
+    last_step_ = std::numeric_limits<int>::min();
+  }
+
+  /// Judges the alignment of `view` (world) of observation `obs` with track `t`, from the
+  /// guesses of one pass (all_hypotheses = false: identity; true: yaw_hypotheses); returns the
+  /// best-scoring one with its verdict.
+  AlignmentCheck judge(const Track& t, const Cloud& view, const Observation& obs, bool all_hypotheses) const {
+    settings.validate();
+    check_cloud(view, "ObjectMemory::judge: view");
+    const DepthFrame now(obs.depth, obs.camera);
+    const Prepared p = prepare(t);
+    int calls = 0;
+    return judge_prepared(p, t, voxel_downsample(view, settings.registration_voxel),
+                          view.rowwise().mean(), now, all_hypotheses, calls);
+  }
+
+  /// One observation (file comment). views[k]: object k's partial cloud of `obs` (world frame).
+  /// Steps must increase from one update to the next.
+  MemoryUpdate update(const std::vector<Cloud>& views, const Observation& obs, int step) {
+    settings.validate();
+    for (std::size_t k = 0; k < views.size(); ++k)
+      check_cloud(views[k], "ObjectMemory::update: view " + std::to_string(k));
+    CLUTTEREST_CHECK(step > last_step_, "ObjectMemory::update: step " + std::to_string(step) +
+                                            " does not follow the previous update's step " +
+                                            std::to_string(last_step_));
+    const auto frame = std::make_shared<const DepthFrame>(obs.depth, obs.camera);
+    last_step_ = step;
+
+    const std::size_t nv = views.size(), nt = tracks_.size();
+    std::vector<Cloud> source(nv);
+    std::vector<Vec3> centroid(nv);
+    std::vector<std::vector<int>> view_px(nv);
+    for (std::size_t k = 0; k < nv; ++k) {
+      source[k] = voxel_downsample(views[k], settings.registration_voxel);
+      centroid[k] = views[k].rowwise().mean();
+      view_px[k] = footprint_pixels(views[k], settings.grid);
+    }
+    std::vector<Prepared> prepared;
+    prepared.reserve(nt);
+    for (const Track& t : tracks_) prepared.push_back(prepare(t));
+
+    MemoryUpdate out;
+    out.views.resize(nv);
+    std::vector<int> track_of(nv, -1);  // index into tracks_
+    std::vector<int> view_of(nt, -1);
+    std::vector<AlignmentCheck> accepted(nv);
+    const float prior = settings.fitness.rotation_prior;
+
+    // Judges (track, view) pairs in parallel; results in list order.
+    auto judge_all = [&](const std::vector<std::pair<std::size_t, std::size_t>>& pairs, bool all) {
+      std::vector<AlignmentCheck> res(pairs.size());
+      std::vector<int> calls(pairs.size(), 0);
+      parallel_for(pairs.size(), settings.threads, [&](std::size_t i) {
+        const auto [t, v] = pairs[i];
+        res[i] = judge_prepared(prepared[t], tracks_[t], source[v], centroid[v], *frame, all, calls[i]);
+      });
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        out.registrations += calls[i];
+        ViewAssociation& a = out.views[pairs[i].second];
+        ++a.candidates;
+        if (!res[i].accepted) ++a.rejected;
+      }
+      return res;
+    };
+
+    // Pass 1: predicted vs observed masks, identity guess.
+    {
+      std::vector<std::tuple<float, std::size_t, std::size_t>> ranked;
+      for (std::size_t t = 0; t < nt; ++t)
+        for (std::size_t v = 0; v < nv; ++v) {
+          const float iou = pixel_iou(prepared[t].footprint, view_px[v]);
+          if (iou >= settings.min_mask_iou) ranked.emplace_back(-iou, t, v);
+        }
+      std::sort(ranked.begin(), ranked.end());
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
+      for (const auto& r : ranked) pairs.emplace_back(std::get<1>(r), std::get<2>(r));
+      const std::vector<AlignmentCheck> res = judge_all(pairs, false);
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        const auto [t, v] = pairs[i];
+        if (!res[i].accepted || view_of[t] >= 0 || track_of[v] >= 0) continue;
+        view_of[t] = static_cast<int>(v), track_of[v] = static_cast<int>(t);
+        accepted[v] = res[i];
+        out.views[v].kind = AssociationKind::kept;
+      }
+    }
+
+    // Pass 2: nearest remaining tracks, centroid and yaw guesses.
+    {
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
+      for (std::size_t v = 0; v < nv; ++v) {
+        if (track_of[v] >= 0) continue;
+        std::vector<std::pair<float, std::size_t>> near;
+        for (std::size_t t = 0; t < nt; ++t) {
+          if (view_of[t] >= 0) continue;
+          const float d = (tracks_[t].last_view_centroid.head<2>() - centroid[v].head<2>()).norm();
+          if (d <= settings.gate_distance) near.emplace_back(d, t);
+        }
+        std::sort(near.begin(), near.end());
+        if (near.size() > static_cast<std::size_t>(settings.max_candidates))
+          near.resize(static_cast<std::size_t>(settings.max_candidates));
+        for (const auto& n : near) pairs.emplace_back(n.second, v);
+      }
+      const std::vector<AlignmentCheck> res = judge_all(pairs, true);
+      std::vector<std::tuple<float, std::size_t, std::size_t, std::size_t>> ranked;
+      for (std::size_t i = 0; i < pairs.size(); ++i)
+        if (res[i].accepted) ranked.emplace_back(-res[i].score(prior), pairs[i].first, pairs[i].second, i);
+      std::sort(ranked.begin(), ranked.end());
+      for (const auto& [neg, t, v, i] : ranked) {
+        if (view_of[t] >= 0 || track_of[v] >= 0) continue;
+        view_of[t] = static_cast<int>(v), track_of[v] = static_cast<int>(t);
+        accepted[v] = res[i];
+        out.views[v].kind = AssociationKind::moved;
+      }
+    }
+
+    // Merge the matched views; new tracks for the others; then the lost and the forgotten.
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (track_of[v] < 0) continue;
+      Track& t = tracks_[static_cast<std::size_t>(track_of[v])];
+      t.pose = accepted[v].motion * t.pose;
+      integrate(t, views[v], centroid[v], frame, step);
+      out.views[v].track = t.id;
+      out.views[v].check = accepted[v];
+      out.views[v].model_points = t.model.size();
+    }
+    std::vector<Track> created;
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (track_of[v] >= 0) continue;
+      Track t;
+      t.id = next_id_++;
+      t.pose = object_frame(views[v]).to_world();
+      t.first_step = step;
+      integrate(t, views[v], centroid[v], frame, step);
+      out.views[v].track = t.id;
+      out.views[v].kind = AssociationKind::created;
+      out.views[v].model_points = t.model.size();
+      created.push_back(std::move(t));
+    }
+    std::vector<Track> alive;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (view_of[t] < 0) {
+        if (step - tracks_[t].last_step > settings.max_lost_steps) {
+          out.forgotten.push_back(tracks_[t].id);
+          continue;
+        }
+        out.lost.push_back(tracks_[t].id);
+      }
+      alive.push_back(std::move(tracks_[t]));
+    }
+    for (Track& t : created) alive.push_back(std::move(t));
+    tracks_ = std::move(alive);
+    return out;
+  }
+
+ private:
+  struct Prepared {
+    Cloud world;                 // accumulated cloud at the last pose
+    std::optional<KdTree> tree;  // over `world`
+    std::vector<int> footprint;  // predicted mask
+  };
+
+  std::vector<Track> tracks_;
+  int next_id_ = 0;
+  int last_step_ = std::numeric_limits<int>::min();
+
+  Prepared prepare(const Track& t) const {
+    Prepared p;
+    p.world = t.world_cloud();
+    check_cloud(p.world, "ObjectMemory: track " + std::to_string(t.id) + " cloud");
+    CLUTTEREST_CHECK(t.last_frame != nullptr, "ObjectMemory: track " + std::to_string(t.id) + " has no frame");
+    p.tree.emplace(p.world);
+    p.footprint = footprint_pixels(p.world, settings.grid);
+    return p;
+  }
+
+  void integrate(Track& t, const Cloud& view, const Vec3& centroid,
+                 const std::shared_ptr<const DepthFrame>& frame, int step) const {
+    const Cloud local = transform(t.pose.inverse(Eigen::Isometry), view);
+    BoundedVoxelResult r = bounded_voxel_merge(t.model, WeightedCloud::from_view(local), settings.accumulation);
+    t.model = std::move(r.cloud);
+    t.voxel = r.voxel;
+    t.last_view_centroid = centroid;
+    t.last_frame = frame;
+    t.last_step = step;
+    ++t.observations;
+  }
+
+  /// The points of `source` that are not new surface under `transform` (FitnessCheckSettings).
+  Cloud expected_points(const Prepared& p, const Track& t, const Cloud& source, const Pose& transform) const {
+    const FitnessCheckSettings& f = settings.fitness;
+    const float r2 = f.inlier_distance * f.inlier_distance;
+    Cloud out(3, source.cols());
+    Eigen::Index n = 0;
+    for (Eigen::Index i = 0; i < source.cols(); ++i) {
+      const Vec3 q = transform * Vec3(source.col(i));
+      bool keep = p.tree->nearest(q).squared_distance <= r2;
+      if (!keep) {
+        const Visibility vis = t.last_frame->visibility(q, f.visibility_tolerance);
+        keep = vis == Visibility::visible || vis == Visibility::seen_through;
+      }
+      if (keep) out.col(n++) = source.col(i);
+    }
+    out.conservativeResize(3, n);
+    return out;
+  }
+
+  /// The fitness check of one registration result (FitnessCheckSettings).
+  AlignmentCheck check(const Prepared& p, const Track& t, const Cloud& source, const DepthFrame& now,
+                       const RegistrationResult& r) const {
+    const FitnessCheckSettings& f = settings.fitness;
+    AlignmentCheck c;
+    c.converged = true;
+    c.registration_fitness = r.fitness;
+    c.motion = r.transform.inverse(Eigen::Isometry);
+    const float r2 = f.inlier_distance * f.inlier_distance;
+    double sum_sq = 0.0, cost = 0.0;
+    Eigen::Index contradicting = 0;
+    c.points = source.cols();
+    for (Eigen::Index i = 0; i < source.cols(); ++i) {
+      const Vec3 q = r.transform * Vec3(source.col(i));
+      const Neighbor n = p.tree->nearest(q);
+      if (n.squared_distance <= r2) {
+        ++c.inliers;
+        sum_sq += static_cast<double>(n.squared_distance);
+        cost += static_cast<double>(n.squared_distance / r2);
+        continue;
+      }
+      const Visibility vis = t.last_frame->visibility(q, f.visibility_tolerance);
+      if (vis == Visibility::occluded || vis == Visibility::unknown) {
+        ++c.fresh;
+      } else {
+        cost += 1.0;
+        if (vis == Visibility::seen_through) ++contradicting;
+      }
+    }
+    const Eigen::Index expected = c.points - c.fresh;
+    c.inlier_fraction = expected > 0 ? static_cast<float>(c.inliers) / static_cast<float>(expected) : 0.0f;
+    c.overlap = static_cast<float>(c.inliers) / static_cast<float>(std::max<Eigen::Index>(c.points, 1));
+    c.cost = expected > 0 ? static_cast<float>(cost / static_cast<double>(expected)) : 1.0f;
+    if (c.inliers > 0) c.inlier_rmse = static_cast<float>(std::sqrt(sum_sq / static_cast<double>(c.inliers)));
+    c.seen_before = static_cast<float>(contradicting) / static_cast<float>(std::max<Eigen::Index>(c.points, 1));
+    c.seen_now = now.seen_through_fraction(transform(c.motion, p.world), f.visibility_tolerance);
+    c.rotation = rotation_angle(c.motion);
+    c.tilt = tilt_angle(c.motion);
+    const Vec3 moved = c.motion * t.last_view_centroid - t.last_view_centroid;
+    c.lift = moved.z();
+    c.translation = moved.norm();
+    auto fail = [&](const std::string& what, float value, float limit) {
+      c.reason = what + " " + std::to_string(value) + " (limit " + std::to_string(limit) + ")";
+    };
+    if (c.inlier_fraction < f.min_inlier_fraction) {
+      fail("inlier fraction", c.inlier_fraction, f.min_inlier_fraction);
+    } else if (c.overlap < f.min_overlap) {
+      fail("overlap", c.overlap, f.min_overlap);
+    } else if (c.inlier_rmse > f.max_inlier_rmse) {
+      fail("inlier RMSE (m)", c.inlier_rmse, f.max_inlier_rmse);
+    } else if (c.seen_before > f.max_seen_before) {
+      fail("view seen through by the track's last frame", c.seen_before, f.max_seen_before);
+    } else if (c.seen_now > f.max_seen_now) {
+      fail("track seen through by the current frame", c.seen_now, f.max_seen_now);
+    } else if (c.tilt > f.max_tilt) {
+      fail("tilt (rad)", c.tilt, f.max_tilt);
+    } else if (std::abs(c.lift) > f.max_lift) {
+      fail("lift (m)", c.lift, f.max_lift);
+    } else if (c.translation > f.max_translation) {
+      fail("translation (m)", c.translation, f.max_translation);
+    } else {
+      c.accepted = true;
+    }
+    return c;
+  }
+
+  AlignmentCheck judge_prepared(const Prepared& p, const Track& t, const Cloud& source, const Vec3& centroid,
+                                const DepthFrame& now, bool all, int& calls) const {
+    const float prior = settings.fitness.rotation_prior;
+    AlignmentCheck best;
+    best.reason = "no registration converged";
+    bool have = false;
+    const int n = all ? static_cast<int>(settings.yaw_hypotheses.size()) : 1;
+    for (int h = 0; h < n; ++h) {
+      Pose guess = Pose::Identity();  // T: view -> track cloud
+      if (all) {  // centroid onto the last view's centroid, then a yaw about it
+        guess = Eigen::Translation3f(t.last_view_centroid) *
+                Eigen::AngleAxisf(-settings.yaw_hypotheses[static_cast<std::size_t>(h)], Vec3::UnitZ()) *
+                Eigen::Translation3f(-centroid);
+      }
+      RegistrationResult r = registration.align(source, p.world, guess);
+      ++calls;
+      if (!r.converged || !r.transform.matrix().allFinite()) continue;
+      if (settings.refine_on_expected) {
+        // New surface (not seen by the track's last frame) has no counterpart in the track's
+        // cloud and drags the fit; align again from here with the expected part of the view only.
+        const Cloud expected = expected_points(p, t, source, r.transform);
+        if (expected.cols() >= 3 && expected.cols() < source.cols()) {
+          const RegistrationResult again = registration.align(expected, p.world, r.transform);
+          ++calls;
+          if (again.converged && again.transform.matrix().allFinite()) r = again;
+        }
+      }
+      AlignmentCheck c = check(p, t, source, now, r);
+      c.hypothesis = all ? h : -1;
+      // Accepted beats rejected; then the higher score; ties keep the earlier hypothesis.
+      if (!have || (c.accepted && !best.accepted) ||
+          (c.accepted == best.accepted && c.score(prior) > best.score(prior))) {
+        best = std::move(c);
+        have = true;
+      }
+    }
+    return best;
+  }
+};
+
+}  // namespace clutterest

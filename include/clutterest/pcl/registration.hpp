@@ -1,0 +1,179 @@
+#pragma once
+// Registration policies (geometry/registration.hpp) through PCL: point-to-point ICP
+// (pcl::IterativeClosestPoint) and Generalized ICP (pcl::GeneralizedIterativeClosestPoint).
+// PCL adapter: link clutterest::pcl (which links PCL's registration component).
+//
+// Both run coarse to fine: one PCL alignment per entry of `max_correspondence_distances`, each
+// starting from the previous result (the first from the guess), so a guess a few centimetres off
+// still converges while the last stage only uses close pairs. `converged` is PCL's verdict for
+// the last stage; `fitness` is PCL's getFitnessScore within the last stage's distance (m^2).
+// Deterministic: exact kd-tree search, no random sampling.
+
+// GCC 12 with AVX-512 reports false -Wmaybe-uninitialized / -Warray-bounds inside Eigen's
+// vectorised code that PCL's SVD transformation estimation (Eigen::umeyama) instantiates. The
+// pragma covers the Eigen headers when this header is their first inclusion in the translation
+// unit (include it first, or silence the two warnings for the TU).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/icp.h>
+
+#include <Eigen/SVD>
+
+#include <string>
+#include <vector>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/geometry/registration.hpp"
+#include "clutterest/pcl/conversions.hpp"
+
+namespace clutterest {
+
+namespace detail {
+
+inline void check_registration_input(const Cloud& source, const Cloud& target, const Pose& guess,
+                                     const std::vector<float>& stages, const char* who) {
+  check_cloud(source, std::string(who) + ": source", 3);
+  check_cloud(target, std::string(who) + ": target", 3);
+  CLUTTEREST_CHECK(guess.matrix().allFinite(), std::string(who) + ": initial guess is not finite");
+  CLUTTEREST_CHECK(!stages.empty(), std::string(who) + ": needs at least one correspondence distance");
+  for (float d : stages)
+    CLUTTEREST_CHECK(d > 0.0f && std::isfinite(d),
+                     std::string(who) + ": correspondence distances must be positive");
+}
+
+/// Runs a configured PCL registration object through the stages.
+template <class PclReg>
+RegistrationResult run_stages(PclReg& reg, const Cloud& source, const Cloud& target, const Pose& guess,
+                              const std::vector<float>& stages) {
+  reg.setInputSource(to_pcl(source));
+  reg.setInputTarget(to_pcl(target));
+  ::pcl::PointCloud<::pcl::PointXYZ> aligned;
+  Eigen::Matrix4f t = guess.matrix();
+  RegistrationResult r;
+  for (float d : stages) {
+    reg.setMaxCorrespondenceDistance(static_cast<double>(d));
+    reg.align(aligned, t);
+    t = reg.getFinalTransformation();
+    r.converged = reg.hasConverged();
+    if (!t.allFinite()) {
+      r.converged = false;
+      return r;
+    }
+  }
+  r.fitness = reg.getFitnessScore(static_cast<double>(stages.back()) * static_cast<double>(stages.back()));
+  // Re-orthonormalise: PCL's float SVD leaves ~1e-7 drift that Pose's inverse() assumes away.
+  Pose p = Pose::Identity();
+  const Eigen::JacobiSVD<Mat3> svd(t.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 rot = svd.matrixU() * svd.matrixV().transpose();
+  if (rot.determinant() < 0.0f) {
+    Mat3 u = svd.matrixU();
+    u.col(2) *= -1.0f;
+    rot = u * svd.matrixV().transpose();
+  }
+  p.linear() = rot;
+  p.translation() = t.topRightCorner<3, 1>();
+  r.transform = p;
+  return r;
+}
+
+}  // namespace detail
+
+/// Point-to-point ICP (pcl::IterativeClosestPoint, SVD transformation estimation).
+struct IcpRegistration {
+  struct Settings {
+    std::vector<float> max_correspondence_distances = {0.02f, 0.008f, 0.004f};  ///< m, per stage
+    int max_iterations = 50;                  ///< per stage
+    double transformation_epsilon = 1e-10;    ///< squared change of the transform
+    double euclidean_fitness_epsilon = 1e-10; ///< change of the mean squared error, m^2
+    bool reciprocal = false;                  ///< only mutual nearest neighbours
+  };
+  Settings settings;
+
+  RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
+    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances,
+                                     "IcpRegistration");
+    CLUTTEREST_CHECK(settings.max_iterations >= 1, "IcpRegistration: max_iterations must be >= 1");
+    ::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> icp;
+    icp.setMaximumIterations(settings.max_iterations);
+    icp.setTransformationEpsilon(settings.transformation_epsilon);
+    icp.setEuclideanFitnessEpsilon(settings.euclidean_fitness_epsilon);
+    icp.setUseReciprocalCorrespondences(settings.reciprocal);
+    return detail::run_stages(icp, source, target, guess, settings.max_correspondence_distances);
+  }
+};
+
+/// Generalized ICP (Segal et al. 2009; pcl::GeneralizedIterativeClosestPoint): plane-to-plane,
+/// covariances from the `covariance_neighbors` nearest points of each cloud.
+struct GicpRegistration {
+  struct Settings {
+    std::vector<float> max_correspondence_distances = {0.02f, 0.008f, 0.004f};  ///< m, per stage
+    int max_iterations = 50;               ///< per stage
+    int covariance_neighbors = 20;         ///< k for the per-point covariances
+    double transformation_epsilon = 1e-10;
+    double rotation_epsilon = 1e-10;
+    int max_optimizer_iterations = 20;     ///< BFGS iterations per ICP iteration
+    /// BFGS stops when the cost gradient falls below these (PCL's defaults, 1e-2, stop at once
+    /// in metres: the gradients of a millimetre misalignment are far smaller).
+    double translation_gradient_tolerance = 1e-10;
+    double rotation_gradient_tolerance = 1e-10;
+  };
+  Settings settings;
+
+  RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
+    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances,
+                                     "GicpRegistration");
+    CLUTTEREST_CHECK(settings.max_iterations >= 1 && settings.covariance_neighbors >= 3 &&
+                         settings.max_optimizer_iterations >= 1,
+                     "GicpRegistration: need max_iterations >= 1, covariance_neighbors >= 3, "
+                     "max_optimizer_iterations >= 1");
+    CLUTTEREST_CHECK(source.cols() >= settings.covariance_neighbors &&
+                         target.cols() >= settings.covariance_neighbors,
+                     "GicpRegistration: clouds need at least covariance_neighbors (" +
+                         std::to_string(settings.covariance_neighbors) + ") points");
+    ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> gicp;
+    gicp.setMaximumIterations(settings.max_iterations);
+    gicp.setCorrespondenceRandomness(settings.covariance_neighbors);
+    gicp.setTransformationEpsilon(settings.transformation_epsilon);
+    gicp.setRotationEpsilon(settings.rotation_epsilon);
+    gicp.setMaximumOptimizerIterations(settings.max_optimizer_iterations);
+    gicp.setTranslationGradientTolerance(settings.translation_gradient_tolerance);
+    gicp.setRotationGradientTolerance(settings.rotation_gradient_tolerance);
+    return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances);
+  }
+};
+
+/// The registration the object memory uses with PCL: GICP (stages 2 cm, 6 mm), whose
+/// plane-to-plane cost pins the rotation, then point-to-point ICP (4 mm), which pins the in-plane
+/// translation that GICP lets slide on the flat faces of boxes (docs/memory.md: on the scripted
+/// tracking sequence this pair stays within 1 mm / 0.8 degree where either alone does not).
+using TrackingRegistration = ChainedRegistration<GicpRegistration, IcpRegistration>;
+
+inline TrackingRegistration make_tracking_registration() {
+  TrackingRegistration r;
+  r.first.settings.max_correspondence_distances = {0.02f, 0.006f};
+  r.first.settings.max_iterations = 30;
+  r.first.settings.transformation_epsilon = 1e-8;
+  r.first.settings.rotation_epsilon = 1e-8;
+  r.second.settings.max_correspondence_distances = {0.004f};
+  r.second.settings.max_iterations = 30;
+  r.second.settings.transformation_epsilon = 1e-8;
+  r.second.settings.euclidean_fitness_epsilon = 1e-8;
+  return r;
+}
+
+static_assert(Registration<IcpRegistration>);
+static_assert(Registration<GicpRegistration>);
+static_assert(Registration<TrackingRegistration>);
+
+}  // namespace clutterest
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

@@ -1,0 +1,169 @@
+#pragma once
+// The uncertainty map with memory (docs/memory.md, "The uncertainty rule"). Same grid, splat,
+// per-pixel maximum and per-object summaries as MapBuilder::uncertainty (uncertainty/map.hpp);
+// what changes is which footprint pixels count as seen, and by how much a pixel's uncertainty
+// drops with the number of views that saw it.
+//
+// For object k and footprint pixel p let
+//   s(p)      = the highest fused value (Eq. (7)) of k's completed points splatted onto p,
+//   now(p)    = the current instance map shows k at p (MapBuilder's "seen"),
+//   v(p)      = the number of views that observed k's surface at p: the largest view count of
+//               k's remembered points (its accumulated cloud at its current pose) splatted onto
+//               p; 0 when none lands there.
+// Then
+//   seen(p)   = now(p) or v(p) >= 1                         (seen in any view)
+//   u(p)      = s(p) * (1 - view_decay)^(min(max(v(p), 1), max_views) - 1)   if seen(p)
+//   u(p)      = 1 - (1 - s(p)) * (1 - unseen_raise)         otherwise (MapBuilder's rule)
+// A region seen once keeps the estimator's value, each further view multiplies it by
+// (1 - view_decay), and a region seen in an earlier view is no longer raised as unseen even when
+// it is hidden now. With no remembered points (memory off) the map equals MapBuilder's exactly.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/image.hpp"
+#include "clutterest/core/types.hpp"
+#include "clutterest/estimate/estimate.hpp"
+#include "clutterest/uncertainty/map.hpp"
+
+namespace clutterest {
+
+/// What the memory knows about one object's surface: its accumulated points at the object's
+/// current pose (world frame) and, per point, how many views saw it.
+struct RememberedSurface {
+  Cloud points = Cloud(3, 0);
+  std::vector<std::uint16_t> views;
+
+  void validate(const std::string& name) const {
+    CLUTTEREST_CHECK(views.size() == static_cast<std::size_t>(points.cols()),
+                     name + ": " + std::to_string(points.cols()) + " points but " +
+                         std::to_string(views.size()) + " view counts");
+  }
+};
+
+struct MemoryMapBuilder {
+  struct Settings {
+    MapBuilder::Settings map;   ///< grid, splat radius, unseen_raise (as MapBuilder)
+    float view_decay = 0.25f;   ///< per further view, u *= 1 - view_decay
+    int max_views = 4;          ///< views beyond this do not lower u further
+  };
+  Settings settings;
+
+  /// As MapBuilder::heights.
+  HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates) const {
+    return MapBuilder{settings.map}.heights(obs, estimates);
+  }
+
+  /// The uncertainty map with the memory rule (file comment). `remembered` is empty (no memory)
+  /// or has one entry per estimate (an entry may be empty: an object seen for the first time).
+  UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates, const HeightMap& observed,
+                             const std::vector<RememberedSurface>& remembered = {}) const {
+    const MapGrid& g = settings.map.grid;
+    g.validate();
+    CLUTTEREST_CHECK(settings.map.splat_radius >= 0 && settings.map.splat_radius < 50,
+                     "MemoryMapBuilder: splat_radius must be in [0, 50), got " +
+                         std::to_string(settings.map.splat_radius));
+    CLUTTEREST_CHECK(settings.map.unseen_raise >= 0.0f && settings.map.unseen_raise <= 1.0f,
+                     "MemoryMapBuilder: unseen_raise must be in [0, 1], got " +
+                         std::to_string(settings.map.unseen_raise));
+    CLUTTEREST_CHECK(settings.view_decay >= 0.0f && settings.view_decay < 1.0f,
+                     "MemoryMapBuilder: view_decay must be in [0, 1), got " +
+                         std::to_string(settings.view_decay));
+    CLUTTEREST_CHECK(settings.max_views >= 1, "MemoryMapBuilder: max_views must be >= 1");
+    CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
+                         observed.instance.width == g.width && observed.instance.height == g.height,
+                     "MemoryMapBuilder::uncertainty: the height map's size does not match the grid");
+    CLUTTEREST_CHECK(estimates.size() < 65535, "MemoryMapBuilder: too many objects");
+    CLUTTEREST_CHECK(remembered.empty() || remembered.size() == estimates.size(),
+                     "MemoryMapBuilder::uncertainty: " + std::to_string(remembered.size()) +
+                         " remembered surfaces for " + std::to_string(estimates.size()) + " estimates");
+    UncertaintyMap m;
+    m.grid = g;
+    m.uncertainty = Image<float>(g.width, g.height, 0.0f);
+    m.owner = Image<std::uint16_t>(g.width, g.height, 0);
+    m.objects.resize(estimates.size());
+
+    Image<float> scratch(g.width, g.height, -1.0f);       // per-pixel max fused, -1 = untouched
+    Image<std::uint16_t> views(g.width, g.height, 0);     // per-pixel max remembered views
+    std::vector<int> touched, viewed;
+    const int r = settings.map.splat_radius;
+    const float keep = 1.0f - settings.map.unseen_raise;
+    const float decay = 1.0f - settings.view_decay;
+    auto splat = [&](const Vec3& p, auto&& at) {
+      int u0 = 0, v0 = 0;
+      if (!p.allFinite() || !g.pixel(p.x(), p.y(), u0, v0)) return;
+      for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v)
+        for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) at(u, v);
+    };
+    for (std::size_t k = 0; k < estimates.size(); ++k) {
+      const ObjectEstimate& e = estimates[k];
+      CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
+                       "MemoryMapBuilder::uncertainty: object " + std::to_string(k) + " has " +
+                           std::to_string(e.shape.points.cols()) + " points but " +
+                           std::to_string(e.fused.size()) + " fused uncertainties");
+      touched.clear();
+      viewed.clear();
+      for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
+        const float f = e.fused[i];
+        if (!std::isfinite(f)) continue;
+        splat(e.shape.points.col(i), [&](int u, int v) {
+          float& s = scratch(u, v);
+          if (s < 0.0f) touched.push_back(v * g.width + u);
+          s = std::max(s, std::clamp(f, 0.0f, 1.0f));
+        });
+      }
+      if (!remembered.empty()) {
+        const RememberedSurface& rs = remembered[k];
+        rs.validate("MemoryMapBuilder::uncertainty: remembered surface " + std::to_string(k));
+        for (Eigen::Index i = 0; i < rs.points.cols(); ++i) {
+          const std::uint16_t n = rs.views[static_cast<std::size_t>(i)];
+          if (n == 0) continue;
+          splat(rs.points.col(i), [&](int u, int v) {
+            std::uint16_t& c = views(u, v);
+            if (c == 0) viewed.push_back(v * g.width + u);
+            c = std::max(c, n);
+          });
+        }
+      }
+      std::sort(touched.begin(), touched.end());
+      ObjectFootprint& fp = m.objects[k];
+      fp.pixels = touched;
+      fp.uncertainty.resize(touched.size());
+      fp.seen.resize(touched.size());
+      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+      double sum = 0.0;
+      for (std::size_t j = 0; j < touched.size(); ++j) {
+        const int idx = touched[j];
+        float& s = scratch.data[static_cast<std::size_t>(idx)];
+        const int nv = views.data[static_cast<std::size_t>(idx)];
+        const bool now = observed.instance.data[static_cast<std::size_t>(idx)] == label;
+        const bool seen = now || nv >= 1;
+        float u = 0.0f;
+        if (seen) {
+          const int n = std::min(std::max(nv, 1), settings.max_views);
+          u = n == 1 ? s : s * std::pow(decay, static_cast<float>(n - 1));
+        } else {
+          u = 1.0f - (1.0f - s) * keep;  // MapBuilder's unseen-pixel rule
+        }
+        s = -1.0f;
+        fp.uncertainty[j] = u;
+        fp.seen[j] = seen ? 1 : 0;
+        sum += u;
+        if (fp.argmax < 0 || u > fp.max) fp.max = u, fp.argmax = idx;
+        if (fp.argmin < 0 || u < fp.min) fp.min = u, fp.argmin = idx;
+        float& global = m.uncertainty.data[static_cast<std::size_t>(idx)];
+        std::uint16_t& owner = m.owner.data[static_cast<std::size_t>(idx)];
+        if (owner == 0 || u > global) global = u, owner = label;
+      }
+      for (int idx : viewed) views.data[static_cast<std::size_t>(idx)] = 0;
+      if (!touched.empty()) fp.mean = static_cast<float>(sum / static_cast<double>(touched.size()));
+    }
+    return m;
+  }
+};
+
+}  // namespace clutterest

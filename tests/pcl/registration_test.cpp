@@ -1,0 +1,74 @@
+#include "clutterest/pcl/registration.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "../explore/memory_scenarios.hpp"
+#include "clutterest/explore/object_memory.hpp"
+#include "clutterest/geometry/sampling.hpp"
+#include "clutterest/objects/primitives.hpp"
+
+using namespace clutterest;
+using namespace memory_test;
+
+namespace {
+// An asymmetric test surface: a box with a smaller box on one corner.
+Cloud asymmetric_surface(Eigen::Index n, std::uint64_t seed) {
+  TriangleMesh big = make_box(Vec3(0.08f, 0.05f, 0.04f));
+  TriangleMesh small = transformed(make_box(Vec3(0.03f, 0.02f, 0.03f)),
+                                   pose_from_xyz_yaw(Vec3(0.02f, 0.01f, 0.03f), 0.0f));
+  return sample_surface(merged(big, small), n, seed);
+}
+
+template <class Reg>
+void check_recovers_known_transform(const Reg& reg) {
+  const Cloud target = asymmetric_surface(3000, 1);
+  const Pose truth = pose_from_xyz_yaw(Vec3(0.012f, -0.008f, 0.003f), 0.2f);
+  // source = truth^-1 * target (a different sample of the same surface), so truth * source ~ target
+  const Cloud source = transform(truth.inverse(Eigen::Isometry), asymmetric_surface(2000, 2));
+  const RegistrationResult r = reg.align(source, target, Pose::Identity());
+  CHECK(r.converged);
+  const PoseError e = pose_error(r.transform, truth, Vec3::Zero());
+  CHECK(e.translation < 1e-3f);
+  CHECK(e.rotation < 0.5f * kDeg);
+  CHECK(r.fitness < 1e-5);
+  // Same input, same output.
+  const RegistrationResult again = reg.align(source, target, Pose::Identity());
+  CHECK(again.transform.matrix() == r.transform.matrix());
+}
+}  // namespace
+
+TEST_CASE("PCL ICP, GICP and the tracking chain recover a known rigid transform, deterministically",
+          "[registration][pcl]") {
+  check_recovers_known_transform(IcpRegistration{});
+  check_recovers_known_transform(GicpRegistration{});
+  check_recovers_known_transform(make_tracking_registration());
+}
+
+TEST_CASE("PCL registration rejects bad input", "[registration][pcl]") {
+  const Cloud c = asymmetric_surface(100, 3);
+  Cloud bad = c;
+  bad(0, 5) = std::numeric_limits<float>::quiet_NaN();
+  IcpRegistration icp;
+  CHECK_THROWS_AS(icp.align(Cloud(3, 2), c, Pose::Identity()), Error);
+  CHECK_THROWS_AS(icp.align(bad, c, Pose::Identity()), Error);
+  icp.settings.max_correspondence_distances.clear();
+  CHECK_THROWS_AS(icp.align(c, c, Pose::Identity()), Error);
+  GicpRegistration gicp;
+  CHECK_THROWS_AS(gicp.align(c.leftCols(10), c, Pose::Identity()), Error);  // < 20 neighbours
+}
+
+TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 1 degree",
+          "[memory][pcl]") {
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  check_tracking_sequence(memory, 0.002f, 1.0f * kDeg);
+}
+
+TEST_CASE("tracking with PCL: a wrong association is rejected by the fitness check", "[memory][pcl]") {
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  check_wrong_association_rejected(memory);
+}
+
+TEST_CASE("tracking with PCL: two complementary views cover more of the true surface", "[memory][pcl]") {
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  check_two_views_cover_more(memory);
+}
