@@ -102,6 +102,21 @@ TEST_CASE("UR5 push: a lone box moves roughly the push distance along the push",
   CHECK(world.pushes_executed() == 1);
 }
 
+TEST_CASE("UR5 push: an object pushed over the edge is counted and marked", "[bullet][ur5][push]") {
+  BulletWorld world;
+  world.add_object(box_model(Vec3(0.06f, 0.06f, 0.06f), 0.2f), pose_from_xyz_yaw(Vec3(0.0f, -0.43f, 0.03f), 0.0f));
+  world.settle(120);
+  Push p;
+  p.start = Vec3(0.0f, -0.36f, 0.03f);
+  p.direction = -Vec3::UnitY();
+  const PushOutcome out = world.execute(p);
+  INFO(out.message);
+  REQUIRE(out.status == PushStatus::executed);
+  CHECK(out.objects_off_table == 1);
+  CHECK(world.off_table(0));
+  CHECK(world.on_table().empty());
+}
+
 TEST_CASE("UR5 push: unreachable and rejected pushes are outcomes, not crashes", "[bullet][ur5][push]") {
   BulletWorld world;
   Push p;
