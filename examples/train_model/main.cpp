@@ -2,7 +2,7 @@
 // (binary cross-entropy, Adam, batch 32) on views rendered like the simulator's (train/views.hpp),
 // with a progress bar, periodic checkpoints, resume, and the final model file.
 //
-//   train_model --views 30000 --minutes 60 --out models/default.clt --work build/train/run
+//   train_model --views 20000 --minutes 62 --out models/default.clt --work build/train/run
 
 #include "clutterest/train/dataset.hpp"  // first: Eigen under the nn pragma
 
@@ -32,9 +32,9 @@ std::string clock_text(double seconds) {
 }
 
 struct Options {
-  std::size_t views = 30000;
+  std::size_t views = 20000;
   std::size_t validation = 256;
-  double minutes = 60.0;
+  double minutes = 62.0;
   long steps = 0;  // 0 = until the time budget
   int batch = 32;
   float lr = 1e-4f;

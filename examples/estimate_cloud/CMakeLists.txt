@@ -1,0 +1,2 @@
+add_executable(estimate_cloud main.cpp)
+target_link_libraries(estimate_cloud PRIVATE clutterest_app clutterest_dev)

@@ -1,0 +1,2 @@
+add_executable(eval_shapes main.cpp)
+target_link_libraries(eval_shapes PRIVATE clutterest_app clutterest_dev)

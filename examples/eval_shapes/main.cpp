@@ -1,0 +1,227 @@
+// eval_shapes: held-out evaluation of shape completion on partial views rendered like the
+// simulator's (train/views.hpp, seeds never used in training). Compares, per category, the mean
+// Chamfer distance (both variants) of
+//   ours            the prism-guided learned estimators (the model file),
+//   visible         the visible points only,
+//   extruded        the extruded prism from the dense image mask (geometry/prism.hpp),
+//   prism_implicit  the analytic PrismImplicit through the same refiner and estimators,
+//   oracle          an independent sampling of the true surface (the floor of the metric),
+// and the mean relative error of the estimated scale factors.
+//
+//   eval_shapes --views 240 --seed 1000003 --json out/eval.json --markdown docs/results.md
+
+#include "clutterest/estimate/prism_guided.hpp"  // first: Eigen under the nn pragma
+
+#include <CLI/CLI.hpp>
+#include <malloc.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "clutterest/eval/metrics.hpp"
+#include "clutterest/geometry/sampling.hpp"
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest/train/model_io.hpp"
+#include "clutterest/train/views.hpp"
+#include "clutterest_app/atomic_file.hpp"
+#include "clutterest_app/default_model.hpp"
+#include "clutterest_app/json.hpp"
+#include "clutterest_app/obj_loader.hpp"
+
+using namespace clutterest;
+using clutterest_app::json;
+
+namespace {
+
+const char* kMethods[] = {"ours", "visible", "extruded", "prism_implicit", "oracle"};
+constexpr int kNumMethods = 5;
+
+struct ViewResult {
+  std::string category;
+  ChamferResult cd[kNumMethods];
+  double scale_error_ours = 0.0, scale_error_prism = 0.0;
+};
+
+std::string mm(double metres) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.2f", 1000.0 * metres);
+  return b;
+}
+
+// Replaces the text between the markers in `path` (appends the block when absent).
+void write_markdown_section(const std::string& path, const std::string& body) {
+  const std::string begin = "<!-- eval_shapes:begin -->", end = "<!-- eval_shapes:end -->";
+  std::string text;
+  {
+    std::ifstream f(path);
+    if (f) {
+      std::stringstream ss;
+      ss << f.rdbuf();
+      text = ss.str();
+    }
+  }
+  const std::string block = begin + "\n" + body + end;
+  const auto a = text.find(begin), b = text.find(end);
+  if (a != std::string::npos && b != std::string::npos && b > a) {
+    text = text.substr(0, a) + block + text.substr(b + end.size());
+  } else {
+    if (text.empty()) text = "# Results\n\n";
+    text += "\n" + block + "\n";
+  }
+  clutterest_app::write_text_atomic(path, text);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int views = 240;
+  std::uint64_t seed = 1000003;
+  std::string model_path, objects_dir, json_path, markdown_path;
+  int threads = 2, truth_points = 4096;
+  CLI::App app{"Held-out evaluation of shape completion on partial top-down views"};
+  app.add_option("--views", views, "number of held-out views");
+  app.add_option("--seed", seed, "seed of the held-out views (training uses --seed 1 streams)");
+  app.add_option("--model", model_path, "model file (default: the shipped models/default.clt)");
+  app.add_option("--objects", objects_dir, "directory of .obj objects instead of the catalogue");
+  app.add_option("--json", json_path, "write the results as JSON");
+  app.add_option("--markdown", markdown_path, "write the table into this markdown file (marked section)");
+  app.add_option("--threads", threads, "threads (0 = all cores)");
+  app.add_option("--truth-points", truth_points, "surface samples of the true shape");
+  float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1;
+  int iterations = -1, proposals = -1, gaussian = -1;
+  app.add_option("--shape-lr", shape_lr, "override: Adam lr of the shape refinement");
+  app.add_option("--jitter", jitter, "override: jitter of the prism proposals");
+  app.add_option("--keep-fraction", keep_fraction, "override: relative acceptance (0 = absolute)");
+  app.add_option("--max-uncertainty", max_uncertainty, "override: absolute acceptance threshold");
+  app.add_option("--iterations", iterations, "override: refinement iterations");
+  app.add_option("--proposals", proposals, "override: prism proposals");
+  app.add_option("--gaussian", gaussian, "override: Gaussian proposals");
+  bool include_visible = false;
+  app.add_flag("--include-visible", include_visible, "override: add the observed points to ours");
+  CLI11_PARSE(app, argc, argv);
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  try {
+    CLUTTEREST_CHECK(views > 0, "--views must be positive");
+    CLUTTEREST_CHECK(truth_points > 0, "--truth-points must be positive");
+    if (model_path.empty()) model_path = clutterest_app::find_default_model(argv[0]);
+    CLUTTEREST_CHECK(!model_path.empty(), "no model given and no default model found (models/default.clt)");
+    const PrismGuidedModel model = load_prism_guided_model(model_path);
+    const std::vector<ObjectModel> objects =
+        objects_dir.empty() ? ycb_catalogue() : load_object_directory(objects_dir);
+    PrismGuidedScaleEstimator<> scale_est{HyperSource(model.scale)};
+    PrismGuidedShapeEstimator<> shape_est{HyperSource(model.shape)};
+    if (shape_lr > 0) shape_est.refiner.optimizer.settings.lr = shape_lr;
+    if (jitter >= 0) shape_est.settings.jitter = jitter;
+    if (keep_fraction >= 0) shape_est.settings.keep_fraction = keep_fraction;
+    if (max_uncertainty > 0) shape_est.settings.max_uncertainty = max_uncertainty;
+    if (iterations >= 0) shape_est.refiner.settings.iterations = iterations;
+    if (proposals >= 0) shape_est.settings.prism_proposals = proposals;
+    if (gaussian >= 0) shape_est.settings.gaussian_proposals = gaussian;
+    if (include_visible) shape_est.settings.include_visible = true;
+    const PrismScaleEstimator prism_scale;
+    const PrismShapeEstimator prism_shape = make_prism_shape_estimator();
+    const ViewSettings vs;
+    std::vector<ViewResult> results(static_cast<std::size_t>(views));
+    const auto t0 = std::chrono::steady_clock::now();
+    std::atomic<int> done{0};
+    parallel_for(results.size(), threads, [&](std::size_t i) {
+      const std::uint64_t s = derive_seed(seed, i);
+      const View v = sample_view(objects, vs, s);
+      ViewResult& r = results[i];
+      r.category = v.category;
+      const Cloud truth = sample_surface(v.mesh, truth_points, derive_seed(s, 1));
+      const KdTree truth_tree(truth);
+      auto cd = [&](const Cloud& c) { return chamfer_distance(KdTree(c), truth_tree); };
+      const ObjectFrame frame = object_frame(v.partial);
+      // ours
+      const ScaleEstimate se = scale_est.estimate(v.partial, frame, derive_seed(s, 2));
+      const ShapeEstimate sh = shape_est.estimate(v.partial, frame, se, derive_seed(s, 3));
+      r.cd[0] = cd(sh.points);
+      r.cd[1] = cd(v.partial);
+      Image<std::uint8_t> m(v.mask.width, v.mask.height, 0);
+      for (std::size_t k = 0; k < m.data.size(); ++k) m.data[k] = v.mask.data[k] == 1;
+      r.cd[2] = cd(extruded_prism(v.depth, m, v.camera).points);
+      const ScaleEstimate pe = prism_scale.estimate(v.partial, frame, derive_seed(s, 2));
+      r.cd[3] = cd(prism_shape.estimate(v.partial, frame, pe, derive_seed(s, 3)).points);
+      r.cd[4] = cd(sample_surface(v.mesh, truth_points, derive_seed(s, 4)));
+      const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
+      const Vec3 truth_factors = true_scale_factors(v.mesh, frame, n);
+      r.scale_error_ours = scale_relative_error(se.factors, truth_factors);
+      r.scale_error_prism = scale_relative_error(pe.factors, truth_factors);
+      const int d = ++done;
+      if (d % 20 == 0) std::fprintf(stderr, "\r%d/%d views", d, views);
+    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\r%d views in %.1f s\n", views, seconds);
+
+    ChamferStats stats[kNumMethods];
+    double se_ours = 0.0, se_prism = 0.0;
+    std::map<std::string, int> counts;
+    for (const ViewResult& r : results) {
+      for (int k = 0; k < kNumMethods; ++k) stats[k].add(r.category, r.cd[k]);
+      se_ours += r.scale_error_ours;
+      se_prism += r.scale_error_prism;
+      ++counts[r.category];
+    }
+    se_ours /= views;
+    se_prism /= views;
+
+    json j;
+    j["views"] = views;
+    j["seed"] = seed;
+    j["objects"] = objects_dir.empty() ? "catalogue" : objects_dir;
+    j["model"] = model_path;
+    for (int k = 0; k < kNumMethods; ++k) {
+      json mj;
+      mj["cd_mean"] = stats[k].all.mean();
+      mj["cd_sq_mean"] = stats[k].all.mean_sq();
+      for (const auto& [cat, sum] : stats[k].per_category)
+        mj["per_category"][cat] = {{"cd_mean", sum.mean()}, {"cd_sq_mean", sum.mean_sq()}, {"views", sum.n}};
+      j["methods"][kMethods[k]] = mj;
+    }
+    j["scale_rel_error"] = se_ours;
+    j["scale_rel_error_prism"] = se_prism;
+    j["seconds"] = seconds;
+    if (!json_path.empty()) clutterest_app::write_text_atomic(json_path, j.dump(2) + "\n");
+
+    std::ostringstream md;
+    md << "Held-out views: " << views << " (seed " << seed << ", "
+       << (objects_dir.empty() ? std::string("catalogue") : objects_dir) << "), model `"
+       << std::filesystem::path(model_path).filename().string() << "`. Mean Chamfer distance in mm"
+       << " (0.5 (d_AB + d_BA)); CD^2 in mm^2.\n\n";
+    md << "| category | views |";
+    for (const char* name : kMethods) md << " " << name << " |";
+    md << "\n|---|---:|";
+    for (int k = 0; k < kNumMethods; ++k) md << "---:|";
+    md << "\n";
+    for (const auto& [cat, n] : counts) {
+      md << "| " << cat << " | " << n << " |";
+      for (int k = 0; k < kNumMethods; ++k) md << " " << mm(stats[k].per_category[cat].mean()) << " |";
+      md << "\n";
+    }
+    md << "| **all** | " << views << " |";
+    for (int k = 0; k < kNumMethods; ++k) md << " **" << mm(stats[k].all.mean()) << "** |";
+    md << "\n| CD^2 (mm^2) | |";
+    for (int k = 0; k < kNumMethods; ++k) {
+      char b[32];
+      std::snprintf(b, sizeof(b), "%.2f", 1e6 * stats[k].all.mean_sq());
+      md << " " << b << " |";
+    }
+    char buf[256];
+    std::snprintf(buf, sizeof(buf),
+                  "\n\nOurs / visible = %.2f, ours / extruded = %.2f, prism_implicit / extruded = %.2f. "
+                  "Scale factors, mean relative error: ours %.1f %%, prism extents %.1f %%.\n",
+                  stats[0].all.mean() / stats[1].all.mean(), stats[0].all.mean() / stats[2].all.mean(),
+                  stats[3].all.mean() / stats[2].all.mean(), 100 * se_ours, 100 * se_prism);
+    md << buf;
+    std::printf("%s", md.str().c_str());
+    if (!markdown_path.empty()) write_markdown_section(markdown_path, md.str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "eval_shapes: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

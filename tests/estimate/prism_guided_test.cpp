@@ -1,0 +1,94 @@
+#include "clutterest/estimate/prism_guided.hpp"  // first: Eigen under the nn pragma
+
+#include <catch2/catch.hpp>
+
+#include "clutterest/geometry/chamfer.hpp"
+#include "clutterest/geometry/mesh_distance.hpp"
+#include "clutterest/geometry/sampling.hpp"
+#include "clutterest/implicit/analytic.hpp"
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest/train/views.hpp"
+
+using namespace clutterest;
+
+namespace {
+
+View box_view(std::uint64_t seed, int neighbors = 0) {
+  const auto objects = ycb_catalogue();
+  ViewSettings s;
+  s.min_neighbors = s.max_neighbors = neighbors;
+  const int box = static_cast<int>(&find_object(objects, "potted_meat_can") - objects.data());
+  return sample_view(objects, s, seed, box);
+}
+
+}  // namespace
+
+TEST_CASE("prism estimators complete a box seen from above") {
+  const View v = box_view(3);
+  const ObjectFrame frame = object_frame(v.partial);
+  const ScaleEstimate scale = PrismScaleEstimator{}.estimate(v.partial, frame, 1);
+  const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
+  const Vec3 truth = true_scale_factors(v.mesh, frame, n);
+  for (int k = 0; k < 3; ++k) CHECK(scale.factors[k] == Approx(truth[k]).epsilon(0.1));
+  const ShapeEstimate shape = make_prism_shape_estimator().estimate(v.partial, frame, scale, 2);
+  REQUIRE(shape.points.cols() > 1000);
+  REQUIRE(shape.uncertainty.size() == shape.points.cols());
+  CHECK(shape.uncertainty.maxCoeff() < 0.2f);
+  CHECK(shape.uncertainty.minCoeff() >= 0.0f);
+  const Cloud t = sample_surface(v.mesh, 4096, 5);
+  const double cd_shape = chamfer_distance(shape.points, t).mean;
+  const double cd_visible = chamfer_distance(v.partial, t).mean;
+  INFO("prism " << cd_shape << " visible " << cd_visible);
+  CHECK(cd_shape < 0.6 * cd_visible);
+  // Deterministic per seed.
+  const ShapeEstimate again = make_prism_shape_estimator().estimate(v.partial, frame, scale, 2);
+  CHECK(again.points == shape.points);
+}
+
+TEST_CASE("prism-guided refinement moves prism proposals onto an exact field") {
+  const View v = box_view(4);
+  const ObjectFrame frame = object_frame(v.partial);
+  const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
+  const Vec3 alpha = true_scale_factors(v.mesh, frame, n);
+  // The true box in the estimator's un-scaled frame, as an analytic field.
+  const Cloud q = alpha.cwiseInverse().asDiagonal() * n.normalize(transform(frame.to_object(), v.mesh.vertices));
+  BoxImplicit box;
+  box.sdf.center = 0.5f * (q.rowwise().maxCoeff() + q.rowwise().minCoeff());
+  box.sdf.half_extents = 0.5f * (q.rowwise().maxCoeff() - q.rowwise().minCoeff());
+  box.sigma = 0.02f;
+  PrismGuidedShapeEstimator<FixedSource<BoxImplicit>> est{FixedSource<BoxImplicit>{box, 4}};
+  est.refiner.optimizer.settings.lr = 0.005f;
+  ScaleEstimate scale;
+  scale.factors = alpha;
+  const ShapeEstimate shape = est.estimate(v.partial, frame, scale, 7);
+  REQUIRE(shape.points.cols() > 1000);
+  const MeshDistanceGrid grid(v.mesh, 0.05f);
+  double mean = 0.0;
+  for (Eigen::Index i = 0; i < shape.points.cols(); ++i) mean += grid.distance(shape.points.col(i));
+  mean /= static_cast<double>(shape.points.cols());
+  CHECK(mean < 0.0015);
+}
+
+TEST_CASE("a field that accepts nothing falls back to the prism, marked uncertain") {
+  const View v = box_view(5);
+  const ObjectFrame frame = object_frame(v.partial);
+  SphereImplicit far;
+  far.sdf.center = Vec3(50, 50, 50);
+  far.sdf.radius = 0.1f;
+  PrismGuidedShapeEstimator<FixedSource<SphereImplicit>> est{FixedSource<SphereImplicit>{far, 4}};
+  est.settings.keep_fraction = 0.0f;  // absolute acceptance: 1 - g < 0.2
+  est.settings.include_visible = false;
+  const ScaleEstimate scale = PrismScaleEstimator{}.estimate(v.partial, frame, 1);
+  const ShapeEstimate shape = est.estimate(v.partial, frame, scale, 1);
+  REQUIRE(shape.points.cols() > v.partial.cols());
+  CHECK(shape.uncertainty.minCoeff() == est.settings.fallback_uncertainty);
+}
+
+TEST_CASE("prism-guided estimators reject bad input") {
+  const View v = box_view(6);
+  const ObjectFrame frame = object_frame(v.partial);
+  ScaleEstimate bad;
+  bad.factors = Vec3(0, 1, 1);
+  CHECK_THROWS_AS(make_prism_shape_estimator().estimate(v.partial, frame, bad, 1), Error);
+  CHECK_THROWS_AS(PrismScaleEstimator{}.estimate(Cloud(3, 0), frame, 1), Error);
+}

@@ -1,0 +1,86 @@
+#include "clutterest/nn/layers.hpp"  // first: Eigen under the nn pragma
+
+#include <catch2/catch.hpp>
+
+#include "clutterest/geometry/mesh_distance.hpp"
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest/objects/primitives.hpp"
+#include "clutterest/train/views.hpp"
+
+using namespace clutterest;
+
+TEST_CASE("views are deterministic per seed") {
+  const auto objects = ycb_catalogue();
+  const ViewSettings s;
+  const View a = sample_view(objects, s, 123), b = sample_view(objects, s, 123), c = sample_view(objects, s, 124);
+  CHECK(a.object == b.object);
+  CHECK(a.deformation == b.deformation);
+  CHECK(a.partial == b.partial);
+  CHECK(a.depth.data == b.depth.data);
+  CHECK(a.neighbors.size() == b.neighbors.size());
+  CHECK((a.partial.cols() != c.partial.cols() || a.partial != c.partial));
+}
+
+TEST_CASE("a view sees the target's true surface from above, resting on the table") {
+  const auto objects = ycb_catalogue();
+  ViewSettings s;
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    const View v = sample_view(objects, s, seed);
+    INFO("seed " << seed << " object " << v.name);
+    REQUIRE(v.partial.cols() >= s.min_points);
+    CHECK(v.mesh.vertices.row(2).minCoeff() == Approx(0.0f).margin(1e-5));
+    CHECK(v.visible_fraction >= s.min_visible_fraction);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(v.deformation[k] >= s.deformation_min);
+      CHECK(v.deformation[k] <= s.deformation_max);
+    }
+    // Every visible point lies on the true surface up to the depth noise (5 sigma) and the
+    // rasteriser's sub-pixel error.
+    const MeshDistanceGrid grid(v.mesh, 0.02f);
+    int far = 0;
+    for (Eigen::Index i = 0; i < v.partial.cols(); ++i) far += grid.distance(v.partial.col(i)) > 0.006f;
+    CHECK(far <= v.partial.cols() / 100);
+    // Neighbours rest on the table or on other objects, never below the table.
+    for (const auto& n : v.neighbors) CHECK(n.vertices.row(2).minCoeff() >= -1e-4f);
+  }
+}
+
+TEST_CASE("a box comes to rest on one of its faces") {
+  const auto objects = ycb_catalogue();
+  const int box = static_cast<int>(&find_object(objects, "cracker_box") - objects.data());
+  ViewSettings s;
+  s.max_neighbors = 0;
+  for (std::uint64_t seed = 10; seed < 16; ++seed) {
+    const View v = sample_view(objects, s, seed, box);
+    const float top = v.mesh.vertices.row(2).maxCoeff();
+    for (Eigen::Index i = 0; i < v.mesh.num_vertices(); ++i) {
+      const float z = v.mesh.vertices(2, i);
+      REQUIRE((std::abs(z) < 1e-4f || std::abs(z - top) < 1e-4f));
+    }
+    CHECK(v.neighbors.empty());
+    CHECK(v.visible_fraction == 1.0f);
+  }
+}
+
+TEST_CASE("the height-field drop rests an object exactly on what lies below it") {
+  const TriangleMesh below = make_box(Vec3(0.10f, 0.10f, 0.05f));  // centred at the origin
+  TriangleMesh a = below;
+  a.vertices.row(2).array() += 0.025f;  // on the table: z in [0, 0.05]
+  detail::HeightField field(Vec2::Zero(), 0.3f, 0.004f);
+  field.add(a);
+  TriangleMesh b = make_box(Vec3(0.06f, 0.06f, 0.04f));
+  b.vertices.row(2).array() += 0.02f;  // bottom at z = 0
+  b.vertices.row(0).array() += 0.03f;  // overlaps a's footprint
+  CHECK(field.drop_height(b) == Approx(0.05f).margin(1e-6));
+  b.vertices.row(0).array() += 0.2f;   // beside it: stays on the table
+  CHECK(field.drop_height(b) == Approx(0.0f).margin(1e-6));
+}
+
+TEST_CASE("sample_view rejects bad settings") {
+  const auto objects = ycb_catalogue();
+  ViewSettings s;
+  s.max_neighbors = -1;
+  CHECK_THROWS_AS(sample_view(objects, s, 1), Error);
+  CHECK_THROWS_AS(sample_view({}, ViewSettings{}, 1), Error);
+  CHECK_THROWS_AS(sample_view(objects, ViewSettings{}, 1, 999), Error);
+}
