@@ -273,6 +273,7 @@ struct Track {
   float voxel = 0.0f;            ///< voxel size of the last filter (grows when the bound bites)
   Vec3 last_view_centroid = Vec3::Zero();  ///< world, centroid of the last view
   std::shared_ptr<const DepthFrame> last_frame;  ///< the frame of the last view
+  Pose counted_pose = Pose::Identity();  ///< pose at the last view that counted as a new view
   int first_step = 0;
   int last_step = 0;
   int observations = 0;          ///< views merged
@@ -329,6 +330,11 @@ struct ObjectMemorySettings {
   int threads = 1;                     ///< registrations in parallel (0 = all cores)
   /// Align a second time with the view's expected part only (the new surface removed).
   bool refine_on_expected = true;
+  /// A view counts as a new view (voxel view counts + 1) only when the object moved at least
+  /// this much relative to the camera since the last counted view: the same view again adds
+  /// points to the average but no new evidence.
+  float distinct_view_translation = 0.01f;  ///< m
+  float distinct_view_rotation = 0.0873f;   ///< rad (5 degrees)
 
   void validate() const {
     accumulation.validate();
@@ -549,7 +555,14 @@ class ObjectMemory {
   void integrate(Track& t, const Cloud& view, const Vec3& centroid,
                  const std::shared_ptr<const DepthFrame>& frame, int step) const {
     const Cloud local = transform(t.pose.inverse(Eigen::Isometry), view);
-    BoundedVoxelResult r = bounded_voxel_merge(t.model, WeightedCloud::from_view(local), settings.accumulation);
+    const PoseError change = pose_error(t.pose, t.counted_pose, Vec3::Zero());  // at the object origin
+    const bool distinct = t.observations == 0 || change.translation >= settings.distinct_view_translation ||
+                          change.rotation >= settings.distinct_view_rotation;
+    WeightedCloud add = WeightedCloud::from_view(local);
+    if (!distinct) std::fill(add.views.begin(), add.views.end(), std::uint16_t{0});
+    BoundedVoxelResult r = bounded_voxel_merge(t.model, add, settings.accumulation);
+    for (auto& v : r.cloud.views) v = std::max<std::uint16_t>(v, 1);  // seen at least now
+    if (distinct) t.counted_pose = t.pose;
     t.model = std::move(r.cloud);
     t.voxel = r.voxel;
     t.last_view_centroid = centroid;

@@ -27,7 +27,7 @@ namespace clutterest {
 struct WeightedCloud {
   Cloud points = Cloud(3, 0);       ///< 3 x N
   Scalars weights = Scalars(0);     ///< N, > 0: raw points merged into each point
-  std::vector<std::uint16_t> views; ///< N, >= 1: observations that saw each point's voxel
+  std::vector<std::uint16_t> views; ///< N: observations that saw each point's voxel (0: adds no view)
 
   Eigen::Index size() const { return points.cols(); }
 

@@ -4,17 +4,17 @@
 // what changes is which footprint pixels count as seen, and by how much a pixel's uncertainty
 // drops with the number of views that saw it.
 //
-// For object k and footprint pixel p let
-//   s(p)      = the highest fused value (Eq. (7)) of k's completed points splatted onto p,
-//   now(p)    = the current instance map shows k at p (MapBuilder's "seen"),
-//   v(p)      = the number of views that observed k's surface at p: the largest view count of
-//               k's remembered points (its accumulated cloud at its current pose) splatted onto
-//               p; 0 when none lands there.
-// Then
-//   seen(p)   = now(p) or v(p) >= 1                         (seen in any view)
-//   u(p)      = s(p) * (1 - view_decay)^(min(max(v(p), 1), max_views) - 1)   if seen(p)
-//   u(p)      = 1 - (1 - s(p)) * (1 - unseen_raise)         otherwise (MapBuilder's rule)
-// A region seen once keeps the estimator's value, each further view multiplies it by
+// For a completed point i of object k, at map pixel p_i, with fused value f_i (Eq. (7)):
+//   now_i   = the current instance map shows k at p_i (MapBuilder's "seen", judged per point);
+//   v_i     = the number of views that observed k's surface at p_i: the largest view count of
+//             k's remembered points (its accumulated cloud at its current pose, splatted like the
+//             completed points) at p_i; 0 when none lands there;
+//   seen_i  = now_i or v_i >= 1                                     (seen in any view)
+//   u_i     = f_i * (1 - view_decay)^(min(max(v_i, 1), max_views) - 1)    if seen_i
+//   u_i     = 1 - (1 - f_i) * (1 - unseen_raise)                    otherwise (MapBuilder's rule)
+// then u_i is splatted and each pixel keeps the highest value, as in MapBuilder. A footprint
+// pixel is marked seen when the current view shows k there or a remembered point lands there.
+// A region seen once keeps the estimator's value, each further distinct view multiplies it by
 // (1 - view_decay), and a region seen in an earlier view is no longer raised as unseen even when
 // it is hidden now. With no remembered points (memory off) the map equals MapBuilder's exactly.
 
@@ -107,15 +107,6 @@ struct MemoryMapBuilder {
                            std::to_string(e.fused.size()) + " fused uncertainties");
       touched.clear();
       viewed.clear();
-      for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
-        const float f = e.fused[i];
-        if (!std::isfinite(f)) continue;
-        splat(e.shape.points.col(i), [&](int u, int v) {
-          float& s = scratch(u, v);
-          if (s < 0.0f) touched.push_back(v * g.width + u);
-          s = std::max(s, std::clamp(f, 0.0f, 1.0f));
-        });
-      }
       if (!remembered.empty()) {
         const RememberedSurface& rs = remembered[k];
         rs.validate("MemoryMapBuilder::uncertainty: remembered surface " + std::to_string(k));
@@ -129,26 +120,40 @@ struct MemoryMapBuilder {
           });
         }
       }
+      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+      for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
+        const Vec3 p = e.shape.points.col(i);
+        const float f = e.fused[i];
+        int u0 = 0, v0 = 0;
+        if (!p.allFinite() || !std::isfinite(f) || !g.pixel(p.x(), p.y(), u0, v0)) continue;
+        // The rule is judged at the point's own pixel, then the value is splatted (MapBuilder).
+        const float c = std::clamp(f, 0.0f, 1.0f);
+        const int nv = views(u0, v0);
+        float val = 0.0f;
+        if (observed.instance(u0, v0) == label || nv >= 1) {
+          const int n = std::min(std::max(nv, 1), settings.max_views);
+          val = n == 1 ? c : c * std::pow(decay, static_cast<float>(n - 1));
+        } else {
+          val = 1.0f - (1.0f - c) * keep;  // MapBuilder's unseen-pixel rule
+        }
+        splat(p, [&](int u, int v) {
+          float& s = scratch(u, v);
+          if (s < 0.0f) touched.push_back(v * g.width + u);
+          s = std::max(s, val);
+        });
+      }
       std::sort(touched.begin(), touched.end());
       ObjectFootprint& fp = m.objects[k];
       fp.pixels = touched;
       fp.uncertainty.resize(touched.size());
       fp.seen.resize(touched.size());
-      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
       double sum = 0.0;
       for (std::size_t j = 0; j < touched.size(); ++j) {
         const int idx = touched[j];
         float& s = scratch.data[static_cast<std::size_t>(idx)];
-        const int nv = views.data[static_cast<std::size_t>(idx)];
-        const bool now = observed.instance.data[static_cast<std::size_t>(idx)] == label;
-        const bool seen = now || nv >= 1;
-        float u = 0.0f;
-        if (seen) {
-          const int n = std::min(std::max(nv, 1), settings.max_views);
-          u = n == 1 ? s : s * std::pow(decay, static_cast<float>(n - 1));
-        } else {
-          u = 1.0f - (1.0f - s) * keep;  // MapBuilder's unseen-pixel rule
-        }
+        const bool seen = observed.instance.data[static_cast<std::size_t>(idx)] == label ||
+                          views.data[static_cast<std::size_t>(idx)] >= 1;
+        const float u = s;
         s = -1.0f;
         fp.uncertainty[j] = u;
         fp.seen[j] = seen ? 1 : 0;

@@ -1,0 +1,127 @@
+#pragma once
+// MemoryExplorer: the InteractiveExplorer loop with memory across pushes (docs/memory.md).
+//
+// It is an InteractiveExplorer (same policies, same Settings, same records; choose() is the
+// base's) plus an ObjectMemory driven by a Registration policy. With memory.enabled = false,
+// run() IS InteractiveExplorer::run (the seed: every step re-estimates from the current view).
+// With memory on, each step
+//   1. extracts the per-object partial views (ascending mask id, as the base);
+//   2. updates the memory (association, motion, accumulation; ObjectMemory::update): the
+//      track ids become the step's `tracks` and carry the push counts;
+//   3. estimates every object from its accumulated cloud (memory.accumulate) or from its
+//      current view, with the base's per-object seeds;
+//   4. builds the uncertainty map with the memory rule (memory.memory_map;
+//      MemoryMapBuilder: a region seen in any view is seen) or the plain rule;
+//   5. chooses and executes the push as the base does.
+// Per-step tracking reports go to `tracking` when given.
+
+#include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "clutterest/explore/explorer.hpp"
+#include "clutterest/explore/object_memory.hpp"
+#include "clutterest/uncertainty/memory_map.hpp"
+
+namespace clutterest {
+
+/// The memory switch and its settings (a runner's `--memory on|off` sets `enabled`).
+struct MemorySettings {
+  bool enabled = true;       ///< off: the base loop, no tracking, no accumulation
+  bool accumulate = true;    ///< estimate from the accumulated cloud (else the current view)
+  bool memory_map = true;    ///< the memory uncertainty rule (else MapBuilder's unseen rule)
+  ObjectMemorySettings tracking;
+  float view_decay = 0.25f;  ///< MemoryMapBuilder::Settings::view_decay
+  int max_views = 4;         ///< MemoryMapBuilder::Settings::max_views
+};
+
+template <ShapeEstimatorLike ShapeEst, ScaleEstimatorLike ScaleEst, UncertaintyFusion Fusion,
+          InteractionStrategy Strategy, PushChecker Checker, Registration Reg>
+struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy, Checker> {
+  using Base = InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy, Checker>;
+  MemorySettings memory;
+  Reg registration;
+
+  MemoryExplorer() = default;
+  explicit MemoryExplorer(Reg r) : registration(std::move(r)) {}
+
+  /// Steps 1-4 with memory for one observation (the memory is updated).
+  ExplorationStep perceive_with_memory(const Observation& obs, int index, ObjectMemory<Reg>& mem,
+                                       MemoryUpdate& update) const {
+    const auto& s = this->settings;
+    const std::vector<PartialView> views = partial_views(obs, s.min_object_points);
+    update = mem.update(view_clouds(views), obs, index);
+    ExplorationStep rec;
+    rec.index = index;
+    rec.estimates.resize(views.size());
+    std::vector<RememberedSurface> remembered(views.size());
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      const Track& t = mem.track(update.views[i].track);
+      ObjectEstimate& e = rec.estimates[i];
+      e.instance = views[i].instance;
+      e.partial = memory.accumulate ? t.world_cloud() : views[i].points;
+      if (memory.memory_map) remembered[i] = t.remembered();
+      rec.tracks.push_back(t.id);
+    }
+    parallel_for(rec.estimates.size(), s.threads, [&](std::size_t i) {  // as Base::estimate
+      ObjectEstimate& e = rec.estimates[i];
+      const std::uint64_t seed = derive_seed(s.seed, static_cast<std::uint64_t>(index) * 1000u + i);
+      e.frame = object_frame(e.partial);
+      e.scale = this->scale.estimate(e.partial, e.frame, derive_seed(seed, 0));
+      e.shape = this->shape.estimate(e.partial, e.frame, e.scale, derive_seed(seed, 1));
+      e.fused = this->fusion.fuse(e.shape, e.scale);
+    });
+    MemoryMapBuilder builder;
+    builder.settings.map = s.map;
+    builder.settings.view_decay = memory.view_decay;
+    builder.settings.max_views = memory.max_views;
+    rec.heights = builder.heights(obs, rec.estimates);
+    rec.uncertainty = memory.memory_map ? builder.uncertainty(rec.estimates, rec.heights, remembered)
+                                        : MapBuilder{s.map}.uncertainty(rec.estimates, rec.heights);
+    rec.object_uncertainty = rec.uncertainty.object_means();
+    rec.push_counts.assign(rec.estimates.size(), 0);
+    return rec;
+  }
+
+  /// The loop (file comment). `tracking`, when given, receives one MemoryUpdate per step
+  /// (nothing with memory off).
+  template <World W, class OnStep = NoStepCallback>
+  ExplorationResult run(W& world, OnStep&& on_step = {}, std::vector<MemoryUpdate>* tracking = nullptr) const {
+    if (!memory.enabled) return Base::run(world, std::forward<OnStep>(on_step));
+    const auto& s = this->settings;
+    s.budget.validate();
+    ObjectMemory<Reg> mem(registration, memory.tracking);
+    ExplorationResult result;
+    std::map<int, int> track_pushes;
+    for (int step = 0;; ++step) {
+      MemoryUpdate update;
+      ExplorationStep rec = perceive_with_memory(world.observe(), step, mem, update);
+      for (std::size_t i = 0; i < rec.tracks.size(); ++i) rec.push_counts[i] = track_pushes[rec.tracks[i]];
+      this->choose(rec, result.pushes);
+      if (rec.stop == StopReason::none) {
+        rec.outcome = world.execute(*rec.push);
+        ++result.pushes;
+        if (rec.outcome->status == PushStatus::executed) ++result.executed;
+        if (rec.push->object >= 0) ++track_pushes[rec.tracks[static_cast<std::size_t>(rec.push->object)]];
+      }
+      if (!s.keep_maps) {
+        const MapGrid grid = rec.heights.grid;
+        rec.heights = HeightMap{};
+        rec.heights.grid = grid;
+        rec.uncertainty.uncertainty = Image<float>();
+        rec.uncertainty.owner = Image<std::uint16_t>();
+      }
+      if (tracking) tracking->push_back(std::move(update));
+      const StopReason stop = rec.stop;
+      result.steps.push_back(std::move(rec));
+      on_step(result.steps.back());
+      if (stop != StopReason::none) {
+        result.stop = stop;
+        return result;
+      }
+    }
+  }
+};
+
+}  // namespace clutterest
