@@ -61,6 +61,8 @@
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/interaction/strategy.hpp"
 #include "clutterest/objects/object_model.hpp"
+#include "clutterest/sensing/camera.hpp"
+#include "clutterest/sensing/rasterizer.hpp"
 
 namespace clutterest_experiment {
 
@@ -130,6 +132,10 @@ struct EpisodeRecord {
   std::vector<std::string> names, categories;  ///< per true object
   std::vector<std::uint8_t> evaluated;         ///< per true object (see the file comment)
   std::vector<StepRecord> steps;
+  /// Per true object: the estimator's CD when the object is alone on the table at its starting
+  /// pose (isolated_scores; empty when not computed): the best a single-view estimator could do
+  /// if the pushes separated everything perfectly.
+  std::vector<double> isolated_cd, isolated_cd_sq;
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;      ///< CPU time of the episode's thread (scene generation excluded)
   double physics_seconds = 0.0;  ///< CPU time inside world.execute()
@@ -244,6 +250,39 @@ inline void score_steps(const clutterest::ExplorationResult& result,
   }
 }
 
+/// Per object (on the table): renders it alone at its current pose with `camera`, estimates it
+/// with `estimate(observation) -> std::vector<ObjectEstimate>` and scores the estimate against its
+/// true surface (NaN when off the table or not visible alone). Samples as in run_episode.
+template <GroundTruthWorld W, class EstimateFn>
+void isolated_scores(const W& world, const clutterest::Camera& camera, EstimateFn&& estimate,
+                     const EpisodeSettings& settings, std::vector<double>& cd, std::vector<double>& cd_sq) {
+  const int n = world.num_objects();
+  cd.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::quiet_NaN());
+  cd_sq = cd;
+  clutterest::RenderSettings rs;
+  rs.render_table = true;
+  for (int k = 0; k < n; ++k) {
+    if (world.off_table(k)) continue;
+    const clutterest::ObjectModel& m = world.model(k);
+    const Pose pose = world.pose(k);
+    const clutterest::RenderedFrame f =
+        clutterest::render(camera, {clutterest::transformed(m.mesh, pose)}, {}, rs);
+    clutterest::Observation obs;
+    obs.camera = camera;
+    obs.depth = f.depth;
+    obs.mask = f.mask;  // id 1
+    const std::vector<clutterest::ObjectEstimate> est = estimate(obs);
+    if (est.empty()) continue;
+    const Cloud& c = est.front().shape.points.cols() > 0 ? est.front().shape.points : est.front().partial;
+    const Cloud truth = clutterest::transform(
+        pose, clutterest::sample_surface(m.mesh, settings.truth_points,
+                                         clutterest::derive_seed(settings.truth_seed, static_cast<std::uint64_t>(k))));
+    const clutterest::ChamferResult r = clutterest::chamfer_distance(c, truth, settings.chamfer_threads);
+    cd[static_cast<std::size_t>(k)] = r.mean;
+    cd_sq[static_cast<std::size_t>(k)] = r.mean_squared;
+  }
+}
+
 /// Runs one episode: `explorer.run(world)` with truth snapshots, then per-step scores.
 template <class Explorer, GroundTruthWorld W>
 EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSettings& settings,
@@ -332,6 +371,7 @@ inline int stop_step(const EpisodeRecord& rec, float threshold, int total) {
 /// Per evaluated object: CD before (step 0) and after (the stop step), and the motions.
 struct Outcome {
   std::vector<double> before, after, before_sq, after_sq;  ///< per evaluated object
+  std::vector<double> isolated;  ///< per evaluated object (NaN when not computed)
   std::vector<int> objects;  ///< their true-object indices
   int stop = 0;              ///< the stop step
   int motions = 0;           ///< pushes sent to the world (= stop)
@@ -355,6 +395,8 @@ inline Outcome outcome_at(const EpisodeRecord& rec, float threshold, int total) 
     o.after.push_back(a.cd);
     o.before_sq.push_back(b.cd_sq);
     o.after_sq.push_back(a.cd_sq);
+    o.isolated.push_back(rec.isolated_cd.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                 : rec.isolated_cd[static_cast<std::size_t>(k)]);
     o.off_table += a.off_table;
   }
   return o;

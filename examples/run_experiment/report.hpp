@@ -12,6 +12,7 @@
 // Baseline is step 0 (no push): after = before, better rate 0, 0 motions.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -154,6 +155,8 @@ struct Stats {
   int scenes = 0;
   std::size_t objects = 0;
   double cd_before = 0.0, cd = 0.0, cd_sq = 0.0, better = 0.0, motions = 0.0, executed = 0.0;
+  double isolated = 0.0;
+  std::size_t isolated_n = 0;
   int off_table = 0;
 
   void add(const Outcome& o) {
@@ -163,6 +166,10 @@ struct Stats {
       cd += o.after[i];
       cd_sq += o.after_sq[i];
       better += o.after[i] < o.before[i] ? 1.0 : 0.0;
+      if (std::isfinite(o.isolated[i])) {
+        isolated += o.isolated[i];
+        ++isolated_n;
+      }
     }
     objects += o.after.size();
     motions += o.motions;
@@ -173,6 +180,8 @@ struct Stats {
   double cd_mean() const { return cd / n(); }
   double cd_sq_mean() const { return cd_sq / n(); }
   double cd_before_mean() const { return cd_before / n(); }
+  /// Mean CD of the objects estimated alone (over those with a score).
+  double isolated_mean() const { return isolated_n ? isolated / static_cast<double>(isolated_n) : std::nan(""); }
   double better_rate() const { return better / n(); }
   double motions_mean() const { return scenes ? motions / scenes : std::nan(""); }
   double executed_mean() const { return scenes ? executed / scenes : std::nan(""); }
@@ -238,6 +247,7 @@ inline json rows_json(const std::vector<Row>& rows) {
                  {"motions", number_or_null(s.motions_mean())},
                  {"objects", s.objects},
                  {"cd_before_mean", number_or_null(s.cd_before_mean())},
+                 {"cd_isolated_mean", number_or_null(s.isolated_mean())},
                  {"executed", number_or_null(s.executed_mean())},
                  {"off_table", s.off_table}});
   }
@@ -362,7 +372,8 @@ inline std::string tradeoff_csv(const std::vector<CurvePoint>& pts) {
 // ---- markdown (the layout of the seed's Tables I and II) ----
 
 inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
-                                   const std::vector<std::string>& methods, int total) {
+                                   const std::vector<std::string>& methods, int total,
+                                   const std::vector<CurvePoint>& curve) {
   std::ostringstream o;
   const std::vector<std::string> diffs = difficulties_in(d);
   std::vector<std::string> random_diffs;
@@ -397,7 +408,18 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
         o << '\n';
       }
     }
-    o << '\n';
+    // The separation bound: each object estimated alone at its starting pose.
+    o << "| *every object alone (bound)* | - |";
+    for (const auto& c : cols) {
+      const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
+      if (!b || !std::isfinite(b->stats.isolated_mean())) {
+        o << " - | - | - | - | - |";
+        continue;
+      }
+      o << ' ' << fmt(1e3 * b->stats.isolated_mean(), 2) << " | - | - | - | "
+        << pct(reduction(b->stats.isolated_mean(), b->stats.cd_mean())) << " |";
+    }
+    o << "\n\n";
   };
   if (!random_diffs.empty()) table1(random_diffs, "Table I: random clutter (easy 10 / normal 15 / hard 20 objects)");
   if (std::find(diffs.begin(), diffs.end(), "challenging") != diffs.end()) {
@@ -451,6 +473,62 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     }
   }
   o << '\n';
+  // Equal motions: CD after exactly k pushes (total budget k, lowest threshold; prefix rule).
+  o << "### Equal motions: CD (mm) / better rate after a total budget of k pushes (lowest threshold "
+    << thr(d.thresholds.front()) << "; M = mean motions actually made)\n\n";
+  for (const auto& diff : diffs) {
+    o << "**" << diff << "**\n\n| k |";
+    std::vector<std::string> pm;
+    for (const auto& m : methods)
+      if (m != "baseline") pm.push_back(m);
+    for (const auto& m : pm) o << ' ' << method_label(m) << " |";
+    o << "\n|---|";
+    for (std::size_t i = 0; i < pm.size(); ++i) o << "---|";
+    o << '\n';
+    for (int k = 0; k <= total; ++k) {
+      o << "| " << k << " |";
+      for (const auto& m : pm) {
+        const CurvePoint* p = nullptr;
+        for (const auto& c : curve)
+          if (c.difficulty == diff && c.method == m && c.budget == k) p = &c;
+        if (!p) {
+          o << " - |";
+          continue;
+        }
+        o << ' ' << fmt(1e3 * p->stats.cd_mean(), 2) << " / " << pct(p->stats.better_rate(), 0) << " (M "
+          << fmt(p->stats.motions_mean(), 1) << ") |";
+      }
+      o << '\n';
+    }
+    o << '\n';
+  }
+  // Cost of the episodes (CPU time of their threads: robust on a shared machine).
+  o << "### Cost of the episodes\n\n| Difficulty | Method | Episodes | Scene CPU (s) | Episode CPU (s) | of which "
+       "physics | Pushes | Estimates computed | reused |\n|---|---|---|---|---|---|---|---|---|\n";
+  double cpu_all = 0.0, wall_all = 0.0;
+  for (const auto& diff : diffs) {
+    std::map<std::string, std::array<double, 7>> acc;
+    for (const auto& [scene, eps] : d.episodes.at(diff)) {
+      for (const auto& [name, f] : eps) {
+        auto& a = acc[name];
+        a[0] += 1;
+        a[1] += f.scene_cpu_seconds;
+        a[2] += f.record.cpu_seconds;
+        a[3] += f.record.physics_seconds;
+        a[4] += static_cast<double>(f.record.steps.size() - 1);
+        a[5] += static_cast<double>(f.estimated);
+        a[6] += static_cast<double>(f.reused);
+        cpu_all += f.scene_cpu_seconds + f.record.cpu_seconds;
+        wall_all += f.record.wall_seconds + f.scene_seconds;
+      }
+    }
+    for (const auto& [name, a] : acc)
+      o << "| " << diff << " | " << name << " | " << a[0] << " | " << fmt(a[1] / a[0], 1) << " | "
+        << fmt(a[2] / a[0], 1) << " | " << fmt(a[3] / a[0], 1) << " | " << fmt(a[4] / a[0], 1) << " | "
+        << fmt(a[5] / a[0], 0) << " | " << fmt(a[6] / a[0], 0) << " |\n";
+  }
+  o << "\nAll episodes: " << fmt(cpu_all, 0) << " CPU seconds (" << fmt(cpu_all / 120.0, 1)
+    << " min on 2 fully available cores), " << fmt(wall_all, 0) << " s summed episode wall time.\n\n";
   return o.str();
 }
 
@@ -612,14 +690,14 @@ inline Report write_report(const std::string& out, const SweepData& d, const std
   const int total = d.config.at("run").at("total").get<int>();
   const std::vector<std::string> methods = methods_in(d, wanted);
   rep.rows = aggregate(d, methods, total);
+  const std::vector<CurvePoint> curve = tradeoff(d, methods, total);
   rep.warnings = d.warnings;
   fs::create_directories(out);
   clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(), rows_json(rep.rows).dump(2) + "\n");
   clutterest_app::write_text_atomic((fs::path(out) / "scenes.csv").string(), scenes_csv(d, methods, total));
   clutterest_app::write_text_atomic((fs::path(out) / "objects.csv").string(), objects_csv(d, methods, total));
-  const std::vector<CurvePoint> curve = tradeoff(d, methods, total);
   clutterest_app::write_text_atomic((fs::path(out) / "tradeoff.csv").string(), tradeoff_csv(curve));
-  rep.markdown = tables_markdown(d, rep.rows, methods, total);
+  rep.markdown = tables_markdown(d, rep.rows, methods, total, curve);
   clutterest_app::write_text_atomic((fs::path(out) / "tables.md").string(), rep.markdown);
   if (plots) rep.pngs = write_plots(out, d, rep.rows, methods, curve, total, rep.warnings);
   return rep;

@@ -196,13 +196,33 @@ struct AnyStrategy {
     return ThresholdRule::independent;
   }
 };
+/// The feasibility check of every method: the height-map clearance (or the workspace clip), then
+/// the arm's dead zone: the overhead UR5 cannot reach the table under its own base, so a push whose
+/// sweep passes within `dead_radius` of the base (x-y) is rejected and the strategy's next
+/// candidate is tried (measured: every `unreachable` push of a trial sweep started or ended within
+/// 0.14 m of the base).
 struct AnyChecker {
   std::string name = "heightmap";
   clutterest::HeightMapClearance heightmap;
   clutterest::WorkspaceClip workspace;
+  clutterest::Vec2 base_xy = clutterest::Vec2(-0.38f, 0.0f);
+  float dead_radius = 0.15f;  ///< metres; 0 = no dead zone
+
+  /// Distance (x-y) from the base to the push's sweep segment.
+  float base_distance(const clutterest::Push& p) const {
+    const clutterest::Vec2 a = p.start.head<2>(), b = p.end().head<2>();
+    const clutterest::Vec2 ab = b - a;
+    const float t = ab.squaredNorm() > 0.0f ? std::clamp((base_xy - a).dot(ab) / ab.squaredNorm(), 0.0f, 1.0f) : 0.0f;
+    return (a + t * ab - base_xy).norm();
+  }
+
   clutterest::FeasibilityResult check(const clutterest::Push& p, const clutterest::PushContext& ctx) const {
-    if (name == "workspace") return workspace.check(p, ctx);
-    return heightmap.check(p, ctx);
+    clutterest::FeasibilityResult r = name == "workspace" ? workspace.check(p, ctx) : heightmap.check(p, ctx);
+    if (r.feasible && dead_radius > 0.0f && base_distance(r.push) < dead_radius) {
+      r.feasible = false;
+      r.reason = "the sweep passes within " + std::to_string(dead_radius) + " m of the arm's base (unreachable)";
+    }
+    return r;
   }
 };
 using Explorer =
@@ -220,7 +240,7 @@ struct SweepSettings {
   int threads = 2;                 ///< episodes in parallel
   std::string objects_dir;         ///< "" = the procedural YCB catalogue
   std::string out = "experiment_out";
-  std::string estimator = "prism"; ///< prism | learned
+  std::string estimator = "learned"; ///< learned (default, docs/reproduction.md) | prism
   std::string model;               ///< model file for "learned"
   std::string checker = "heightmap";  ///< heightmap | workspace
   int per_object = 2;              ///< seed: 2 pushes per object
@@ -229,6 +249,8 @@ struct SweepSettings {
   int shard_index = 0, shard_count = 1;
   Eigen::Index truth_points = 2048;
   bool reuse_estimates = true;     ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
+  float dead_radius = 0.15f;       ///< the arm's unreachable disk under its base (AnyChecker), metres
+  bool isolated = true;            ///< also score every object estimated alone (the separation bound)
   bool progress = true;
 
   void validate() const {
@@ -291,6 +313,9 @@ inline json run_config(const SweepSettings& s) {
   j["num_objects"] = s.num_objects;
   j["truth_points"] = s.truth_points;
   j["reuse_estimates"] = s.reuse_estimates;
+  j["dead_radius"] = s.dead_radius;
+  j["isolated"] = s.isolated;
+  j["random_candidates"] = 64;
   std::vector<std::string> objs;
   if (!s.objects_dir.empty()) {
     for (const auto& e : fs::directory_iterator(s.objects_dir)) objs.push_back(e.path().filename().string());
@@ -331,6 +356,9 @@ inline std::uint64_t scene_seed(std::uint64_t seed, const std::string& difficult
 inline AnyStrategy make_strategy(const std::string& method) {
   AnyStrategy s;
   s.name = method;
+  // The seed's random baseline always pushes: enough independent draws that one passes the
+  // feasibility check even in a pile (8 draws ran out on challenging scenes).
+  s.random.settings.num_candidates = 64;
   return s;
 }
 
@@ -409,6 +437,11 @@ inline json to_json(const EpisodeFile& f) {
                     {"evaluated", r.evaluated[static_cast<std::size_t>(k)] != 0}});
   }
   j["objects"] = objs;
+  json iso = json::array(), iso_sq = json::array();
+  for (double x : r.isolated_cd) iso.push_back(number_or_null(x));
+  for (double x : r.isolated_cd_sq) iso_sq.push_back(number_or_null(x));
+  j["isolated_cd"] = iso;
+  j["isolated_cd_sq"] = iso_sq;
   json steps = json::array();
   for (const StepRecord& s : r.steps) {
     json js;
@@ -477,6 +510,10 @@ inline EpisodeFile episode_from_json(const json& j, const std::string& where) {
       r.evaluated.push_back(o.at("evaluated").get<bool>() ? 1 : 0);
     }
     const std::size_t n = r.names.size();
+    for (const json& x : j.at("isolated_cd")) r.isolated_cd.push_back(number_from(x));
+    for (const json& x : j.at("isolated_cd_sq")) r.isolated_cd_sq.push_back(number_from(x));
+    CLUTTEREST_CHECK(r.isolated_cd.empty() || (r.isolated_cd.size() == n && r.isolated_cd_sq.size() == n),
+                     where + ": isolated scores must have one entry per object");
     for (const json& js : j.at("steps")) {
       StepRecord s;
       s.means = js.at("means").get<std::vector<float>>();
@@ -608,6 +645,8 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
   if (s.reuse_estimates) ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();
   ex.strategy = make_strategy(item.method);
   ex.checker.name = s.checker;
+  ex.checker.base_xy = world.settings().arm.base.translation().head<2>().cast<float>();
+  ex.checker.dead_radius = s.dead_radius;
   ex.settings.budget.per_object = s.per_object;
   ex.settings.budget.total = item.method == "baseline" ? 0 : s.total;
   ex.settings.budget.threshold = item.threshold;
@@ -618,7 +657,19 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
   es.truth_points = s.truth_points;
   es.truth_seed = clutterest::derive_seed(f.scene_seed, 2);
   es.rule = ex.strategy.rule();
+  // The separation bound: every object alone at its starting pose (a cache-free copy, so that
+  // step 0 does not depend on it).
+  std::vector<double> iso, iso_sq;
+  if (s.isolated) {
+    Explorer alone = ex;
+    alone.shape.cache.reset();
+    alone.scale.cache.reset();
+    isolated_scores(world, world.settings().camera,
+                    [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es, iso, iso_sq);
+  }
   f.record = run_episode(ex, world, es, item.method);
+  f.record.isolated_cd = std::move(iso);
+  f.record.isolated_cd_sq = std::move(iso_sq);
   if (ex.shape.cache) {
     const EstimateCache::Stats st = ex.shape.cache->stats();
     f.estimated = st.shape_misses;

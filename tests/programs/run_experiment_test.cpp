@@ -203,6 +203,7 @@ SweepSettings tiny(const std::string& out) {
   s.threads = 1;
   s.truth_points = 256;
   s.progress = false;
+  s.estimator = "prism";  // independent of the shipped model file
   return s;
 }
 
@@ -311,4 +312,31 @@ TEST_CASE("estimate cache: bit-identical partial clouds reuse their estimates, o
   REQUIRE(st.shape_hits == 2);
   REQUIRE(st.scale_misses == 2);
   REQUIRE(st.shape_misses == 1);
+}
+
+TEST_CASE("checker: pushes whose sweep passes the arm's dead zone are rejected") {
+  AnyChecker c;
+  c.base_xy = Vec2(-0.38f, 0.0f);
+  c.dead_radius = 0.15f;
+  Push p;
+  p.start = Vec3(-0.2f, 0.1f, 0.02f);
+  p.direction = Vec3(-1.0f, 0.0f, 0.0f);  // passes 0.1 m from the base
+  p.distance = 0.3f;
+  REQUIRE(c.base_distance(p) == Approx(0.1f));
+  p.direction = Vec3(1.0f, 0.0f, 0.0f);   // away from it: the start is nearest
+  REQUIRE(c.base_distance(p) == Approx(std::hypot(0.18f, 0.1f)));
+  // Through check(): an empty scene, workspace clip, then the dead zone.
+  std::vector<ObjectEstimate> none;
+  HeightMap hm;
+  hm.height = Image<float>(hm.grid.width, hm.grid.height, 0.0f);
+  hm.instance = Image<std::uint16_t>(hm.grid.width, hm.grid.height, 0);
+  UncertaintyMap um;
+  std::vector<int> counts;
+  const PushContext ctx{none, hm, um, counts, 0, PushBudget{}, 0};
+  c.name = "workspace";
+  REQUIRE(c.check(p, ctx).feasible);
+  p.start = Vec3(-0.3f, 0.05f, 0.02f);
+  const FeasibilityResult r = c.check(p, ctx);
+  REQUIRE_FALSE(r.feasible);
+  REQUIRE(r.reason.find("base") != std::string::npos);
 }
