@@ -46,9 +46,11 @@ endif()
 
 # ---- flags for our own code only (never exported) ---------------------------------------------
 add_library(clutterest_dev INTERFACE)
-# GCC 12 with AVX-512 reports false maybe-uninitialized warnings inside Eigen reductions.
+# GCC 12 with AVX-512 reports false (maybe-)uninitialized warnings inside Eigen's packet code
+# (ptranspose); at -O1 (ASan) they are raised where no pragma reaches, so they stay warnings.
 target_compile_options(clutterest_dev INTERFACE -Wall -Wextra -Werror
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=uninitialized>)
 if(CLUTTEREST_NATIVE)
   target_compile_options(clutterest_dev INTERFACE -march=native)
 endif()
