@@ -10,7 +10,7 @@
 //                           the candidates and their checks
 // Bad or inconsistent inputs end with one line on stderr and exit code 1.
 //
-//   plan_push --depth d.png --mask m.png --camera cam.json --out out/ [--estimator passthrough]
+//   plan_push --depth d.png --mask m.png --camera cam.json --out out/ [--estimator learned|prism|passthrough]
 
 // First: FCL and Eigen under the adapter's pragma (see fcl/push_feasibility.hpp).
 #include "clutterest/fcl/push_feasibility.hpp"
@@ -22,9 +22,6 @@
 #include <string>
 #include <vector>
 
-#include "clutterest/estimate/passthrough.hpp"
-#include "clutterest/estimate/scale_estimator.hpp"
-#include "clutterest/estimate/shape_estimator.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/interaction/exposure_push.hpp"
 #include "clutterest/interaction/feasibility.hpp"
@@ -35,6 +32,7 @@
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/draw.hpp"
+#include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/png.hpp"
 
@@ -45,7 +43,7 @@ namespace {
 
 struct Options {
   std::string depth, mask, camera, out = "plan_out";
-  std::string estimator = "model";  // model | passthrough
+  std::string estimator = "learned";  // learned | prism | passthrough
   std::string model = CLUTTEREST_DEFAULT_MODEL;
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
@@ -58,24 +56,7 @@ struct Options {
   float push_height = 0.02f;
 };
 
-// Runtime choices behind the explorer's compile-time policies.
-struct AnyScale {
-  bool use_model = false;
-  ScaleEstimator<> model;
-  PassthroughScale passthrough;
-  ScaleEstimate estimate(const Cloud& p, const ObjectFrame& f, std::uint64_t seed) const {
-    return use_model ? model.estimate(p, f, seed) : passthrough.estimate(p, f, seed);
-  }
-};
-struct AnyShape {
-  bool use_model = false;
-  ShapeEstimator<> model;
-  PassthroughShape passthrough;
-  ShapeEstimate estimate(const Cloud& p, const ObjectFrame& f, const ScaleEstimate& s,
-                         std::uint64_t seed) const {
-    return use_model ? model.estimate(p, f, s, seed) : passthrough.estimate(p, f, s, seed);
-  }
-};
+// Runtime choices behind the explorer's compile-time policies (estimators: clutterest_app).
 struct AnyStrategy {
   std::string name = "guided";
   UncertaintyGuidedPush guided;
@@ -162,8 +143,8 @@ int run(int argc, char** argv) {
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
       ->required()->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "model or passthrough (scripted, no network)")
-      ->check(CLI::IsMember({"model", "passthrough"}))->capture_default_str();
+  app.add_option("--estimator", o.estimator, "learned (the model), prism (analytic prism field) or passthrough (observed points only)")
+      ->check(CLI::IsMember({"learned", "prism", "passthrough"}))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale'")
       ->capture_default_str();
   app.add_option("--strategy", o.strategy, "guided, guided-fig4, random or exposure")
@@ -188,15 +169,12 @@ int run(int argc, char** argv) {
   ex.settings.seed = o.seed;
   ex.settings.threads = o.threads;
   ex.settings.budget.threshold = o.threshold;
-  if (o.estimator == "model") {
+  if (o.estimator == "learned")
     CLUTTEREST_CHECK(std::filesystem::exists(o.model),
-                     "model file '" + o.model + "' not found (train one with train_model, pass "
-                     "--model, or use --estimator passthrough)");
-    const nn::ModelFile m = nn::load_model(o.model);
-    ex.shape.use_model = ex.scale.use_model = true;
-    ex.shape.model = ShapeEstimator<>(HyperSource(nn::load_network(m, "shape")));
-    ex.scale.model = ScaleEstimator<>(HyperSource(nn::load_network(m, "scale")));
-  }
+                     "model file '" + o.model + "' not found (train one with train_model, pass --model, "
+                     "or use --estimator prism)");
+  const Estimators estimators = Estimators::make(o.estimator, o.model);
+  ex.shape.est = ex.scale.est = &estimators;
   ex.strategy.name = o.strategy == "guided-fig4" ? "guided" : o.strategy;
   ex.strategy.guided.settings.reading = o.strategy == "guided-fig4"
                                             ? UncertaintyGuidedPush::Reading::figure4

@@ -15,7 +15,7 @@
 //                higher one (stop_step); results do not depend on --threads or on the sharding
 //                (every seed is derived from --seed, the difficulty and the scene index).
 
-#include "clutterest/estimate/prism_guided.hpp"  // first: Eigen under the nn pragma
+#include "clutterest_app/estimators.hpp"  // first: Eigen under the nn pragma
 
 #include <algorithm>
 #include <atomic>
@@ -55,7 +55,6 @@
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 #include "episode.hpp"
-#include "estimate_cache.hpp"
 
 namespace clutterest_experiment {
 
@@ -115,67 +114,12 @@ inline std::vector<std::string> split_list(const std::string& s) {
 // ---------------------------------------------------------------------------------------------
 // Runtime choices behind the explorer's compile-time policies
 
-/// Scale and shape estimators chosen at run time: "prism" (the classical PrismImplicit-based
-/// estimator) or "learned" (the prism-guided hyper-networks of a model file).
-struct Estimators {
-  std::string name = "prism";
-  std::shared_ptr<const clutterest::PrismScaleEstimator> prism_scale;
-  std::shared_ptr<const clutterest::PrismShapeEstimator> prism_shape;
-  std::shared_ptr<const clutterest::PrismGuidedScaleEstimator<>> learned_scale;
-  std::shared_ptr<const clutterest::PrismGuidedShapeEstimator<>> learned_shape;
+// The estimators (learned | prism) and their estimate reuse: clutterest_app/estimators.hpp.
+using clutterest_app::AnyScale;
+using clutterest_app::AnyShape;
+using clutterest_app::EstimateCache;
+using clutterest_app::Estimators;
 
-  static Estimators make(const std::string& name, const std::string& model_path) {
-    Estimators e;
-    e.name = name;
-    if (name == "prism") {
-      e.prism_scale = std::make_shared<const clutterest::PrismScaleEstimator>();
-      e.prism_shape =
-          std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
-    } else if (name == "learned") {
-      CLUTTEREST_CHECK(!model_path.empty(),
-                       "estimator 'learned' needs a model file (--model, or models/default.clt)");
-      clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
-      e.learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
-          clutterest::HyperSource(std::move(m.scale)));
-      e.learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(
-          clutterest::HyperSource(std::move(m.shape)));
-    } else {
-      throw clutterest::Error("unknown estimator '" + name + "' (expected learned or prism)");
-    }
-    return e;
-  }
-};
-
-/// The chosen scale estimator, with the episode's estimate reuse (estimate_cache.hpp) when
-/// `cache` is set.
-struct AnyScale {
-  const Estimators* est = nullptr;
-  std::shared_ptr<EstimateCache> cache;
-  clutterest::ScaleEstimate estimate(const Cloud& p, const clutterest::ObjectFrame& f,
-                                     std::uint64_t seed) const {
-    if (cache) {
-      if (auto hit = cache->scale(p)) return *hit;
-    }
-    clutterest::ScaleEstimate e = est->prism_scale ? est->prism_scale->estimate(p, f, seed)
-                                                   : est->learned_scale->estimate(p, f, seed);
-    if (cache) cache->put_scale(p, e);
-    return e;
-  }
-};
-struct AnyShape {
-  const Estimators* est = nullptr;
-  std::shared_ptr<EstimateCache> cache;
-  clutterest::ShapeEstimate estimate(const Cloud& p, const clutterest::ObjectFrame& f,
-                                     const clutterest::ScaleEstimate& s, std::uint64_t seed) const {
-    if (cache) {
-      if (auto hit = cache->shape(p, s)) return *hit;
-    }
-    clutterest::ShapeEstimate e = est->prism_shape ? est->prism_shape->estimate(p, f, s, seed)
-                                                   : est->learned_shape->estimate(p, f, s, seed);
-    if (cache) cache->put_shape(p, s, e);
-    return e;
-  }
-};
 struct AnyStrategy {
   std::string name = "guided";
   clutterest::UncertaintyGuidedPush guided;

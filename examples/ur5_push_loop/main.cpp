@@ -10,7 +10,7 @@
 //   report.md               the same, readable
 //
 //   ur5_push_loop [--scene easy|normal|hard|challenging] [--seed 1] [--out out/demo]
-//                 [--estimator model|passthrough] [--model FILE] [--strategy guided|...]
+//                 [--estimator learned|prism|passthrough] [--model FILE] [--strategy guided|...]
 //                 [--objects DIR] [--threshold 0.15] [--max-pushes 10] [--per-object 2]
 
 // First: FCL and Eigen under the adapter's pragma (see fcl/push_feasibility.hpp).
@@ -27,9 +27,6 @@
 #include <string>
 #include <vector>
 
-#include "clutterest/estimate/passthrough.hpp"
-#include "clutterest/estimate/scale_estimator.hpp"
-#include "clutterest/estimate/shape_estimator.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/sampling.hpp"
@@ -43,6 +40,7 @@
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/draw.hpp"
+#include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/png.hpp"
@@ -60,7 +58,7 @@ struct Options {
   int objects = 0;             // 0 = the scene's count
   std::uint64_t seed = 1;
   std::string out = "out/demo";
-  std::string estimator = "model";  // model | passthrough
+  std::string estimator = "learned";  // learned | prism | passthrough
   std::string model = CLUTTEREST_DEFAULT_MODEL;
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
@@ -73,23 +71,7 @@ struct Options {
   int truth_points = 4096;
 };
 
-// Runtime choices behind the explorer's compile-time policies.
-struct AnyScale {
-  bool use_model = false;
-  ScaleEstimator<> model;
-  PassthroughScale passthrough;
-  ScaleEstimate estimate(const Cloud& p, const ObjectFrame& f, std::uint64_t seed) const {
-    return use_model ? model.estimate(p, f, seed) : passthrough.estimate(p, f, seed);
-  }
-};
-struct AnyShape {
-  bool use_model = false;
-  ShapeEstimator<> model;
-  PassthroughShape passthrough;
-  ShapeEstimate estimate(const Cloud& p, const ObjectFrame& f, const ScaleEstimate& s, std::uint64_t seed) const {
-    return use_model ? model.estimate(p, f, s, seed) : passthrough.estimate(p, f, s, seed);
-  }
-};
+// Runtime choices behind the explorer's compile-time policies (estimators: clutterest_app).
 struct AnyStrategy {
   std::string name = "guided";
   UncertaintyGuidedPush guided;
@@ -178,8 +160,8 @@ int run(int argc, char** argv) {
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "model or passthrough (no network)")
-      ->check(CLI::IsMember({"model", "passthrough"}))->capture_default_str();
+  app.add_option("--estimator", o.estimator, "learned (the model), prism (analytic prism field) or passthrough (observed points only)")
+      ->check(CLI::IsMember({"learned", "prism", "passthrough"}))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale'")->capture_default_str();
   app.add_option("--strategy", o.strategy, "guided, guided-fig4, random or exposure")
       ->check(CLI::IsMember({"guided", "guided-fig4", "random", "exposure"}))->capture_default_str();
@@ -205,15 +187,14 @@ int run(int argc, char** argv) {
   ex.settings.budget.threshold = o.threshold;
   ex.settings.budget.total = o.max_pushes;
   ex.settings.budget.per_object = o.per_object;
-  if (o.estimator == "model") {
+  ex.settings.budget.validate();  // before the scene is built: bad settings fail at once
+  if (o.estimator == "learned")
     CLUTTEREST_CHECK(std::filesystem::exists(o.model),
                      "model file '" + o.model + "' not found (train one with train_model, pass --model, "
-                     "or use --estimator passthrough)");
-    const nn::ModelFile m = nn::load_model(o.model);
-    ex.shape.use_model = ex.scale.use_model = true;
-    ex.shape.model = ShapeEstimator<>(HyperSource(nn::load_network(m, "shape")));
-    ex.scale.model = ScaleEstimator<>(HyperSource(nn::load_network(m, "scale")));
-  }
+                     "or use --estimator prism)");
+  const Estimators estimators = Estimators::make(o.estimator, o.model);
+  ex.shape.est = ex.scale.est = &estimators;
+  ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();  // unchanged clouds keep their estimate
   ex.strategy.name = o.strategy == "guided-fig4" ? "guided" : o.strategy;
   ex.strategy.guided.settings.reading = o.strategy == "guided-fig4" ? UncertaintyGuidedPush::Reading::figure4
                                                                       : UncertaintyGuidedPush::Reading::equations;
@@ -254,7 +235,8 @@ int run(int argc, char** argv) {
     for (float u : s.object_uncertainty) umax = std::max(umax, u);
     std::printf("step %d: %zu objects, max uncertainty %.3f", s.index, s.estimates.size(), umax);
     if (s.push && s.outcome) {
-      std::printf(", push object %d from (%.3f, %.3f) along (%.2f, %.2f): %s%s%s", s.push->object, s.push->start.x(),
+      const int track = s.push->object >= 0 ? s.tracks[static_cast<std::size_t>(s.push->object)] : -1;
+      std::printf(", push track %d from (%.3f, %.3f) along (%.2f, %.2f): %s%s%s", track, s.push->start.x(),
                   s.push->start.y(), s.push->direction.x(), s.push->direction.y(), to_string(s.outcome->status),
                   s.outcome->message.empty() ? "" : " - ", s.outcome->message.c_str());
     } else {
@@ -327,7 +309,11 @@ int run(int argc, char** argv) {
   for (const ExplorationStep& s : result.steps) {
     json js = {{"index", s.index}, {"objects", s.estimates.size()}, {"object_uncertainty", s.object_uncertainty},
                {"stop", to_string(s.stop)}};
-    if (s.push) js["push"] = to_json(*s.push);
+    if (s.push) {
+      js["push"] = to_json(*s.push);
+      if (s.push->object >= 0) js["push_track"] = s.tracks[static_cast<std::size_t>(s.push->object)];
+    }
+    js["tracks"] = s.tracks;
     if (s.outcome) {
       js["outcome"] = {{"status", to_string(s.outcome->status)}, {"message", s.outcome->message},
                        {"objects_off_table", s.outcome->objects_off_table}};
@@ -338,9 +324,14 @@ int run(int argc, char** argv) {
       {"scene", {{"name", o.scene}, {"seed", o.seed}, {"objects", clutter.num_objects}, {"region", clutter.region},
                  {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
                  {"message", scene.message}}},
-      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "model" ? o.model : ""},
+      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" ? o.model : ""},
                     {"strategy", o.strategy}, {"checker", o.checker}, {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
+      {"seed", o.seed},
+      {"strategy", o.strategy},
+      {"motions", result.pushes},
+      {"cd_before", mean0},
+      {"cd_after", mean1},
       {"stop", to_string(result.stop)},
       {"pushes", result.pushes},
       {"executed", result.executed},
@@ -373,7 +364,7 @@ int run(int argc, char** argv) {
     for (float u : s.object_uncertainty) umax = std::max(umax, u);
     md << "| " << s.index << " | " << s.estimates.size() << " | " << fixed(umax, 3) << " | ";
     if (s.push) {
-      md << "object " << s.push->object << " from (" << fixed(s.push->start.x(), 3) << ", " << fixed(s.push->start.y(), 3)
+      md << "track " << (s.push->object >= 0 ? s.tracks[static_cast<std::size_t>(s.push->object)] : -1) << " from (" << fixed(s.push->start.x(), 3) << ", " << fixed(s.push->start.y(), 3)
          << ") along (" << fixed(s.push->direction.x(), 2) << ", " << fixed(s.push->direction.y(), 2) << ")";
     } else {
       md << "stop: " << to_string(s.stop);

@@ -23,7 +23,7 @@
 #include "clutterest/core/types.hpp"
 #include "clutterest/estimate/estimate.hpp"
 
-namespace clutterest_experiment {
+namespace clutterest_app {
 
 class EstimateCache {
  public:
@@ -111,4 +111,4 @@ class EstimateCache {
   Stats stats_;
 };
 
-}  // namespace clutterest_experiment
+}  // namespace clutterest_app

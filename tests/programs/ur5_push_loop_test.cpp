@@ -1,0 +1,153 @@
+// End-to-end check of examples/ur5_push_loop (README command 1) on a small easy scene with the
+// shipped model: run as a process, its summary.json and files read back; same seed, same run;
+// bad input ends with one line on stderr and a non-zero exit. Needs the ur5_push_loop target
+// built (it is part of `all`).
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "clutterest_app/json.hpp"
+
+namespace fs = std::filesystem;
+using clutterest_app::json;
+
+namespace {
+const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/ur5_push_loop/ur5_push_loop";
+const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/ur5_push_loop";
+const std::string kModel = std::string(CLUTTEREST_SOURCE_DIR) + "/models/default.clt";
+
+struct Run {
+  int code = -1;
+  bool signalled = false;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Run run(const std::string& args) {
+  fs::create_directories(kDir);
+  const std::string out = kDir + "/stdout.txt", err = kDir + "/stderr.txt";
+  const int status = std::system((kExe + " " + args + " > " + out + " 2> " + err).c_str());
+  Run r;
+  r.signalled = !WIFEXITED(status);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+// A small easy scene: 5 objects, at most 3 pushes (the full demo is scripts/run-demo).
+const std::string kArgs = " --scene easy --num-objects 5 --max-pushes 3 --seed 3 --threads 1 --model " + kModel;
+}  // namespace
+
+TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[programs][bullet]") {
+  INFO("build the ur5_push_loop target first: " + kExe);
+  REQUIRE(fs::exists(kExe));
+  const std::string out = kDir + "/easy";
+  fs::remove_all(out);
+  const Run r = run(kArgs + " --out " + out);
+  INFO(r.out + r.err);
+  REQUIRE(r.code == 0);
+
+  const json s = json::parse(slurp(out + "/summary.json"));
+  for (const char* key : {"scene", "seed", "strategy", "motions", "cd_before", "cd_after", "better_rate",
+                          "objects", "steps", "stop", "pushes"}) {
+    INFO(key);
+    CHECK(s.contains(key));
+  }
+  CHECK(s["seed"].get<int>() == 3);
+  CHECK(s["strategy"].get<std::string>() == "guided");
+  CHECK(s["settings"]["estimator"].get<std::string>() == "learned");
+  CHECK(s["scene"]["objects"].get<int>() == 5);
+
+  const int motions = s["motions"].get<int>();
+  CHECK(motions >= 1);
+  CHECK(motions <= 3);
+  CHECK(motions == s["pushes"].get<int>());
+  const json& steps = s["steps"];
+  REQUIRE(steps.size() == static_cast<std::size_t>(motions) + 1);  // one observation after each push
+  CHECK(s["stop"].get<std::string>() != "none");
+
+  // Per-object budget (2) on the tracks, and every step's images.
+  std::map<int, int> per_track;
+  for (const json& st : steps) {
+    const int i = st["index"].get<int>();
+    char name[64];
+    for (const char* what : {"rgb", "height", "uncertainty"}) {
+      std::snprintf(name, sizeof name, "/step_%02d_%s.png", i, what);
+      CHECK(fs::exists(out + name));
+    }
+    if (st.contains("push_track")) ++per_track[st["push_track"].get<int>()];
+  }
+  for (const auto& [track, n] : per_track) {
+    INFO("track " << track);
+    CHECK(n <= 2);
+  }
+
+  // One row per true object; CD finite, positive; mean and better rate consistent with the rows.
+  const json& objects = s["objects"];
+  REQUIRE(objects.size() == 5u);
+  double before = 0.0, after = 0.0;
+  int evaluated = 0, better = 0;
+  for (const json& o : objects) {
+    CHECK(fs::exists(out + "/truth_" + std::to_string(o["object"].get<int>()) + ".ply"));
+    if (!o.value("evaluated", false)) continue;
+    const double b = o["cd_before"].get<double>(), a = o["cd_after"].get<double>();
+    CHECK(std::isfinite(b));
+    CHECK(b > 0.0);
+    CHECK(std::isfinite(a));
+    CHECK(a > 0.0);
+    before += b, after += a, ++evaluated, better += a < b ? 1 : 0;
+  }
+  REQUIRE(evaluated > 0);
+  CHECK(s["cd_before"].get<double>() == Approx(before / evaluated).epsilon(1e-9));
+  CHECK(s["cd_after"].get<double>() == Approx(after / evaluated).epsilon(1e-9));
+  CHECK(s["better_rate"].get<double>() == Approx(static_cast<double>(better) / evaluated).epsilon(1e-9));
+  CHECK(s["cd_before"].get<double>() < 0.05);  // metres: a working estimator, not noise
+  CHECK(fs::exists(out + "/report.md"));
+
+  SECTION("same seed, same run") {
+    const std::string out2 = kDir + "/easy_again";
+    fs::remove_all(out2);
+    const Run r2 = run(kArgs + " --out " + out2);
+    REQUIRE(r2.code == 0);
+    const json s2 = json::parse(slurp(out2 + "/summary.json"));
+    CHECK(s2["steps"] == s["steps"]);
+    CHECK(s2["objects"] == s["objects"]);
+  }
+}
+
+TEST_CASE("ur5_push_loop turns bad input into one line on stderr", "[programs][bullet]") {
+  REQUIRE(fs::exists(kExe));
+  for (const std::string& bad : {std::string(" --model ") + kDir + "/no_such_model.clt",
+                                std::string(" --threshold 1.5"), std::string(" --max-pushes -1"),
+                                std::string(" --scene impossible")}) {
+    INFO(bad);
+    const Run r = run(" --scene easy --num-objects 2 --out " + kDir + "/bad" + bad);
+    CHECK_FALSE(r.signalled);
+    CHECK(r.code != 0);
+    CHECK_FALSE(r.err.empty());
+    CHECK(r.err.find("AddressSanitizer") == std::string::npos);
+    CHECK(r.err.find("runtime error") == std::string::npos);
+  }
+  // A model file that is not one: a clear error, nothing written over it.
+  const std::string junk = kDir + "/junk.clt";
+  fs::create_directories(kDir);
+  { std::ofstream(junk) << "not a model"; }
+  const Run r = run(" --scene easy --num-objects 2 --out " + kDir + "/bad --model " + junk);
+  CHECK(r.code != 0);
+  CHECK(r.err.find('\n') == r.err.size() - 1);  // exactly one line
+  CHECK(slurp(junk) == "not a model");
+}
