@@ -46,11 +46,13 @@ endif()
 
 # ---- flags for our own code only (never exported) ---------------------------------------------
 add_library(clutterest_dev INTERFACE)
-# GCC 12 with AVX-512 reports false (maybe-)uninitialized warnings inside Eigen's packet code
-# (ptranspose); at -O1 (ASan) they are raised where no pragma reaches, so they stay warnings.
+# GCC 12 with AVX-512 reports false (maybe-)uninitialized and array-bounds warnings inside
+# Eigen's packet code (ptranspose, Umeyama's 3-vector loads); they are raised at inlining time,
+# where the headers' pragmas do not always reach, so they stay warnings, not errors.
 target_compile_options(clutterest_dev INTERFACE -Wall -Wextra -Werror
   $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=uninitialized>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=uninitialized>
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=array-bounds>)
 if(CLUTTEREST_NATIVE)
   target_compile_options(clutterest_dev INTERFACE -march=native)
 endif()

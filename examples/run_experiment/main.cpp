@@ -4,7 +4,7 @@
 // ExposurePush, each at every stop-rule threshold, on the same scenes and seeds.
 //
 //   run_experiment [--scenes 10] [--difficulty easy,normal,hard,challenging]
-//                  [--methods baseline,random,guided,exposure] [--thresholds 0.15,0.2,0.25]
+//                  [--methods baseline,random,guided,exposure[,guided-memory,exposure-memory,memory-guided]] [--thresholds 0.15,0.2,0.25]
 //                  [--seed 1] [--threads 2] [--objects DIR] [--out DIR]
 //                  [--estimator learned|prism] [--model FILE] [--shard i/n]
 //   run_experiment merge --out DIR [--from DIR ...]

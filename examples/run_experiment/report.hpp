@@ -473,6 +473,27 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     }
   }
   o << '\n';
+  // Memory across pushes (docs/memory.md): each memory method against its memoryless twin.
+  const bool any_memory = std::any_of(methods.begin(), methods.end(), [](const std::string& m) { return uses_memory(m); });
+  if (any_memory) {
+    o << "### Memory across pushes: CD reduction (and motions) against the same strategy without memory\n\n"
+         "| Difficulty | Threshold | guided+memory vs guided | exposure+memory vs exposure | "
+         "MemoryGuidedPush+memory vs guided |\n|---|---|---|---|---|\n";
+    for (const auto& diff : diffs) {
+      for (float t : d.thresholds) {
+        auto red = [&](const char* a, const char* ref) {
+          const Row* x = find_row(rows, diff, a, t);
+          const Row* y = find_row(rows, diff, ref, t);
+          if (!x || !y) return std::string("-");
+          return pct(reduction(x->stats.cd_mean(), y->stats.cd_mean())) + " (M " + fmt(x->stats.motions_mean(), 1) +
+                 " vs " + fmt(y->stats.motions_mean(), 1) + ")";
+        };
+        o << "| " << diff << " | " << thr(t) << " | " << red("guided-memory", "guided") << " | "
+          << red("exposure-memory", "exposure") << " | " << red("memory-guided", "guided") << " |\n";
+      }
+    }
+    o << '\n';
+  }
   // Equal motions: CD after exactly k pushes (total budget k, lowest threshold; prefix rule).
   o << "### Equal motions: CD (mm) / better rate after a total budget of k pushes (lowest threshold "
     << thr(d.thresholds.front()) << "; M = mean motions actually made)\n\n";

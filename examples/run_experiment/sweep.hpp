@@ -43,11 +43,14 @@
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/explore/explorer.hpp"
+#include "clutterest/explore/memory_explorer.hpp"
 #include "clutterest/interaction/exposure_push.hpp"
 #include "clutterest/interaction/feasibility.hpp"
+#include "clutterest/interaction/memory_strategy.hpp"
 #include "clutterest/interaction/random_push.hpp"
 #include "clutterest/interaction/uncertainty_guided.hpp"
 #include "clutterest/objects/catalogue.hpp"
+#include "clutterest/pcl/registration.hpp"
 #include "clutterest/train/model_io.hpp"
 #include "clutterest/uncertainty/fusion.hpp"
 #include "clutterest_app/atomic_file.hpp"
@@ -69,7 +72,8 @@ inline const std::vector<std::string>& all_difficulties() {
   return d;
 }
 inline const std::vector<std::string>& all_methods() {
-  static const std::vector<std::string> m = {"baseline", "random", "guided", "exposure"};
+  static const std::vector<std::string> m = {"baseline",        "random",          "guided",       "exposure",
+                                              "guided-memory", "exposure-memory", "memory-guided"};
   return m;
 }
 /// Display names (the seed's and ours).
@@ -78,6 +82,19 @@ inline std::string method_label(const std::string& m) {
   if (m == "random") return "RandomPush";
   if (m == "guided") return "UncertaintyGuidedPush";
   if (m == "exposure") return "ExposurePush (new)";
+  if (m == "guided-memory") return "UncertaintyGuidedPush + memory";
+  if (m == "exposure-memory") return "ExposurePush + memory";
+  if (m == "memory-guided") return "MemoryGuidedPush + memory";
+  return m;
+}
+/// Methods that run with memory across pushes (MemoryExplorer, docs/memory.md).
+inline bool uses_memory(const std::string& m) {
+  return m == "guided-memory" || m == "exposure-memory" || m == "memory-guided";
+}
+/// The strategy behind a method (its memory suffix dropped).
+inline std::string strategy_of(const std::string& m) {
+  if (m == "guided-memory") return "guided";
+  if (m == "exposure-memory") return "exposure";
   return m;
 }
 
@@ -125,16 +142,19 @@ struct AnyStrategy {
   clutterest::UncertaintyGuidedPush guided;
   clutterest::RandomPush random;
   clutterest::ExposurePush exposure;
+  clutterest::MemoryGuidedPush memory_guided;
   std::vector<clutterest::Push> candidates(const clutterest::PushContext& ctx) const {
     if (name == "random") return random.candidates(ctx);
     if (name == "exposure") return exposure.candidates(ctx);
     if (name == "guided") return guided.candidates(ctx);
+    if (name == "memory-guided") return memory_guided.candidates(ctx);
     return {};  // baseline: never pushes (its budget is 0 anyway)
   }
   /// How this configuration's candidates depend on the threshold (checked against the code of
   /// the strategies: RandomPush filters by the threshold only with only_uncertain).
   ThresholdRule rule() const {
     if (name == "guided") return ThresholdRule::sorted_prefix;
+    if (name == "memory-guided") return ThresholdRule::dependent;  // ordered by unseen value, not by mean
     if (name == "random") return random.settings.only_uncertain ? ThresholdRule::dependent
                                                                 : ThresholdRule::independent;
     return ThresholdRule::independent;
@@ -169,8 +189,10 @@ struct AnyChecker {
     return r;
   }
 };
-using Explorer =
-    clutterest::InteractiveExplorer<AnyShape, AnyScale, clutterest::RadialExpFusion, AnyStrategy, AnyChecker>;
+/// The explorer of every method: with memory.enabled = false (the seed's methods) its run() is
+/// InteractiveExplorer::run; the "-memory" methods track objects with PCL GICP + ICP.
+using Explorer = clutterest::MemoryExplorer<AnyShape, AnyScale, clutterest::RadialExpFusion, AnyStrategy, AnyChecker,
+                                            clutterest::TrackingRegistration>;
 
 // ---------------------------------------------------------------------------------------------
 // Settings and work items
@@ -194,6 +216,7 @@ struct SweepSettings {
   Eigen::Index truth_points = 2048;
   bool reuse_estimates = true;     ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
   float dead_radius = 0.15f;       ///< the arm's unreachable disk under its base (AnyChecker), metres
+  float memory_voxel = 0.001f;     ///< accumulation voxel of the -memory methods, metres
   bool isolated = true;            ///< also score every object estimated alone (the separation bound)
   bool progress = true;
 
@@ -203,7 +226,9 @@ struct SweepSettings {
     CLUTTEREST_CHECK(!methods.empty(), "sweep: no method selected");
     for (const auto& m : methods)
       CLUTTEREST_CHECK(std::find(all_methods().begin(), all_methods().end(), m) != all_methods().end(),
-                       "unknown method '" + m + "' (expected baseline, random, guided, exposure)");
+                       "unknown method '" + m +
+                           "' (expected baseline, random, guided, exposure, guided-memory, exposure-memory, "
+                           "memory-guided)");
     CLUTTEREST_CHECK(!thresholds.empty(), "sweep: no threshold given");
     for (float t : thresholds)
       CLUTTEREST_CHECK(t >= 0.0f && t <= 1.0f, "threshold " + std::to_string(t) + " is outside [0, 1]");
@@ -259,6 +284,7 @@ inline json run_config(const SweepSettings& s) {
   j["reuse_estimates"] = s.reuse_estimates;
   j["dead_radius"] = s.dead_radius;
   j["isolated"] = s.isolated;
+  j["memory_voxel"] = s.memory_voxel;
   j["random_candidates"] = 64;
   std::vector<std::string> objs;
   if (!s.objects_dir.empty()) {
@@ -299,7 +325,7 @@ inline std::uint64_t scene_seed(std::uint64_t seed, const std::string& difficult
 
 inline AnyStrategy make_strategy(const std::string& method) {
   AnyStrategy s;
-  s.name = method;
+  s.name = strategy_of(method);
   // The seed's random baseline always pushes: enough independent draws that one passes the
   // feasibility check even in a pile (8 draws ran out on challenging scenes).
   s.random.settings.num_candidates = 64;
@@ -583,7 +609,12 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
   f.scene_seconds = scene.wall_seconds;
   f.scene_cpu_seconds = detail::thread_cpu_seconds() - c0;  // this thread only
 
-  Explorer ex;
+  Explorer ex(clutterest::make_tracking_registration());
+  ex.memory.enabled = uses_memory(item.method);
+  // Accumulate finer than the camera's pixel spacing (2 mm at the table): 3 mm voxels average
+  // the first view's edge points inward and cost the estimator about 1 mm of CD at step 0.
+  ex.memory.tracking.accumulation.voxel = s.memory_voxel;
+  ex.memory.tracking.accumulation.max_points = 16384;
   ex.shape.est = &est;
   ex.scale.est = &est;
   if (s.reuse_estimates) ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();
