@@ -1,7 +1,8 @@
 // bullet_scene: builds a cluttered scene by seed, renders one frame, executes one push with the
 // simulated UR5 and prints the object poses before and after (a debugging aid).
 //
-//   bullet_scene [--objects N] [--region M] [--seed S] [--push x y z dx dy] [--challenging]
+//   bullet_scene [--num-objects N] [--region M] [--seed S] [--push x y z dx dy] [--challenging]
+//                [--objects DIR]
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -10,6 +11,8 @@
 
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
+#include "clutterest_app/cli.hpp"
+#include "clutterest_app/obj_loader.hpp"
 
 using namespace clutterest;
 using namespace clutterest::bullet;
@@ -33,22 +36,27 @@ void print_poses(const BulletWorld& world, const std::vector<ObjectModel>& model
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   CLI::App app{"Build a Bullet clutter scene by seed, execute one UR5 push, print poses"};
   int n = 20;
   double region = 0.5;
   std::uint64_t seed = 1;
   bool challenging = false;
   std::vector<float> push_args;
-  app.add_option("--objects", n, "number of objects (10 / 15 / 20)");
+  std::string objects_dir;
+  app.add_option("--num-objects", n, "number of objects (10 / 15 / 20)");
+  app.add_option("--objects", objects_dir, "directory of .obj objects instead of the YCB catalogue")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--region", region, "side of the square drop region, metres");
   app.add_option("--seed", seed, "scene seed");
   app.add_flag("--challenging", challenging, "20 objects over a 0.25 m region");
   app.add_option("--push", push_args, "push: x y z dx dy (world, metres); default: at the heap centre")->expected(5);
-  CLI11_PARSE(app, argc, argv);
+  if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
   try {
-    const std::vector<ObjectModel> models = ycb_catalogue();
+    const std::vector<ObjectModel> models =
+        objects_dir.empty() ? ycb_catalogue() : clutterest::load_object_directory(objects_dir);
     ClutterSettings clutter = challenging ? ClutterSettings::challenging() : ClutterSettings::with(n, region);
     BulletWorld world;
     const SceneReport scene = world.generate(models, clutter, seed);
@@ -88,8 +96,12 @@ int main(int argc, char** argv) {
     world.observe();
     std::printf("observe: %.1f ms\n", ms_since(t0));
   } catch (const Error& e) {
-    std::fprintf(stderr, "bullet_scene: %s\n", e.what());
+    std::fprintf(stderr, "bullet_scene: error: %s\n", e.what());
     return 1;
   }
   return 0;
 }
+}  // namespace
+
+// Parse errors and anything that escapes: one line on stderr, non-zero exit (clutterest_app/cli.hpp).
+int main(int argc, char** argv) { return clutterest_app::run_main(argc, argv, run); }

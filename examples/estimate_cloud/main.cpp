@@ -18,10 +18,12 @@
 #include "clutterest/pcl/io.hpp"
 #include "clutterest/train/model_io.hpp"
 #include "clutterest_app/default_model.hpp"
+#include "clutterest_app/cli.hpp"
 
 using namespace clutterest;
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   std::string input, output, model_path, estimator = "learned";
   std::uint64_t seed = 1;
   CLI::App app{"Estimate the scale and the full shape of one object from its partial cloud"};
@@ -31,11 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--estimator", estimator, "learned (the model) or prism (the analytic prism field)")
       ->check(CLI::IsMember({"learned", "prism"}));
   app.add_option("--seed", seed, "seed of the proposal sampling");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   try {
     CLUTTEREST_CHECK(std::filesystem::path(output).extension() == ".ply",
                      "--out must name a .ply file, got '" + output + "'");
@@ -83,3 +81,7 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace
+
+// Parse errors and anything that escapes: one line on stderr, non-zero exit (clutterest_app/cli.hpp).
+int main(int argc, char** argv) { return clutterest_app::run_main(argc, argv, run); }

@@ -30,6 +30,7 @@
 #include "clutterest_app/default_model.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/obj_loader.hpp"
+#include "clutterest_app/cli.hpp"
 
 using namespace clutterest;
 using clutterest_app::json;
@@ -76,7 +77,8 @@ void write_markdown_section(const std::string& path, const std::string& body) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   int views = 240;
   std::uint64_t seed = 1000003;
   std::string model_path, objects_dir, json_path, markdown_path;
@@ -101,7 +103,7 @@ int main(int argc, char** argv) {
   app.add_option("--gaussian", gaussian, "override: Gaussian proposals");
   bool include_visible = false;
   app.add_flag("--include-visible", include_visible, "override: add the observed points to ours");
-  CLI11_PARSE(app, argc, argv);
+  if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   try {
     CLUTTEREST_CHECK(views > 0, "--views must be positive");
@@ -225,3 +227,7 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace
+
+// Parse errors and anything that escapes: one line on stderr, non-zero exit (clutterest_app/cli.hpp).
+int main(int argc, char** argv) { return clutterest_app::run_main(argc, argv, run); }

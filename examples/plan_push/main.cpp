@@ -159,7 +159,7 @@ int run(int argc, char** argv) {
   app.add_option("--distance", o.distance, "push distance, metres")->capture_default_str();
   app.add_option("--push-height", o.push_height, "push height above the table, metres")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   CLUTTEREST_CHECK(o.depth_scale > 0.0 && std::isfinite(o.depth_scale), "--depth-scale must be positive");
   CLUTTEREST_CHECK(o.distance > 0.0f && o.push_height > 0.0f, "--distance and --push-height must be positive");
 

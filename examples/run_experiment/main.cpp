@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
     app.add_option("--total", s.total, "total push budget per scene")->capture_default_str();
     app.add_option("--per-object", s.per_object, "push budget per object")->capture_default_str();
     app.add_option("--num-objects", s.num_objects, "override the difficulty's object count (0 = keep)");
+    app.add_option("--memory-voxel", s.memory_voxel, "accumulation voxel of the -memory methods, metres")
+        ->capture_default_str();
     bool no_reuse = false;
     app.add_flag("--no-reuse", no_reuse, "re-estimate objects whose partial cloud did not change");
     app.add_flag("--no-progress", no_progress, "no progress bar");
@@ -94,7 +96,7 @@ int main(int argc, char** argv) {
     CLI::App* merge = app.add_subcommand("merge", "join the episodes of shard runs and write the report");
     std::vector<std::string> from;
     merge->add_option("--from", from, "sweep output directories to join (default: --out itself)");
-    app.parse(argc, argv);
+    if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
     s.difficulties = split_list(difficulty);
     s.methods = split_list(methods);

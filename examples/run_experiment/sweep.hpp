@@ -238,6 +238,8 @@ struct SweepSettings {
                      "sweep: shard must be i/n with 0 <= i < n");
     CLUTTEREST_CHECK(per_object >= 0 && total >= 0, "sweep: push budgets must be >= 0");
     CLUTTEREST_CHECK(truth_points >= 1, "sweep: truth_points must be >= 1");
+    CLUTTEREST_CHECK(memory_voxel > 0.0f && std::isfinite(memory_voxel),
+                     "sweep: --memory-voxel must be a positive number of metres");
     CLUTTEREST_CHECK(checker == "heightmap" || checker == "workspace",
                      "unknown checker '" + checker + "' (expected heightmap or workspace)");
     CLUTTEREST_CHECK(estimator == "prism" || estimator == "learned",

@@ -18,6 +18,7 @@
 
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/train/model_io.hpp"
+#include "clutterest_app/cli.hpp"
 
 using namespace clutterest;
 namespace fs = std::filesystem;
@@ -50,7 +51,8 @@ struct Options {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   Options o;
   CLI::App app{"Train the shape and scale hyper-networks of clutterest"};
   app.add_option("--views", o.views, "training views (rendered once, cached)");
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-seconds", o.checkpoint_seconds, "seconds between checkpoints");
   app.add_flag("--resume", o.resume, "continue from the checkpoints in --work");
   app.add_flag("!--no-scale", o.scale, "train the shape network only");
-  CLI11_PARSE(app, argc, argv);
+  if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
   // maps and faults in fresh pages (measured 4x slower steps).
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
@@ -247,3 +249,7 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace
+
+// Parse errors and anything that escapes: one line on stderr, non-zero exit (clutterest_app/cli.hpp).
+int main(int argc, char** argv) { return clutterest_app::run_main(argc, argv, run); }

@@ -174,7 +174,7 @@ int run(int argc, char** argv) {
   app.add_option("--per-object", o.per_object, "pushes per object")->capture_default_str();
   app.add_option("--threads", o.threads, "estimation threads (0 = all cores)")->capture_default_str();
   app.add_option("--depth-noise", o.depth_noise, "sigma of Gaussian depth noise, metres")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   CLUTTEREST_CHECK(o.objects >= 0, "--num-objects must be >= 0");
 
   const auto wall0 = std::chrono::steady_clock::now();

@@ -5,6 +5,7 @@
 // the problem.
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
 #include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -290,6 +291,13 @@ inline void check_pcd_file(const std::string& path, const char* what) {
 // Runs a PCL reader or writer, turning its exceptions into clutterest::Error.
 template <class F>
 int call_pcl(const std::string& where, F&& f) {
+  // PCL prints its own complaints ([pcl::PLYReader] ...) to stderr; ours is the error that
+  // names the file and the problem, so PCL is quiet for the call (restored after it).
+  struct Quiet {
+    ::pcl::console::VERBOSITY_LEVEL saved = ::pcl::console::getVerbosityLevel();
+    Quiet() { ::pcl::console::setVerbosityLevel(::pcl::console::L_ALWAYS); }
+    ~Quiet() { ::pcl::console::setVerbosityLevel(saved); }
+  } quiet;
   try {
     return f();
   } catch (const ::pcl::PCLException& e) {

@@ -1,9 +1,8 @@
 #pragma once
 // The error wrapper for program mains: `return run_main(argc, argv, body);` turns a
 // clutterest::Error into one line "<program>: error: <what>" on stderr and exit code 1, any other
-// std::exception into the same line and exit code 2. CLI11 parse errors (and --help) are handled
-// by CLI11's own exit() inside the body (use CLI11_PARSE or catch CLI::ParseError there), or here
-// when they escape.
+// std::exception into the same line and exit code 2. Parse with parse_args(): --help and
+// --version print and end the program with 0, a parse error becomes the same one line (exit 2).
 
 #include <exception>
 #include <filesystem>
@@ -15,6 +14,18 @@
 #include "clutterest/core/error.hpp"
 
 namespace clutterest_app {
+
+/// Parses the command line. Returns false after --help (printed; the caller returns 0); a parse
+/// error propagates as CLI::ParseError, which run_main turns into one line.
+inline bool parse_args(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
+    app.exit(e);
+    return false;
+  }
+  return true;
+}
 
 template <class F>
 int run_main(int argc, char** argv, F&& body) {
