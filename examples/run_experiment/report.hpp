@@ -100,11 +100,13 @@ inline SweepData load_sweep(const std::vector<std::string>& dirs, const std::str
       d.episodes[f.difficulty][f.scene][name] = std::move(f);
     }
   }
-  // Consistency: every method of a scene starts from the same step 0.
+  // Consistency: every memoryless method of a scene starts from the same step 0 (a memory
+  // method estimates step 0 from its voxel-filtered first view: close to, not equal to, it).
   for (const auto& [diff, scenes] : d.episodes) {
     for (const auto& [scene, methods] : scenes) {
       const EpisodeFile* ref = nullptr;
       for (const auto& [name, f] : methods) {
+        if (uses_memory(f.record.method)) continue;
         if (!ref) {
           ref = &f;
           continue;
@@ -127,7 +129,9 @@ inline SweepData load_sweep(const std::vector<std::string>& dirs, const std::str
 inline const EpisodeRecord* baseline_of(const std::map<std::string, EpisodeFile>& methods) {
   const auto it = methods.find("baseline");
   if (it != methods.end()) return &it->second.record;
-  return methods.empty() ? nullptr : &methods.begin()->second.record;
+  for (const auto& [name, f] : methods)  // step 0 of a memoryless method is the baseline
+    if (!uses_memory(f.record.method)) return &f.record;
+  return nullptr;
 }
 
 /// One method's episode of a scene at a threshold (nullptr when not run).
