@@ -47,6 +47,7 @@ struct Options {
   double checkpoint_seconds = 300.0;
   bool resume = false;
   bool scale = true;
+  bool overwrite = false;
 };
 
 }  // namespace
@@ -68,6 +69,7 @@ int run(int argc, char** argv) {
   app.add_option("--work", o.work, "work directory: view cache, checkpoints, loss log");
   app.add_option("--checkpoint-seconds", o.checkpoint_seconds, "seconds between checkpoints");
   app.add_flag("--resume", o.resume, "continue from the checkpoints in --work");
+  app.add_flag("--overwrite", o.overwrite, "replace an existing --out model file");
   app.add_flag("!--no-scale", o.scale, "train the shape network only");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
@@ -78,6 +80,9 @@ int run(int argc, char** argv) {
     CLUTTEREST_CHECK(o.batch > 0 && o.views >= static_cast<std::size_t>(o.batch),
                      "need --batch > 0 and at least one batch of views");
     CLUTTEREST_CHECK(o.minutes > 0.0 || o.steps > 0, "need --minutes > 0 or --steps > 0");
+    // Checked before any work: a model file is never replaced unless asked.
+    CLUTTEREST_CHECK(o.overwrite || !fs::exists(o.out),
+                     "model file '" + o.out + "' exists (pass --overwrite to replace it, or another --out)");
     fs::create_directories(o.work);
     const auto objects = ycb_catalogue();
     DatasetSettings ds;

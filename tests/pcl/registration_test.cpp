@@ -72,3 +72,27 @@ TEST_CASE("tracking with PCL: two complementary views cover more of the true sur
   ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
   check_two_views_cover_more(memory);
 }
+
+TEST_CASE("tracking with PCL: a view too small for GICP is a failed alignment, not an error", "[memory][pcl]") {
+  // An 8 mm cube: its view downsamples to fewer than GICP's 20 neighbours.
+  MeshWorld w;
+  w.shuffle_ids = false;
+  w.objects.push_back(Placed::at(make_box(Vec3(0.008f, 0.008f, 0.008f)), 0.02f, 0.03f, 0.0f));
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  std::vector<int> tracks;
+  for (int step = 0; step < 3; ++step) {
+    const Observation obs = w.observe();
+    const std::vector<PartialView> views = partial_views(obs, 3);
+    REQUIRE(views.size() == 1);
+    const Cloud down = voxel_downsample(views[0].points, memory.settings.registration_voxel);
+    REQUIRE(down.cols() < 20);
+    MemoryUpdate up;
+    REQUIRE_NOTHROW(up = memory.update(view_clouds(views), obs, step));
+    REQUIRE(up.views.size() == 1);
+    tracks.push_back(up.views[0].track);
+    if (step > 0) CHECK_FALSE(up.views[0].check.converged);  // GICP could not run: not matched
+  }
+  // Unmatched views start tracks; the memory stays usable and consistent.
+  CHECK(tracks[0] != tracks[1]);
+  CHECK(memory.tracks().size() >= 1);
+}

@@ -102,6 +102,11 @@ TEST_CASE("programs: missing, truncated and hostile files are one line", "[progr
   expect_one_line_error("plan_push", "--depth " + junk_png + " --mask " + junk_png + " --camera " + cam +
                                          " --estimator passthrough --out " + kDir + "/plan",
                         "");
+  // An existing model file is never replaced unless asked (checked before any training).
+  const std::string kept = write_file("kept.clt", "precious");
+  expect_one_line_error("train_model", "--steps 1 --views 64 --batch 32 --work " + kDir + "/train --out " + kept,
+                        "--overwrite");
+  CHECK(slurp(kept) == "precious");
   const std::string empty_dir = kDir + "/no_objects";
   fs::create_directories(empty_dir);
   expect_one_line_error("bullet_scene", "--objects " + empty_dir, "");

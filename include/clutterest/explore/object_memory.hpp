@@ -656,6 +656,17 @@ class ObjectMemory {
     return c;
   }
 
+  /// The backend's align(); a backend's own input requirement (e.g. GICP's minimum number of
+  /// neighbours, which a small or far-downsampled view can miss) makes that alignment fail
+  /// (not converged) instead of ending the update.
+  RegistrationResult try_align(const Cloud& source, const Cloud& target, const Pose& guess) const {
+    try {
+      return registration.align(source, target, guess);
+    } catch (const Error&) {
+      return RegistrationResult{};
+    }
+  }
+
   AlignmentCheck judge_prepared(const Prepared& p, const Track& t, const Cloud& source, const Vec3& centroid,
                                 const DepthFrame& now, bool all, int& calls) const {
     const float prior = settings.fitness.rotation_prior;
@@ -670,7 +681,7 @@ class ObjectMemory {
                 Eigen::AngleAxisf(-settings.yaw_hypotheses[static_cast<std::size_t>(h)], Vec3::UnitZ()) *
                 Eigen::Translation3f(-centroid);
       }
-      RegistrationResult r = registration.align(source, p.world, guess);
+      RegistrationResult r = try_align(source, p.world, guess);
       ++calls;
       if (!r.converged || !r.transform.matrix().allFinite()) continue;
       if (settings.refine_on_expected) {
@@ -678,7 +689,7 @@ class ObjectMemory {
         // cloud and drags the fit; align again from here with the expected part of the view only.
         const Cloud expected = expected_points(p, t, source, r.transform);
         if (expected.cols() >= 3 && expected.cols() < source.cols()) {
-          const RegistrationResult again = registration.align(expected, p.world, r.transform);
+          const RegistrationResult again = try_align(expected, p.world, r.transform);
           ++calls;
           if (again.converged && again.transform.matrix().allFinite()) r = again;
         }
