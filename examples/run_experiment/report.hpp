@@ -654,8 +654,8 @@ inline std::vector<std::string> write_plots(const std::string& out, const SweepD
   gp << "plot for [i=" << nm + 2 << ":" << 2 * nm + 1 << "] 'fig7.dat' using i:xtic(1) title columnheader(i)\n";
   gp << "unset multiplot\n";
   if (challenging) {
-    gp << "set output 'fig9.png'\nset multiplot layout 2,1 title 'Fig. 9: challenging scenes (threshold " << thr(tp)
-       << ")'\nset terminal pngcairo size 1200,800\n";
+    gp << "set terminal pngcairo size 1200,800 font 'DejaVu Sans,11'\nset output 'fig9.png'\n"
+       << "set multiplot layout 2,1 title 'Fig. 9: challenging scenes (threshold " << thr(tp) << ")'\n";
     gp << "set title 'Chamfer distance (mm)'\nset yrange [0:*]\n";
     gp << "plot for [i=2:" << nm + 1 << "] 'fig9.dat' using i:xtic(1) title columnheader(i)\n";
     gp << "set title 'Better rate (%)'\nset yrange [0:100]\n";
