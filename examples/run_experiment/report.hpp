@@ -622,16 +622,27 @@ inline std::vector<std::string> write_plots(const std::string& out, const SweepD
     for (const auto& diff : diffs) {
       for (const auto& m : methods) {
         if (m == "baseline") continue;
+        // Every block holds at least one (missing) row: gnuplot's `index` does not count empty
+        // blocks, and a method without a budget curve (threshold-dependent) would shift the rest.
         dat << "# " << diff << ' ' << m << '\n';
+        bool any = false;
         for (const auto& p : curve)
-          if (p.difficulty == diff && p.method == m)
+          if (p.difficulty == diff && p.method == m) {
             dat << p.stats.motions_mean() << ' ' << 1e3 * p.stats.cd_mean() << ' ' << p.budget << '\n';
+            any = true;
+          }
+        if (!any) dat << "NaN NaN NaN\n";
         dat << "\n\n";
         pts << "# " << diff << ' ' << m << '\n';
+        any = false;
         for (float t : d.thresholds) {
           const Row* r = find_row(rows, diff, m, t);
-          if (r) pts << r->stats.motions_mean() << ' ' << 1e3 * r->stats.cd_mean() << ' ' << t << '\n';
+          if (r) {
+            pts << r->stats.motions_mean() << ' ' << 1e3 * r->stats.cd_mean() << ' ' << t << '\n';
+            any = true;
+          }
         }
+        if (!any) pts << "NaN NaN NaN\n";
         pts << "\n\n";
       }
     }
