@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +20,11 @@ using namespace clutterest_app;
 namespace fs = std::filesystem;
 
 namespace {
+// Test cases of one file run as parallel ctest processes: every capture file is unique.
+inline std::string unique_name(const std::string& dir, const char* what) {
+  static int counter = 0;
+  return dir + "/" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt";
+}
 const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/plan_push/plan_push";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/plan_push";
 
@@ -37,7 +44,7 @@ struct Run {
   std::string err;
 };
 Run run(const std::string& args) {
-  const std::string err = kDir + "/stderr.txt";
+  const std::string err = unique_name(kDir, "stderr");
   const int status = std::system((kExe + " " + args + " > /dev/null 2> " + err).c_str());
   Run r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -60,5 +60,7 @@ TEST_CASE("explorer: bit-identical estimates and pushes with 1 and 2 threads", "
   CHECK(a.pushes == b.pushes);
   // A different seed draws other proposals: the estimates change.
   const ExplorationResult c = explore(1, 43);
-  CHECK_FALSE(c.steps[0].estimates[0].shape.points == a.steps[0].estimates[0].shape.points);
+  const Cloud& pc = c.steps[0].estimates[0].shape.points;
+  const Cloud& pa = a.steps[0].estimates[0].shape.points;
+  CHECK_FALSE((pc.cols() == pa.cols() && pc == pa));  // Eigen's == needs equal sizes
 }

@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,11 @@
 namespace fs = std::filesystem;
 
 namespace {
+// Test cases of one file run as parallel ctest processes: every capture file is unique.
+inline std::string unique_name(const std::string& dir, const char* what) {
+  static int counter = 0;
+  return dir + "/" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt";
+}
 const std::string kBin = std::string(CLUTTEREST_BINARY_DIR) + "/examples/";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/errors";
 
@@ -31,7 +38,7 @@ struct Run {
 
 Run run(const std::string& program, const std::string& args) {
   fs::create_directories(kDir);
-  const std::string err = kDir + "/stderr.txt";
+  const std::string err = unique_name(kDir, "stderr");
   const std::string exe = kBin + program + "/" + program;
   const int status = std::system((exe + " " + args + " > /dev/null 2> " + err).c_str());
   Run r;

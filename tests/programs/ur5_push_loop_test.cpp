@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +21,11 @@ namespace fs = std::filesystem;
 using clutterest_app::json;
 
 namespace {
+// Test cases of one file run as parallel ctest processes: every capture file is unique.
+inline std::string unique_name(const std::string& dir, const char* what) {
+  static int counter = 0;
+  return dir + "/" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt";
+}
 const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/ur5_push_loop/ur5_push_loop";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/ur5_push_loop";
 const std::string kModel = std::string(CLUTTEREST_SOURCE_DIR) + "/models/default.clt";
@@ -38,7 +45,7 @@ std::string slurp(const std::string& path) {
 
 Run run(const std::string& args) {
   fs::create_directories(kDir);
-  const std::string out = kDir + "/stdout.txt", err = kDir + "/stderr.txt";
+  const std::string out = unique_name(kDir, "stdout"), err = unique_name(kDir, "stderr");
   const int status = std::system((kExe + " " + args + " > " + out + " 2> " + err).c_str());
   Run r;
   r.signalled = !WIFEXITED(status);
