@@ -13,6 +13,8 @@ option(CLUTTEREST_NATIVE "Compile our own tests, examples and benchmarks for thi
 option(CLUTTEREST_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(CLUTTEREST_HEADER_CHECK "Compile every public header on its own (one TU per header)" ${PROJECT_IS_TOP_LEVEL})
 
+include(cmake/ClutterestBuild.cmake)  # ccache + precompiled headers for our own targets
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 

@@ -1,46 +1,87 @@
-# One Catch2 executable per test file: tests/<module>/<header>_test.cpp.
-# Files under tests/pcl, tests/fcl and tests/bullet link the matching adapter.
+# One Catch2 executable per module folder: tests/<module>/*_test.cpp -> test_<module>. Every test
+# case is still its own ctest entry named "<module>/<file>: <test case>", so `ctest -R` and the
+# per-case report work as with one executable per file (Catch2's --filenames-as-tags selects a
+# file's cases at discovery). Modules under tests/pcl, fcl, app, bullet and programs link the
+# matching adapter.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src IN LISTS test_sources)
-  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
-  get_filename_component(dir ${rel} DIRECTORY)
-  get_filename_component(stem ${rel} NAME_WE)
-  string(REPLACE "/" "_" module "${dir}")
-  set(name test_${module}_${stem})
+# Build paths for the tests, in a generated header (not -D flags: the flags stay the same in every
+# clone, so ccache and the shared precompiled header keep working).
+configure_file(test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/clutterest_test/paths.hpp @ONLY)
+
+# Test files that keep their own translation unit in a unity build (file-local helpers or
+# using-directives that would clash with a neighbour's).
+# registration_test.cpp: PCL's GICP lands 0.8 degrees from the truth when Eigen is included the
+# way PCL's headers include it, 1.6 degrees with Eigen precompiled first (the 1-degree bound of its
+# tracking test is a measured property of that build; the ASan build skips it for the same reason).
+set(CLUTTEREST_PCH_SKIP_registration_test.cpp ON)
+set(unity_alone memory_explorer_test.cpp object_memory_test.cpp kdtree_test.cpp io_test.cpp explorer_test.cpp
+  ur5_push_loop_test.cpp registration_test.cpp)
+
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT test_dirs)
+foreach(dir IN LISTS test_dirs)
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(module ${dir} NAME)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  if(NOT sources)
+    continue()
+  endif()
   set(libs clutterest::clutterest)
-  if(dir MATCHES "^pcl")
+  set(flavour test_core)
+  if(module STREQUAL "pcl")
     if(NOT TARGET clutterest::pcl)
       continue()
     endif()
     set(libs clutterest::pcl)
-  elseif(dir MATCHES "^fcl")
+    set(flavour test_pcl)
+  elseif(module STREQUAL "fcl")
     if(NOT TARGET clutterest::fcl)
       continue()
     endif()
     set(libs clutterest::fcl)
-  elseif(dir MATCHES "^app")
+    set(flavour test_fcl)
+  elseif(module STREQUAL "app")
     if(NOT TARGET clutterest_app)
       continue()
     endif()
     set(libs clutterest_app)
-  elseif(dir MATCHES "^(bullet|programs)")
+    set(flavour test_app)
+  elseif(module MATCHES "^(bullet|programs)$")
     if(NOT TARGET clutterest_bullet)
       continue()
     endif()
     set(libs clutterest_bullet)
+    set(flavour test_bullet)
   endif()
-  add_executable(${name} ${src})
+  set(name test_${module})
+  add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${libs} clutterest_dev Catch2::Catch2WithMain)
-  target_compile_definitions(${name} PRIVATE
-    CLUTTEREST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    CLUTTEREST_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  catch_discover_tests(${name} TEST_PREFIX "${module}/${stem}: " DISCOVERY_TIMEOUT 60)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  clutterest_pch(${name} ${flavour})
+  if(CLUTTEREST_UNITY)
+    # Files of a module share their headers: a batch parses and instantiates them once.
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${CLUTTEREST_UNITY_BATCH})
+    # Files whose file-local helpers clash with a neighbour's compile on their own.
+    foreach(alone IN LISTS unity_alone)
+      if(EXISTS ${dir}/${alone})
+        set_source_files_properties(${dir}/${alone} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON
+          SKIP_PRECOMPILE_HEADERS "${CLUTTEREST_PCH_SKIP_${alone}}")
+      endif()
+    endforeach()
+  endif()
+  foreach(src IN LISTS sources)
+    get_filename_component(stem ${src} NAME_WE)
+    catch_discover_tests(${name} TEST_SPEC "-#;[#${stem}]" TEST_PREFIX "${module}/${stem}: "
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
 endforeach()
 
-# Every public header compiles on its own.
+# Every public header compiles on its own. Its precompiled header is Eigen alone
+# (cmake/pch/eigen_only.hpp): every core header reaches Eigen through core/types.hpp anyway.
 if(CLUTTEREST_HEADER_CHECK)
   file(GLOB_RECURSE public_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/clutterest/*.hpp)
   set(core_tus)
@@ -61,13 +102,16 @@ if(CLUTTEREST_HEADER_CHECK)
   endforeach()
   add_library(header_check_core OBJECT ${core_tus})
   target_link_libraries(header_check_core PRIVATE clutterest::clutterest clutterest_dev)
+  clutterest_pch(header_check_core header_check)
   if(pcl_tus AND TARGET clutterest::pcl)
     add_library(header_check_pcl OBJECT ${pcl_tus})
     target_link_libraries(header_check_pcl PRIVATE clutterest::pcl clutterest_dev)
+    clutterest_pch(header_check_pcl header_check_pcl)
   endif()
   if(fcl_tus AND TARGET clutterest::fcl)
     add_library(header_check_fcl OBJECT ${fcl_tus})
     target_link_libraries(header_check_fcl PRIVATE clutterest::fcl clutterest_dev)
+    clutterest_pch(header_check_fcl header_check_fcl)
   endif()
 endif()
 

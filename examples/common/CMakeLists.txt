@@ -6,10 +6,14 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
-add_library(clutterest_app INTERFACE)
-target_include_directories(clutterest_app INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(clutterest_app SYSTEM INTERFACE ${STB_INCLUDE_DIR})
-target_link_libraries(clutterest_app INTERFACE clutterest::clutterest clutterest::pcl
-  nlohmann_json::nlohmann_json CLI11::CLI11 tinyobjloader::tinyobjloader)
-target_compile_definitions(clutterest_app INTERFACE
-  CLUTTEREST_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/default.clt")
+# A static library: what every program would otherwise compile again (the run-time choice of
+# estimators, which instantiates the networks and the refiner) is compiled once, in src/.
+add_library(clutterest_app STATIC src/estimators.cpp)
+target_include_directories(clutterest_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(clutterest_app SYSTEM PUBLIC ${STB_INCLUDE_DIR})
+target_link_libraries(clutterest_app PUBLIC clutterest::clutterest clutterest::pcl
+  nlohmann_json::nlohmann_json CLI11::CLI11 tinyobjloader::tinyobjloader PRIVATE clutterest_dev)
+# The source tree's model path, in a generated header (not a -D flag, so every clone compiles
+# with the same flags: ccache and the shared precompiled headers keep working).
+configure_file(build_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/clutterest_app/build_paths.hpp @ONLY)
+target_include_directories(clutterest_app PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -30,6 +30,7 @@
 #include "clutterest/nn/model_file.hpp"
 #include "clutterest/pcl/io.hpp"
 #include "clutterest_app/atomic_file.hpp"
+#include "clutterest_app/build_paths.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/draw.hpp"
 #include "clutterest_app/estimators.hpp"

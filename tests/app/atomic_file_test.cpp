@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>

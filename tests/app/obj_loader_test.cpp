@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>

@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -15,15 +17,7 @@ using namespace clutterest::bullet;
 
 namespace {
 
-ObjectModel box_model(const Vec3& size, float mass) {
-  ObjectModel o;
-  o.name = "box";
-  o.category = "box";
-  o.mesh = make_box(size);
-  o.mass = mass;
-  o.convex_parts = {o.mesh};
-  return o;
-}
+using clutterest_test::box_model;
 
 // The catalogue's smaller objects, concave ones (mug, bowl) included.
 std::vector<ObjectModel> small_set() {

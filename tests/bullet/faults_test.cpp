@@ -9,6 +9,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -25,15 +27,7 @@ using namespace clutterest::bullet;
 
 namespace {
 
-ObjectModel box_model(const Vec3& size, float mass) {
-  ObjectModel o;
-  o.name = "box";
-  o.category = "box";
-  o.mesh = make_box(size);
-  o.mass = mass;
-  o.convex_parts = {o.mesh};
-  return o;
-}
+using clutterest_test::box_model;
 
 /// The classical estimators (no model file needed), the seed's strategy, a permissive check.
 using Explorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion,

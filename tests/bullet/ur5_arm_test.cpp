@@ -2,6 +2,8 @@
 // home, respects its joint limits and really pushes objects.
 #include <catch2/catch.hpp>
 
+#include "fixtures.hpp"
+
 #include <cmath>
 #include <cstring>
 
@@ -15,15 +17,7 @@ using namespace clutterest::bullet;
 
 namespace {
 
-ObjectModel box_model(const Vec3& size, float mass) {
-  ObjectModel o;
-  o.name = "box";
-  o.category = "box";
-  o.mesh = make_box(size);
-  o.mass = mass;
-  o.convex_parts = {o.mesh};
-  return o;
-}
+using clutterest_test::box_model;
 
 }  // namespace
 

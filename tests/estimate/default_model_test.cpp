@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/objects/catalogue.hpp"

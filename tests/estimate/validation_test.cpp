@@ -2,6 +2,8 @@
 // either gives a finite estimate or a clutterest::Error naming the problem; never a crash.
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>

@@ -1,6 +1,8 @@
 // Replays the model-file seed corpus and every input that once crashed its fuzz target.
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>

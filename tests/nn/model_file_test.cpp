@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <cstdio>
 
 using namespace clutterest;

@@ -1,6 +1,8 @@
 // Replays the seed corpus and every input that once crashed a fuzz target (fuzz/regressions).
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>

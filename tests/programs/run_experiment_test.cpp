@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <string>

@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include <unistd.h>
 
 #include <cmath>

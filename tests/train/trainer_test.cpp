@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "clutterest_test/paths.hpp"
+
 #include "clutterest/train/trainer.hpp"  // first: see the note in the header
 
 #include <cstdio>

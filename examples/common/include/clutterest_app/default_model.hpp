@@ -1,11 +1,13 @@
 #pragma once
 // Where programs find the shipped model when --model is not given: the source tree's
-// models/default.clt (compile definition CLUTTEREST_DEFAULT_MODEL), then next to the executable,
+// models/default.clt (CLUTTEREST_DEFAULT_MODEL, generated build_paths.hpp), then next to the executable,
 // then the installed share directory (<prefix>/share/clutterest/models/default.clt).
 
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "clutterest_app/build_paths.hpp"
 
 namespace clutterest_app {
 

@@ -1,0 +1,69 @@
+#include "clutterest/estimate/prism_guided.hpp"  // first: Eigen under the nn pragma
+
+#include "clutterest_app/estimators.hpp"
+
+#include <utility>
+
+#include "clutterest/estimate/passthrough.hpp"
+#include "clutterest/train/model_io.hpp"
+
+namespace clutterest_app {
+
+struct Estimators::Impl {
+  std::shared_ptr<const clutterest::PrismScaleEstimator> prism_scale;
+  std::shared_ptr<const clutterest::PrismShapeEstimator> prism_shape;
+  std::shared_ptr<const clutterest::PrismGuidedScaleEstimator<>> learned_scale;
+  std::shared_ptr<const clutterest::PrismGuidedShapeEstimator<>> learned_shape;
+};
+
+Estimators Estimators::make(const std::string& name, const std::string& model_path) {
+  Estimators e;
+  e.name = name;
+  auto impl = std::make_shared<Impl>();
+  if (name == "prism") {
+    impl->prism_scale = std::make_shared<const clutterest::PrismScaleEstimator>();
+    impl->prism_shape =
+        std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
+  } else if (name == "learned") {
+    CLUTTEREST_CHECK(!model_path.empty(), "estimator 'learned' needs a model file (--model, or models/default.clt)");
+    clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
+    impl->learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
+        clutterest::HyperSource(std::move(m.scale)));
+    impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(
+        clutterest::HyperSource(std::move(m.shape)));
+  } else if (name != "passthrough") {
+    throw clutterest::Error("unknown estimator '" + name + "' (expected learned, prism or passthrough)");
+  }
+  e.impl = std::move(impl);
+  return e;
+}
+
+clutterest::ScaleEstimate AnyScale::estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                             std::uint64_t seed) const {
+  CLUTTEREST_CHECK(est != nullptr && est->impl, "AnyScale: no estimators set");
+  if (cache) {
+    if (auto hit = cache->scale(p)) return *hit;
+  }
+  const Estimators::Impl& x = *est->impl;
+  clutterest::ScaleEstimate e = x.prism_scale     ? x.prism_scale->estimate(p, f, seed)
+                                : x.learned_scale ? x.learned_scale->estimate(p, f, seed)
+                                                  : clutterest::PassthroughScale{}.estimate(p, f, seed);
+  if (cache) cache->put_scale(p, e);
+  return e;
+}
+
+clutterest::ShapeEstimate AnyShape::estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                             const clutterest::ScaleEstimate& s, std::uint64_t seed) const {
+  CLUTTEREST_CHECK(est != nullptr && est->impl, "AnyShape: no estimators set");
+  if (cache) {
+    if (auto hit = cache->shape(p, s)) return *hit;
+  }
+  const Estimators::Impl& x = *est->impl;
+  clutterest::ShapeEstimate e = x.prism_shape     ? x.prism_shape->estimate(p, f, s, seed)
+                                : x.learned_shape ? x.learned_shape->estimate(p, f, s, seed)
+                                                  : clutterest::PassthroughShape{}.estimate(p, f, s, seed);
+  if (cache) cache->put_shape(p, s, e);
+  return e;
+}
+
+}  // namespace clutterest_app
