@@ -65,3 +65,14 @@ function(clutterest_pch target flavour)
   # A precompiled header that does not match is ignored silently by GCC; say so instead.
   target_compile_options(${target} PRIVATE -Winvalid-pch -Wno-error=invalid-pch)
 endfunction()
+
+# -O2 instead of -O3 (Release) for our targets whose speed is not what we measure: the tests and
+# the programs' glue. Measured: the largest program unit compiles in 77 s of CPU at -O2 against
+# 117 s at -O3. The hot paths keep -O3: the estimators every program runs (clutterest_app), the
+# trainer and the evaluation (train_model, eval_shapes), the benchmarks.
+option(CLUTTEREST_GLUE_O2 "Compile tests and program glue at -O2 in Release builds" ON)
+function(clutterest_glue target)
+  if(CLUTTEREST_GLUE_O2)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O2>)
+  endif()
+endfunction()

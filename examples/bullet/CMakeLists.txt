@@ -11,3 +11,4 @@ target_link_libraries(clutterest_bullet
   PUBLIC clutterest::clutterest clutterest_app ${BULLET_LIBRARIES}
   PRIVATE clutterest_dev)
 target_compile_features(clutterest_bullet PUBLIC cxx_std_20)
+clutterest_glue(clutterest_bullet)

@@ -1,2 +1,3 @@
 add_executable(bullet_scene main.cpp)
 target_link_libraries(bullet_scene PRIVATE clutterest_bullet clutterest_dev)
+clutterest_glue(bullet_scene)

@@ -1,14 +1,17 @@
-// bullet_scene: builds a cluttered scene by seed, renders one frame, executes one push with the
-// simulated UR5 and prints the object poses before and after (a debugging aid).
+// bullet_scene: builds a cluttered scene by seed, renders one frame, prints how occluded the
+// objects are (eval/occlusion.hpp), executes one push with the simulated UR5 and prints the object
+// poses before and after (a debugging aid). With --scenes K it only builds K scenes (seeds S ..
+// S + K - 1) and prints their occlusion statistics: how the bin sizes were chosen.
 //
-//   bullet_scene [--num-objects N] [--region M] [--seed S] [--push x y z dx dy] [--challenging]
-//                [--objects DIR]
+//   bullet_scene [--difficulty easy|normal|hard|challenging|sparse] [--num-objects N]
+//                [--region M] [--seed S] [--scenes K] [--push x y z dx dy] [--objects DIR]
 #include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "clutterest/eval/occlusion.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 #include "clutterest_app/cli.hpp"
@@ -34,31 +37,63 @@ void print_poses(const BulletWorld& world, const std::vector<ObjectModel>& model
   }
 }
 
+/// Visible fraction of every object on the table in `obs` (off-table objects: NaN).
+std::vector<double> visibility(const BulletWorld& world, const Observation& obs) {
+  std::vector<TriangleMesh> meshes = world.world_meshes();
+  for (int i = 0; i < world.num_objects(); ++i) {
+    if (world.off_table(i)) meshes[static_cast<std::size_t>(i)] = TriangleMesh{};
+  }
+  return visible_fractions(obs.camera, meshes, obs.mask);
+}
+
 }  // namespace
 
 namespace {
 int run(int argc, char** argv) {
   CLI::App app{"Build a Bullet clutter scene by seed, execute one UR5 push, print poses"};
-  int n = 20;
-  double region = 0.5;
+  int n = 0;
+  double region = 0.0;
   std::uint64_t seed = 1;
-  bool challenging = false;
+  int scenes = 0;
+  std::string difficulty = "hard";
   std::vector<float> push_args;
   std::string objects_dir;
-  app.add_option("--num-objects", n, "number of objects (10 / 15 / 20)");
+  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging (bin drops) or sparse (spread)")
+      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging", "sparse"}))->capture_default_str();
+  app.add_option("--num-objects", n, "number of objects (0: the difficulty's)")->check(CLI::NonNegativeNumber);
+  app.add_option("--scenes", scenes, "only build this many scenes and print their occlusion statistics")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--objects", objects_dir, "directory of .obj objects instead of the YCB catalogue")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--region", region, "side of the square drop region, metres");
+  app.add_option("--region", region, "side of the bin or of the spread region, metres (0: the difficulty's)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", seed, "scene seed");
-  app.add_flag("--challenging", challenging, "20 objects over a 0.25 m region");
   app.add_option("--push", push_args, "push: x y z dx dy (world, metres); default: at the heap centre")->expected(5);
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
   try {
     const std::vector<ObjectModel> models =
         objects_dir.empty() ? ycb_catalogue() : clutterest::load_object_directory(objects_dir);
-    ClutterSettings clutter = challenging ? ClutterSettings::challenging() : ClutterSettings::with(n, region);
+    ClutterSettings clutter = ClutterSettings::for_difficulty(difficulty);
+    if (n > 0) clutter.num_objects = n;
+    if (region > 0.0) clutter.region = region;
     BulletWorld world;
+    if (scenes > 0) {
+      std::vector<double> all;
+      for (int k = 0; k < scenes; ++k) {
+        const SceneReport r = world.generate(models, clutter, seed + static_cast<std::uint64_t>(k));
+        const std::vector<double> f = visibility(world, world.observe());
+        const OcclusionSummary s = summarize_visibility(f, 0.25);
+        all.insert(all.end(), f.begin(), f.end());
+        std::printf("scene %llu: %d objects, %d off the table, %s; mean visible fraction %.3f, %.0f %% below 0.25\n",
+                    static_cast<unsigned long long>(seed + static_cast<std::uint64_t>(k)), world.num_objects(),
+                    r.objects_off_table, r.settled ? "settled" : "NOT settled", s.mean, 100.0 * s.share_below);
+      }
+      const OcclusionSummary s = summarize_visibility(all, 0.25);
+      std::printf("%s, %d objects, region %.3f m, %d scenes: mean visible fraction %.3f, %.1f %% of %zu objects below 0.25\n",
+                  difficulty.c_str(), clutter.num_objects, clutter.region, scenes, s.mean, 100.0 * s.share_below, s.objects);
+      return 0;
+    }
     const SceneReport scene = world.generate(models, clutter, seed);
     std::printf("scene: %d objects, region %.2f m, seed %llu: %s in %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), "
                 "%d drops unsettled, %d off the table%s%s\n",
@@ -71,6 +106,9 @@ int run(int argc, char** argv) {
     auto t0 = std::chrono::steady_clock::now();
     const Observation obs = world.observe();
     std::printf("observe: %d x %d frame in %.1f ms\n", obs.depth.width, obs.depth.height, ms_since(t0));
+    const OcclusionSummary vis = summarize_visibility(visibility(world, obs), 0.25);
+    std::printf("occlusion: mean visible fraction %.3f, %.0f %% of the objects below 0.25\n", vis.mean,
+                100.0 * vis.share_below);
 
     Push push;
     if (push_args.size() == 5) {

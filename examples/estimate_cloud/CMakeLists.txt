@@ -1,2 +1,3 @@
 add_executable(estimate_cloud main.cpp)
 target_link_libraries(estimate_cloud PRIVATE clutterest_app clutterest_dev)
+clutterest_glue(estimate_cloud)

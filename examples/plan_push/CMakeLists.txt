@@ -2,4 +2,5 @@
 if(TARGET clutterest::fcl)
   add_executable(plan_push main.cpp)
   target_link_libraries(plan_push PRIVATE clutterest_app clutterest::fcl clutterest_dev)
+  clutterest_glue(plan_push)
 endif()

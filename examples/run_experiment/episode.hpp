@@ -1,12 +1,13 @@
 #pragma once
-// One experiment episode (seed Sec. IV): one scene, one interaction method, evaluated against the
-// simulator's ground truth after every observation.
+// One experiment episode (the paper's Sec. IV): one scene, one interaction method, evaluated
+// against the simulator's ground truth after every observation.
 //
 //   run_episode(explorer, world, settings)
-//     runs explorer.run(world) through a recording wrapper that snapshots the true object poses at
-//     every observe(), then scores every step: per true object, the Chamfer distance
-//     (geometry/chamfer.hpp, both the mean and the mean-squared variant) between the estimate that
-//     covers it and points sampled on its true world-frame mesh (geometry/sampling.hpp).
+//     runs explorer.run(world) through a recording wrapper that snapshots the true object poses
+//     and every object's visible fraction (eval/occlusion.hpp) at every observe(), then scores
+//     every step with the library's one scoring rule (eval/scoring.hpp): per true object the
+//     Chamfer distance of the estimate that covers it in that view, the missing-object penalty
+//     when none does, the step-0 value once it is off the table; plus the scene CD.
 //   stop_step(record, threshold, total)
 //     the step at which the same run would have stopped with a higher uncertainty threshold or a
 //     smaller total push budget (exact, see "Prefix rule" below), so one run at the lowest
@@ -19,14 +20,9 @@
 // not): the observation's mask id k + 1 is true object k (BulletWorld's convention), and an
 // estimate covers the object whose mask id it was built from.
 //
-// Objects that are not evaluated (documented in docs/reproduction.md):
-//   - objects off the table when the episode starts, or without an estimate in the first
-//     observation (never visible, or fewer pixels than the explorer's min_object_points): there
-//     is no "before" estimate, so they are excluded from every statistic (counted in `excluded`);
-//   - an evaluated object that is not visible at a later step keeps its most recent estimate (a
-//     real system remembers it), scored against where the object truly is now;
-//   - an evaluated object that leaves the table scores its "before" CD from then on (no credit,
-//     counts as not better) and is flagged.
+// Every object on the table when the episode starts is evaluated, visible or not (T of
+// Eq. (10)); `visible_at_start` marks those with an estimate in the first view, so that means
+// over them alone show that no reduction comes from the penalty.
 //
 // Prefix rule. The estimators are seeded by step and object index, and the world is deterministic,
 // so two runs that make the same decisions up to step s are identical up to step s. With a higher
@@ -57,6 +53,8 @@
 #include "clutterest/core/types.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/explore/world.hpp"
+#include "clutterest/eval/occlusion.hpp"
+#include "clutterest/eval/scoring.hpp"
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/interaction/strategy.hpp"
@@ -95,19 +93,23 @@ inline const char* to_string(ThresholdRule r) {
 }
 
 struct EpisodeSettings {
-  Eigen::Index truth_points = 2048;  ///< points sampled on each true mesh
+  Eigen::Index truth_points = 16384; ///< points sampled on each true mesh (estimates resampled to it)
   std::uint64_t truth_seed = 0;      ///< object k's samples: derive_seed(truth_seed, k)
+  double missing_cap = 0.10;         ///< m: see ScoringSettings
+  double better_tolerance = 1e-4;    ///< m: see ScoringSettings
+  bool visibility = true;            ///< measure every object's visible fraction at every step
   ThresholdRule rule = ThresholdRule::independent;
   int chamfer_threads = 1;
 };
 
 /// One true object at one step.
 struct ObjectStep {
-  double cd = std::numeric_limits<double>::quiet_NaN();     ///< m, chamfer mean
+  double cd = std::numeric_limits<double>::quiet_NaN();     ///< m, chamfer mean (or the penalty)
   double cd_sq = std::numeric_limits<double>::quiet_NaN();  ///< m^2, chamfer mean squared
   bool visible = false;    ///< an estimate covers it in this observation
   bool off_table = false;  ///< it has left the table (scores its step-0 CD)
-  int estimate_step = -1;  ///< the step whose estimate was scored (-1: none yet)
+  clutterest::ScoreState state = clutterest::ScoreState::missing;
+  double visible_fraction = std::numeric_limits<double>::quiet_NaN();  ///< eval/occlusion.hpp
   float uncertainty = std::numeric_limits<float>::quiet_NaN();  ///< its estimate's mean (visible only)
 };
 
@@ -122,6 +124,8 @@ struct StepRecord {
   std::optional<clutterest::Push> push;  ///< the push sent (after the feasibility check)
   std::string status;               ///< the world's outcome ("" when no push)
   int pushed_off = 0;               ///< objects that left the table during this push
+  double scene_cd = std::numeric_limits<double>::quiet_NaN();  ///< m: all estimates vs all truth
+  double scene_cd_sq = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct EpisodeRecord {
@@ -130,7 +134,9 @@ struct EpisodeRecord {
   int total = 10;           ///< the recorded run's total push budget
   ThresholdRule rule = ThresholdRule::independent;
   std::vector<std::string> names, categories;  ///< per true object
-  std::vector<std::uint8_t> evaluated;         ///< per true object (see the file comment)
+  std::vector<std::uint8_t> evaluated;         ///< per true object: on the table at step 0
+  std::vector<std::uint8_t> visible_at_start;  ///< per true object: estimated in the first view
+  std::vector<double> floor_cd, floor_cd_sq;   ///< per true object: the oracle floor (eval/scoring.hpp)
   std::vector<StepRecord> steps;
   /// Per true object: the estimator's CD when the object is alone on the table at its starting
   /// pose (isolated_scores; empty when not computed): the best a single-view estimator could do
@@ -163,9 +169,12 @@ inline double thread_cpu_seconds() {
 /// Forwards to a world and snapshots the truth at every observe().
 template <GroundTruthWorld W>
 struct RecordingWorld {
+  explicit RecordingWorld(W& w) : world(w) {}
   W& world;
   std::vector<std::vector<Pose>> poses;
   std::vector<std::vector<std::uint8_t>> off;
+  std::vector<std::vector<double>> visible;  ///< per observation: visible fraction per object
+  bool measure_visibility = true;
   std::vector<int> pushed_off;
   double physics = 0.0, render = 0.0;
 
@@ -182,6 +191,18 @@ struct RecordingWorld {
     const double t0 = thread_cpu_seconds();
     clutterest::Observation obs = world.observe();
     render += thread_cpu_seconds() - t0;
+    std::vector<double> vis(static_cast<std::size_t>(n), std::numeric_limits<double>::quiet_NaN());
+    if (measure_visibility) {
+      std::vector<clutterest::TriangleMesh> meshes(static_cast<std::size_t>(n));
+      for (int k = 0; k < n; ++k) {
+        if (!off.back()[static_cast<std::size_t>(k)]) {
+          meshes[static_cast<std::size_t>(k)] =
+              clutterest::transformed(world.model(k).mesh, poses.back()[static_cast<std::size_t>(k)]);
+        }
+      }
+      vis = clutterest::visible_fractions(obs.camera, meshes, obs.mask);
+    }
+    visible.push_back(std::move(vis));
     return obs;
   }
   clutterest::PushOutcome execute(const clutterest::Push& push) {
@@ -195,58 +216,54 @@ struct RecordingWorld {
 
 }  // namespace detail
 
-/// Scores a recorded exploration against the truth snapshots (one per step). `truth_local[k]` are
-/// points on object k's mesh in its own frame; `poses[s][k]` its pose at step s.
-inline void score_steps(const clutterest::ExplorationResult& result,
-                        const std::vector<Cloud>& truth_local,
+/// Scores a recorded exploration against the truth snapshots (one per step) with `scorer`
+/// (eval/scoring.hpp); `poses[s][k]` is object k's pose at step s, `off[s][k]` whether it has left
+/// the table, `visible[s][k]` its visible fraction (may be empty).
+inline void score_steps(const clutterest::ExplorationResult& result, const clutterest::SceneScorer& scorer,
                         const std::vector<std::vector<Pose>>& poses,
-                        const std::vector<std::vector<std::uint8_t>>& off, EpisodeRecord& rec,
-                        int chamfer_threads = 1) {
-  const std::size_t n = truth_local.size();
+                        const std::vector<std::vector<std::uint8_t>>& off,
+                        const std::vector<std::vector<double>>& visible, EpisodeRecord& rec) {
+  const std::size_t n = scorer.num_objects();
   CLUTTEREST_CHECK(poses.size() == result.steps.size() && off.size() == result.steps.size(),
                    "score_steps: need one truth snapshot per step (" +
                        std::to_string(result.steps.size()) + " steps, " +
                        std::to_string(poses.size()) + " snapshots)");
   rec.evaluated.assign(n, 0);
-  std::vector<const Cloud*> memory(n, nullptr);  // most recent estimate per true object
-  std::vector<int> memory_step(n, -1);
+  rec.visible_at_start.assign(n, 0);
+  clutterest::StepScore first;
   for (std::size_t s = 0; s < result.steps.size(); ++s) {
     const clutterest::ExplorationStep& st = result.steps[s];
-    CLUTTEREST_CHECK(poses[s].size() == n, "score_steps: truth snapshot " + std::to_string(s) +
-                                               " has " + std::to_string(poses[s].size()) +
-                                               " objects, expected " + std::to_string(n));
+    CLUTTEREST_CHECK(poses[s].size() == n && off[s].size() == n,
+                     "score_steps: truth snapshot " + std::to_string(s) + " has " +
+                         std::to_string(poses[s].size()) + " objects, expected " + std::to_string(n));
     StepRecord& sr = rec.steps[s];
     sr.objects.assign(n, ObjectStep{});
-    std::vector<int> cover(n, -1);
+    std::vector<const Cloud*> est(n, nullptr);
     for (std::size_t e = 0; e < st.estimates.size(); ++e) {
       const int k = st.estimates[e].instance - 1;
-      if (k >= 0 && static_cast<std::size_t>(k) < n) cover[static_cast<std::size_t>(k)] = static_cast<int>(e);
+      if (k < 0 || static_cast<std::size_t>(k) >= n) continue;
+      const clutterest::ObjectEstimate& oe = st.estimates[e];
+      est[static_cast<std::size_t>(k)] = oe.shape.points.cols() > 0 ? &oe.shape.points : &oe.partial;
+      sr.objects[static_cast<std::size_t>(k)].visible = true;
+      sr.objects[static_cast<std::size_t>(k)].uncertainty = st.object_uncertainty[e];
     }
+    const clutterest::StepScore score = scorer.score(est, poses[s], off[s], s == 0 ? nullptr : &first);
+    sr.scene_cd = score.scene_cd;
+    sr.scene_cd_sq = score.scene_cd_sq;
     for (std::size_t k = 0; k < n; ++k) {
       ObjectStep& o = sr.objects[k];
       o.off_table = off[s][k] != 0;
-      if (cover[k] >= 0) {
-        const clutterest::ObjectEstimate& est = st.estimates[static_cast<std::size_t>(cover[k])];
-        o.visible = true;
-        o.uncertainty = st.object_uncertainty[static_cast<std::size_t>(cover[k])];
-        memory[k] = est.shape.points.cols() > 0 ? &est.shape.points : &est.partial;
-        memory_step[k] = static_cast<int>(s);
+      o.state = score.objects[k].state;
+      if (s < visible.size() && k < visible[s].size()) o.visible_fraction = visible[s][k];
+      if (s == 0) {
+        rec.evaluated[k] = o.off_table ? 0 : 1;
+        rec.visible_at_start[k] = o.visible ? 1 : 0;
       }
-      if (s == 0) rec.evaluated[k] = !o.off_table && o.visible ? 1 : 0;
       if (!rec.evaluated[k]) continue;
-      if (o.off_table) {  // no credit: the step-0 score
-        o.cd = rec.steps[0].objects[k].cd;
-        o.cd_sq = rec.steps[0].objects[k].cd_sq;
-        o.estimate_step = 0;
-        continue;
-      }
-      const Cloud truth = clutterest::transform(poses[s][k], truth_local[k]);
-      const clutterest::ChamferResult c =
-          clutterest::chamfer_distance(*memory[k], truth, chamfer_threads);
-      o.cd = c.mean;
-      o.cd_sq = c.mean_squared;
-      o.estimate_step = memory_step[k];
+      o.cd = score.objects[k].cd;
+      o.cd_sq = score.objects[k].cd_sq;
     }
+    if (s == 0) first = score;
   }
 }
 
@@ -277,7 +294,9 @@ void isolated_scores(const W& world, const clutterest::Camera& camera, EstimateF
     const Cloud truth = clutterest::transform(
         pose, clutterest::sample_surface(m.mesh, settings.truth_points,
                                          clutterest::derive_seed(settings.truth_seed, static_cast<std::uint64_t>(k))));
-    const clutterest::ChamferResult r = clutterest::chamfer_distance(c, truth, settings.chamfer_threads);
+    const Cloud est_n = clutterest::resample(c, settings.truth_points,
+                                             clutterest::derive_seed(settings.truth_seed ^ 0x150ull, static_cast<std::uint64_t>(k)));
+    const clutterest::ChamferResult r = clutterest::chamfer_distance(est_n, truth, settings.chamfer_threads);
     cd[static_cast<std::size_t>(k)] = r.mean;
     cd_sq[static_cast<std::size_t>(k)] = r.mean_squared;
   }
@@ -296,16 +315,28 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
   rec.total = explorer.settings.budget.total;
   rec.rule = settings.rule;
   const int n = world.num_objects();
-  std::vector<Cloud> truth_local(static_cast<std::size_t>(n));
+  std::vector<clutterest::TriangleMesh> meshes;
   for (int k = 0; k < n; ++k) {
     const clutterest::ObjectModel& m = world.model(k);
     rec.names.push_back(m.name);
     rec.categories.push_back(m.category);
-    truth_local[static_cast<std::size_t>(k)] = clutterest::sample_surface(
-        m.mesh, settings.truth_points, clutterest::derive_seed(settings.truth_seed, static_cast<std::uint64_t>(k)));
+    meshes.push_back(m.mesh);
+    const clutterest::ChamferResult f = clutterest::oracle_floor(
+        m.mesh, settings.truth_points, clutterest::derive_seed(settings.truth_seed ^ 0xf100full, static_cast<std::uint64_t>(k)),
+        settings.chamfer_threads);
+    rec.floor_cd.push_back(f.mean);
+    rec.floor_cd_sq.push_back(f.mean_squared);
   }
+  clutterest::ScoringSettings ss;
+  ss.points = settings.truth_points;
+  ss.seed = settings.truth_seed;
+  ss.missing_cap = settings.missing_cap;
+  ss.better_tolerance = settings.better_tolerance;
+  ss.threads = settings.chamfer_threads;
+  const clutterest::SceneScorer scorer(meshes, ss);
 
-  detail::RecordingWorld<W> rw{world, {}, {}, {}, 0.0, 0.0};
+  detail::RecordingWorld<W> rw{world};
+  rw.measure_visibility = settings.visibility;
   const clutterest::ExplorationResult result = explorer.run(rw);
   rec.physics_seconds = rw.physics;
   rec.render_seconds = rw.render;
@@ -332,7 +363,7 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
       sr.pushed_off = rw.pushed_off.at(static_cast<std::size_t>(push_index++));
     }
   }
-  score_steps(result, truth_local, rw.poses, rw.off, rec, settings.chamfer_threads);
+  score_steps(result, scorer, rw.poses, rw.off, rw.visible, rec);
   rec.wall_seconds = detail::seconds_since(t0);
   rec.cpu_seconds = detail::thread_cpu_seconds() - c0;
   return rec;
@@ -372,6 +403,8 @@ inline int stop_step(const EpisodeRecord& rec, float threshold, int total) {
 struct Outcome {
   std::vector<double> before, after, before_sq, after_sq;  ///< per evaluated object
   std::vector<double> isolated;  ///< per evaluated object (NaN when not computed)
+  std::vector<double> floor;     ///< per evaluated object: the oracle floor (m)
+  std::vector<std::uint8_t> visible_start;  ///< per evaluated object: estimated in the first view
   std::vector<int> objects;  ///< their true-object indices
   int stop = 0;              ///< the stop step
   int motions = 0;           ///< pushes sent to the world (= stop)
@@ -397,6 +430,9 @@ inline Outcome outcome_at(const EpisodeRecord& rec, float threshold, int total) 
     o.after_sq.push_back(a.cd_sq);
     o.isolated.push_back(rec.isolated_cd.empty() ? std::numeric_limits<double>::quiet_NaN()
                                                  : rec.isolated_cd[static_cast<std::size_t>(k)]);
+    o.floor.push_back(rec.floor_cd.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                           : rec.floor_cd[static_cast<std::size_t>(k)]);
+    o.visible_start.push_back(rec.visible_at_start.empty() ? 1 : rec.visible_at_start[static_cast<std::size_t>(k)]);
     o.off_table += a.off_table;
   }
   return o;

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     std::string thresholds = "0.15,0.2,0.25", shard;
     bool no_progress = false, no_plots = false;
     app.add_option("--scenes", s.scenes, "scenes per difficulty")->capture_default_str();
-    app.add_option("--difficulty", difficulty, "any of easy,normal,hard,challenging")->capture_default_str();
+    app.add_option("--difficulty", difficulty, "any of easy,normal,hard,challenging,sparse")->capture_default_str();
     app.add_option("--methods", methods, "any of baseline,random,guided,exposure")->capture_default_str();
     app.add_option("--thresholds", thresholds, "stop-rule uncertainty thresholds")->capture_default_str();
     app.add_option("--seed", s.seed, "sweep seed (scene seeds derive from it)")->capture_default_str();

@@ -4,11 +4,16 @@
 // table in the layout of the seed's Tables I and II, and gnuplot figures (Fig. 7: CD and better
 // rate by difficulty; Fig. 9: per challenging scene; CD against motions).
 //
-// Statistics (seed Sec. IV): per row, pooled over the evaluated objects of all its scenes
-//   cd_mean     mean Chamfer distance (m) after the interactions (the stop step)
-//   cd_sq_mean  mean of the squared-distance Chamfer variant (m^2)
-//   better_rate share of objects whose CD dropped (after < before), Eq. (10)
-//   motions     mean pushes per scene
+// Statistics (the paper's Sec. IV): per row, pooled over the evaluated objects (every object on
+// the table at step 0, eval/scoring.hpp) of all its scenes
+//   cd_mean          mean Chamfer distance (m) after the interactions (the stop step), with its
+//                    95 % bootstrap interval over scenes (cd_ci_lo, cd_ci_hi; eval/statistics.hpp)
+//   cd_visible_mean  the same over the objects visible at step 0 only (no penalty in it)
+//   cd_floor_mean    the oracle floor of those objects (two samplings of the truth)
+//   cd_sq_mean       mean of the squared-distance Chamfer variant (m^2)
+//   better_rate      share of objects whose CD dropped by more than 0.1 mm, Eq. (10)
+//   motions          mean pushes per scene
+//   visible_fraction mean visible fraction at step 0, and the share of objects below 0.25
 // Baseline is step 0 (no push): after = before, better rate 0, 0 motions.
 
 #include <algorithm>
@@ -27,6 +32,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "clutterest/eval/occlusion.hpp"
+#include "clutterest/eval/scoring.hpp"
+#include "clutterest/eval/statistics.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/json.hpp"
 #include "episode.hpp"
@@ -156,25 +164,41 @@ inline Outcome scene_outcome(const EpisodeRecord& rec, const std::string& method
 
 /// Pooled statistics of several scene outcomes.
 struct Stats {
+  static constexpr double kBetterTolerance = clutterest::ScoringSettings{}.better_tolerance;
   int scenes = 0;
   std::size_t objects = 0;
   double cd_before = 0.0, cd = 0.0, cd_sq = 0.0, better = 0.0, motions = 0.0, executed = 0.0;
-  double isolated = 0.0;
-  std::size_t isolated_n = 0;
+  double isolated = 0.0, floor = 0.0, seen_cd = 0.0;
+  std::size_t isolated_n = 0, floor_n = 0, seen_n = 0;
   int off_table = 0;
+  std::vector<clutterest::SceneSum> per_scene;  ///< CD after, per scene (intervals)
+  std::vector<double> visible;                  ///< visible fraction at step 0, per object
 
-  void add(const Outcome& o) {
+  void add(const Outcome& o, const std::vector<double>& visible_start = {}) {
     ++scenes;
+    clutterest::SceneSum sc;
     for (std::size_t i = 0; i < o.after.size(); ++i) {
       cd_before += o.before[i];
       cd += o.after[i];
       cd_sq += o.after_sq[i];
-      better += o.after[i] < o.before[i] ? 1.0 : 0.0;
+      better += o.after[i] < o.before[i] - kBetterTolerance ? 1.0 : 0.0;
+      sc.sum += o.after[i];
+      sc.count += 1.0;
       if (std::isfinite(o.isolated[i])) {
         isolated += o.isolated[i];
         ++isolated_n;
       }
+      if (i < o.floor.size() && std::isfinite(o.floor[i])) {
+        floor += o.floor[i];
+        ++floor_n;
+      }
+      if (i >= o.visible_start.size() || o.visible_start[i]) {
+        seen_cd += o.after[i];
+        ++seen_n;
+      }
     }
+    per_scene.push_back(sc);
+    visible.insert(visible.end(), visible_start.begin(), visible_start.end());
     objects += o.after.size();
     motions += o.motions;
     executed += o.executed;
@@ -186,10 +210,21 @@ struct Stats {
   double cd_before_mean() const { return cd_before / n(); }
   /// Mean CD of the objects estimated alone (over those with a score).
   double isolated_mean() const { return isolated_n ? isolated / static_cast<double>(isolated_n) : std::nan(""); }
+  double floor_mean() const { return floor_n ? floor / static_cast<double>(floor_n) : std::nan(""); }
+  double visible_cd_mean() const { return seen_n ? seen_cd / static_cast<double>(seen_n) : std::nan(""); }
+  clutterest::Interval cd_interval() const { return clutterest::bootstrap_pooled_mean(per_scene, 20240607u); }
+  clutterest::OcclusionSummary visibility() const { return clutterest::summarize_visibility(visible, 0.25); }
   double better_rate() const { return better / n(); }
   double motions_mean() const { return scenes ? motions / scenes : std::nan(""); }
   double executed_mean() const { return scenes ? executed / scenes : std::nan(""); }
 };
+
+/// Per evaluated object of `o`: its visible fraction at step 0.
+inline std::vector<double> start_visibility(const EpisodeRecord& rec, const Outcome& o) {
+  std::vector<double> v;
+  for (int k : o.objects) v.push_back(rec.steps.front().objects[static_cast<std::size_t>(k)].visible_fraction);
+  return v;
+}
 
 struct Row {
   std::string difficulty, method;
@@ -228,10 +263,29 @@ inline std::vector<Row> aggregate(const SweepData& d, const std::vector<std::str
         Row r{diff, m, t, {}};
         for (const auto& [scene, eps] : scenes) {
           const EpisodeRecord* rec = record_of(eps, m, t);
-          if (rec) r.stats.add(scene_outcome(*rec, m, t, total));
+          if (rec) {
+            const Outcome oc = scene_outcome(*rec, m, t, total);
+            r.stats.add(oc, start_visibility(*rec, oc));
+          }
         }
         if (r.stats.scenes > 0) rows.push_back(r);
       }
+    }
+  }
+  // Table I of the paper pools random clutter of 10-20 objects: easy + normal + hard.
+  for (const auto& m : methods) {
+    for (float t : d.thresholds) {
+      Row r{"pooled", m, t, {}};
+      for (const char* diff : {"easy", "normal", "hard"}) {
+        if (!d.episodes.count(diff)) continue;
+        for (const auto& [scene, eps] : d.episodes.at(diff)) {
+          const EpisodeRecord* rec = record_of(eps, m, t);
+          if (!rec) continue;
+          const Outcome oc = scene_outcome(*rec, m, t, total);
+          r.stats.add(oc, start_visibility(*rec, oc));
+        }
+      }
+      if (r.stats.scenes > 0) rows.push_back(r);
     }
   }
   return rows;
@@ -252,6 +306,12 @@ inline json rows_json(const std::vector<Row>& rows) {
                  {"objects", s.objects},
                  {"cd_before_mean", number_or_null(s.cd_before_mean())},
                  {"cd_isolated_mean", number_or_null(s.isolated_mean())},
+                 {"cd_visible_mean", number_or_null(s.visible_cd_mean())},
+                 {"cd_floor_mean", number_or_null(s.floor_mean())},
+                 {"cd_ci_lo", number_or_null(s.cd_interval().lo)},
+                 {"cd_ci_hi", number_or_null(s.cd_interval().hi)},
+                 {"visible_fraction_mean", number_or_null(s.visibility().mean)},
+                 {"visible_below_025", number_or_null(s.visibility().share_below)},
                  {"executed", number_or_null(s.executed_mean())},
                  {"off_table", s.off_table}});
   }
@@ -284,7 +344,8 @@ inline std::string scenes_csv(const SweepData& d, const std::vector<std::string>
   std::ostringstream o;
   o << std::setprecision(9);
   o << "difficulty,scene,scene_seed,method,threshold,objects,excluded,cd_before,cd_after,cd_sq_before,cd_sq_after,"
-       "better_rate,motions,executed,off_table,episode_seconds,physics_seconds\n";
+       "better_rate,motions,executed,off_table,episode_seconds,physics_seconds,visible_fraction_mean,"
+       "visible_below_025,scene_cd_before,scene_cd_after,cd_floor\n";
   for (const auto& diff : difficulties_in(d)) {
     for (const auto& [scene, eps] : d.episodes.at(diff)) {
       for (const auto& m : methods) {
@@ -293,7 +354,7 @@ inline std::string scenes_csv(const SweepData& d, const std::vector<std::string>
           if (!rec) continue;
           const Outcome oc = scene_outcome(*rec, m, t, total);
           Stats s;
-          s.add(oc);
+          s.add(oc, start_visibility(*rec, oc));
           double bsq = 0.0;
           for (double x : oc.before_sq) bsq += x;
           const auto& f = eps.begin()->second;
@@ -301,7 +362,9 @@ inline std::string scenes_csv(const SweepData& d, const std::vector<std::string>
             << (rec->num_objects() - rec->num_evaluated()) << ',' << s.cd_before_mean() << ',' << s.cd_mean() << ','
             << bsq / s.n() << ',' << s.cd_sq_mean() << ',' << s.better_rate() << ',' << oc.motions << ','
             << oc.executed << ',' << oc.off_table << ',' << (m == "baseline" ? 0.0 : rec->wall_seconds) << ','
-            << (m == "baseline" ? 0.0 : rec->physics_seconds) << '\n';
+            << (m == "baseline" ? 0.0 : rec->physics_seconds) << ',' << s.visibility().mean << ','
+            << s.visibility().share_below << ',' << rec->steps.front().scene_cd << ','
+            << rec->steps[static_cast<std::size_t>(oc.stop)].scene_cd << ',' << s.floor_mean() << '\n';
         }
       }
     }
@@ -309,11 +372,11 @@ inline std::string scenes_csv(const SweepData& d, const std::vector<std::string>
   return o.str();
 }
 
+/// One row per evaluated object and step up to the stop step: state, visible fraction, CD.
 inline std::string objects_csv(const SweepData& d, const std::vector<std::string>& methods, int total) {
   std::ostringstream o;
   o << std::setprecision(9);
-  o << "difficulty,scene,method,threshold,object,name,category,cd_before,cd_after,cd_sq_before,cd_sq_after,"
-       "visible_at_end,off_table\n";
+  o << "difficulty,scene,method,threshold,object,name,category,step,state,visible_fraction,cd,cd_sq,off_table\n";
   for (const auto& diff : difficulties_in(d)) {
     for (const auto& [scene, eps] : d.episodes.at(diff)) {
       for (const auto& m : methods) {
@@ -321,13 +384,15 @@ inline std::string objects_csv(const SweepData& d, const std::vector<std::string
           const EpisodeRecord* rec = record_of(eps, m, t);
           if (!rec) continue;
           const Outcome oc = scene_outcome(*rec, m, t, total);
-          const StepRecord& end = rec->steps[static_cast<std::size_t>(oc.stop)];
-          for (std::size_t i = 0; i < oc.objects.size(); ++i) {
-            const std::size_t k = static_cast<std::size_t>(oc.objects[i]);
-            o << diff << ',' << scene << ',' << m << ',' << t << ',' << k << ',' << rec->names[k] << ','
-              << rec->categories[k] << ',' << oc.before[i] << ',' << oc.after[i] << ',' << oc.before_sq[i] << ','
-              << oc.after_sq[i] << ',' << (end.objects[k].visible ? 1 : 0) << ','
-              << (end.objects[k].off_table ? 1 : 0) << '\n';
+          for (int j = 0; j <= oc.stop; ++j) {
+            const StepRecord& st = rec->steps[static_cast<std::size_t>(j)];
+            for (int kk : oc.objects) {
+              const std::size_t k = static_cast<std::size_t>(kk);
+              const ObjectStep& ob = st.objects[k];
+              o << diff << ',' << scene << ',' << m << ',' << t << ',' << k << ',' << rec->names[k] << ','
+                << rec->categories[k] << ',' << j << ',' << clutterest::to_string(ob.state) << ','
+                << ob.visible_fraction << ',' << ob.cd << ',' << ob.cd_sq << ',' << (ob.off_table ? 1 : 0) << '\n';
+            }
           }
         }
       }
@@ -386,8 +451,10 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
 
   auto table1 = [&](const std::vector<std::string>& cols, const std::string& title) {
     o << "### " << title << "\n\n";
-    o << "CD: mean Chamfer distance after the interactions (mm); CD²: squared variant (mm²); BR: better "
-         "rate (Eq. (10)); M: mean motions (pushes per scene); ΔCD: CD reduction against Baseline.\n\n";
+    o << "CD: mean Chamfer distance after the interactions (mm) over every object on the table at the "
+         "start (hidden ones pay the missing-object penalty), with its 95 % bootstrap interval over scenes; "
+         "CD²: squared variant (mm²); BR: better rate (Eq. (10), a drop of more than 0.1 mm); M: mean "
+         "motions (pushes per scene); ΔCD: CD reduction against Baseline.\n\n";
     o << "| Method | Threshold |";
     for (const auto& c : cols) o << ' ' << c << " CD | CD² | BR | M | ΔCD |";
     o << "\n|---|---|";
@@ -405,15 +472,18 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
             continue;
           }
           const double red = b ? reduction(r->stats.cd_mean(), b->stats.cd_mean()) : std::nan("");
-          o << ' ' << fmt(1e3 * r->stats.cd_mean(), 2) << " | " << fmt(1e6 * r->stats.cd_sq_mean(), 1) << " | "
+          const clutterest::Interval ci = r->stats.cd_interval();
+          o << ' ' << fmt(1e3 * r->stats.cd_mean(), 2) << " [" << fmt(1e3 * ci.lo, 2) << ", " << fmt(1e3 * ci.hi, 2)
+            << "] | " << fmt(1e6 * r->stats.cd_sq_mean(), 1) << " | "
             << (m == "baseline" ? std::string("-") : pct(r->stats.better_rate())) << " | "
             << fmt(r->stats.motions_mean(), 2) << " | " << (m == "baseline" ? std::string("-") : pct(red)) << " |";
         }
         o << '\n';
       }
     }
-    // The separation bound: each object estimated alone at its starting pose.
-    o << "| *every object alone (bound)* | - |";
+    // Two references: every object estimated alone at its step-0 pose (what occlusion costs the
+    // estimator) and the oracle floor of the metric (two samplings of the truth).
+    o << "| *alone at its step-0 pose (cost of occlusion)* | - |";
     for (const auto& c : cols) {
       const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
       if (!b || !std::isfinite(b->stats.isolated_mean())) {
@@ -423,9 +493,25 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
       o << ' ' << fmt(1e3 * b->stats.isolated_mean(), 2) << " | - | - | - | "
         << pct(reduction(b->stats.isolated_mean(), b->stats.cd_mean())) << " |";
     }
+    o << "\n| *oracle floor* | - |";
+    for (const auto& c : cols) {
+      const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
+      o << ' ' << (b ? fmt(1e3 * b->stats.floor_mean(), 2) : std::string("-")) << " | - | - | - | - |";
+    }
+    o << "\n| *visible fraction at the start (mean / share < 0.25)* | - |";
+    for (const auto& c : cols) {
+      const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
+      o << ' ' << (b ? fmt(b->stats.visibility().mean, 2) + " / " + pct(b->stats.visibility().share_below, 0) : std::string("-"))
+        << " | - | - | - | - |";
+    }
     o << "\n\n";
   };
-  if (!random_diffs.empty()) table1(random_diffs, "Table I: random clutter (easy 10 / normal 15 / hard 20 objects)");
+  if (!random_diffs.empty()) {
+    std::vector<std::string> cols;
+    if (std::find(random_diffs.begin(), random_diffs.end(), "sparse") == random_diffs.end() || random_diffs.size() > 1) cols.push_back("pooled");
+    for (const auto& x : random_diffs) cols.push_back(x);
+    table1(cols, "Table I: random clutter, pooled over easy 10 / normal 15 / hard 20 objects as in the paper");
+  }
   if (std::find(diffs.begin(), diffs.end(), "challenging") != diffs.end()) {
     table1({"challenging"}, "Table I (cont.): challenging scenes (20 objects, narrow drop region)");
     // Table II: per challenging scene.

@@ -68,6 +68,11 @@ namespace fs = std::filesystem;
 // Names
 
 inline const std::vector<std::string>& all_difficulties() {
+  static const std::vector<std::string> d = {"easy", "normal", "hard", "challenging", "sparse"};
+  return d;
+}
+/// The dense protocol's difficulties (the default sweep); "sparse" is the spread-out protocol.
+inline const std::vector<std::string>& dense_difficulties() {
   static const std::vector<std::string> d = {"easy", "normal", "hard", "challenging"};
   return d;
 }
@@ -99,13 +104,7 @@ inline std::string strategy_of(const std::string& m) {
 }
 
 inline clutterest::bullet::ClutterSettings clutter_for(const std::string& difficulty) {
-  using clutterest::bullet::ClutterSettings;
-  if (difficulty == "easy") return ClutterSettings::easy();
-  if (difficulty == "normal") return ClutterSettings::normal();
-  if (difficulty == "hard") return ClutterSettings::hard();
-  if (difficulty == "challenging") return ClutterSettings::challenging();
-  throw clutterest::Error("unknown difficulty '" + difficulty +
-                          "' (expected easy, normal, hard or challenging)");
+  return clutterest::bullet::ClutterSettings::for_difficulty(difficulty);
 }
 
 inline int difficulty_index(const std::string& d) {
@@ -198,7 +197,7 @@ using Explorer = clutterest::MemoryExplorer<AnyShape, AnyScale, clutterest::Radi
 // Settings and work items
 
 struct SweepSettings {
-  std::vector<std::string> difficulties = all_difficulties();
+  std::vector<std::string> difficulties = dense_difficulties();
   std::vector<std::string> methods = all_methods();
   std::vector<float> thresholds = {0.15f, 0.2f, 0.25f};  ///< stop-rule thresholds (Table I)
   int scenes = 10;                 ///< per difficulty
@@ -213,7 +212,7 @@ struct SweepSettings {
   int total = 10;                  ///< seed: 10 pushes in all
   int num_objects = 0;             ///< > 0: overrides the difficulty's object count (tests)
   int shard_index = 0, shard_count = 1;
-  Eigen::Index truth_points = 2048;
+  Eigen::Index truth_points = 16384;
   bool reuse_estimates = true;     ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
   float dead_radius = 0.15f;       ///< the arm's unreachable disk under its base (AnyChecker), metres
   float memory_voxel = 0.001f;     ///< accumulation voxel of the -memory methods, metres
@@ -378,7 +377,24 @@ struct EpisodeFile {
   double scene_seconds = 0.0;
   double scene_cpu_seconds = 0.0;
   std::size_t estimated = 0, reused = 0;  ///< shape estimates computed / reused (estimate_cache.hpp)
+  /// Baseline episodes only: the same loop rerun for one step with the push withheld (nothing
+  /// moves) and no estimate cache: its better rate (must be 0) and the largest |CD change| (m).
+  double rerun_better_rate = std::numeric_limits<double>::quiet_NaN();
+  double rerun_max_cd_change = std::numeric_limits<double>::quiet_NaN();
   EpisodeRecord record;
+};
+
+/// A world whose pushes are withheld: observe() forwards, execute() reports "executed" and does
+/// nothing (the baseline's rerun without pushes).
+template <GroundTruthWorld W>
+struct NoPushWorld {
+  W& world;
+  clutterest::Observation observe() { return world.observe(); }
+  clutterest::PushOutcome execute(const clutterest::Push&) { return {}; }
+  int num_objects() const { return world.num_objects(); }
+  const clutterest::ObjectModel& model(int i) const { return world.model(i); }
+  Pose pose(int i) const { return world.pose(i); }
+  bool off_table(int i) const { return world.off_table(i); }
 };
 
 inline json to_json(const EpisodeFile& f) {
@@ -391,6 +407,8 @@ inline json to_json(const EpisodeFile& f) {
   j["scene_settled"] = f.scene_settled;
   j["scene_off_table"] = f.scene_off_table;
   j["scene_seconds"] = f.scene_seconds;
+  j["rerun_better_rate"] = number_or_null(f.rerun_better_rate);
+  j["rerun_max_cd_change"] = number_or_null(f.rerun_max_cd_change);
   j["method"] = r.method;
   j["threshold"] = r.threshold;
   j["total"] = r.total;
@@ -406,7 +424,10 @@ inline json to_json(const EpisodeFile& f) {
   for (int k = 0; k < r.num_objects(); ++k) {
     objs.push_back({{"name", r.names[static_cast<std::size_t>(k)]},
                     {"category", r.categories[static_cast<std::size_t>(k)]},
-                    {"evaluated", r.evaluated[static_cast<std::size_t>(k)] != 0}});
+                    {"evaluated", r.evaluated[static_cast<std::size_t>(k)] != 0},
+                    {"visible_at_start", !r.visible_at_start.empty() && r.visible_at_start[static_cast<std::size_t>(k)] != 0},
+                    {"floor_cd", number_or_null(r.floor_cd.empty() ? std::nan("") : r.floor_cd[static_cast<std::size_t>(k)])},
+                    {"floor_cd_sq", number_or_null(r.floor_cd_sq.empty() ? std::nan("") : r.floor_cd_sq[static_cast<std::size_t>(k)])}});
   }
   j["objects"] = objs;
   json iso = json::array(), iso_sq = json::array();
@@ -425,26 +446,37 @@ inline json to_json(const EpisodeFile& f) {
     js["push"] = s.push ? clutterest_app::to_json(*s.push) : json(nullptr);
     js["status"] = s.status;
     js["pushed_off"] = s.pushed_off;
+    js["scene_cd"] = number_or_null(s.scene_cd);
+    js["scene_cd_sq"] = number_or_null(s.scene_cd_sq);
     json cd = json::array(), cd_sq = json::array(), vis = json::array(), off = json::array(),
-         from = json::array(), u = json::array();
+         state = json::array(), vf = json::array(), u = json::array();
     for (const ObjectStep& o : s.objects) {
       cd.push_back(number_or_null(o.cd));
       cd_sq.push_back(number_or_null(o.cd_sq));
       vis.push_back(o.visible ? 1 : 0);
       off.push_back(o.off_table ? 1 : 0);
-      from.push_back(o.estimate_step);
+      state.push_back(clutterest::to_string(o.state));
+      vf.push_back(number_or_null(o.visible_fraction));
       u.push_back(number_or_null(o.uncertainty));
     }
     js["cd"] = cd;
     js["cd_sq"] = cd_sq;
     js["visible"] = vis;
     js["off_table"] = off;
-    js["estimate_step"] = from;
+    js["state"] = state;
+    js["visible_fraction"] = vf;
     js["uncertainty"] = u;
     steps.push_back(js);
   }
   j["steps"] = steps;
   return j;
+}
+
+inline clutterest::ScoreState score_state_from_string(const std::string& s, const std::string& where) {
+  for (auto st : {clutterest::ScoreState::estimated, clutterest::ScoreState::missing, clutterest::ScoreState::off_table}) {
+    if (s == clutterest::to_string(st)) return st;
+  }
+  throw clutterest::Error(where + ": unknown object state '" + s + "'");
 }
 
 inline ThresholdRule rule_from_string(const std::string& s) {
@@ -464,6 +496,8 @@ inline EpisodeFile episode_from_json(const json& j, const std::string& where) {
     f.scene_settled = j.at("scene_settled").get<bool>();
     f.scene_off_table = j.at("scene_off_table").get<int>();
     f.scene_seconds = j.at("scene_seconds").get<double>();
+    f.rerun_better_rate = number_from(j.at("rerun_better_rate"));
+    f.rerun_max_cd_change = number_from(j.at("rerun_max_cd_change"));
     EpisodeRecord& r = f.record;
     r.method = j.at("method").get<std::string>();
     r.threshold = j.at("threshold").get<float>();
@@ -480,6 +514,9 @@ inline EpisodeFile episode_from_json(const json& j, const std::string& where) {
       r.names.push_back(o.at("name").get<std::string>());
       r.categories.push_back(o.at("category").get<std::string>());
       r.evaluated.push_back(o.at("evaluated").get<bool>() ? 1 : 0);
+      r.visible_at_start.push_back(o.at("visible_at_start").get<bool>() ? 1 : 0);
+      r.floor_cd.push_back(number_from(o.at("floor_cd")));
+      r.floor_cd_sq.push_back(number_from(o.at("floor_cd_sq")));
     }
     const std::size_t n = r.names.size();
     for (const json& x : j.at("isolated_cd")) r.isolated_cd.push_back(number_from(x));
@@ -496,11 +533,14 @@ inline EpisodeFile episode_from_json(const json& j, const std::string& where) {
       if (!js.at("push").is_null()) s.push = clutterest_app::push_from_json(js.at("push"), where + ": push");
       s.status = js.at("status").get<std::string>();
       s.pushed_off = js.at("pushed_off").get<int>();
+      s.scene_cd = number_from(js.at("scene_cd"));
+      s.scene_cd_sq = number_from(js.at("scene_cd_sq"));
       CLUTTEREST_CHECK(s.pushable.size() == s.means.size(), where + ": pushable/means sizes differ");
       const json &cd = js.at("cd"), &cd_sq = js.at("cd_sq"), &vis = js.at("visible"),
-                 &off = js.at("off_table"), &from = js.at("estimate_step"), &u = js.at("uncertainty");
+                 &off = js.at("off_table"), &state = js.at("state"), &vf = js.at("visible_fraction"),
+                 &u = js.at("uncertainty");
       CLUTTEREST_CHECK(cd.size() == n && cd_sq.size() == n && vis.size() == n && off.size() == n &&
-                           from.size() == n && u.size() == n,
+                           state.size() == n && vf.size() == n && u.size() == n,
                        where + ": per-object arrays must have one entry per object");
       s.objects.resize(n);
       for (std::size_t k = 0; k < n; ++k) {
@@ -509,7 +549,8 @@ inline EpisodeFile episode_from_json(const json& j, const std::string& where) {
         o.cd_sq = number_from(cd_sq[k]);
         o.visible = vis[k].get<int>() != 0;
         o.off_table = off[k].get<int>() != 0;
-        o.estimate_step = from[k].get<int>();
+        o.state = score_state_from_string(state[k].get<std::string>(), where);
+        o.visible_fraction = number_from(vf[k]);
         o.uncertainty = static_cast<float>(number_from(u[k]));
       }
       r.steps.push_back(std::move(s));
@@ -645,6 +686,29 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
                     [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es, iso, iso_sq);
   }
   f.record = run_episode(ex, world, es, item.method);
+  if (item.method == "baseline") {
+    // Rerun without pushes: one more step with the push withheld, no cache. Every object is
+    // seeded by its track, so the estimates must repeat exactly: better rate 0.
+    Explorer again = ex;
+    again.shape.cache.reset();
+    again.scale.cache.reset();
+    again.strategy = make_strategy("guided");
+    again.settings.budget.total = 1;
+    again.settings.budget.threshold = 0.0f;
+    NoPushWorld<clutterest::bullet::BulletWorld> still{world};
+    const EpisodeRecord r2 = run_episode(again, still, es, "rerun");
+    std::vector<double> b, a;
+    double worst = 0.0;
+    const StepRecord& last = r2.steps.back();
+    for (std::size_t k = 0; k < f.record.steps.front().objects.size(); ++k) {
+      if (!f.record.evaluated[k]) continue;
+      b.push_back(f.record.steps.front().objects[k].cd);
+      a.push_back(last.objects[k].cd);
+      worst = std::max(worst, std::abs(a.back() - b.back()));
+    }
+    f.rerun_better_rate = b.empty() ? 0.0 : clutterest::better_rate(b, a, es.better_tolerance);
+    f.rerun_max_cd_change = worst;
+  }
   f.record.isolated_cd = std::move(iso);
   f.record.isolated_cd_sq = std::move(iso_sq);
   if (ex.shape.cache) {

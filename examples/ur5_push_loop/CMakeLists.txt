@@ -2,4 +2,5 @@
 if(TARGET clutterest_bullet AND TARGET clutterest::fcl)
   add_executable(ur5_push_loop main.cpp)
   target_link_libraries(ur5_push_loop PRIVATE clutterest_bullet clutterest_app clutterest::fcl clutterest_dev)
+  clutterest_glue(ur5_push_loop)
 endif()

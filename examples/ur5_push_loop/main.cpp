@@ -9,7 +9,7 @@
 //   summary.json            scene, every step (push, outcome, uncertainties), CD before/after
 //   report.md               the same, readable
 //
-//   ur5_push_loop [--scene easy|normal|hard|challenging] [--seed 1] [--out out/demo]
+//   ur5_push_loop [--scene easy|normal|hard|challenging|sparse] [--seed 1] [--out out/demo]
 //                 [--estimator learned|prism|passthrough] [--model FILE] [--strategy guided|...]
 //                 [--objects DIR] [--threshold 0.15] [--max-pushes 10] [--per-object 2]
 
@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/eval/occlusion.hpp"
+#include "clutterest/eval/scoring.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/sampling.hpp"
@@ -69,7 +71,7 @@ struct Options {
   int per_object = 2;
   int threads = 0;
   float depth_noise = 0.0f;
-  int truth_points = 4096;
+  int truth_points = 16384;
 };
 
 // Runtime choices behind the explorer's compile-time policies (estimators: clutterest_app).
@@ -102,10 +104,13 @@ double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 /// The BulletWorld seen by the explorer, recording what the evaluation needs at every observe():
 /// the colour image and the true world meshes; and the time spent rendering and pushing.
 struct RecordingWorld {
+  explicit RecordingWorld(BulletWorld& w) : world(w) {}
   BulletWorld& world;
   std::vector<ColorImage> colors;
   std::vector<std::vector<TriangleMesh>> truth;  // per observation, per object
-  std::vector<std::vector<bool>> off;            // per observation, per object
+  std::vector<std::vector<Pose>> poses;          // per observation, per object
+  std::vector<std::vector<std::uint8_t>> off;    // per observation, per object
+  std::vector<std::vector<double>> visible;      // per observation, per object (eval/occlusion.hpp)
   double observe_cpu = 0.0, execute_cpu = 0.0;
 
   Observation observe() {
@@ -114,9 +119,15 @@ struct RecordingWorld {
     observe_cpu += cpu_now() - t0;
     colors.push_back(obs.color);
     truth.push_back(world.world_meshes());
-    std::vector<bool> o;
-    for (int k = 0; k < world.num_objects(); ++k) o.push_back(world.off_table(k));
+    poses.push_back(world.poses());
+    std::vector<std::uint8_t> o;
+    std::vector<TriangleMesh> on_table = truth.back();
+    for (int k = 0; k < world.num_objects(); ++k) {
+      o.push_back(world.off_table(k) ? 1 : 0);
+      if (o.back()) on_table[static_cast<std::size_t>(k)] = TriangleMesh{};
+    }
     off.push_back(std::move(o));
+    visible.push_back(visible_fractions(obs.camera, on_table, obs.mask));
     return obs;
   }
   PushOutcome execute(const Push& push) {
@@ -127,13 +138,6 @@ struct RecordingWorld {
   }
 };
 static_assert(World<RecordingWorld>);
-
-ClutterSettings clutter_for(const std::string& scene) {
-  if (scene == "easy") return ClutterSettings::easy();
-  if (scene == "normal") return ClutterSettings::normal();
-  if (scene == "challenging") return ClutterSettings::challenging();
-  return ClutterSettings::hard();
-}
 
 /// Per true object: the estimate built from its mask id (k + 1), or -1.
 std::vector<int> estimate_of_object(const ExplorationStep& step, int n) {
@@ -156,8 +160,9 @@ std::string fixed(double v, int digits) {
 int run(int argc, char** argv) {
   Options o;
   CLI::App app("ur5_push_loop: interactive shape estimation in a simulated clutter with a UR5 pusher");
-  app.add_option("--scene", o.scene, "easy (10), normal (15), hard (20) or challenging (20, piled)")
-      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging"}))->capture_default_str();
+  app.add_option("--scene", o.scene, "bin drops: easy (10), normal (15), hard (20), challenging (20, narrower bin); "
+                 "sparse (20 spread over 0.5 m)")
+      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging", "sparse"}))->capture_default_str();
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
@@ -211,7 +216,7 @@ int run(int argc, char** argv) {
   ex.checker.fcl.settings.approach_height = static_cast<float>(ws.arm.approach_height);
 
   BulletWorld world(ws);
-  ClutterSettings clutter = clutter_for(o.scene);
+  ClutterSettings clutter = ClutterSettings::for_difficulty(o.scene);
   if (o.objects > 0) clutter.num_objects = o.objects;
   const bullet::SceneReport scene = world.generate(models, clutter, o.seed);
   std::printf("scene %s, seed %llu: %d objects dropped over %.2f m, %s in %.1f s simulated (%.2f s CPU), %d off the table\n",
@@ -221,7 +226,7 @@ int run(int argc, char** argv) {
 
   std::filesystem::create_directories(o.out);
   const std::string dir = o.out + "/";
-  RecordingWorld rec{world, {}, {}, {}};
+  RecordingWorld rec(world);
   auto step_name = [&](int i, const char* what) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "step_%02d_%s.png", i, what);
@@ -248,60 +253,80 @@ int run(int argc, char** argv) {
   });
   const double loop_cpu = cpu_now() - loop_cpu0;
 
-  // ---- evaluation (seed Sec. IV): CD of each object's estimate before and after the pushes ----
+  // ---- evaluation (the paper's Sec. IV; the library's scoring rule, eval/scoring.hpp) ----
+  // Every object on the table at step 0 is scored; an object without an estimate in a view pays
+  // the missing-object penalty; one pushed off the table keeps its step-0 value.
   const int n = world.num_objects();
-  const ExplorationStep& first = result.steps.front();
-  const ExplorationStep& final_step = result.steps.back();
-  const std::vector<int> e0 = estimate_of_object(first, n), e1 = estimate_of_object(final_step, n);
   const std::size_t last_obs = rec.truth.size() - 1;
+  std::vector<TriangleMesh> true_meshes;
+  for (int k = 0; k < n; ++k) true_meshes.push_back(world.model(k).mesh);
+  ScoringSettings scoring;
+  scoring.points = o.truth_points;
+  scoring.seed = derive_seed(o.seed, 1000);
+  const SceneScorer scorer(true_meshes, scoring);
+  auto score_at = [&](std::size_t s, const StepScore* first) {
+    std::vector<const Cloud*> est(static_cast<std::size_t>(n), nullptr);
+    const std::vector<int> ek = estimate_of_object(result.steps[s], n);
+    for (int k = 0; k < n; ++k) {
+      if (ek[static_cast<std::size_t>(k)] < 0) continue;
+      const ObjectEstimate& e = result.steps[s].estimates[static_cast<std::size_t>(ek[static_cast<std::size_t>(k)])];
+      est[static_cast<std::size_t>(k)] = e.shape.points.cols() > 0 ? &e.shape.points : &e.partial;
+    }
+    return scorer.score(est, rec.poses[s], rec.off[s], first);
+  };
+  const StepScore score0 = score_at(0, nullptr);
+  const StepScore score1 = score_at(last_obs, &score0);
+  const std::vector<int> e1 = estimate_of_object(result.steps.back(), n);
   json objects = json::array();
-  std::vector<double> before, after;
+  std::vector<double> before, after, before_seen, after_seen, floors;
   for (int k = 0; k < n; ++k) {
     const std::size_t ks = static_cast<std::size_t>(k);
-    json jo = {{"object", k}, {"name", world.model(k).name}, {"off_table", world.off_table(k)}};
-    if (e0[ks] < 0 || rec.off[0][ks] || first.estimates[static_cast<std::size_t>(e0[ks])].shape.points.cols() == 0) {
-      jo["evaluated"] = false;  // never seen (or off the table) at the start: no "before"
+    json jo = {{"object", k}, {"name", world.model(k).name}, {"off_table", world.off_table(k)},
+               {"visible_fraction_before", rec.visible[0][ks]}, {"visible_fraction_after", rec.visible[last_obs][ks]}};
+    if (rec.off[0][ks]) {
+      jo["evaluated"] = false;  // off the table before the first view
       objects.push_back(jo);
       continue;
     }
-    const Cloud truth0 = sample_surface(rec.truth[0][ks], o.truth_points, derive_seed(o.seed, 1000 + ks));
-    const Cloud truth1 = sample_surface(rec.truth[last_obs][ks], o.truth_points, derive_seed(o.seed, 2000 + ks));
-    const double cd0 = chamfer_distance(first.estimates[static_cast<std::size_t>(e0[ks])].shape.points, truth0).mean;
-    // The latest estimate of the object (it may be hidden at the end: keep the most recent one).
-    const ObjectEstimate* latest = nullptr;
-    for (auto it = result.steps.rbegin(); it != result.steps.rend() && !latest; ++it) {
-      const std::vector<int> ek = estimate_of_object(*it, n);
-      if (ek[ks] >= 0 && it->estimates[static_cast<std::size_t>(ek[ks])].shape.points.cols() > 0) {
-        latest = &it->estimates[static_cast<std::size_t>(ek[ks])];
-      }
-    }
-    // Off the table: no credit (its "before" counts as "after").
-    const double cd1 = world.off_table(k) || !latest ? cd0 : chamfer_distance(latest->shape.points, truth1).mean;
+    const double cd0 = score0.objects[ks].cd, cd1 = score1.objects[ks].cd;
     before.push_back(cd0);
     after.push_back(cd1);
+    if (score0.objects[ks].state == ScoreState::estimated) {
+      before_seen.push_back(cd0);
+      after_seen.push_back(cd1);
+    }
+    floors.push_back(oracle_floor(true_meshes[ks], scoring.points, derive_seed(o.seed, 3000 + ks)).mean);
     jo["evaluated"] = true;
+    jo["state_before"] = to_string(score0.objects[ks].state);
+    jo["state_after"] = to_string(score1.objects[ks].state);
     jo["cd_before"] = cd0;
     jo["cd_after"] = cd1;
+    jo["cd_floor"] = floors.back();
     jo["visible_at_end"] = e1[ks] >= 0;
     objects.push_back(jo);
-    if (latest) {
+    if (e1[ks] >= 0) {
+      const ObjectEstimate& latest = result.steps.back().estimates[static_cast<std::size_t>(e1[ks])];
       write_atomic(dir + "final_estimate_" + std::to_string(k) + ".ply", [&](const std::string& tmp) {
-        write_ply_with_scalars(tmp, latest->shape.points, latest->fused, "uncertainty");
+        write_ply_with_scalars(tmp, latest.shape.points, latest.fused, "uncertainty");
       });
     }
+    const Cloud truth1 = transform(rec.poses[last_obs][ks], scorer.truth_local(ks));
     write_atomic(dir + "truth_" + std::to_string(k) + ".ply", [&](const std::string& tmp) { write_ply(tmp, truth1); });
   }
-  double mean0 = 0.0, mean1 = 0.0;
-  int better = 0;
-  for (std::size_t i = 0; i < before.size(); ++i) {
-    mean0 += before[i];
-    mean1 += after[i];
-    better += after[i] < before[i] ? 1 : 0;
+  auto mean_of = [](const std::vector<double>& v) {
+    double a = 0.0;
+    for (double x : v) a += x;
+    return v.empty() ? std::nan("") : a / static_cast<double>(v.size());
+  };
+  const double mean0 = mean_of(before), mean1 = mean_of(after);
+  const double better_rate = before.empty() ? 0.0 : clutterest::better_rate(before, after, scoring.better_tolerance);
+  const OcclusionSummary vis0 = summarize_visibility(rec.visible[0], 0.25);
+  // The first push's object: its visible fraction at step 0.
+  double first_push_visible = std::nan("");
+  if (result.steps.front().push && result.steps.front().push->object >= 0) {
+    const int k = result.steps.front().estimates[static_cast<std::size_t>(result.steps.front().push->object)].instance - 1;
+    if (k >= 0 && k < n) first_push_visible = rec.visible[0][static_cast<std::size_t>(k)];
   }
-  const double m = before.empty() ? 1.0 : static_cast<double>(before.size());
-  mean0 /= m;
-  mean1 /= m;
-  const double better_rate = before.empty() ? 0.0 : better / m;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double cpu = cpu_now() - cpu0;
 
@@ -339,7 +364,15 @@ int run(int argc, char** argv) {
       {"evaluated_objects", before.size()},
       {"mean_cd_before", mean0},
       {"mean_cd_after", mean1},
+      {"mean_cd_before_visible_at_start", mean_of(before_seen)},
+      {"mean_cd_after_visible_at_start", mean_of(after_seen)},
+      {"scene_cd_before", score0.scene_cd},
+      {"scene_cd_after", score1.scene_cd},
+      {"cd_floor", mean_of(floors)},
       {"better_rate", better_rate},
+      {"better_tolerance", scoring.better_tolerance},
+      {"visible_fraction", {{"mean", vis0.mean}, {"share_below_0.25", vis0.share_below}}},
+      {"first_push_visible_fraction", first_push_visible},
       {"objects", objects},
       {"steps", steps},
       {"timing", {{"wall_seconds", wall}, {"cpu_seconds", cpu}, {"scene_cpu_seconds", scene.cpu_seconds},
@@ -354,8 +387,15 @@ int run(int argc, char** argv) {
      << "- estimator " << o.estimator << ", strategy " << o.strategy << ", checker " << o.checker << ", threshold "
      << o.threshold << "\n"
      << "- " << result.pushes << " pushes (" << result.executed << " executed), stop: " << to_string(result.stop) << "\n"
-     << "- mean Chamfer distance of " << before.size() << " objects: " << fixed(mean0 * 1000, 2) << " mm before, "
-     << fixed(mean1 * 1000, 2) << " mm after; better rate " << fixed(better_rate * 100, 1) << " %\n"
+     << "- mean Chamfer distance of all " << before.size() << " objects (hidden ones pay the missing-object penalty): "
+     << fixed(mean0 * 1000, 2) << " mm before, " << fixed(mean1 * 1000, 2) << " mm after (floor "
+     << fixed(mean_of(floors) * 1000, 2) << " mm); better rate " << fixed(better_rate * 100, 1) << " %\n"
+     << "- the " << before_seen.size() << " objects visible at the start: " << fixed(mean_of(before_seen) * 1000, 2)
+     << " mm before, " << fixed(mean_of(after_seen) * 1000, 2) << " mm after; scene CD "
+     << fixed(score0.scene_cd * 1000, 2) << " -> " << fixed(score1.scene_cd * 1000, 2) << " mm\n"
+     << "- occlusion at the start: mean visible fraction " << fixed(vis0.mean, 2) << ", "
+     << fixed(vis0.share_below * 100, 0) << " % of the objects below 0.25 visible; first push on an object "
+     << fixed(first_push_visible, 2) << " visible\n"
      << "- time: " << fixed(wall, 1) << " s wall, " << fixed(cpu, 1) << " s CPU (scene " << fixed(scene.cpu_seconds, 1)
      << ", rendering " << fixed(rec.observe_cpu, 2) << ", pushing " << fixed(rec.execute_cpu, 1) << ", estimation "
      << fixed(loop_cpu - rec.observe_cpu - rec.execute_cpu, 1) << ")\n\n"
@@ -373,11 +413,13 @@ int run(int argc, char** argv) {
     md << " | " << (s.outcome ? std::string(to_string(s.outcome->status)) + (s.outcome->message.empty() ? "" : ": " + s.outcome->message) : "")
        << " |\n";
   }
-  md << "\n| object | name | CD before (mm) | CD after (mm) |\n|---|---|---|---|\n";
+  md << "\n| object | name | visible before | visible after | CD before (mm) | CD after (mm) |\n|---|---|---|---|---|---|\n";
   for (const json& jo : objects) {
     if (!jo["evaluated"].get<bool>()) continue;
     md << "| " << jo["object"].get<int>() << " | " << jo["name"].get<std::string>() << " | "
-       << fixed(jo["cd_before"].get<double>() * 1000, 2) << " | " << fixed(jo["cd_after"].get<double>() * 1000, 2)
+       << fixed(jo["visible_fraction_before"].get<double>(), 2) << " | " << fixed(jo["visible_fraction_after"].get<double>(), 2) << " | "
+       << fixed(jo["cd_before"].get<double>() * 1000, 2) << (jo["state_before"] == "missing" ? " (hidden)" : "") << " | "
+       << fixed(jo["cd_after"].get<double>() * 1000, 2) << (jo["state_after"] == "missing" ? " (hidden)" : "")
        << (jo["off_table"].get<bool>() ? " (off the table)" : "") << " |\n";
   }
   write_text_atomic(dir + "report.md", md.str());

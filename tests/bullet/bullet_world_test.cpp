@@ -240,3 +240,43 @@ TEST_CASE("BulletWorld: worlds on two threads reproduce the serial scenes", "[bu
     for (std::size_t k = 0; k < serial[i].size(); ++k) CHECK(same_bits(serial[i][k], threaded[i][k]));
   }
 }
+
+TEST_CASE("BulletWorld: bin drops stack the objects, then the walls are gone", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  ClutterSettings bin = ClutterSettings::bin(6, 0.14);
+  ClutterSettings spread = ClutterSettings::spread(6, 0.5);
+  BulletWorld a(no_arm()), b(no_arm());
+  const SceneReport ra = a.generate(models, bin, 5);
+  const SceneReport rb = b.generate(models, spread, 5);
+  REQUIRE(a.num_objects() == 6);
+  // The heap is tighter than the spread scene: a smaller mean distance of the centres to the
+  // heap's centre.
+  auto spread_of = [](const BulletWorld& w) {
+    Vec3 c = Vec3::Zero();
+    const std::vector<int> on = w.on_table();
+    for (int i : on) c += w.pose(i).translation();
+    c /= static_cast<float>(on.size());
+    float d = 0.0f;
+    for (int i : on) d += (w.pose(i).translation() - c).head<2>().norm();
+    return d / static_cast<float>(on.size());
+  };
+  CHECK(spread_of(a) < 0.6f * spread_of(b));
+  // Deterministic like every scene.
+  BulletWorld c(no_arm());
+  c.generate(models, bin, 5);
+  for (int i = 0; i < 6; ++i) CHECK(same_bits(a.pose(i), c.pose(i)));
+  // The walls are removed: a box released where a wall stood falls to the table.
+  Pose where = Pose::Identity();
+  where.translation() = Vec3(0.07f + 0.01f, 0.0f, 0.5f);  // inside the wall's footprint (0.07 .. 0.09 m)
+  const int k = a.add_object(models.front(), where);
+  a.settle(480);
+  CHECK(a.world_mesh(k).vertices.row(2).maxCoeff() < 0.30f);  // the wall was 0.40 m high
+  CHECK_THROWS_AS(a.generate(models, [] {
+    ClutterSettings s = ClutterSettings::bin(4, 0.2);
+    s.drop_height = -1.0;
+    return s;
+  }(), 1), Error);
+  CHECK(ClutterSettings::for_difficulty("hard").mode == DropMode::bin);
+  CHECK(ClutterSettings::for_difficulty("sparse").mode == DropMode::spread);
+  CHECK_THROWS_AS(ClutterSettings::for_difficulty("dense"), Error);
+}

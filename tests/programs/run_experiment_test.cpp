@@ -126,14 +126,21 @@ TEST_CASE("episode: a scored run has one record per step and exact step-0 scores
   REQUIRE(fin.motions == static_cast<int>(rec.steps.size()) - 1);
 }
 
-TEST_CASE("episode: an unseen object keeps its last estimate, scored where it truly is") {
-  // Object 1 stands fully under nothing; object 0 is visible: all evaluated at step 0.
+TEST_CASE("episode: every object on the table is scored; one without an estimate pays the penalty") {
   const EpisodeRecord rec = run(RandomPush{}, ThresholdRule::independent, 0.0f, 2);
-  for (std::size_t s = 0; s < rec.steps.size(); ++s)
-    for (const ObjectStep& o : rec.steps[s].objects) {
-      if (o.visible) REQUIRE(o.estimate_step == static_cast<int>(s));
-      else REQUIRE(o.estimate_step < static_cast<int>(s));
+  REQUIRE(rec.num_evaluated() == rec.num_objects());
+  REQUIRE(rec.floor_cd.size() == static_cast<std::size_t>(rec.num_objects()));
+  for (std::size_t s = 0; s < rec.steps.size(); ++s) {
+    REQUIRE(std::isfinite(rec.steps[s].scene_cd));
+    for (std::size_t k = 0; k < rec.steps[s].objects.size(); ++k) {
+      const ObjectStep& o = rec.steps[s].objects[k];
+      REQUIRE(std::isfinite(o.cd));
+      REQUIRE(o.cd > rec.floor_cd[k] * 0.5);  // nothing scores far below the metric's floor
+      REQUIRE(o.state == (o.visible ? ScoreState::estimated : ScoreState::missing));
+      REQUIRE(std::isfinite(o.visible_fraction));
+      if (o.visible) REQUIRE(o.visible_fraction > 0.0);
     }
+  }
 }
 
 TEST_CASE("episode: prefix rule equals a direct run at a higher threshold (guided, sorted prefix)") {
@@ -231,7 +238,7 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
   const Report rep = write_report(out.string(), d, s.methods, false);
   const json rows = clutterest_app::read_json_file((out / "results.json").string());
   REQUIRE(rows.is_array());
-  REQUIRE(rows.size() == 4);  // (baseline, random) x 2 thresholds
+  REQUIRE(rows.size() == 8);  // (easy, pooled) x (baseline, random) x 2 thresholds
   for (const json& r : rows) {
     for (const char* k : {"difficulty", "method", "threshold", "scenes", "cd_mean", "cd_sq_mean", "better_rate", "motions"})
       REQUIRE(r.contains(k));
@@ -279,10 +286,16 @@ TEST_CASE("sweep: shards merged equal the unsharded run") {
   const SweepData d = load_sweep({a.string(), b.string()}, merged.string());
   write_report(merged.string(), d, s.methods, false);
   REQUIRE(fs::is_regular_file(merged / "episodes/easy/scene_001/baseline.json"));
+  // The baseline's rerun without pushes: nothing moved, so nothing is "better".
+  for (const char* sc : {"scene_000", "scene_001"}) {
+    const json base = clutterest_app::read_json_file((whole / "episodes/easy" / sc / "baseline.json").string());
+    REQUIRE(base["rerun_better_rate"].get<double>() == 0.0);
+    REQUIRE(base["rerun_max_cd_change"].get<double>() == 0.0);
+  }
 
   const json w = clutterest_app::read_json_file((whole / "results.json").string());
   const json m = clutterest_app::read_json_file((merged / "results.json").string());
-  REQUIRE(w.size() == 2);
+  REQUIRE(w.size() == 4);  // (easy, pooled) x 2 thresholds
   REQUIRE(w == m);
 }
 

@@ -118,13 +118,18 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
     CHECK(b > 0.0);
     CHECK(std::isfinite(a));
     CHECK(a > 0.0);
-    before += b, after += a, ++evaluated, better += a < b ? 1 : 0;
+    before += b, after += a, ++evaluated, better += a < b - s["better_tolerance"].get<double>() ? 1 : 0;
+    const double vf = o["visible_fraction_before"].get<double>();
+    CHECK((vf >= 0.0 && vf <= 1.0));
   }
   REQUIRE(evaluated > 0);
   CHECK(s["cd_before"].get<double>() == Approx(before / evaluated).epsilon(1e-9));
   CHECK(s["cd_after"].get<double>() == Approx(after / evaluated).epsilon(1e-9));
   CHECK(s["better_rate"].get<double>() == Approx(static_cast<double>(better) / evaluated).epsilon(1e-9));
   CHECK(s["cd_before"].get<double>() < 0.05);  // metres: a working estimator, not noise
+  CHECK(s["cd_floor"].get<double>() > 0.0);
+  CHECK(s["cd_floor"].get<double>() < s["cd_before"].get<double>());
+  CHECK(s["visible_fraction"]["mean"].get<double>() > 0.0);
   CHECK(fs::exists(out + "/report.md"));
 
   SECTION("same seed, same run") {

@@ -163,6 +163,8 @@ struct BulletWorld::Impl {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btBoxShape> table_shape;
   std::unique_ptr<btRigidBody> table;
+  std::vector<std::unique_ptr<btBoxShape>> wall_shapes;  // temporary bin walls (generate)
+  std::vector<std::unique_ptr<btRigidBody>> walls;
   std::unique_ptr<Ur5Arm> arm;
   std::vector<Object> objects;
 
@@ -243,7 +245,40 @@ struct BulletWorld::Impl {
     executed = 0;
   }
 
+  /// Four static walls around the square |x|, |y| <= side / 2 (inner faces there).
+  void add_walls(double side, double height, double thickness) {
+    remove_walls();
+    const auto& ph = settings.physics;
+    const double h = 0.5 * side, t = 0.5 * thickness;
+    const double cx[4] = {h + t, -(h + t), 0.0, 0.0}, cy[4] = {0.0, 0.0, h + t, -(h + t)};
+    for (int k = 0; k < 4; ++k) {
+      const double ex = k < 2 ? t : h + 2 * t, ey = k < 2 ? h + 2 * t : t;
+      wall_shapes.push_back(std::make_unique<btBoxShape>(btVector3(btScalar(ex), btScalar(ey), btScalar(0.5 * height))));
+      btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, wall_shapes.back().get());
+      info.m_startWorldTransform.setIdentity();
+      info.m_startWorldTransform.setOrigin(btVector3(btScalar(cx[k]), btScalar(cy[k]), btScalar(0.5 * height)));
+      info.m_friction = btScalar(ph.friction);
+      info.m_restitution = btScalar(ph.restitution);
+      walls.push_back(std::make_unique<btRigidBody>(info));
+      walls.back()->setUserIndex(-1);
+      world->addRigidBody(walls.back().get(), kTableGroup, kObjectGroup);
+    }
+  }
+
+  /// Removes the bin walls and wakes every object so the heap can slump outwards.
+  void remove_walls() {
+    for (auto& w : walls) world->removeRigidBody(w.get());
+    walls.clear();
+    wall_shapes.clear();
+    for (Object& o : objects) {
+      if (!o.off_table) o.body->activate(true);
+    }
+  }
+
   void destroy() {
+    for (auto& w : walls) world->removeRigidBody(w.get());
+    walls.clear();
+    wall_shapes.clear();
     for (Object& o : objects) {
       if (o.body && !o.off_table) world->removeRigidBody(o.body.get());
     }
@@ -895,6 +930,15 @@ SettleReport BulletWorld::settle(int max_steps) {
   return r;
 }
 
+ClutterSettings ClutterSettings::for_difficulty(const std::string& name) {
+  if (name == "easy") return easy();
+  if (name == "normal") return normal();
+  if (name == "hard") return hard();
+  if (name == "challenging") return challenging();
+  if (name == "sparse") return sparse();
+  throw Error("unknown difficulty '" + name + "' (expected easy, normal, hard, challenging or sparse)");
+}
+
 SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const ClutterSettings& clutter,
                                   std::uint64_t seed) {
   CLUTTEREST_CHECK(!models.empty(), "BulletWorld::generate: the object list is empty");
@@ -904,6 +948,10 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
                    "ClutterSettings::region must be in (0, workspace], got " + std::to_string(clutter.region));
   CLUTTEREST_CHECK(clutter.drop_gap >= 0 && clutter.max_steps_per_drop >= 0 && clutter.max_final_steps >= 0,
                    "ClutterSettings: drop_gap and step limits must be >= 0");
+  CLUTTEREST_CHECK(clutter.mode != DropMode::bin ||
+                       (clutter.drop_height > 0 && clutter.drop_height < 2.0 && clutter.wall_height > 0 &&
+                        clutter.wall_thickness > 0),
+                   "ClutterSettings: bin drops need drop_height in (0, 2) m and positive wall sizes");
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   clear();
@@ -919,6 +967,8 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
     rep.model_indices.push_back(bag.back());
     bag.pop_back();
   }
+  const bool bin = clutter.mode == DropMode::bin;
+  if (bin) impl_->add_walls(clutter.region, clutter.wall_height, clutter.wall_thickness);
   const double half = 0.5 * clutter.region;
   for (int k = 0; k < clutter.num_objects; ++k) {
     const ObjectModel& m = models[static_cast<std::size_t>(rep.model_indices[static_cast<std::size_t>(k)])];
@@ -926,18 +976,33 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
     Eigen::Quaternionf q(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()),
                          static_cast<float>(rng.normal()), static_cast<float>(rng.normal()));
     q.normalize();
-    const float x = static_cast<float>(rng.uniform(-half, half));
-    const float y = static_cast<float>(rng.uniform(-half, half));
     const Cloud rotated = q.toRotationMatrix() * m.mesh.vertices;
     const Vec3 lo = rotated.rowwise().minCoeff(), hi = rotated.rowwise().maxCoeff();
+    float x = 0.0f, y = 0.0f;
+    if (bin) {  // the whole object starts inside the walls (centred when it is wider than the bin)
+      const double hx = std::max(0.0, half - 0.5 * static_cast<double>(hi.x() - lo.x()));
+      const double hy = std::max(0.0, half - 0.5 * static_cast<double>(hi.y() - lo.y()));
+      x = static_cast<float>(rng.uniform(-hx, hx)) - 0.5f * (hi.x() + lo.x());
+      y = static_cast<float>(rng.uniform(-hy, hy)) - 0.5f * (hi.y() + lo.y());
+    } else {
+      x = static_cast<float>(rng.uniform(-half, half));
+      y = static_cast<float>(rng.uniform(-half, half));
+    }
     const float below = impl_->top_over(Eigen::Vector2f(x + lo.x(), y + lo.y()), Eigen::Vector2f(x + hi.x(), y + hi.y()));
+    float z = below - lo.z() + static_cast<float>(clutter.drop_gap);
+    if (bin) z = std::max(z, static_cast<float>(clutter.drop_height));
     Pose p = Pose::Identity();
     p.linear() = q.toRotationMatrix();
-    p.translation() = Vec3(x, y, below - lo.z() + static_cast<float>(clutter.drop_gap));
+    p.translation() = Vec3(x, y, z);
     impl_->add_object(m, p);
     const SettleReport s = impl_->settle(clutter.max_steps_per_drop);
     rep.steps += s.steps;
     rep.drops_unsettled += s.settled ? 0 : 1;
+  }
+  if (bin) {
+    const SettleReport in_bin = impl_->settle(clutter.max_final_steps);
+    rep.steps += in_bin.steps;
+    impl_->remove_walls();
   }
   const SettleReport fin = impl_->settle(clutter.max_final_steps);
   rep.steps += fin.steps;

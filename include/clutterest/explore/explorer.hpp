@@ -126,7 +126,7 @@ struct InteractiveExplorer {
     PushBudget budget;               ///< 2 per object, 10 in all, threshold 0.15
     MapBuilder::Settings map;        ///< grid (500 x 500, 2 mm), splat, unseen rule
     int threads = 1;                 ///< per-object estimation threads (0 = all cores)
-    std::uint64_t seed = 0;          ///< object i at step s: derive_seed(seed, s * 1000 + i)
+    std::uint64_t seed = 0;          ///< run(): track t is seeded derive_seed(seed, t); see estimate()
     int min_object_points = 10;      ///< smaller instances are ignored
     float match_iou = 0.3f;          ///< see match_objects
     float match_distance = 0.2f;     ///< metres
@@ -140,10 +140,9 @@ struct InteractiveExplorer {
   Checker checker;
   Settings settings;
 
-  /// Steps 1-4 on one observation: per-object partial clouds, scale, shape, fusion. Object i
-  /// (in ascending mask-id order) is seeded with derive_seed(seed, step * 1000 + i): the result
-  /// does not depend on the thread count.
-  std::vector<ObjectEstimate> estimate(const Observation& obs, int step) const {
+  /// Step 1 on one observation: one ObjectEstimate per mask id with at least min_object_points
+  /// valid pixels (ascending id), with its partial cloud and object frame; nothing estimated yet.
+  std::vector<ObjectEstimate> segment(const Observation& obs) const {
     obs.camera.validate();
     CLUTTEREST_CHECK(obs.depth.width == obs.camera.intrinsics.width &&
                          obs.depth.height == obs.camera.intrinsics.height,
@@ -172,31 +171,51 @@ struct InteractiveExplorer {
       e.instance = id;
       e.partial.resize(3, static_cast<Eigen::Index>(pts.size()));
       for (std::size_t i = 0; i < pts.size(); ++i) e.partial.col(static_cast<Eigen::Index>(i)) = pts[i];
+      e.frame = object_frame(e.partial);
       out.push_back(std::move(e));
     }
-    parallel_for(out.size(), settings.threads, [&](std::size_t i) {
-      ObjectEstimate& e = out[i];
-      const std::uint64_t s =
-          derive_seed(settings.seed, static_cast<std::uint64_t>(step) * 1000u + i);
-      e.frame = object_frame(e.partial);
+    return out;
+  }
+
+  /// Steps 2-4 on segmented objects: scale, shape, fusion. Object i is seeded with
+  /// derive_seed(seed, keys[i]); the result does not depend on the thread count.
+  void complete(std::vector<ObjectEstimate>& objects, const std::vector<std::uint64_t>& keys) const {
+    CLUTTEREST_CHECK(keys.size() == objects.size(), "explorer: need one seed key per object");
+    parallel_for(objects.size(), settings.threads, [&](std::size_t i) {
+      ObjectEstimate& e = objects[i];
+      const std::uint64_t s = derive_seed(settings.seed, keys[i]);
       e.scale = scale.estimate(e.partial, e.frame, derive_seed(s, 0));
       e.shape = shape.estimate(e.partial, e.frame, e.scale, derive_seed(s, 1));
       e.fused = fusion.fuse(e.shape, e.scale);
     });
+  }
+
+  /// Steps 1-4 on one observation with the seed keys of a single view: object i (ascending
+  /// mask id) gets key step * 1000 + i.
+  std::vector<ObjectEstimate> estimate(const Observation& obs, int step) const {
+    std::vector<ObjectEstimate> out = segment(obs);
+    std::vector<std::uint64_t> keys(out.size());
+    for (std::size_t i = 0; i < out.size(); ++i) keys[i] = static_cast<std::uint64_t>(step) * 1000u + i;
+    complete(out, keys);
     return out;
   }
 
   /// Steps 1-5 on one observation: estimates and maps (push_counts all 0, tracks empty).
   ExplorationStep perceive(const Observation& obs, int index) const {
-    const MapBuilder builder{settings.map};
     ExplorationStep rec;
     rec.index = index;
     rec.estimates = estimate(obs, index);
+    map_step(obs, rec);
+    return rec;
+  }
+
+  /// Step 5 for estimated objects: height map, uncertainty map, per-object means.
+  void map_step(const Observation& obs, ExplorationStep& rec) const {
+    const MapBuilder builder{settings.map};
     rec.heights = builder.heights(obs, rec.estimates);
     rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights);
     rec.object_uncertainty = rec.uncertainty.object_means();
     rec.push_counts.assign(rec.estimates.size(), 0);
-    return rec;
   }
 
   /// Steps 6-7 for a perceived step (with rec.push_counts set): the stop rule, the strategy's
@@ -247,14 +266,19 @@ struct InteractiveExplorer {
     const ExplorationStep* prev = nullptr;
     HeightMap prev_heights;
     for (int step = 0;; ++step) {
-      ExplorationStep rec = perceive(world.observe(), step);
-
-      // Tracks and per-object push counts.
+      // Segment, track, then estimate with one seed per track: an object whose view did not
+      // change gets exactly the same estimate as before.
+      const Observation obs = world.observe();
+      ExplorationStep rec;
+      rec.index = step;
+      rec.estimates = segment(obs);
+      rec.heights = MapBuilder{settings.map}.heights(obs, rec.estimates);
       const std::vector<int> match =
           prev ? match_objects(prev_heights, prev->estimates, rec.heights, rec.estimates,
                                settings.match_iou, settings.match_distance)
                : std::vector<int>(rec.estimates.size(), -1);
       rec.tracks.clear();
+      rec.push_counts.assign(rec.estimates.size(), 0);
       for (std::size_t i = 0; i < rec.estimates.size(); ++i) {
         if (match[i] >= 0) {
           rec.tracks.push_back(prev->tracks[static_cast<std::size_t>(match[i])]);
@@ -264,6 +288,10 @@ struct InteractiveExplorer {
         }
         rec.push_counts[i] = track_pushes[static_cast<std::size_t>(rec.tracks.back())];
       }
+      std::vector<std::uint64_t> keys(rec.tracks.begin(), rec.tracks.end());
+      complete(rec.estimates, keys);
+      rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights);
+      rec.object_uncertainty = rec.uncertainty.object_means();
 
       choose(rec, result.pushes);
       if (rec.stop == StopReason::none) {

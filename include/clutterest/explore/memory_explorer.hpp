@@ -64,9 +64,9 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
       if (memory.memory_map) remembered[i] = t.remembered();
       rec.tracks.push_back(t.id);
     }
-    parallel_for(rec.estimates.size(), s.threads, [&](std::size_t i) {  // as Base::estimate
+    parallel_for(rec.estimates.size(), s.threads, [&](std::size_t i) {  // as Base::complete: one seed per track
       ObjectEstimate& e = rec.estimates[i];
-      const std::uint64_t seed = derive_seed(s.seed, static_cast<std::uint64_t>(index) * 1000u + i);
+      const std::uint64_t seed = derive_seed(s.seed, static_cast<std::uint64_t>(rec.tracks[i]));
       e.frame = object_frame(e.partial);
       e.scale = this->scale.estimate(e.partial, e.frame, derive_seed(seed, 0));
       e.shape = this->shape.estimate(e.partial, e.frame, e.scale, derive_seed(seed, 1));

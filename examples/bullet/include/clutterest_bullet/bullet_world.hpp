@@ -4,8 +4,9 @@
 // - A 1 m x 1 m table (top at z = 0) is the workspace x, y in [-0.5, 0.5].
 // - Objects (the catalogue or any ObjectModel list) are Bullet rigid bodies with their real
 //   collision shapes: one btConvexHullShape per convex part, a btCompoundShape for several parts.
-// - Clutter as in the seed (Sec. IV): N random objects dropped one by one from random poses over
-//   a square drop region and settled; "challenging" scenes use a narrower region so objects pile.
+// - Clutter as in the paper (Sec. IV): N random objects dropped one by one at random
+//   orientations into temporary walls (a bin) that are then removed, so objects stack and lean;
+//   "challenging" scenes use a narrower bin. Spread-out drops remain as `sparse`.
 // - observe() renders the top-down RGB-D frame with the core rasteriser at the simulated poses.
 // - execute(push) drives a simulated UR5 (btMultiBody with joint motors) through the push.
 //
@@ -97,26 +98,62 @@ struct Ur5Settings {
   }
 };
 
-/// How a cluttered scene is generated.
+/// How the objects of a scene are dropped.
+enum class DropMode {
+  bin,     ///< inside temporary walls around the drop region, removed once all have fallen
+  spread,  ///< uniformly over an open square region (no walls)
+};
+
+/// How a cluttered scene is generated (docs/bullet.md, "Scenes").
+///
+/// Bin drops (the default, dense clutter): objects fall one by one at uniformly random
+/// orientations from `drop_height` (raised above whatever already lies below) inside four
+/// temporary walls around a `region` x `region` square; each settles before the next; then the
+/// walls are removed and the heap settles again, so objects stack and lean. Spread drops: objects
+/// fall at random positions over an open `region` square and mostly lie side by side.
 struct ClutterSettings {
-  int num_objects = 20;         ///< seed: 10 (easy), 15 (normal), 20 (hard)
-  double region = 0.5;          ///< m: side of the square drop region centred on the table
-  double drop_gap = 0.02;       ///< m: an object is released this far above what lies below it
+  int num_objects = 20;         ///< easy / normal / hard: 10 / 15 / 20
+  DropMode mode = DropMode::bin;
+  double region = 0.35;         ///< m: inner side of the bin, or side of the spread region
+  double drop_height = 0.22;    ///< m: release height of the object's centre (bin drops)
+  double wall_height = 0.40;    ///< m: height of the temporary walls (bin drops)
+  double wall_thickness = 0.02; ///< m
+  double drop_gap = 0.02;       ///< m: at least this gap above what lies below at release
   int max_steps_per_drop = 480;   ///< steps to wait for a dropped object to come to rest
   int max_final_steps = 960;      ///< steps for the whole heap to settle at the end
 
-  static ClutterSettings easy() { return with(10, 0.5); }
-  static ClutterSettings normal() { return with(15, 0.5); }
-  static ClutterSettings hard() { return with(20, 0.5); }
-  /// 20 objects over a 0.25 m x 0.25 m region: they pile up and occlude each other.
-  static ClutterSettings challenging() { return with(20, 0.25); }
+  static ClutterSettings easy() { return bin(10, kBinSide); }
+  static ClutterSettings normal() { return bin(15, kBinSide); }
+  static ClutterSettings hard() { return bin(20, kBinSide); }
+  /// 20 objects in a narrower bin: deeper stacks.
+  static ClutterSettings challenging() { return bin(20, kChallengingBinSide); }
+  /// The spread-out scenes of earlier versions: 20 objects over 0.5 m x 0.5 m, side by side.
+  static ClutterSettings sparse() { return spread(20, 0.5); }
 
-  static ClutterSettings with(int n, double region) {
+  /// easy | normal | hard | challenging | sparse; throws clutterest::Error otherwise.
+  static ClutterSettings for_difficulty(const std::string& name);
+
+  static ClutterSettings bin(int n, double side) {
     ClutterSettings s;
     s.num_objects = n;
+    s.mode = DropMode::bin;
+    s.region = side;
+    return s;
+  }
+  static ClutterSettings spread(int n, double region) {
+    ClutterSettings s;
+    s.num_objects = n;
+    s.mode = DropMode::spread;
     s.region = region;
     return s;
   }
+  /// Backwards-compatible name of spread().
+  static ClutterSettings with(int n, double region) { return spread(n, region); }
+
+  /// m: the bin that occludes most once the walls are gone (docs/reproduction.md, "Dense
+  /// protocol": narrower bins pile higher and the heap scatters further when the walls go).
+  static constexpr double kBinSide = 0.35;
+  static constexpr double kChallengingBinSide = 0.30;  ///< m
 };
 
 struct SettleReport {
@@ -181,7 +218,8 @@ class BulletWorld {
   SettleReport settle(int max_steps);
 
   /// Clears the world, then drops `clutter.num_objects` random objects from `models` one by one
-  /// over the drop region and settles each (seed Sec. IV). Same seed -> bit-identical scene.
+  /// (bin or spread drops, see ClutterSettings) and settles each (the paper's Sec. IV).
+  /// Same seed -> bit-identical scene.
   SceneReport generate(const std::vector<ObjectModel>& models, const ClutterSettings& clutter,
                        std::uint64_t seed);
 
