@@ -4,7 +4,7 @@
 // S + K - 1) and prints their occlusion statistics: how the bin sizes were chosen.
 //
 //   bullet_scene [--difficulty easy|normal|hard|challenging|sparse] [--num-objects N]
-//                [--region M] [--seed S] [--scenes K] [--push x y z dx dy] [--objects DIR]
+//                [--region M] [--wall-speed V] [--seed S] [--scenes K] [--push x y z dx dy] [--objects DIR]
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -53,6 +53,7 @@ int run(int argc, char** argv) {
   CLI::App app{"Build a Bullet clutter scene by seed, execute one UR5 push, print poses"};
   int n = 0;
   double region = 0.0;
+  double wall_speed = -1.0;
   std::uint64_t seed = 1;
   int scenes = 0;
   std::string difficulty = "hard";
@@ -67,6 +68,7 @@ int run(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--region", region, "side of the bin or of the spread region, metres (0: the difficulty's)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--wall-speed", wall_speed, "m/s: sink the bin walls at this speed (0: remove at once; default: the difficulty's)");
   app.add_option("--seed", seed, "scene seed");
   app.add_option("--push", push_args, "push: x y z dx dy (world, metres); default: at the heap centre")->expected(5);
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
@@ -77,6 +79,7 @@ int run(int argc, char** argv) {
     ClutterSettings clutter = ClutterSettings::for_difficulty(difficulty);
     if (n > 0) clutter.num_objects = n;
     if (region > 0.0) clutter.region = region;
+    if (wall_speed >= 0.0) clutter.wall_lowering_speed = wall_speed;
     BulletWorld world;
     if (scenes > 0) {
       std::vector<double> all;

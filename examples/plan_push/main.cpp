@@ -7,10 +7,13 @@
 //   <out>/instance.png      the observed instance map
 //   <out>/completed_<id>.ply the completed cloud of each object (property "uncertainty" = fused)
 //   <out>/plan.json         the chosen push (or null and the stop reason), per-object summary,
-//                           the candidates and their checks
+//                           the candidates and their checks, and with --truth the score of
+//                           every true object (eval/scoring.hpp, docs/reproduction.md)
 // Bad or inconsistent inputs end with one line on stderr and exit code 1.
 //
 //   plan_push --depth d.png --mask m.png --camera cam.json --out out/ [--estimator learned|prism|passthrough]
+//             [--truth truth.json]   {"objects": [{"instance": 3, "mesh": "mug.obj", "pose": ...}]}
+//   (mesh paths relative to the truth file; "pose" optional, identity when the mesh is posed already)
 
 // First: FCL and Eigen under the adapter's pragma (see fcl/push_feasibility.hpp).
 #include "clutterest/fcl/push_feasibility.hpp"
@@ -22,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/eval/scoring.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/interaction/exposure_push.hpp"
 #include "clutterest/interaction/feasibility.hpp"
@@ -35,6 +39,7 @@
 #include "clutterest_app/draw.hpp"
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
+#include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/png.hpp"
 
 using namespace clutterest;
@@ -43,7 +48,7 @@ using namespace clutterest_app;
 namespace {
 
 struct Options {
-  std::string depth, mask, camera, out = "plan_out";
+  std::string depth, mask, camera, out = "plan_out", truth;
   std::string estimator = "learned";  // learned | prism | passthrough
   std::string model = CLUTTEREST_DEFAULT_MODEL;
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
@@ -52,6 +57,7 @@ struct Options {
   std::uint64_t seed = 0;
   int threads = 0;
   int pushes_done = 0;
+  int truth_points = static_cast<int>(ScoringSettings{}.points);
   float threshold = 0.15f;
   float distance = 0.15f;
   float push_height = 0.02f;
@@ -134,6 +140,73 @@ json object_summary(const ExplorationStep& rec) {
   return objs;
 }
 
+// The true objects of a --truth file: instance id, surface in its own frame, pose.
+struct Truth {
+  std::vector<int> instances;
+  std::vector<TriangleMesh> meshes;
+  std::vector<Pose> poses;
+};
+
+Truth read_truth(const std::string& path) {
+  const json j = read_json_file(path);
+  const std::string where = "truth file '" + path + "'";
+  CLUTTEREST_CHECK(j.is_object() && j.contains("objects") && j.at("objects").is_array() && !j.at("objects").empty(),
+                   where + " must be an object with a non-empty array \"objects\"");
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  Truth t;
+  for (std::size_t i = 0; i < j.at("objects").size(); ++i) {
+    const json& o = j.at("objects")[i];
+    const std::string at = where + ", object " + std::to_string(i);
+    CLUTTEREST_CHECK(o.is_object(), at + " is not an object");
+    const int instance = get_int(o, "instance", at);
+    CLUTTEREST_CHECK(instance > 0, at + ": instance must be a mask id > 0, got " + std::to_string(instance));
+    CLUTTEREST_CHECK(std::find(t.instances.begin(), t.instances.end(), instance) == t.instances.end(),
+                     at + ": instance " + std::to_string(instance) + " is listed twice");
+    CLUTTEREST_CHECK(o.contains("mesh") && o.at("mesh").is_string(), at + " needs a \"mesh\" path (.obj)");
+    std::filesystem::path mesh = o.at("mesh").get<std::string>();
+    if (mesh.is_relative()) mesh = base / mesh;
+    t.instances.push_back(instance);
+    t.meshes.push_back(read_obj_triangles(mesh.string()));
+    t.poses.push_back(o.contains("pose") ? pose_from_json(o.at("pose"), at + ", pose") : Pose::Identity());
+  }
+  return t;
+}
+
+// The library's scoring rule (eval/scoring.hpp) of one view: every true object, estimated or missing.
+json score_against(const Truth& t, const ExplorationStep& rec, const Options& o) {
+  ScoringSettings s;
+  s.points = o.truth_points;
+  s.seed = derive_seed(o.seed, 1000);
+  s.threads = std::max(1, o.threads);
+  const SceneScorer scorer(t.meshes, s);
+  std::vector<const Cloud*> est(t.meshes.size(), nullptr);
+  for (std::size_t k = 0; k < t.meshes.size(); ++k)
+    for (const ObjectEstimate& e : rec.estimates)
+      if (e.instance == t.instances[k]) est[k] = e.shape.points.cols() > 0 ? &e.shape.points : &e.partial;
+  const StepScore sc = scorer.score(est, t.poses, std::vector<std::uint8_t>(t.meshes.size(), 0));
+  json objs = json::array();
+  double cd = 0.0, cd_sq = 0.0, floor = 0.0;
+  for (std::size_t k = 0; k < t.meshes.size(); ++k) {
+    const double f = oracle_floor(t.meshes[k], s.points, derive_seed(o.seed, 3000 + k), s.threads).mean;
+    objs.push_back({{"instance", t.instances[k]},
+                    {"state", to_string(sc.objects[k].state)},
+                    {"cd", sc.objects[k].cd},
+                    {"cd_sq", sc.objects[k].cd_sq},
+                    {"floor", f}});
+    cd += sc.objects[k].cd;
+    cd_sq += sc.objects[k].cd_sq;
+    floor += f;
+  }
+  const double n = static_cast<double>(t.meshes.size());
+  return {{"objects", objs},
+          {"cd_mean", cd / n},
+          {"cd_sq_mean", cd_sq / n},
+          {"floor_mean", floor / n},
+          {"scene_cd", number_or_null(sc.scene_cd)},
+          {"points", s.points},
+          {"units", "metres (cd), square metres (cd_sq)"}};
+}
+
 int run(int argc, char** argv) {
   Options o;
   CLI::App app("plan_push: estimate shapes, map uncertainty and choose a collision-checked push");
@@ -160,11 +233,16 @@ int run(int argc, char** argv) {
   app.add_option("--distance", o.distance, "push distance, metres")->capture_default_str();
   app.add_option("--push-height", o.push_height, "push height above the table, metres")
       ->capture_default_str();
+  app.add_option("--truth", o.truth, "true objects (JSON: instance, .obj mesh, pose) to score the estimates against")
+      ->check(CLI::ExistingFile);
+  app.add_option("--truth-points", o.truth_points, "samples per true surface when scoring")->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   CLUTTEREST_CHECK(o.depth_scale > 0.0 && std::isfinite(o.depth_scale), "--depth-scale must be positive");
   CLUTTEREST_CHECK(o.distance > 0.0f && o.push_height > 0.0f, "--distance and --push-height must be positive");
 
   const Observation obs = read_observation(o);
+  CLUTTEREST_CHECK(o.truth_points >= 16, "--truth-points must be at least 16");
+  const Truth truth = o.truth.empty() ? Truth{} : read_truth(o.truth);  // before any work: fail early
 
   Explorer ex;
   ex.settings.seed = o.seed;
@@ -224,6 +302,7 @@ int run(int argc, char** argv) {
                         {"x_min", rec.heights.grid.x_min},
                         {"y_max", rec.heights.grid.y_max},
                         {"convention", "u along +x, v along -y"}}}};
+  if (!o.truth.empty()) plan["score"] = score_against(truth, rec, o);
   if (rec.push) plan["push"]["target_instance"] = rec.estimates[static_cast<std::size_t>(rec.push->object)].instance;
   write_text_atomic(dir + "plan.json", plan.dump(2) + "\n");
   if (rec.push) {

@@ -1,7 +1,7 @@
 #pragma once
 // Aggregation and reports of a sweep (sweep.hpp): results.json (one row per difficulty, method and
 // threshold), CSV per scene and method, per object, the accuracy-efficiency trade-off, a markdown
-// table in the layout of the seed's Tables I and II, and gnuplot figures (Fig. 7: CD and better
+// table in the layout of the paper's Tables I and II, and gnuplot figures (Fig. 7: CD and better
 // rate by difficulty; Fig. 9: per challenging scene; CD against motions).
 //
 // Statistics (the paper's Sec. IV): per row, pooled over the evaluated objects (every object on
@@ -14,6 +14,8 @@
 //   better_rate      share of objects whose CD dropped by more than 0.1 mm, Eq. (10)
 //   motions          mean pushes per scene
 //   visible_fraction mean visible fraction at step 0, and the share of objects below 0.25
+//   cd_minus_baseline, cd_minus_random  paired differences of cd_mean on the same scenes, with
+//                    their 95 % bootstrap intervals (the scenes resampled together)
 // Baseline is step 0 (no push): after = before, better rate 0, 0 motions.
 
 #include <algorithm>
@@ -253,6 +255,12 @@ inline std::vector<std::string> difficulties_in(const SweepData& d) {
   return out;
 }
 
+/// The scene difficulties a table column pools ("pooled": Table I's 10-20 objects).
+inline std::vector<std::string> pooled_of(const std::string& column) {
+  if (column == "pooled") return {"easy", "normal", "hard"};
+  return {column};
+}
+
 /// One row per (difficulty, method, threshold).
 inline std::vector<Row> aggregate(const SweepData& d, const std::vector<std::string>& methods, int total) {
   std::vector<Row> rows;
@@ -276,7 +284,7 @@ inline std::vector<Row> aggregate(const SweepData& d, const std::vector<std::str
   for (const auto& m : methods) {
     for (float t : d.thresholds) {
       Row r{"pooled", m, t, {}};
-      for (const char* diff : {"easy", "normal", "hard"}) {
+      for (const auto& diff : pooled_of("pooled")) {
         if (!d.episodes.count(diff)) continue;
         for (const auto& [scene, eps] : d.episodes.at(diff)) {
           const EpisodeRecord* rec = record_of(eps, m, t);
@@ -291,7 +299,33 @@ inline std::vector<Row> aggregate(const SweepData& d, const std::vector<std::str
   return rows;
 }
 
-inline json rows_json(const std::vector<Row>& rows) {
+/// Paired difference a - b of the pooled CD after the interactions, over the scenes where both
+/// ran, with its 95 % bootstrap interval (the scenes resampled together; eval/statistics.hpp).
+inline clutterest::Interval paired_cd(const SweepData& d, const std::string& column, const std::string& a,
+                                      const std::string& b, float threshold, int total) {
+  std::vector<clutterest::SceneSum> sa, sb;
+  for (const auto& diff : pooled_of(column)) {
+    if (!d.episodes.count(diff)) continue;
+    for (const auto& [scene, eps] : d.episodes.at(diff)) {
+      const EpisodeRecord* ra = record_of(eps, a, threshold);
+      const EpisodeRecord* rb = record_of(eps, b, threshold);
+      if (!ra || !rb) continue;
+      Stats x, y;
+      x.add(scene_outcome(*ra, a, threshold, total));
+      y.add(scene_outcome(*rb, b, threshold, total));
+      sa.push_back(x.per_scene.front());
+      sb.push_back(y.per_scene.front());
+    }
+  }
+  return clutterest::bootstrap_paired_difference(sa, sb, 20240611u);
+}
+
+/// results.json: one object per row; non-baseline rows carry the paired CD differences against
+/// baseline and random on the same scenes (m, with the 95 % interval).
+inline json rows_json(const SweepData& d, const std::vector<Row>& rows, int total) {
+  auto interval_json = [](const clutterest::Interval& iv) {
+    return json{{"mean", number_or_null(iv.mean)}, {"lo", number_or_null(iv.lo)}, {"hi", number_or_null(iv.hi)}};
+  };
   json a = json::array();
   for (const Row& r : rows) {
     const Stats& s = r.stats;
@@ -314,6 +348,11 @@ inline json rows_json(const std::vector<Row>& rows) {
                  {"visible_below_025", number_or_null(s.visibility().share_below)},
                  {"executed", number_or_null(s.executed_mean())},
                  {"off_table", s.off_table}});
+    if (r.method != "baseline") {
+      a.back()["cd_minus_baseline"] = interval_json(paired_cd(d, r.difficulty, r.method, "baseline", r.threshold, total));
+      if (r.method != "random")
+        a.back()["cd_minus_random"] = interval_json(paired_cd(d, r.difficulty, r.method, "random", r.threshold, total));
+    }
   }
   return a;
 }
@@ -438,7 +477,7 @@ inline std::string tradeoff_csv(const std::vector<CurvePoint>& pts) {
   return o.str();
 }
 
-// ---- markdown (the layout of the seed's Tables I and II) ----
+// ---- markdown (the layout of the paper's Tables I and II) ----
 
 inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
                                    const std::vector<std::string>& methods, int total,
@@ -453,12 +492,13 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     o << "### " << title << "\n\n";
     o << "CD: mean Chamfer distance after the interactions (mm) over every object on the table at the "
          "start (hidden ones pay the missing-object penalty), with its 95 % bootstrap interval over scenes; "
-         "CD²: squared variant (mm²); BR: better rate (Eq. (10), a drop of more than 0.1 mm); M: mean "
-         "motions (pushes per scene); ΔCD: CD reduction against Baseline.\n\n";
+         "CD²: mean squared distance (mm²; 1 mm² = 0.01 x 1e-4 m², the unit of PyTorch-style chamfer "
+         "losses); BR: better rate (Eq. (10), a drop of more than 0.1 mm); M: mean motions (pushes per "
+         "scene); ΔCD, ΔCD²: reduction against Baseline in each convention.\n\n";
     o << "| Method | Threshold |";
-    for (const auto& c : cols) o << ' ' << c << " CD | CD² | BR | M | ΔCD |";
+    for (const auto& c : cols) o << ' ' << c << " CD | CD² | BR | M | ΔCD | ΔCD² |";
     o << "\n|---|---|";
-    for (std::size_t i = 0; i < cols.size(); ++i) o << "---|---|---|---|---|";
+    for (std::size_t i = 0; i < cols.size(); ++i) o << "---|---|---|---|---|---|";
     o << '\n';
     for (const auto& m : methods) {
       for (float t : d.thresholds) {
@@ -468,15 +508,17 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
           const Row* r = find_row(rows, c, m, t);
           const Row* b = find_row(rows, c, "baseline", t);
           if (!r) {
-            o << " - | - | - | - | - |";
+            o << " - | - | - | - | - | - |";
             continue;
           }
           const double red = b ? reduction(r->stats.cd_mean(), b->stats.cd_mean()) : std::nan("");
+          const double red_sq = b ? reduction(r->stats.cd_sq_mean(), b->stats.cd_sq_mean()) : std::nan("");
           const clutterest::Interval ci = r->stats.cd_interval();
           o << ' ' << fmt(1e3 * r->stats.cd_mean(), 2) << " [" << fmt(1e3 * ci.lo, 2) << ", " << fmt(1e3 * ci.hi, 2)
             << "] | " << fmt(1e6 * r->stats.cd_sq_mean(), 1) << " | "
             << (m == "baseline" ? std::string("-") : pct(r->stats.better_rate())) << " | "
-            << fmt(r->stats.motions_mean(), 2) << " | " << (m == "baseline" ? std::string("-") : pct(red)) << " |";
+            << fmt(r->stats.motions_mean(), 2) << " | " << (m == "baseline" ? std::string("-") : pct(red)) << " | "
+            << (m == "baseline" ? std::string("-") : pct(red_sq)) << " |";
         }
         o << '\n';
       }
@@ -487,22 +529,22 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     for (const auto& c : cols) {
       const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
       if (!b || !std::isfinite(b->stats.isolated_mean())) {
-        o << " - | - | - | - | - |";
+        o << " - | - | - | - | - | - |";
         continue;
       }
       o << ' ' << fmt(1e3 * b->stats.isolated_mean(), 2) << " | - | - | - | "
-        << pct(reduction(b->stats.isolated_mean(), b->stats.cd_mean())) << " |";
+        << pct(reduction(b->stats.isolated_mean(), b->stats.cd_mean())) << " | - |";
     }
     o << "\n| *oracle floor* | - |";
     for (const auto& c : cols) {
       const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
-      o << ' ' << (b ? fmt(1e3 * b->stats.floor_mean(), 2) : std::string("-")) << " | - | - | - | - |";
+      o << ' ' << (b ? fmt(1e3 * b->stats.floor_mean(), 2) : std::string("-")) << " | - | - | - | - | - |";
     }
     o << "\n| *visible fraction at the start (mean / share < 0.25)* | - |";
     for (const auto& c : cols) {
       const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
       o << ' ' << (b ? fmt(b->stats.visibility().mean, 2) + " / " + pct(b->stats.visibility().share_below, 0) : std::string("-"))
-        << " | - | - | - | - |";
+        << " | - | - | - | - | - |";
     }
     o << "\n\n";
   };
@@ -546,7 +588,7 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     }
     o << '\n';
   }
-  // Relative reductions (the seed's headline numbers are of this kind).
+  // Relative reductions (the paper's headline numbers are of this kind).
   o << "### Relative CD reductions\n\n| Difficulty | Threshold | guided vs baseline | random vs baseline | "
        "exposure vs baseline | guided vs random | exposure vs guided |\n|---|---|---|---|---|---|---|\n";
   for (const auto& diff : diffs) {
@@ -561,6 +603,31 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
       o << "| " << diff << " | " << thr(t) << " | " << red(g, b) << " | " << red(r, b) << " | " << red(e, b)
         << " | " << red(g, r) << " | " << red(e, g) << " |\n";
     }
+  }
+  o << '\n';
+  // Paired differences on the same scenes (what the claim rests on): a negative value with an
+  // interval below zero means the first method leaves less error than the second.
+  o << "### Paired differences on the same scenes: CD (mm) of A minus B, 95 % bootstrap interval over scenes\n\n"
+       "| Scenes | Threshold | guided - baseline | guided - random | exposure - random | random - baseline |\n"
+       "|---|---|---|---|---|---|\n";
+  {
+    std::vector<std::string> cols;
+    if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
+      cols.push_back("pooled");
+    cols.insert(cols.end(), diffs.begin(), diffs.end());
+    auto cell = [&](const std::string& c, const char* a, const char* b, float t) {
+      if (std::find(methods.begin(), methods.end(), a) == methods.end() ||
+          std::find(methods.begin(), methods.end(), b) == methods.end())
+        return std::string("-");
+      const clutterest::Interval iv = paired_cd(d, c, a, b, t, total);
+      if (!std::isfinite(iv.mean)) return std::string("-");
+      return fmt(1e3 * iv.mean, 2) + " [" + fmt(1e3 * iv.lo, 2) + ", " + fmt(1e3 * iv.hi, 2) + "]";
+    };
+    for (const auto& c : cols)
+      for (float t : d.thresholds)
+        o << "| " << c << " | " << thr(t) << " | " << cell(c, "guided", "baseline", t) << " | "
+          << cell(c, "guided", "random", t) << " | " << cell(c, "exposure", "random", t) << " | "
+          << cell(c, "random", "baseline", t) << " |\n";
   }
   o << '\n';
   // Memory across pushes (docs/memory.md): each memory method against its memoryless twin.
@@ -815,7 +882,7 @@ inline Report write_report(const std::string& out, const SweepData& d, const std
   const std::vector<CurvePoint> curve = tradeoff(d, methods, total);
   rep.warnings = d.warnings;
   fs::create_directories(out);
-  clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(), rows_json(rep.rows).dump(2) + "\n");
+  clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(), rows_json(d, rep.rows, total).dump(2) + "\n");
   clutterest_app::write_text_atomic((fs::path(out) / "scenes.csv").string(), scenes_csv(d, methods, total));
   clutterest_app::write_text_atomic((fs::path(out) / "objects.csv").string(), objects_csv(d, methods, total));
   clutterest_app::write_text_atomic((fs::path(out) / "tradeoff.csv").string(), tradeoff_csv(curve));

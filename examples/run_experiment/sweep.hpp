@@ -62,6 +62,7 @@
 namespace clutterest_experiment {
 
 using nlohmann::json;
+using clutterest_app::number_or_null;
 namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------------------------------------
@@ -361,7 +362,6 @@ inline std::vector<WorkItem> work_items(const SweepSettings& s) {
 // ---------------------------------------------------------------------------------------------
 // Episode files
 
-inline json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 inline double number_from(const json& j) {
   return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
 }

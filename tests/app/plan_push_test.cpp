@@ -136,3 +136,64 @@ TEST_CASE("plan_push: bad inputs end with one clear line and a non-zero exit", "
   r = run("--depth /nonexistent.png --mask " + in + "/mask.png --camera " + in + "/camera.json" + out);
   CHECK(r.code != 0);
 }
+
+namespace {
+// An axis-aligned box of full extents `size` standing on the table at (x, y), as an .obj file.
+void write_box_obj(const std::string& path, float x, float y, Vec3 size) {
+  std::ostringstream s;
+  for (int i = 0; i < 8; ++i)
+    s << "v " << x + ((i & 1) ? 0.5f : -0.5f) * size.x() << ' ' << y + ((i & 2) ? 0.5f : -0.5f) * size.y() << ' '
+      << ((i & 4) ? size.z() : 0.0f) << '\n';
+  // Outward faces (1-based corner indices: bit 0 = +x, bit 1 = +y, bit 2 = +z).
+  s << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  write_text_atomic(path, s.str());
+}
+}  // namespace
+
+TEST_CASE("plan_push --truth scores every true object with the library's rule", "[explorer]") {
+  REQUIRE(fs::exists(kExe));
+  ScriptedWorld world({ScriptedObject::box({-0.06f, 0.0f}, {0.05f, 0.07f, 0.1f}),
+                       ScriptedObject::box({0.04f, 0.02f}, {0.06f, 0.06f, 0.05f})});
+  const std::string in = kDir + "/truth_in";
+  write_inputs(in, world.observe());
+  write_box_obj(in + "/a.obj", -0.06f, 0.0f, Vec3(0.05f, 0.07f, 0.1f));
+  write_box_obj(in + "/b.obj", 0.04f, 0.02f, Vec3(0.06f, 0.06f, 0.05f));
+  // Instance 7 is not in the mask (hidden) and lies 0.4 m from every estimated point: each of its
+  // samples pays the cap, so its penalty is exactly missing_cap (0.1 m) and cap^2.
+  write_box_obj(in + "/far.obj", 0.0f, 0.0f, Vec3(0.04f, 0.04f, 0.04f));
+  write_text_atomic(in + "/truth.json",
+                    R"({"objects": [{"instance": 1, "mesh": "a.obj"}, {"instance": 2, "mesh": "b.obj"},
+                        {"instance": 7, "mesh": "far.obj", "pose": [[1, 0, 0, 0.4], [0, 1, 0, 0.4], [0, 0, 1, 0], [0, 0, 0, 1]]}]})");
+  const std::string common = "--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " + in +
+                             "/camera.json --estimator passthrough --threads 1 --truth-points 4096";
+  const Run ok = run(common + " --out " + kDir + "/truth_out --truth " + in + "/truth.json");
+  INFO(ok.err);
+  REQUIRE(ok.code == 0);
+  const json score = read_json_file(kDir + "/truth_out/plan.json").at("score");
+  REQUIRE(score.at("objects").size() == 3);
+  for (int k = 0; k < 2; ++k) {
+    const json& o = score.at("objects")[static_cast<std::size_t>(k)];
+    CHECK(o.at("instance") == k + 1);
+    CHECK(o.at("state") == "estimated");
+    // Visible points only: the top is right, the walls and bottom are missing (a few mm).
+    CHECK(o.at("cd").get<double>() > o.at("floor").get<double>());
+    CHECK(o.at("cd").get<double>() < 0.03);
+  }
+  const json& far = score.at("objects")[2];
+  CHECK(far.at("state") == "missing");
+  CHECK(far.at("cd").get<double>() == Approx(0.1).epsilon(1e-9));
+  CHECK(far.at("cd_sq").get<double>() == Approx(0.01).epsilon(1e-9));
+  const double mean = (score.at("objects")[0].at("cd").get<double>() + score.at("objects")[1].at("cd").get<double>() + 0.1) / 3.0;
+  CHECK(score.at("cd_mean").get<double>() == Approx(mean).epsilon(1e-9));
+  CHECK(score.at("points") == 4096);
+
+  // A listed instance twice, a missing mesh: one clear line, exit 1.
+  write_text_atomic(in + "/twice.json", R"({"objects": [{"instance": 1, "mesh": "a.obj"}, {"instance": 1, "mesh": "b.obj"}]})");
+  Run r = run(common + " --out " + kDir + "/truth_bad --truth " + in + "/twice.json");
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("instance 1 is listed twice"));
+  write_text_atomic(in + "/nomesh.json", R"({"objects": [{"instance": 1, "mesh": "nothere.obj"}]})");
+  r = run(common + " --out " + kDir + "/truth_bad --truth " + in + "/nomesh.json");
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("nothere.obj"));
+}

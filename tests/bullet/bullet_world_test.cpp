@@ -276,7 +276,39 @@ TEST_CASE("BulletWorld: bin drops stack the objects, then the walls are gone", "
     s.drop_height = -1.0;
     return s;
   }(), 1), Error);
+  CHECK_THROWS_AS(a.generate(models, [] {
+    ClutterSettings s = ClutterSettings::bin(4, 0.2);
+    s.wall_lowering_speed = -0.1;
+    return s;
+  }(), 1), Error);
   CHECK(ClutterSettings::for_difficulty("hard").mode == DropMode::bin);
   CHECK(ClutterSettings::for_difficulty("sparse").mode == DropMode::spread);
   CHECK_THROWS_AS(ClutterSettings::for_difficulty("dense"), Error);
+}
+
+TEST_CASE("BulletWorld: sunk bin walls leave a deterministic heap and no walls", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  ClutterSettings bin = ClutterSettings::bin(6, 0.14);
+  bin.wall_lowering_speed = 0.1;
+  BulletWorld a(no_arm()), b(no_arm()), c(no_arm());
+  a.generate(models, bin, 5);
+  b.generate(models, bin, 5);
+  ClutterSettings at_once = bin;
+  at_once.wall_lowering_speed = 0.0;
+  c.generate(models, at_once, 5);
+  REQUIRE(a.num_objects() == 6);
+  bool differs = false;  // the sinking walls act on the heap: another heap than removing them at once
+  for (int i = 0; i < 6; ++i) {
+    CHECK(same_bits(a.pose(i), b.pose(i)));
+    differs = differs || !same_bits(a.pose(i), c.pose(i));
+  }
+  CHECK(differs);
+  // Nothing is left floating: every object on the table rests below the release height.
+  for (int i : a.on_table()) CHECK(a.pose(i).translation().z() < 0.22f);
+  // The walls are gone: a box released where a wall stood falls to the table.
+  Pose where = Pose::Identity();
+  where.translation() = Vec3(0.07f + 0.01f, 0.0f, 0.5f);
+  const int k = a.add_object(models.front(), where);
+  a.settle(480);
+  CHECK(a.world_mesh(k).vertices.row(2).maxCoeff() < 0.30f);
 }

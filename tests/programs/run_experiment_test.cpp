@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -251,9 +253,24 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
       REQUIRE(r["better_rate"].get<double>() == 0.0);
     } else {
       REQUIRE(r["motions"].get<double>() <= 1.0);
+      // The paired difference over the same (one) scene is the difference of the two means.
+      const json* base = nullptr;
+      for (const json& b : rows)
+        if (b["method"] == "baseline" && b["difficulty"] == r["difficulty"] && b["threshold"] == r["threshold"]) base = &b;
+      REQUIRE(base);
+      const json& p = r.at("cd_minus_baseline");
+      CHECK(p["mean"].get<double>() == Approx(r["cd_mean"].get<double>() - (*base)["cd_mean"].get<double>()).margin(1e-12));
+      CHECK(p["lo"].get<double>() <= p["mean"].get<double>());
+      CHECK(p["hi"].get<double>() >= p["mean"].get<double>());
+      CHECK_FALSE(r.contains("cd_minus_random"));
     }
   }
   REQUIRE(fs::is_regular_file(out / "tables.md"));
+  {
+    std::ifstream t((out / "tables.md").string());
+    const std::string md((std::istreambuf_iterator<char>(t)), std::istreambuf_iterator<char>());
+    CHECK_THAT(md, Catch::Contains("Paired differences on the same scenes"));
+  }
   REQUIRE(fs::is_regular_file(out / "scenes.csv"));
 
   const auto stamp = fs::last_write_time(out / "episodes/easy/scene_000/random.json");

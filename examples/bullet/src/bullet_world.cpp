@@ -275,6 +275,38 @@ struct BulletWorld::Impl {
     }
   }
 
+  /// Lowers the bin walls into the table at `speed` (m/s), starting level with the top of the
+  /// heap, then removes them: the heap spreads as the walls sink instead of collapsing at once.
+  /// Returns the simulation steps taken.
+  int lower_walls(double speed, double height) {
+    if (walls.empty()) return 0;
+    const float inf = std::numeric_limits<float>::infinity();
+    double top = std::min(height, static_cast<double>(top_over(Eigen::Vector2f(-inf, -inf), Eigen::Vector2f(inf, inf))));
+    for (auto& w : walls) {  // static -> kinematic: moved by hand, pushing what leans on it
+      world->removeRigidBody(w.get());
+      w->setCollisionFlags(w->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+      w->setActivationState(DISABLE_DEACTIVATION);
+      world->addRigidBody(w.get(), kTableGroup, kObjectGroup);
+    }
+    for (Object& o : objects)
+      if (!o.off_table) o.body->activate(true);
+    const double dz = speed * settings.physics.time_step;
+    int steps = 0;
+    while (top > 0.0) {
+      top = std::max(0.0, top - dz);
+      for (auto& w : walls) {
+        btTransform t = w->getWorldTransform();
+        t.setOrigin(btVector3(t.getOrigin().x(), t.getOrigin().y(), btScalar(top - 0.5 * height)));
+        w->setWorldTransform(t);
+        w->setInterpolationWorldTransform(t);
+      }
+      step();
+      ++steps;
+    }
+    remove_walls();
+    return steps;
+  }
+
   void destroy() {
     for (auto& w : walls) world->removeRigidBody(w.get());
     walls.clear();
@@ -950,8 +982,10 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
                    "ClutterSettings: drop_gap and step limits must be >= 0");
   CLUTTEREST_CHECK(clutter.mode != DropMode::bin ||
                        (clutter.drop_height > 0 && clutter.drop_height < 2.0 && clutter.wall_height > 0 &&
-                        clutter.wall_thickness > 0),
-                   "ClutterSettings: bin drops need drop_height in (0, 2) m and positive wall sizes");
+                        clutter.wall_thickness > 0 && clutter.wall_lowering_speed >= 0 &&
+                        std::isfinite(clutter.wall_lowering_speed)),
+                   "ClutterSettings: bin drops need drop_height in (0, 2) m, positive wall sizes and a "
+                   "wall_lowering_speed >= 0");
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   clear();
@@ -1002,7 +1036,10 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
   if (bin) {
     const SettleReport in_bin = impl_->settle(clutter.max_final_steps);
     rep.steps += in_bin.steps;
-    impl_->remove_walls();
+    if (clutter.wall_lowering_speed > 0)
+      rep.steps += impl_->lower_walls(clutter.wall_lowering_speed, clutter.wall_height);
+    else
+      impl_->remove_walls();
   }
   const SettleReport fin = impl_->settle(clutter.max_final_steps);
   rep.steps += fin.steps;

@@ -118,6 +118,9 @@ struct ClutterSettings {
   double drop_height = 0.22;    ///< m: release height of the object's centre (bin drops)
   double wall_height = 0.40;    ///< m: height of the temporary walls (bin drops)
   double wall_thickness = 0.02; ///< m
+  /// m/s: 0 removes the walls at once; > 0 sinks them into the table at this speed, starting
+  /// level with the heap's top, so the heap spreads gradually instead of collapsing.
+  double wall_lowering_speed = 0.0;
   double drop_gap = 0.02;       ///< m: at least this gap above what lies below at release
   int max_steps_per_drop = 480;   ///< steps to wait for a dropped object to come to rest
   int max_final_steps = 960;      ///< steps for the whole heap to settle at the end

@@ -51,6 +51,9 @@ inline int get_int(const json& j, const std::string& key, const std::string& whe
   return j.at(key).get<int>();
 }
 
+/// A finite number, or null (JSON has no NaN).
+inline json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
 inline json to_json(const clutterest::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 inline clutterest::Vec3 vec3_from_json(const json& j, const std::string& where) {

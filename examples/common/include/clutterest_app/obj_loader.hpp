@@ -113,6 +113,16 @@ inline bool is_obj_part_file(const std::filesystem::path& path) {
 
 }  // namespace detail
 
+/// The triangles of an .obj file exactly as written (no re-centring, no flipping): a true surface
+/// already posed in the world frame, say. Throws clutterest::Error naming the file.
+inline TriangleMesh read_obj_triangles(const std::string& path) {
+  try {
+    return detail::read_obj_mesh(path);
+  } catch (const Error& e) {
+    throw Error("read_obj_triangles: " + path + ": " + e.what());
+  }
+}
+
 /// Loads one .obj file as an ObjectModel (name = file stem, category "external"); see the
 /// convention at the top of this header. Throws clutterest::Error naming the file.
 inline ObjectModel load_obj(const std::string& path, float density = 500.0f) {
