@@ -1,13 +1,11 @@
 // estimate_cloud: one partial cloud in, its completed shape out.
 //
-//   estimate_cloud INPUT.{ply,pcd} --out OUTPUT.ply [--model FILE] [--estimator learned|prism]
+//   estimate_cloud INPUT.{ply,pcd} --out OUTPUT.ply [--model FILE] [--estimator learned|paper|prism]
 //
 // INPUT: the partial cloud of one object, world frame, metres, z up, table at z = 0 (as seen by a
 // top-down camera). Writes a PLY of the completed shape with the per-point shape uncertainty
 // U_shape as the vertex property "uncertainty", and prints the scale factors (metric extents in
 // the object frame) and U_scale. Bad input ends with one line on stderr and exit status 1.
-
-#include "clutterest/estimate/prism_guided.hpp"  // first: Eigen under the nn pragma
 
 #include <CLI/CLI.hpp>
 
@@ -16,9 +14,9 @@
 
 #include "clutterest/estimate/scale_estimator.hpp"
 #include "clutterest/pcl/io.hpp"
-#include "clutterest/train/model_io.hpp"
-#include "clutterest_app/default_model.hpp"
 #include "clutterest_app/cli.hpp"
+#include "clutterest_app/default_model.hpp"
+#include "clutterest_app/estimators.hpp"
 
 using namespace clutterest;
 
@@ -30,8 +28,8 @@ int run(int argc, char** argv) {
   app.add_option("input", input, "partial cloud (.ply or .pcd), world frame, z up, table at z = 0")->required();
   app.add_option("--out", output, "output PLY: completed shape with per-point 'uncertainty'")->required();
   app.add_option("--model", model_path, "model file (default: the shipped models/default.clt)");
-  app.add_option("--estimator", estimator, "learned (the model) or prism (the analytic prism field)")
-      ->check(CLI::IsMember({"learned", "prism"}));
+  app.add_option("--estimator", estimator, "learned (the model), paper (the model with the paper's refinement) or prism (the analytic prism field)")
+      ->check(CLI::IsMember({"learned", "paper", "prism"}));
   app.add_option("--seed", seed, "seed of the proposal sampling");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   try {
@@ -47,22 +45,15 @@ int run(int argc, char** argv) {
                      "input cloud '" + input + "' spans " + std::to_string(extent.maxCoeff()) +
                          " m; expected one object, in metres");
     const ObjectFrame frame = object_frame(partial);
-    ScaleEstimate scale;
-    ShapeEstimate shape;
-    if (estimator == "prism") {
-      scale = PrismScaleEstimator{}.estimate(partial, frame, seed);
-      shape = make_prism_shape_estimator().estimate(partial, frame, scale, seed);
-    } else {
+    if (estimator != "prism") {
       if (model_path.empty()) model_path = clutterest_app::find_default_model(argv[0]);
       CLUTTEREST_CHECK(!model_path.empty(),
                        "no --model given and no default model found (models/default.clt); "
                        "use --estimator prism to run without one");
-      const PrismGuidedModel model = load_prism_guided_model(model_path);
-      const PrismGuidedScaleEstimator<> se{HyperSource(model.scale)};
-      const PrismGuidedShapeEstimator<> sh{HyperSource(model.shape)};
-      scale = se.estimate(partial, frame, seed);
-      shape = sh.estimate(partial, frame, scale, derive_seed(seed, 1));
     }
+    const clutterest_app::Estimators est = clutterest_app::Estimators::make(estimator, model_path);
+    const ScaleEstimate scale = clutterest_app::AnyScale{&est, nullptr}.estimate(partial, frame, seed);
+    const ShapeEstimate shape = clutterest_app::AnyShape{&est, nullptr}.estimate(partial, frame, scale, derive_seed(seed, 1));
     write_ply_with_scalars(output, shape.points, shape.uncertainty, "uncertainty");
     const Vec3 metres = metric_extents(scale, partial, frame);
     std::printf("estimator: %s\n", estimator.c_str());

@@ -6,6 +6,8 @@
 //   extruded        the extruded prism from the dense image mask (geometry/prism.hpp),
 //   prism_implicit  the analytic PrismImplicit through the same refiner and estimators,
 //   oracle          an independent sampling of the true surface (the floor of the metric),
+//   paper           the same networks with the paper's refinement (Gaussian proposals, Adam lr
+//                   0.1, 20 iterations, keep 1 - g < 0.2; prism_guided.hpp),
 // and the mean relative error of the estimated scale factors.
 //
 //   eval_shapes --views 240 --seed 1000003 --json out/eval.json --markdown docs/results.md
@@ -37,8 +39,8 @@ using clutterest_app::json;
 
 namespace {
 
-const char* kMethods[] = {"ours", "visible", "extruded", "prism_implicit", "oracle"};
-constexpr int kNumMethods = 5;
+const char* kMethods[] = {"ours", "visible", "extruded", "prism_implicit", "oracle", "paper"};
+constexpr int kNumMethods = 6;
 
 struct ViewResult {
   std::string category;
@@ -123,6 +125,8 @@ int run(int argc, char** argv) {
     if (proposals >= 0) shape_est.settings.prism_proposals = proposals;
     if (gaussian >= 0) shape_est.settings.gaussian_proposals = gaussian;
     if (include_visible) shape_est.settings.include_visible = true;
+    const PrismGuidedScaleEstimator<> paper_scale = paper_scale_estimator(HyperSource(model.scale));
+    const PrismGuidedShapeEstimator<> paper_shape = paper_shape_estimator(HyperSource(model.shape));
     const PrismScaleEstimator prism_scale;
     const PrismShapeEstimator prism_shape = make_prism_shape_estimator();
     const ViewSettings vs;
@@ -149,6 +153,8 @@ int run(int argc, char** argv) {
       const ScaleEstimate pe = prism_scale.estimate(v.partial, frame, derive_seed(s, 2));
       r.cd[3] = cd(prism_shape.estimate(v.partial, frame, pe, derive_seed(s, 3)).points);
       r.cd[4] = cd(sample_surface(v.mesh, truth_points, derive_seed(s, 4)));
+      const ScaleEstimate ps = paper_scale.estimate(v.partial, frame, derive_seed(s, 2));
+      r.cd[5] = cd(paper_shape.estimate(v.partial, frame, ps, derive_seed(s, 3)).points);
       const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
       const Vec3 truth_factors = true_scale_factors(v.mesh, frame, n);
       r.scale_error_ours = scale_relative_error(se.factors, truth_factors);

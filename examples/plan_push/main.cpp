@@ -11,7 +11,7 @@
 //                           every true object (eval/scoring.hpp, docs/reproduction.md)
 // Bad or inconsistent inputs end with one line on stderr and exit code 1.
 //
-//   plan_push --depth d.png --mask m.png --camera cam.json --out out/ [--estimator learned|prism|passthrough]
+//   plan_push --depth d.png --mask m.png --camera cam.json --out out/ [--estimator learned|paper|prism|passthrough]
 //             [--truth truth.json]   {"objects": [{"instance": 3, "mesh": "mug.obj", "pose": ...}]}
 //   (mesh paths relative to the truth file; "pose" optional, identity when the mesh is posed already)
 
@@ -49,7 +49,7 @@ namespace {
 
 struct Options {
   std::string depth, mask, camera, out = "plan_out", truth;
-  std::string estimator = "learned";  // learned | prism | passthrough
+  std::string estimator = "learned";  // learned | paper | prism | passthrough
   std::string model = CLUTTEREST_DEFAULT_MODEL;
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
@@ -217,8 +217,8 @@ int run(int argc, char** argv) {
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
       ->required()->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "learned (the model), prism (analytic prism field) or passthrough (observed points only)")
-      ->check(CLI::IsMember({"learned", "prism", "passthrough"}))->capture_default_str();
+  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement), prism (analytic prism field) or passthrough (observed points only)")
+      ->check(CLI::IsMember({"learned", "paper", "prism", "passthrough"}))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale'")
       ->capture_default_str();
   app.add_option("--strategy", o.strategy, "guided, guided-fig4, random or exposure")
@@ -248,7 +248,7 @@ int run(int argc, char** argv) {
   ex.settings.seed = o.seed;
   ex.settings.threads = o.threads;
   ex.settings.budget.threshold = o.threshold;
-  if (o.estimator == "learned")
+  if (o.estimator == "learned" || o.estimator == "paper")
     CLUTTEREST_CHECK(std::filesystem::exists(o.model),
                      "model file '" + o.model + "' not found (train one with train_model, pass --model, "
                      "or use --estimator prism)");

@@ -6,7 +6,7 @@
 //   run_experiment [--scenes 10] [--difficulty easy,normal,hard,challenging]
 //                  [--methods baseline,random,guided,exposure[,guided-memory,exposure-memory,memory-guided]] [--thresholds 0.15,0.2,0.25]
 //                  [--seed 1] [--threads 2] [--objects DIR] [--out DIR]
-//                  [--estimator learned|prism] [--model FILE] [--shard i/n]
+//                  [--estimator learned|paper|prism] [--model FILE] [--shard i/n]
 //   run_experiment merge --out DIR [--from DIR ...]
 //
 // Every finished episode is written at once (atomically) under DIR/episodes/ and a rerun skips
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     app.add_option("--objects", s.objects_dir, "directory of .obj objects instead of the YCB catalogue");
     app.add_option("--out", s.out, "output directory")->capture_default_str();
     CLI::Option* est_opt =
-        app.add_option("--estimator", s.estimator, "learned (the model file) or prism (classical)")->capture_default_str();
+        app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement) or prism (classical)")->capture_default_str();
     app.add_option("--model", s.model, "model file for --estimator learned (default: models/default.clt)");
     app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")->capture_default_str();
     app.add_option("--shard", shard, "run shard i of n (0-based), e.g. 0/4; join with `merge`");
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    if (s.estimator == "learned" && s.model.empty()) {
+    if ((s.estimator == "learned" || s.estimator == "paper") && s.model.empty()) {
       s.model = clutterest_app::find_default_model(argv[0]);
       if (s.model.empty() && !estimator_given) {
         std::fprintf(stderr, "warning: no default model (models/default.clt) found; using --estimator prism\n");

@@ -30,6 +30,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -131,7 +132,7 @@ inline std::vector<std::string> split_list(const std::string& s) {
 // ---------------------------------------------------------------------------------------------
 // Runtime choices behind the explorer's compile-time policies
 
-// The estimators (learned | prism) and their estimate reuse: clutterest_app/estimators.hpp.
+// The estimators (learned | paper | prism) and their estimate reuse: clutterest_app/estimators.hpp.
 using clutterest_app::AnyScale;
 using clutterest_app::AnyShape;
 using clutterest_app::EstimateCache;
@@ -206,7 +207,7 @@ struct SweepSettings {
   int threads = 2;                 ///< episodes in parallel
   std::string objects_dir;         ///< "" = the procedural YCB catalogue
   std::string out = "experiment_out";
-  std::string estimator = "learned"; ///< learned (default, docs/reproduction.md) | prism
+  std::string estimator = "learned"; ///< learned (default, docs/reproduction.md) | paper | prism
   std::string model;               ///< model file for "learned"
   std::string checker = "heightmap";  ///< heightmap | workspace
   int per_object = 2;              ///< seed: 2 pushes per object
@@ -242,8 +243,8 @@ struct SweepSettings {
                      "sweep: --memory-voxel must be a positive number of metres");
     CLUTTEREST_CHECK(checker == "heightmap" || checker == "workspace",
                      "unknown checker '" + checker + "' (expected heightmap or workspace)");
-    CLUTTEREST_CHECK(estimator == "prism" || estimator == "learned",
-                     "unknown estimator '" + estimator + "' (expected learned or prism)");
+    CLUTTEREST_CHECK(estimator == "prism" || estimator == "learned" || estimator == "paper",
+                     "unknown estimator '" + estimator + "' (expected learned, paper or prism)");
   }
 
   std::vector<float> sorted_thresholds() const {
@@ -276,7 +277,7 @@ inline std::string file_digest(const std::string& path) {
 inline json run_config(const SweepSettings& s) {
   json j;
   j["estimator"] = s.estimator;
-  j["model_digest"] = s.estimator == "learned" && !s.model.empty() ? file_digest(s.model) : "";
+  j["model_digest"] = s.estimator != "prism" && !s.model.empty() ? file_digest(s.model) : "";
   j["checker"] = s.checker;
   j["per_object"] = s.per_object;
   j["total"] = s.total;
@@ -304,6 +305,7 @@ struct WorkItem {
   std::string method;      ///< a push method, or "baseline" (no pushes)
   float threshold = 0.0f;  ///< the threshold the episode runs at
   bool per_threshold = false;  ///< the method depends on the threshold: file name carries it
+  bool rerun = false;  ///< also rerun the scene's step 0 without pushes (one item per scene)
 
   std::string path(const std::string& out) const {
     char dir[64];
@@ -346,6 +348,8 @@ inline std::vector<WorkItem> work_items(const SweepSettings& s) {
     if (std::find(s.difficulties.begin(), s.difficulties.end(), d) == s.difficulties.end()) continue;
     for (int sc = 0; sc < s.scenes; ++sc) {
       // Baseline needs an episode of its own only when no push method runs on the scene.
+      // The scene's first item also reruns its step 0 with the push withheld.
+      const std::size_t first = items.size();
       if (baseline && push_methods.empty()) items.push_back({d, sc, "baseline", th.front(), false});
       for (const auto& m : push_methods) {
         if (make_strategy(m).rule() == ThresholdRule::dependent) {
@@ -354,6 +358,7 @@ inline std::vector<WorkItem> work_items(const SweepSettings& s) {
           items.push_back({d, sc, m, th.front(), false});
         }
       }
+      if (items.size() > first) items[first].rerun = true;
     }
   }
   return items;
@@ -377,7 +382,7 @@ struct EpisodeFile {
   double scene_seconds = 0.0;
   double scene_cpu_seconds = 0.0;
   std::size_t estimated = 0, reused = 0;  ///< shape estimates computed / reused (estimate_cache.hpp)
-  /// Baseline episodes only: the same loop rerun for one step with the push withheld (nothing
+  /// The first episode of each scene only: the same loop rerun for one step with the push withheld (nothing
   /// moves) and no estimate cache: its better rate (must be 0) and the largest |CD change| (m).
   double rerun_better_rate = std::numeric_limits<double>::quiet_NaN();
   double rerun_max_cd_change = std::numeric_limits<double>::quiet_NaN();
@@ -685,10 +690,11 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
     isolated_scores(world, world.settings().camera,
                     [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es, iso, iso_sq);
   }
-  f.record = run_episode(ex, world, es, item.method);
-  if (item.method == "baseline") {
-    // Rerun without pushes: one more step with the push withheld, no cache. Every object is
-    // seeded by its track, so the estimates must repeat exactly: better rate 0.
+  // Rerun without pushes (before the episode moves anything): one more step with the push
+  // withheld, no cache. Every object is seeded by its track, so the estimates must repeat
+  // exactly: better rate 0 against the episode's step 0.
+  std::optional<EpisodeRecord> rerun;
+  if (item.rerun) {
     Explorer again = ex;
     again.shape.cache.reset();
     again.scale.cache.reset();
@@ -696,10 +702,13 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
     again.settings.budget.total = 1;
     again.settings.budget.threshold = 0.0f;
     NoPushWorld<clutterest::bullet::BulletWorld> still{world};
-    const EpisodeRecord r2 = run_episode(again, still, es, "rerun");
+    rerun = run_episode(again, still, es, "rerun");
+  }
+  f.record = run_episode(ex, world, es, item.method);
+  if (rerun) {
     std::vector<double> b, a;
     double worst = 0.0;
-    const StepRecord& last = r2.steps.back();
+    const StepRecord& last = rerun->steps.back();
     for (std::size_t k = 0; k < f.record.steps.front().objects.size(); ++k) {
       if (!f.record.evaluated[k]) continue;
       b.push_back(f.record.steps.front().objects[k].cd);

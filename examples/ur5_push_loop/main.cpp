@@ -10,7 +10,7 @@
 //   report.md               the same, readable
 //
 //   ur5_push_loop [--scene easy|normal|hard|challenging|sparse] [--seed 1] [--out out/demo]
-//                 [--estimator learned|prism|passthrough] [--model FILE] [--strategy guided|...]
+//                 [--estimator learned|paper|prism|passthrough] [--model FILE] [--strategy guided|...]
 //                 [--objects DIR] [--threshold 0.15] [--max-pushes 10] [--per-object 2]
 
 // First: FCL and Eigen under the adapter's pragma (see fcl/push_feasibility.hpp).
@@ -61,7 +61,7 @@ struct Options {
   int objects = 0;             // 0 = the scene's count
   std::uint64_t seed = 1;
   std::string out = "out/demo";
-  std::string estimator = "learned";  // learned | prism | passthrough
+  std::string estimator = "learned";  // learned | paper | prism | passthrough
   std::string model = CLUTTEREST_DEFAULT_MODEL;
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
@@ -166,8 +166,8 @@ int run(int argc, char** argv) {
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "learned (the model), prism (analytic prism field) or passthrough (observed points only)")
-      ->check(CLI::IsMember({"learned", "prism", "passthrough"}))->capture_default_str();
+  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement), prism (analytic prism field) or passthrough (observed points only)")
+      ->check(CLI::IsMember({"learned", "paper", "prism", "passthrough"}))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale'")->capture_default_str();
   app.add_option("--strategy", o.strategy, "guided, guided-fig4, random or exposure")
       ->check(CLI::IsMember({"guided", "guided-fig4", "random", "exposure"}))->capture_default_str();
@@ -194,7 +194,7 @@ int run(int argc, char** argv) {
   ex.settings.budget.total = o.max_pushes;
   ex.settings.budget.per_object = o.per_object;
   ex.settings.budget.validate();  // before the scene is built: bad settings fail at once
-  if (o.estimator == "learned")
+  if (o.estimator == "learned" || o.estimator == "paper")
     CLUTTEREST_CHECK(std::filesystem::exists(o.model),
                      "model file '" + o.model + "' not found (train one with train_model, pass --model, "
                      "or use --estimator prism)");
@@ -350,7 +350,7 @@ int run(int argc, char** argv) {
       {"scene", {{"name", o.scene}, {"seed", o.seed}, {"objects", clutter.num_objects}, {"region", clutter.region},
                  {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
                  {"message", scene.message}}},
-      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" ? o.model : ""},
+      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" || o.estimator == "paper" ? o.model : ""},
                     {"strategy", o.strategy}, {"checker", o.checker}, {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
       {"seed", o.seed},

@@ -92,3 +92,37 @@ TEST_CASE("prism-guided estimators reject bad input") {
   CHECK_THROWS_AS(make_prism_shape_estimator().estimate(v.partial, frame, bad, 1), Error);
   CHECK_THROWS_AS(PrismScaleEstimator{}.estimate(Cloud(3, 0), frame, 1), Error);
 }
+
+TEST_CASE("the paper's configuration: Gaussian proposals, lr 0.1, kept when 1 - g < 0.2", "[paper]") {
+  const View v = box_view(4);
+  const ObjectFrame frame = object_frame(v.partial);
+  const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
+  const Vec3 alpha = true_scale_factors(v.mesh, frame, n);
+  const Cloud q = alpha.cwiseInverse().asDiagonal() * n.normalize(transform(frame.to_object(), v.mesh.vertices));
+  BoxImplicit box;
+  box.sdf.center = 0.5f * (q.rowwise().maxCoeff() + q.rowwise().minCoeff());
+  box.sdf.half_extents = 0.5f * (q.rowwise().maxCoeff() - q.rowwise().minCoeff());
+  box.sigma = 0.05f;
+  const auto est = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4});
+  CHECK(est.settings.prism_proposals == 0);
+  CHECK(est.settings.gaussian_proposals == 16384);
+  ScaleEstimate scale;
+  scale.factors = alpha;
+  const ShapeEstimate shape = est.estimate(v.partial, frame, scale, 7);
+  // Accepted proposals only (no observed points added, no fallback): every U below 0.2 ...
+  REQUIRE(shape.points.cols() >= est.settings.min_accepted);
+  CHECK(shape.uncertainty.maxCoeff() < 0.2f);
+  // ... and on the true box.
+  const MeshDistanceGrid grid(v.mesh, 0.05f);
+  double mean = 0.0;
+  for (Eigen::Index i = 0; i < shape.points.cols(); ++i) mean += grid.distance(shape.points.col(i));
+  mean /= static_cast<double>(shape.points.cols());
+  CHECK(mean < 0.003);
+  // The scale estimator's Gaussian start ignores the prism prior: another start, same result type.
+  const auto ps = paper_scale_estimator(PrismSource{});
+  CHECK(ps.settings.gaussian_start);
+  const ScaleEstimate s = ps.estimate(v.partial, frame, 3);
+  CHECK(s.factors.allFinite());
+  CHECK((s.factors.array() >= 0.05f).all());
+  CHECK((s.factors.array() <= 1.6f).all());
+}

@@ -178,3 +178,43 @@ TEST_CASE("explorer: an empty scene stops at once", "[explorer]") {
   CHECK(r.steps.size() == 1);
   CHECK(r.pushes == 0);
 }
+
+namespace {
+// The observed points plus two guesses per object: one 5 cm above its centroid (the camera saw
+// the table or the object's top there, farther away: free space) and one 1 cm under the table
+// (hidden behind what the camera saw).
+struct GuessingShape {
+  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame&, const ScaleEstimate&, std::uint64_t) const {
+    const Vec3 c = partial.rowwise().mean();
+    ShapeEstimate s;
+    s.points.resize(3, partial.cols() + 2);
+    s.points.leftCols(partial.cols()) = partial;
+    s.points.col(partial.cols()) = Vec3(c.x(), c.y(), partial.row(2).maxCoeff() + 0.05f);
+    s.points.col(partial.cols() + 1) = Vec3(c.x(), c.y(), -0.01f);
+    s.uncertainty = Scalars::Constant(partial.cols() + 2, 0.3f);
+    s.uncertainty[partial.cols()] = 0.9f;  // follows its point when carved
+    return s;
+  }
+};
+}  // namespace
+
+TEST_CASE("explorer: completed points in observed free space are carved away before fusion", "[explorer]") {
+  ScriptedWorld w = cluster();
+  const Observation obs = w.observe();
+  InteractiveExplorer<GuessingShape, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush, HeightMapClearance> ex;
+  const std::vector<ObjectEstimate> carved = ex.estimate(obs, 0);
+  ex.settings.carve_free_space = false;
+  const std::vector<ObjectEstimate> kept = ex.estimate(obs, 0);
+  REQUIRE(carved.size() == 3);
+  REQUIRE(kept.size() == 3);
+  for (std::size_t k = 0; k < carved.size(); ++k) {
+    const Eigen::Index n = carved[k].partial.cols();
+    REQUIRE(kept[k].shape.points.cols() == n + 2);
+    // The point above the object is gone with its uncertainty; the observed points and the hidden one stay.
+    REQUIRE(carved[k].shape.points.cols() == n + 1);
+    CHECK(carved[k].shape.points.leftCols(n) == carved[k].partial);
+    CHECK(carved[k].shape.points(2, n) == Approx(-0.01f));
+    CHECK(carved[k].shape.uncertainty.maxCoeff() == Approx(0.3f));
+    CHECK(carved[k].fused.size() == n + 1);
+  }
+}

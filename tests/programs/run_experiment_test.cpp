@@ -234,6 +234,12 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
   REQUIRE(first.items == 1);
   REQUIRE(first.ran == 1);
   REQUIRE(fs::is_regular_file(out / "episodes/easy/scene_000/random.json"));
+  {  // The scene's first episode (here a push method's) carries the rerun without pushes.
+    const json ep = clutterest_app::read_json_file((out / "episodes/easy/scene_000/random.json").string());
+    REQUIRE(ep["rerun_better_rate"].is_number());
+    CHECK(ep["rerun_better_rate"].get<double>() == 0.0);
+    CHECK(ep["rerun_max_cd_change"].get<double>() == 0.0);
+  }
 
   const SweepData d = load_sweep({out.string()});
   REQUIRE(d.warnings.empty());

@@ -24,15 +24,21 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
     impl->prism_scale = std::make_shared<const clutterest::PrismScaleEstimator>();
     impl->prism_shape =
         std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
-  } else if (name == "learned") {
-    CLUTTEREST_CHECK(!model_path.empty(), "estimator 'learned' needs a model file (--model, or models/default.clt)");
+  } else if (name == "learned" || name == "paper") {
+    CLUTTEREST_CHECK(!model_path.empty(), "estimator '" + name + "' needs a model file (--model, or models/default.clt)");
     clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
-    impl->learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
-        clutterest::HyperSource(std::move(m.scale)));
-    impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(
-        clutterest::HyperSource(std::move(m.shape)));
+    clutterest::HyperSource scale(std::move(m.scale)), shape(std::move(m.shape));
+    if (name == "paper") {
+      impl->learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
+          clutterest::paper_scale_estimator(std::move(scale)));
+      impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(
+          clutterest::paper_shape_estimator(std::move(shape)));
+    } else {
+      impl->learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
+      impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(std::move(shape));
+    }
   } else if (name != "passthrough") {
-    throw clutterest::Error("unknown estimator '" + name + "' (expected learned, prism or passthrough)");
+    throw clutterest::Error("unknown estimator '" + name + "' (expected learned, paper, prism or passthrough)");
   }
   e.impl = std::move(impl);
   return e;

@@ -97,6 +97,11 @@ class PrismGuidedScaleEstimator {
     PrismInputSettings input;
     Eigen::Index proposals = 512;
     float log_sigma = 0.15f;  ///< proposals = prism factors * exp(N(0, log_sigma^2)) per axis
+    /// The paper's start instead (paper_scale_estimator): proposals ~ N(gaussian_mean,
+    /// gaussian_sigma^2) per axis, ignoring the prism's extents.
+    bool gaussian_start = false;
+    float gaussian_mean = 0.8f;
+    float gaussian_sigma = 0.3f;
   };
   Source source;
   Settings settings;
@@ -125,10 +130,18 @@ class PrismGuidedScaleEstimator {
     const Vec3 prior = prism_scale_factors(np);
     Cloud x(3, settings.proposals);
     Rng rng(derive_seed(seed, 2));
-    x.col(0) = prior;
-    for (Eigen::Index i = 1; i < x.cols(); ++i)
-      for (int k = 0; k < 3; ++k)
-        x(k, i) = prior[k] * static_cast<float>(std::exp(rng.normal(0.0, settings.log_sigma)));
+    if (settings.gaussian_start) {  // Eq. (3): alpha_i ~ Gaussian
+      CLUTTEREST_CHECK(settings.gaussian_sigma >= 0.0f && std::isfinite(settings.gaussian_mean),
+                       "PrismGuidedScaleEstimator: gaussian_sigma must be >= 0 and gaussian_mean finite");
+      for (Eigen::Index i = 0; i < x.cols(); ++i)
+        for (int k = 0; k < 3; ++k)
+          x(k, i) = static_cast<float>(rng.normal(settings.gaussian_mean, settings.gaussian_sigma));
+    } else {
+      x.col(0) = prior;
+      for (Eigen::Index i = 1; i < x.cols(); ++i)
+        for (int k = 0; k < 3; ++k)
+          x(k, i) = prior[k] * static_cast<float>(std::exp(rng.normal(0.0, settings.log_sigma)));
+    }
     const RefineResult r = refiner.refine_from(f, std::move(x));
     Eigen::Index best = 0;  // Eq. (6)
     for (Eigen::Index i = 1; i < r.confidence.size(); ++i)
@@ -254,6 +267,29 @@ inline PrismShapeEstimator make_prism_shape_estimator() {
   e.settings.input_all_points = true;
   e.settings.keep_fraction = 0.0f;
   e.refiner.optimizer.settings.lr = 0.005f;
+  return e;
+}
+
+/// The paper's configuration of the same networks (its Sec. III): scale proposals ~ N(0.8, 0.3^2)
+/// per axis (no prism start; the refiner box [0.05, 1.6] as above), shape proposals
+/// N(0, 0.3^2) in the un-scaled frame, Adam lr 0.1 for 20 iterations, a proposal kept when
+/// 1 - g < 0.2, no observed points added. Where it departs from the paper: when fewer than
+/// min_accepted proposals pass, the prism is returned (marked U = 0.5) rather than nothing.
+template <ImplicitSource Source>
+PrismGuidedScaleEstimator<Source> paper_scale_estimator(Source s) {
+  PrismGuidedScaleEstimator<Source> e(std::move(s));
+  e.settings.gaussian_start = true;
+  return e;
+}
+template <ImplicitSource Source>
+PrismGuidedShapeEstimator<Source> paper_shape_estimator(Source s) {
+  PrismGuidedShapeEstimator<Source> e(std::move(s));
+  e.settings.prism_proposals = 0;
+  e.settings.gaussian_proposals = 16384;
+  e.settings.keep_fraction = 0.0f;
+  e.settings.max_uncertainty = 0.2f;
+  e.settings.include_visible = false;
+  e.refiner.optimizer.settings.lr = 0.1f;
   return e;
 }
 

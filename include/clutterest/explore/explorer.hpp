@@ -25,6 +25,7 @@
 #include "clutterest/explore/world.hpp"
 #include "clutterest/interaction/feasibility.hpp"
 #include "clutterest/interaction/strategy.hpp"
+#include "clutterest/sensing/free_space.hpp"
 #include "clutterest/uncertainty/fusion.hpp"
 #include "clutterest/uncertainty/map.hpp"
 
@@ -114,6 +115,27 @@ inline std::vector<int> match_objects(const HeightMap& prev_map,
   return match;
 }
 
+/// The free-space rule (sensing/free_space.hpp): removes the completed points that the
+/// observation shows to be empty (the camera saw a surface beyond them), with their U_shape.
+/// Returns the number removed. An estimate that would lose every point is left as it is.
+inline Eigen::Index carve_free_space(ShapeEstimate& shape, const Observation& obs, const FreeSpaceSettings& settings) {
+  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(),
+                   "carve_free_space: need one uncertainty per point");
+  if (shape.points.cols() == 0) return 0;
+  const std::vector<Eigen::Index> keep = outside_free_space(shape.points, obs.depth, obs.camera, settings);
+  const Eigen::Index removed = shape.points.cols() - static_cast<Eigen::Index>(keep.size());
+  if (removed == 0 || keep.empty()) return 0;
+  Cloud p(3, static_cast<Eigen::Index>(keep.size()));
+  Scalars u(static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t j = 0; j < keep.size(); ++j) {
+    p.col(static_cast<Eigen::Index>(j)) = shape.points.col(keep[j]);
+    u[static_cast<Eigen::Index>(j)] = shape.uncertainty[keep[j]];
+  }
+  shape.points = std::move(p);
+  shape.uncertainty = std::move(u);
+  return removed;
+}
+
 /// The default per-step callback of InteractiveExplorer::run: does nothing.
 struct NoStepCallback {
   void operator()(const ExplorationStep&) const {}
@@ -131,6 +153,9 @@ struct InteractiveExplorer {
     float match_iou = 0.3f;          ///< see match_objects
     float match_distance = 0.2f;     ///< metres
     bool keep_maps = true;           ///< keep every step's map images in the record
+    /// Remove completed points in observed free space before fusion (carve_free_space).
+    bool carve_free_space = true;
+    FreeSpaceSettings free_space;
   };
 
   ShapeEst shape;
@@ -177,15 +202,18 @@ struct InteractiveExplorer {
     return out;
   }
 
-  /// Steps 2-4 on segmented objects: scale, shape, fusion. Object i is seeded with
-  /// derive_seed(seed, keys[i]); the result does not depend on the thread count.
-  void complete(std::vector<ObjectEstimate>& objects, const std::vector<std::uint64_t>& keys) const {
+  /// Steps 2-4 on segmented objects of `obs`: scale, shape, the free-space rule, fusion. Object
+  /// i is seeded with derive_seed(seed, keys[i]); the result does not depend on the thread count.
+  void complete(std::vector<ObjectEstimate>& objects, const std::vector<std::uint64_t>& keys,
+                const Observation& obs) const {
     CLUTTEREST_CHECK(keys.size() == objects.size(), "explorer: need one seed key per object");
+    settings.free_space.validate();
     parallel_for(objects.size(), settings.threads, [&](std::size_t i) {
       ObjectEstimate& e = objects[i];
       const std::uint64_t s = derive_seed(settings.seed, keys[i]);
       e.scale = scale.estimate(e.partial, e.frame, derive_seed(s, 0));
       e.shape = shape.estimate(e.partial, e.frame, e.scale, derive_seed(s, 1));
+      if (settings.carve_free_space) carve_free_space(e.shape, obs, settings.free_space);
       e.fused = fusion.fuse(e.shape, e.scale);
     });
   }
@@ -196,7 +224,7 @@ struct InteractiveExplorer {
     std::vector<ObjectEstimate> out = segment(obs);
     std::vector<std::uint64_t> keys(out.size());
     for (std::size_t i = 0; i < out.size(); ++i) keys[i] = static_cast<std::uint64_t>(step) * 1000u + i;
-    complete(out, keys);
+    complete(out, keys, obs);
     return out;
   }
 
@@ -289,7 +317,7 @@ struct InteractiveExplorer {
         rec.push_counts[i] = track_pushes[static_cast<std::size_t>(rec.tracks.back())];
       }
       std::vector<std::uint64_t> keys(rec.tracks.begin(), rec.tracks.end());
-      complete(rec.estimates, keys);
+      complete(rec.estimates, keys, obs);
       rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights);
       rec.object_uncertainty = rec.uncertainty.object_means();
 

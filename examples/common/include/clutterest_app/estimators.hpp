@@ -3,6 +3,8 @@
 // compile-time policies (AnyScale, AnyShape):
 //   learned      the prism-guided hyper-networks of a model file (models/default.clt; the
 //                shipped default of every program, docs/results.md)
+//   paper        the same networks with the paper's refinement (Gaussian proposals, Adam lr 0.1,
+//                20 iterations, keep 1 - g < 0.2; prism_guided.hpp, paper_shape_estimator)
 //   prism        the classical estimator: the analytic prism field (no network)
 //   passthrough  the observed points only (no completion), for debugging
 // With a cache (estimate_cache.hpp) an object whose partial cloud did not change keeps its
@@ -23,7 +25,7 @@ struct Estimators {
   std::string name = "prism";
   std::shared_ptr<const Impl> impl;
 
-  /// `name` is learned, prism or passthrough; `model_path` is needed for learned.
+  /// `name` is learned, paper, prism or passthrough; `model_path` is needed for learned and paper.
   static Estimators make(const std::string& name, const std::string& model_path);
 };
 
