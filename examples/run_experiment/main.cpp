@@ -1,9 +1,9 @@
-// run_experiment: the seed's evaluation (Sec. IV, Tables I-II, Fig. 7 and 9) in the Bullet world.
+// run_experiment: the paper's evaluation (Sec. IV, Tables I-II, Fig. 7 and 9) in the Bullet world.
 // Random clutter at easy / normal / hard (10 / 15 / 20 objects) and challenging scenes (20 objects
 // over a narrow drop region); Baseline (no push), RandomPush, UncertaintyGuidedPush and
 // ExposurePush, each at every stop-rule threshold, on the same scenes and seeds.
 //
-//   run_experiment [--scenes 10] [--difficulty easy,normal,hard,challenging]
+//   run_experiment [--scenes 20] [--difficulty easy,normal,hard,challenging]
 //                  [--methods baseline,random,guided,exposure[,guided-memory,exposure-memory,memory-guided]] [--thresholds 0.15,0.2,0.25]
 //                  [--seed 1] [--threads 2] [--objects DIR] [--out DIR]
 //                  [--estimator learned|paper|prism] [--model FILE] [--shard i/n]
