@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <utility>
+
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/mesh_distance.hpp"
 #include "clutterest/geometry/sampling.hpp"
@@ -19,6 +21,19 @@ View box_view(std::uint64_t seed, int neighbors = 0) {
   s.min_neighbors = s.max_neighbors = neighbors;
   const int box = static_cast<int>(&find_object(objects, "potted_meat_can") - objects.data());
   return sample_view(objects, s, seed, box);
+}
+
+// The true box of view `v` in the estimator's un-scaled frame as an analytic field of width
+// `sigma`, and the true scale factors.
+std::pair<BoxImplicit, Vec3> exact_box_field(const View& v, const ObjectFrame& frame, float sigma) {
+  const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
+  const Vec3 alpha = true_scale_factors(v.mesh, frame, n);
+  const Cloud q = alpha.cwiseInverse().asDiagonal() * n.normalize(transform(frame.to_object(), v.mesh.vertices));
+  BoxImplicit box;
+  box.sdf.center = 0.5f * (q.rowwise().maxCoeff() + q.rowwise().minCoeff());
+  box.sdf.half_extents = 0.5f * (q.rowwise().maxCoeff() - q.rowwise().minCoeff());
+  box.sigma = sigma;
+  return {box, alpha};
 }
 
 }  // namespace
@@ -48,14 +63,7 @@ TEST_CASE("prism estimators complete a box seen from above") {
 TEST_CASE("prism-guided refinement moves prism proposals onto an exact field") {
   const View v = box_view(4);
   const ObjectFrame frame = object_frame(v.partial);
-  const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
-  const Vec3 alpha = true_scale_factors(v.mesh, frame, n);
-  // The true box in the estimator's un-scaled frame, as an analytic field.
-  const Cloud q = alpha.cwiseInverse().asDiagonal() * n.normalize(transform(frame.to_object(), v.mesh.vertices));
-  BoxImplicit box;
-  box.sdf.center = 0.5f * (q.rowwise().maxCoeff() + q.rowwise().minCoeff());
-  box.sdf.half_extents = 0.5f * (q.rowwise().maxCoeff() - q.rowwise().minCoeff());
-  box.sigma = 0.02f;
+  const auto [box, alpha] = exact_box_field(v, frame, 0.02f);
   PrismGuidedShapeEstimator<FixedSource<BoxImplicit>> est{FixedSource<BoxImplicit>{box, 4}};
   est.refiner.optimizer.settings.lr = 0.005f;
   ScaleEstimate scale;
@@ -96,13 +104,7 @@ TEST_CASE("prism-guided estimators reject bad input") {
 TEST_CASE("the paper's configuration: Gaussian proposals, lr 0.1, kept when 1 - g < 0.2", "[paper]") {
   const View v = box_view(4);
   const ObjectFrame frame = object_frame(v.partial);
-  const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
-  const Vec3 alpha = true_scale_factors(v.mesh, frame, n);
-  const Cloud q = alpha.cwiseInverse().asDiagonal() * n.normalize(transform(frame.to_object(), v.mesh.vertices));
-  BoxImplicit box;
-  box.sdf.center = 0.5f * (q.rowwise().maxCoeff() + q.rowwise().minCoeff());
-  box.sdf.half_extents = 0.5f * (q.rowwise().maxCoeff() - q.rowwise().minCoeff());
-  box.sigma = 0.05f;
+  const auto [box, alpha] = exact_box_field(v, frame, 0.05f);
   const auto est = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4});
   CHECK(est.settings.prism_proposals == 0);
   CHECK(est.settings.gaussian_proposals == 16384);
