@@ -1,0 +1,86 @@
+// The whole perception step on a hard bin scene (20 objects): from the depth image and masks to
+// the estimates (scale and shape, the free-space rule, Eq. (7) fusion), the height and
+// uncertainty maps and the chosen, checked push. One and two estimation threads. Counters: the
+// seconds per step of each stage (segment, estimate, maps, choose) and their shares.
+//
+//   bench_perception_bullet [--benchmark_filter=perception_step_20]
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "clutterest/explore/explorer.hpp"
+#include "clutterest/interaction/feasibility.hpp"
+#include "clutterest/interaction/uncertainty_guided.hpp"
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest/uncertainty/fusion.hpp"
+#include "clutterest_app/build_paths.hpp"
+#include "clutterest_app/estimators.hpp"
+#include "clutterest_bullet/bullet_world.hpp"
+
+using namespace clutterest;
+
+namespace {
+
+using Explorer = InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, RadialExpFusion,
+                                     UncertaintyGuidedPush, HeightMapClearance>;
+
+// The demo's scene: hard (20 objects in the 0.35 m bin), seed 1, first view.
+const Observation& hard_scene() {
+  static const Observation obs = [] {
+    bullet::BulletWorld world;
+    world.generate(ycb_catalogue(), bullet::ClutterSettings::hard(), 1);
+    return world.observe();
+  }();
+  return obs;
+}
+
+const clutterest_app::Estimators& learned() {
+  static const clutterest_app::Estimators e =
+      clutterest_app::Estimators::make("learned", CLUTTEREST_DEFAULT_MODEL);
+  return e;
+}
+
+void perception_step_20(benchmark::State& state) {
+  const Observation& obs = hard_scene();
+  Explorer ex;
+  ex.shape.est = ex.scale.est = &learned();
+  ex.settings.threads = static_cast<int>(state.range(0));
+  using clock = std::chrono::steady_clock;
+  double t_segment = 0, t_estimate = 0, t_maps = 0, t_choose = 0;
+  std::size_t objects = 0;
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    ExplorationStep rec;
+    rec.estimates = ex.segment(obs);
+    const auto t1 = clock::now();
+    std::vector<std::uint64_t> keys(rec.estimates.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) keys[i] = i;
+    ex.complete(rec.estimates, keys, obs);
+    const auto t2 = clock::now();
+    ex.map_step(obs, rec);
+    const auto t3 = clock::now();
+    ex.choose(rec, 0);
+    const auto t4 = clock::now();
+    benchmark::DoNotOptimize(rec.push);
+    objects = rec.estimates.size();
+    t_segment += std::chrono::duration<double>(t1 - t0).count();
+    t_estimate += std::chrono::duration<double>(t2 - t1).count();
+    t_maps += std::chrono::duration<double>(t3 - t2).count();
+    t_choose += std::chrono::duration<double>(t4 - t3).count();
+  }
+  const double n = static_cast<double>(state.iterations());
+  const double total = t_segment + t_estimate + t_maps + t_choose;
+  state.counters["objects"] = static_cast<double>(objects);
+  state.counters["segment_s"] = t_segment / n;
+  state.counters["estimate_s"] = t_estimate / n;
+  state.counters["maps_s"] = t_maps / n;
+  state.counters["choose_s"] = t_choose / n;
+  state.counters["estimate_share"] = t_estimate / total;
+  state.counters["maps_share"] = t_maps / total;
+}
+BENCHMARK(perception_step_20)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
