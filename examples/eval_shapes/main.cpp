@@ -27,6 +27,7 @@
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/train/model_io.hpp"
+#include "clutterest/train/examples.hpp"
 #include "clutterest/train/views.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/default_model.hpp"

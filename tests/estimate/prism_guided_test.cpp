@@ -9,6 +9,7 @@
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/implicit/analytic.hpp"
 #include "clutterest/objects/catalogue.hpp"
+#include "clutterest/train/examples.hpp"
 #include "clutterest/train/views.hpp"
 
 using namespace clutterest;

@@ -1,14 +1,21 @@
 #pragma once
 // Shared by ScaleEstimator and ShapeEstimator: partial cloud (world) -> object frame ->
-// normalised units (nn/normalization.hpp), and the per-point network input built from it.
+// normalised units (nn/normalization.hpp), and the per-point network input built from it; the
+// prism-guided estimators' input (the prism of the partial cloud with its visible-top channel),
+// which the trainer builds its examples from too.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "clutterest/core/error.hpp"
+#include "clutterest/core/random.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/geometry/object_frame.hpp"
+#include "clutterest/geometry/prism.hpp"
 #include "clutterest/implicit/implicit.hpp"
 #include "clutterest/nn/layers.hpp"
 #include "clutterest/nn/normalization.hpp"
@@ -68,6 +75,79 @@ inline nn::Matrix network_input(const Cloud& points, int channels) {
   nn::Matrix in(channels, points.cols());
   in.topRows(3) = points;
   if (channels == 4) in.row(3).setOnes();
+  return in;
+}
+
+/// The network input of the prism-guided estimators, in some frame.
+struct PrismInputSettings {
+  CloudPrismSettings prism;        ///< prism construction from the partial cloud
+  int top_points = 192;            ///< points drawn from the visible top
+  int inferred_points = 192;       ///< points drawn from the walls and the bottom
+  nn::NormalizationSettings normalization;
+};
+
+/// Prism points of a partial cloud in the normalised frame, with their visible flags.
+struct NormalizedPrism {
+  NormalizedObject object;  ///< the partial in the object frame / normalised (network_input.hpp)
+  Cloud points;             ///< prism points, normalised units
+  std::vector<std::uint8_t> visible;  ///< 1 = visible top, 0 = wall or bottom
+};
+
+inline NormalizedPrism normalized_prism(const Cloud& partial_world, const ObjectFrame& frame,
+                                        const PrismInputSettings& s) {
+  NormalizedPrism out;
+  out.object = normalize_object(partial_world, frame, s.normalization);
+  const PrismSurface prism = extruded_prism(partial_world, s.prism);
+  out.points = out.object.normalization.normalize(transform(frame.to_object(), prism.points));
+  out.visible.resize(prism.parts.size());
+  for (std::size_t i = 0; i < prism.parts.size(); ++i) out.visible[i] = prism.parts[i] == PrismPart::top;
+  return out;
+}
+
+/// A fixed-size draw of prism points: `top` from the visible ones and `inferred` from the
+/// others (with replacement when there are fewer; all from the other group when one is empty).
+/// Returns indices into the prism.
+inline std::vector<Eigen::Index> draw_prism_points(const std::vector<std::uint8_t>& visible, int top,
+                                                   int inferred, std::uint64_t seed) {
+  std::vector<Eigen::Index> vis, inf;
+  for (std::size_t i = 0; i < visible.size(); ++i)
+    (visible[i] ? vis : inf).push_back(static_cast<Eigen::Index>(i));
+  CLUTTEREST_CHECK(!vis.empty() || !inf.empty(), "draw_prism_points: empty prism");
+  if (vis.empty()) vis.swap(inf);  // no visible points: draw everything from the others
+  if (inf.empty()) {
+    top += inferred;
+    inferred = 0;
+  }
+  Rng rng(seed);
+  std::vector<Eigen::Index> out;
+  out.reserve(static_cast<std::size_t>(top + inferred));
+  auto draw = [&](const std::vector<Eigen::Index>& from, int n) {
+    if (static_cast<int>(from.size()) <= n) {  // all of them, then random repeats
+      out.insert(out.end(), from.begin(), from.end());
+      for (int k = static_cast<int>(from.size()); k < n; ++k) out.push_back(from[rng.below(from.size())]);
+      return;
+    }
+    // Partial Fisher-Yates: n distinct.
+    std::vector<Eigen::Index> pool = from;
+    for (int k = 0; k < n; ++k) {
+      const std::size_t j = static_cast<std::size_t>(k) + rng.below(pool.size() - static_cast<std::size_t>(k));
+      std::swap(pool[static_cast<std::size_t>(k)], pool[j]);
+      out.push_back(pool[static_cast<std::size_t>(k)]);
+    }
+  };
+  draw(vis, top);
+  if (inferred > 0) draw(inf, inferred);
+  return out;
+}
+
+/// 4 x n network input: xyz (already in the network's frame) and the visible flag.
+inline nn::Matrix prism_network_input(const Cloud& points, const std::vector<std::uint8_t>& visible,
+                                      const std::vector<Eigen::Index>& pick) {
+  nn::Matrix in(4, static_cast<Eigen::Index>(pick.size()));
+  for (std::size_t k = 0; k < pick.size(); ++k) {
+    in.col(static_cast<Eigen::Index>(k)).head<3>() = points.col(pick[k]);
+    in(3, static_cast<Eigen::Index>(k)) = visible[static_cast<std::size_t>(pick[k])] ? 1.0f : 0.0f;
+  }
   return in;
 }
 

@@ -4,7 +4,7 @@
 // height) instead of rediscovering it (DESIGN.md section 7).
 //   input     the prism points of the partial cloud (normalised; un-scaled for shape) with a
 //             4th channel, 1 on the visible top and 0 on the inferred walls and bottom
-//             (train/examples.hpp builds exactly this for training);
+//             (estimate/network_input.hpp; the trainer builds exactly this);
 //   scale     proposals start at the prism's extents (log-normal spread), are refined on the
 //             scale field g(alpha) (Eq. 3-5); best proposal and U_scale = 1 - g (Eq. 4, 6);
 //   shape     proposals start on the prism surface (plus optional Gaussian ones), are refined on
@@ -31,7 +31,6 @@
 #include "clutterest/refine/optimizers.hpp"
 #include "clutterest/refine/proposal_refiner.hpp"
 #include "clutterest/refine/sampler.hpp"
-#include "clutterest/train/examples.hpp"
 
 namespace clutterest {
 

@@ -8,15 +8,9 @@
 #include "clutterest/core/image.hpp"
 #include "clutterest/interaction/push.hpp"
 #include "clutterest/sensing/camera.hpp"
+#include "clutterest/sensing/observation.hpp"
 
 namespace clutterest {
-
-struct Observation {
-  DepthImage depth;     ///< metres along the optical axis, 0 = no return
-  InstanceMask mask;    ///< 0 = background, 1..N = objects (ids need not be stable across frames)
-  ColorImage color;     ///< may be empty
-  Camera camera;
-};
 
 enum class PushStatus {
   executed,     ///< the arm performed the push

@@ -22,7 +22,7 @@
 #include "clutterest/core/image.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/estimate/estimate.hpp"
-#include "clutterest/explore/world.hpp"
+#include "clutterest/sensing/observation.hpp"
 #include "clutterest/sensing/camera.hpp"
 
 namespace clutterest {
