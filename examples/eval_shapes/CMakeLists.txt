@@ -1,2 +1,2 @@
-add_executable(eval_shapes main.cpp)
-target_link_libraries(eval_shapes PRIVATE clutterest_app clutterest_dev)
+add_executable(eval_shapes main.cpp occluded.cpp)
+target_link_libraries(eval_shapes PRIVATE clutterest_bullet clutterest_app clutterest_dev)

@@ -34,9 +34,12 @@
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/cli.hpp"
+#include "markdown.hpp"
+#include "occluded.hpp"
 
 using namespace clutterest;
 using clutterest_app::json;
+using eval_shapes::write_markdown_section;
 
 namespace {
 
@@ -55,29 +58,6 @@ std::string mm(double metres) {
   return b;
 }
 
-// Replaces the text between the markers in `path` (appends the block when absent).
-void write_markdown_section(const std::string& path, const std::string& body) {
-  const std::string begin = "<!-- eval_shapes:begin -->", end = "<!-- eval_shapes:end -->";
-  std::string text;
-  {
-    std::ifstream f(path);
-    if (f) {
-      std::stringstream ss;
-      ss << f.rdbuf();
-      text = ss.str();
-    }
-  }
-  const std::string block = begin + "\n" + body + end;
-  const auto a = text.find(begin), b = text.find(end);
-  if (a != std::string::npos && b != std::string::npos && b > a) {
-    text = text.substr(0, a) + block + text.substr(b + end.size());
-  } else {
-    if (text.empty()) text = "# Results\n\n";
-    text += "\n" + block + "\n";
-  }
-  clutterest_app::write_text_atomic(path, text);
-}
-
 }  // namespace
 
 namespace {
@@ -88,7 +68,7 @@ int run(int argc, char** argv) {
   int threads = 2, truth_points = 4096;
   CLI::App app{"Held-out evaluation of shape completion on partial top-down views"};
   app.add_option("--views", views, "number of held-out views");
-  app.add_option("--seed", seed, "seed of the held-out views (training uses --seed 1 streams)");
+  CLI::Option* seed_opt = app.add_option("--seed", seed, "seed of the held-out views (training uses --seed 1 streams)");
   app.add_option("--model", model_path, "model file (default: the shipped models/default.clt)");
   app.add_option("--objects", objects_dir, "directory of .obj objects instead of the catalogue");
   app.add_option("--json", json_path, "write the results as JSON");
@@ -106,7 +86,29 @@ int run(int argc, char** argv) {
   app.add_option("--gaussian", gaussian, "override: Gaussian proposals");
   bool include_visible = false;
   app.add_flag("--include-visible", include_visible, "override: add the observed points to ours");
+  bool occluded = false;
+  eval_shapes::OccludedOptions occ;
+  app.add_flag("--occluded", occluded, "evaluate on Bullet bin scenes by visible fraction instead (occluded.hpp)");
+  app.add_option("--scenes", occ.scenes, "--occluded: number of scenes")->capture_default_str();
+  app.add_option("--difficulty", occ.difficulty, "--occluded: bin difficulty")
+      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging"}))->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
+  if (occluded) {
+    try {
+      if (model_path.empty()) model_path = clutterest_app::find_default_model(argv[0]);
+      occ.model_path = model_path;
+      occ.objects_dir = objects_dir;
+      occ.json_path = json_path;
+      occ.markdown_path = markdown_path;
+      occ.threads = threads;
+      occ.truth_points = truth_points;
+      if (seed_opt->count() > 0) occ.seed = seed;
+      return eval_shapes::run_occluded(occ);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "eval_shapes: %s\n", e.what());
+      return 1;
+    }
+  }
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   try {
     CLUTTEREST_CHECK(views > 0, "--views must be positive");

@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
     CLI::Option* est_opt =
         app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement) or prism (classical)")->capture_default_str();
     app.add_option("--model", s.model, "model file for --estimator learned (default: models/default.clt)");
+    bool no_hidden = false;
+    app.add_flag("--no-hidden-extent", no_hidden, "do not extend shapes under their occluders (docs/uncertainty.md)");
     app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")->capture_default_str();
     app.add_option("--shard", shard, "run shard i of n (0-based), e.g. 0/4; join with `merge`");
     app.add_option("--total", s.total, "total push budget per scene")->capture_default_str();
@@ -104,6 +106,7 @@ int main(int argc, char** argv) {
     const bool estimator_given = est_opt->count() > 0;
     s.progress = !no_progress;
     s.reuse_estimates = !no_reuse;
+    s.hidden_extent = !no_hidden;
     if (!shard.empty()) parse_shard(shard, s);
 
     if (merge->parsed()) {

@@ -35,6 +35,7 @@
 #include <nlohmann/json.hpp>
 
 #include "clutterest/eval/occlusion.hpp"
+#include "clutterest/eval/rank_statistics.hpp"
 #include "clutterest/eval/scoring.hpp"
 #include "clutterest/eval/statistics.hpp"
 #include "clutterest_app/atomic_file.hpp"
@@ -357,6 +358,65 @@ inline json rows_json(const SweepData& d, const std::vector<Row>& rows, int tota
   return a;
 }
 
+/// How well the step-0 uncertainty predicts error and occlusion (docs/uncertainty.md), per
+/// difficulty over the objects estimated at step 0 of every scene's baseline episode (the first
+/// method's when there is no baseline): Spearman's rho of the object's mean uncertainty against
+/// its CD, the AUROC of the uncertainty for "visible fraction < 0.5", and the median uncertainty
+/// of the objects at least 0.9 visible.
+struct UncertaintyDiagnostics {
+  std::size_t objects = 0, occluded = 0, visible = 0;
+  double spearman_cd = std::nan(""), auroc_occluded = std::nan(""), median_visible = std::nan("");
+};
+
+inline UncertaintyDiagnostics uncertainty_diagnostics(const SweepData& d, const std::string& column) {
+  std::vector<double> u, cd, u_visible;
+  std::vector<bool> occluded;
+  UncertaintyDiagnostics out;
+  for (const auto& diff : pooled_of(column)) {
+    if (!d.episodes.count(diff)) continue;
+    for (const auto& [scene, eps] : d.episodes.at(diff)) {
+      const EpisodeFile* f = nullptr;
+      for (const auto& [name, e] : eps)
+        if (!f || e.record.method == "baseline") f = &e;
+      if (!f || f->record.steps.empty()) continue;
+      for (const ObjectStep& o : f->record.steps.front().objects) {
+        if (!o.visible || !std::isfinite(o.uncertainty) || !std::isfinite(o.cd) || !std::isfinite(o.visible_fraction))
+          continue;
+        u.push_back(o.uncertainty);
+        cd.push_back(o.cd);
+        occluded.push_back(o.visible_fraction < 0.5);
+        if (o.visible_fraction >= 0.9) u_visible.push_back(o.uncertainty);
+      }
+    }
+  }
+  out.objects = u.size();
+  out.occluded = static_cast<std::size_t>(std::count(occluded.begin(), occluded.end(), true));
+  out.visible = u_visible.size();
+  if (u.empty()) return out;
+  out.spearman_cd = clutterest::spearman(u, cd);
+  out.auroc_occluded = clutterest::auroc(u, occluded);
+  out.median_visible = clutterest::median(u_visible);
+  return out;
+}
+
+/// uncertainty.json: the diagnostics per difficulty (and pooled).
+inline json uncertainty_json(const SweepData& d) {
+  json j = json::object();
+  std::vector<std::string> cols = difficulties_in(d);
+  cols.push_back("pooled");
+  for (const auto& c : cols) {
+    const UncertaintyDiagnostics u = uncertainty_diagnostics(d, c);
+    if (u.objects == 0) continue;
+    j[c] = {{"objects", u.objects},
+            {"occluded", u.occluded},
+            {"visible", u.visible},
+            {"spearman_cd", number_or_null(u.spearman_cd)},
+            {"auroc_occluded", number_or_null(u.auroc_occluded)},
+            {"median_visible", number_or_null(u.median_visible)}};
+  }
+  return j;
+}
+
 // ---- formatting helpers ----
 
 inline std::string fmt(double x, int prec) {
@@ -411,11 +471,12 @@ inline std::string scenes_csv(const SweepData& d, const std::vector<std::string>
   return o.str();
 }
 
-/// One row per evaluated object and step up to the stop step: state, visible fraction, CD.
+/// One row per evaluated object and step up to the stop step: state, visible fraction, CD, and
+/// its estimate's mean uncertainty (nan when it had none).
 inline std::string objects_csv(const SweepData& d, const std::vector<std::string>& methods, int total) {
   std::ostringstream o;
   o << std::setprecision(9);
-  o << "difficulty,scene,method,threshold,object,name,category,step,state,visible_fraction,cd,cd_sq,off_table\n";
+  o << "difficulty,scene,method,threshold,object,name,category,step,state,visible_fraction,cd,cd_sq,off_table,uncertainty\n";
   for (const auto& diff : difficulties_in(d)) {
     for (const auto& [scene, eps] : d.episodes.at(diff)) {
       for (const auto& m : methods) {
@@ -430,7 +491,8 @@ inline std::string objects_csv(const SweepData& d, const std::vector<std::string
               const ObjectStep& ob = st.objects[k];
               o << diff << ',' << scene << ',' << m << ',' << t << ',' << k << ',' << rec->names[k] << ','
                 << rec->categories[k] << ',' << j << ',' << clutterest::to_string(ob.state) << ','
-                << ob.visible_fraction << ',' << ob.cd << ',' << ob.cd_sq << ',' << (ob.off_table ? 1 : 0) << '\n';
+                << ob.visible_fraction << ',' << ob.cd << ',' << ob.cd_sq << ',' << (ob.off_table ? 1 : 0) << ','
+                << ob.uncertainty << '\n';
             }
           }
         }
@@ -628,6 +690,20 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
         o << "| " << c << " | " << thr(t) << " | " << cell(c, "guided", "baseline", t) << " | "
           << cell(c, "guided", "random", t) << " | " << cell(c, "exposure", "random", t) << " | "
           << cell(c, "random", "baseline", t) << " |\n";
+  }
+  o << '\n';
+  o << "### Uncertainty at step 0: Spearman's rho against CD, AUROC for \"visible < 0.5\", median of objects >= 0.9 "
+       "visible\n\n| Scenes | Objects | < 0.5 visible | >= 0.9 visible | rho (U, CD) | AUROC | median U |\n"
+       "|---|---:|---:|---:|---:|---:|---:|\n";
+  {
+    std::vector<std::string> cols = diffs;
+    cols.push_back("pooled");
+    for (const auto& c : cols) {
+      const UncertaintyDiagnostics u = uncertainty_diagnostics(d, c);
+      if (u.objects == 0) continue;
+      o << "| " << c << " | " << u.objects << " | " << u.occluded << " | " << u.visible << " | " << fmt(u.spearman_cd, 2)
+        << " | " << fmt(u.auroc_occluded, 2) << " | " << fmt(u.median_visible, 2) << " |\n";
+    }
   }
   o << '\n';
   // Memory across pushes (docs/memory.md): each memory method against its memoryless twin.
@@ -883,6 +959,7 @@ inline Report write_report(const std::string& out, const SweepData& d, const std
   rep.warnings = d.warnings;
   fs::create_directories(out);
   clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(), rows_json(d, rep.rows, total).dump(2) + "\n");
+  clutterest_app::write_text_atomic((fs::path(out) / "uncertainty.json").string(), uncertainty_json(d).dump(2) + "\n");
   clutterest_app::write_text_atomic((fs::path(out) / "scenes.csv").string(), scenes_csv(d, methods, total));
   clutterest_app::write_text_atomic((fs::path(out) / "objects.csv").string(), objects_csv(d, methods, total));
   clutterest_app::write_text_atomic((fs::path(out) / "tradeoff.csv").string(), tradeoff_csv(curve));

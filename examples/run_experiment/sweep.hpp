@@ -216,6 +216,7 @@ struct SweepSettings {
   int shard_index = 0, shard_count = 1;
   Eigen::Index truth_points = 16384;
   bool reuse_estimates = true;     ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
+  bool hidden_extent = true;       ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
   float dead_radius = 0.15f;       ///< the arm's unreachable disk under its base (AnyChecker), metres
   float memory_voxel = 0.001f;     ///< accumulation voxel of the -memory methods, metres
   bool isolated = true;            ///< also score every object estimated alone (the separation bound)
@@ -289,6 +290,7 @@ inline json run_config(const SweepSettings& s) {
   j["isolated"] = s.isolated;
   j["memory_voxel"] = s.memory_voxel;
   j["random_candidates"] = 64;
+  j["hidden_extent"] = s.hidden_extent;
   std::vector<std::string> objs;
   if (!s.objects_dir.empty()) {
     for (const auto& e : fs::directory_iterator(s.objects_dir)) objs.push_back(e.path().filename().string());
@@ -676,6 +678,7 @@ inline EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const 
   ex.settings.threads = 1;
   ex.settings.seed = clutterest::derive_seed(f.scene_seed, 1);  // the same for every method
   ex.settings.keep_maps = false;
+  ex.settings.extend_hidden = s.hidden_extent;
   EpisodeSettings es;
   es.truth_points = s.truth_points;
   es.truth_seed = clutterest::derive_seed(f.scene_seed, 2);

@@ -4,6 +4,9 @@
 
 #include <concepts>
 #include <cstdint>
+#include <string>
+
+#include "clutterest/core/error.hpp"
 
 #include "clutterest/core/types.hpp"
 #include "clutterest/geometry/object_frame.hpp"
@@ -30,7 +33,22 @@ struct ObjectEstimate {
   ScaleEstimate scale;
   ShapeEstimate shape;
   Scalars fused;         ///< per-point fused uncertainty (Eq. 7), same size as shape.points
+  /// Where the object may continue out of sight without being part of the estimate (the hidden
+  /// extent under its occluders, explore/explorer.hpp): the maps project these points with the
+  /// shape, scoring does not see them. Empty when the extent joined the shape or there is none.
+  Cloud hidden;
+  Scalars hidden_fused;  ///< their fused uncertainty, same size as hidden
 };
+
+/// Throws unless the per-point arrays of `e` match its clouds (`who` starts the message).
+inline void check_estimate_sizes(const ObjectEstimate& e, const std::string& who) {
+  CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
+                   who + " has " + std::to_string(e.shape.points.cols()) + " points but " +
+                       std::to_string(e.fused.size()) + " fused uncertainties");
+  CLUTTEREST_CHECK(e.hidden_fused.size() == e.hidden.cols(),
+                   who + " has " + std::to_string(e.hidden.cols()) + " hidden points but " +
+                       std::to_string(e.hidden_fused.size()) + " fused uncertainties for them");
+}
 
 /// A scale estimator: partial cloud (world frame) and its object frame -> scale factors with
 /// U_scale (Eq. 3-6). `seed` drives the proposal sampling.

@@ -26,6 +26,7 @@
 #include "clutterest/interaction/feasibility.hpp"
 #include "clutterest/interaction/strategy.hpp"
 #include "clutterest/sensing/free_space.hpp"
+#include "clutterest/sensing/hidden_extent.hpp"
 #include "clutterest/uncertainty/fusion.hpp"
 #include "clutterest/uncertainty/map.hpp"
 
@@ -136,6 +137,45 @@ inline Eigen::Index carve_free_space(ShapeEstimate& shape, const Observation& ob
   return removed;
 }
 
+/// The hidden extent of one object as a prism (sensing/hidden_extent.hpp): its top continued
+/// under the occluders and a copy of it at `bottom` (the shape's lowest height), every point with
+/// U_shape = `uncertainty`. These points lie in hidden space by construction: where the camera
+/// cannot tell whether the object goes on.
+inline ShapeEstimate hidden_prism(const HiddenExtent& he, float bottom, float uncertainty) {
+  CLUTTEREST_CHECK(uncertainty >= 0.0f && uncertainty <= 1.0f, "hidden_prism: uncertainty must be in [0, 1]");
+  CLUTTEREST_CHECK(std::isfinite(bottom), "hidden_prism: bottom must be finite");
+  const Eigen::Index n = he.top.cols();
+  ShapeEstimate h;
+  h.points.resize(3, 2 * n);
+  h.points.leftCols(n) = he.top;
+  h.points.rightCols(n) = he.top;
+  h.points.rightCols(n).row(2).setConstant(bottom);
+  h.uncertainty = Scalars::Constant(2 * n, uncertainty);
+  return h;
+}
+
+/// `a` followed by `b` (points and their uncertainties).
+inline ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& b) {
+  ShapeEstimate c;
+  c.points.resize(3, a.points.cols() + b.points.cols());
+  c.points << a.points, b.points;
+  c.uncertainty.resize(a.uncertainty.size() + b.uncertainty.size());
+  c.uncertainty << a.uncertainty, b.uncertainty;
+  return c;
+}
+
+/// Amodal completion of `shape` from the observation: appends the hidden extent of mask id
+/// `instance` as a prism (hidden_prism). Returns the number of points added.
+inline Eigen::Index extend_hidden(ShapeEstimate& shape, const Observation& obs, int instance,
+                                  const HiddenExtentSettings& settings, float uncertainty) {
+  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(), "extend_hidden: need one uncertainty per point");
+  if (shape.points.cols() == 0) return 0;
+  const ShapeEstimate h =
+      hidden_prism(hidden_extent(obs, instance, settings), shape.points.row(2).minCoeff(), uncertainty);
+  if (h.points.cols() > 0) shape = concat_shapes(shape, h);
+  return h.points.cols();
+}
+
 /// The default per-step callback of InteractiveExplorer::run: does nothing.
 struct NoStepCallback {
   void operator()(const ExplorationStep&) const {}
@@ -156,6 +196,23 @@ struct InteractiveExplorer {
     /// Remove completed points in observed free space before fusion (carve_free_space).
     bool carve_free_space = true;
     FreeSpaceSettings free_space;
+    /// The hidden extent under occluders (docs/uncertainty.md): fused with the shape (Eq. 7) and
+    /// projected onto the map; part of the estimate itself (amodal completion) when at least
+    /// `complete_min_rim` of the object's outline is drawn by occluders, else only in
+    /// ObjectEstimate::hidden (the map's, not the score's).
+    bool extend_hidden = true;
+    HiddenExtentSettings hidden;
+    float hidden_uncertainty = 1.0f;  ///< U_shape of the hidden-extent points
+    float complete_min_rim = 0.3f;
+
+    void validate() const {
+      free_space.validate();
+      hidden.validate();
+      CLUTTEREST_CHECK(hidden_uncertainty >= 0.0f && hidden_uncertainty <= 1.0f,
+                       "explorer: hidden_uncertainty must be in [0, 1]");
+      CLUTTEREST_CHECK(complete_min_rim >= 0.0f && complete_min_rim <= 2.0f,
+                       "explorer: complete_min_rim must be in [0, 2] (above 1: never in the shape)");
+    }
   };
 
   ShapeEst shape;
@@ -207,15 +264,41 @@ struct InteractiveExplorer {
   void complete(std::vector<ObjectEstimate>& objects, const std::vector<std::uint64_t>& keys,
                 const Observation& obs) const {
     CLUTTEREST_CHECK(keys.size() == objects.size(), "explorer: need one seed key per object");
-    settings.free_space.validate();
+    settings.validate();
     parallel_for(objects.size(), settings.threads, [&](std::size_t i) {
       ObjectEstimate& e = objects[i];
       const std::uint64_t s = derive_seed(settings.seed, keys[i]);
       e.scale = scale.estimate(e.partial, e.frame, derive_seed(s, 0));
       e.shape = shape.estimate(e.partial, e.frame, e.scale, derive_seed(s, 1));
-      if (settings.carve_free_space) carve_free_space(e.shape, obs, settings.free_space);
-      e.fused = fusion.fuse(e.shape, e.scale);
+      finish(e, obs);
     });
+  }
+
+  /// After estimation, per object: the free-space rule, the hidden extent, fusion (Eq. 7).
+  void finish(ObjectEstimate& e, const Observation& obs) const {
+    if (settings.carve_free_space) carve_free_space(e.shape, obs, settings.free_space);
+    e.hidden.resize(3, 0);
+    e.hidden_fused.resize(0);
+    if (settings.extend_hidden && e.shape.points.cols() > 0) {
+      const HiddenExtent he = hidden_extent(obs, e.instance, settings.hidden);
+      const ShapeEstimate h = hidden_prism(he, e.shape.points.row(2).minCoeff(), settings.hidden_uncertainty);
+      if (h.points.cols() > 0) {
+        // Eq. (7) over the object with its hidden extent (one centre, one radius), then split.
+        ShapeEstimate all = concat_shapes(e.shape, h);
+        Scalars fused = fusion.fuse(all, e.scale);
+        if (he.rim_fraction() >= settings.complete_min_rim) {
+          e.shape = std::move(all);
+          e.fused = std::move(fused);
+        } else {
+          const Eigen::Index m = e.shape.points.cols();
+          e.fused = fused.head(m);
+          e.hidden = h.points;
+          e.hidden_fused = fused.tail(h.points.cols());
+        }
+        return;
+      }
+    }
+    e.fused = fusion.fuse(e.shape, e.scale);
   }
 
   /// Steps 1-4 on one observation with the seed keys of a single view: object i (ascending

@@ -70,8 +70,7 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
       e.frame = object_frame(e.partial);
       e.scale = this->scale.estimate(e.partial, e.frame, derive_seed(seed, 0));
       e.shape = this->shape.estimate(e.partial, e.frame, e.scale, derive_seed(seed, 1));
-      if (s.carve_free_space) carve_free_space(e.shape, obs, s.free_space);
-      e.fused = this->fusion.fuse(e.shape, e.scale);
+      this->finish(e, obs);
     });
     MemoryMapBuilder builder;
     builder.settings.map = s.map;

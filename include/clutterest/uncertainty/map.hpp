@@ -186,8 +186,9 @@ struct MapBuilder {
     return heights(all, labels);
   }
 
-  /// Projects each estimate's completed points with their fused uncertainties (per pixel, the
-  /// highest), applies the unseen-pixel rule against `observed`, and summarises each object.
+  /// Projects each estimate's completed points (and its hidden extent, ObjectEstimate::hidden)
+  /// with their fused uncertainties (per pixel, the highest), applies the unseen-pixel rule
+  /// against `observed`, and summarises each object.
   UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates,
                              const HeightMap& observed) const {
     const MapGrid& g = settings.grid;
@@ -215,14 +216,12 @@ struct MapBuilder {
     for (std::size_t k = 0; k < estimates.size(); ++k) {
       const ObjectEstimate& e = estimates[k];
       const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
-      CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
-                       "MapBuilder::uncertainty: object " + std::to_string(k) + " has " +
-                           std::to_string(e.shape.points.cols()) + " points but " +
-                           std::to_string(e.fused.size()) + " fused uncertainties");
+      check_estimate_sizes(e, "MapBuilder::uncertainty: object " + std::to_string(k));
       touched.clear();
-      for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
-        const Vec3 p = e.shape.points.col(i);
-        const float f = e.fused[i];
+      const Eigen::Index ns = e.shape.points.cols();
+      for (Eigen::Index i = 0; i < ns + e.hidden.cols(); ++i) {  // the shape, then its hidden extent
+        const Vec3 p = i < ns ? Vec3(e.shape.points.col(i)) : Vec3(e.hidden.col(i - ns));
+        const float f = i < ns ? e.fused[i] : e.hidden_fused[i - ns];
         if (!p.allFinite() || !std::isfinite(f)) continue;
         int u0 = 0, v0 = 0;
         if (!g.pixel(p.x(), p.y(), u0, v0)) continue;

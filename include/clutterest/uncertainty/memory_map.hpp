@@ -101,10 +101,7 @@ struct MemoryMapBuilder {
     };
     for (std::size_t k = 0; k < estimates.size(); ++k) {
       const ObjectEstimate& e = estimates[k];
-      CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
-                       "MemoryMapBuilder::uncertainty: object " + std::to_string(k) + " has " +
-                           std::to_string(e.shape.points.cols()) + " points but " +
-                           std::to_string(e.fused.size()) + " fused uncertainties");
+      check_estimate_sizes(e, "MemoryMapBuilder::uncertainty: object " + std::to_string(k));
       touched.clear();
       viewed.clear();
       if (!remembered.empty()) {
@@ -121,9 +118,10 @@ struct MemoryMapBuilder {
         }
       }
       const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
-      for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
-        const Vec3 p = e.shape.points.col(i);
-        const float f = e.fused[i];
+      const Eigen::Index ns = e.shape.points.cols();
+      for (Eigen::Index i = 0; i < ns + e.hidden.cols(); ++i) {  // the shape, then its hidden extent
+        const Vec3 p = i < ns ? Vec3(e.shape.points.col(i)) : Vec3(e.hidden.col(i - ns));
+        const float f = i < ns ? e.fused[i] : e.hidden_fused[i - ns];
         int u0 = 0, v0 = 0;
         if (!p.allFinite() || !std::isfinite(f) || !g.pixel(p.x(), p.y(), u0, v0)) continue;
         // The rule is judged at the point's own pixel, then the value is splatted (MapBuilder).

@@ -1,0 +1,212 @@
+// eval_shapes --occluded (occluded.hpp).
+#include "occluded.hpp"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <vector>
+
+#include "clutterest/eval/occlusion.hpp"
+#include "clutterest/eval/rank_statistics.hpp"
+#include "clutterest/explore/explorer.hpp"
+#include "clutterest/geometry/chamfer.hpp"
+#include "clutterest/geometry/prism.hpp"
+#include "clutterest/geometry/sampling.hpp"
+#include "clutterest/interaction/random_push.hpp"
+#include "clutterest/objects/catalogue.hpp"
+#include "clutterest_app/atomic_file.hpp"
+#include "clutterest_app/estimators.hpp"
+#include "clutterest_app/json.hpp"
+#include "clutterest_app/obj_loader.hpp"
+#include "clutterest_bullet/bullet_world.hpp"
+#include "markdown.hpp"
+
+namespace eval_shapes {
+namespace {
+
+using namespace clutterest;
+using clutterest_app::json;
+using Explorer = InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, RadialExpFusion, RandomPush>;
+
+constexpr int kMethods = 7;
+const std::array<const char*, kMethods> kNames = {"ours", "paper", "prism_implicit", "ours_no_hidden",
+                                                  "extruded", "visible", "oracle"};
+constexpr int kBins = 3;
+const std::array<const char*, kBins> kBinNames = {">= 0.9", "0.5-0.9", "< 0.5"};
+int bin_of(double visible) { return visible >= 0.9 ? 0 : (visible >= 0.5 ? 1 : 2); }
+
+struct Sample {
+  double visible = 0.0;
+  std::array<double, kMethods> cd{};
+  double uncertainty = 0.0;  // ours
+  double rim_fraction = 0.0;
+  int scene = 0, object = 0;
+};
+
+std::string mm(double m) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", 1e3 * m);
+  return std::isfinite(m) ? b : "-";
+}
+std::string f2(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", x);
+  return std::isfinite(x) ? b : "-";
+}
+
+}  // namespace
+
+int run_occluded(const OccludedOptions& o) {
+  using namespace clutterest::bullet;
+  CLUTTEREST_CHECK(o.scenes > 0, "--scenes must be positive");
+  CLUTTEREST_CHECK(o.truth_points > 0, "--truth-points must be positive");
+  CLUTTEREST_CHECK(!o.model_path.empty(), "no model given and no default model found (models/default.clt)");
+  const std::vector<ObjectModel> models = o.objects_dir.empty() ? ycb_catalogue() : load_object_directory(o.objects_dir);
+  const clutterest_app::Estimators learned = clutterest_app::Estimators::make("learned", o.model_path);
+  const clutterest_app::Estimators paper = clutterest_app::Estimators::make("paper", o.model_path);
+  const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
+  const std::array<const clutterest_app::Estimators*, 4> est = {&learned, &paper, &prism, &learned};
+  const ClutterSettings clutter = ClutterSettings::for_difficulty(o.difficulty);
+
+  std::vector<Sample> samples;
+  std::size_t unseen = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  BulletWorld world;
+  for (int k = 0; k < o.scenes; ++k) {
+    const std::uint64_t seed = derive_seed(o.seed, static_cast<std::uint64_t>(k));
+    world.generate(models, clutter, seed);
+    const Observation obs = world.observe();
+    std::vector<TriangleMesh> meshes = world.world_meshes();
+    for (int i = 0; i < world.num_objects(); ++i)
+      if (world.off_table(i)) meshes[static_cast<std::size_t>(i)] = TriangleMesh{};
+    const std::vector<double> vis = visible_fractions(obs.camera, meshes, obs.mask);
+    // Every method's estimates by object index (mask id - 1), and ours' uncertainty.
+    std::array<std::vector<const ObjectEstimate*>, 4> by_object;
+    std::array<ExplorationStep, 4> steps;
+    for (int m = 0; m < 4; ++m) {
+      Explorer ex;
+      ex.shape.est = ex.scale.est = est[static_cast<std::size_t>(m)];
+      ex.settings.seed = derive_seed(seed, 1);
+      ex.settings.threads = o.threads;
+      ex.settings.extend_hidden = m != 3;
+      steps[static_cast<std::size_t>(m)] = ex.perceive(obs, 0);
+      auto& b = by_object[static_cast<std::size_t>(m)];
+      b.assign(meshes.size(), nullptr);
+      for (const ObjectEstimate& e : steps[static_cast<std::size_t>(m)].estimates)
+        if (e.instance >= 1 && static_cast<std::size_t>(e.instance) <= meshes.size())
+          b[static_cast<std::size_t>(e.instance - 1)] = &e;
+    }
+    const std::vector<float> u = steps[0].object_uncertainty;
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+      if (meshes[i].num_faces() == 0 || !std::isfinite(vis[i])) continue;
+      const ObjectEstimate* ours = by_object[0][i];
+      if (!ours) {
+        ++unseen;  // hidden completely (or too few pixels): no estimate to score
+        continue;
+      }
+      Sample s;
+      s.visible = vis[i];
+      const std::uint64_t ts = derive_seed(seed, 1000 + i);
+      const KdTree truth(sample_surface(meshes[i], o.truth_points, derive_seed(ts, 0)));
+      auto cd = [&](const Cloud& c) { return chamfer_distance(KdTree(c), truth, o.threads).mean; };
+      for (int m = 0; m < 4; ++m) {
+        const ObjectEstimate* e = by_object[static_cast<std::size_t>(m)][i];
+        s.cd[static_cast<std::size_t>(m)] = e && e->shape.points.cols() > 0 ? cd(e->shape.points) : std::nan("");
+      }
+      Image<std::uint8_t> mask(obs.mask.width, obs.mask.height, 0);
+      for (std::size_t p = 0; p < mask.data.size(); ++p) mask.data[p] = obs.mask.data[p] == ours->instance;
+      s.cd[4] = cd(extruded_prism(obs.depth, mask, obs.camera).points);
+      s.cd[5] = cd(ours->partial);
+      s.cd[6] = cd(sample_surface(meshes[i], o.truth_points, derive_seed(ts, 1)));
+      const std::size_t e = static_cast<std::size_t>(ours - steps[0].estimates.data());
+      s.uncertainty = u[e];
+      s.rim_fraction = hidden_extent(obs, ours->instance).rim_fraction();
+      s.scene = k;
+      s.object = static_cast<int>(i);
+      samples.push_back(s);
+    }
+    std::fprintf(stderr, "\rscene %d/%d", k + 1, o.scenes);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "\r%d scenes, %zu objects in %.1f s\n", o.scenes, samples.size(), seconds);
+
+  // CD per bin and method.
+  std::array<std::array<double, kMethods>, kBins + 1> sum{};
+  std::array<std::array<int, kMethods>, kBins + 1> n{};
+  std::vector<double> u, cd_ours, u_visible;
+  std::vector<bool> occluded;
+  for (const Sample& s : samples) {
+    for (int m = 0; m < kMethods; ++m) {
+      if (!std::isfinite(s.cd[static_cast<std::size_t>(m)])) continue;
+      for (int b : {bin_of(s.visible), kBins}) {
+        sum[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)] += s.cd[static_cast<std::size_t>(m)];
+        ++n[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)];
+      }
+    }
+    u.push_back(s.uncertainty);
+    cd_ours.push_back(s.cd[0]);
+    occluded.push_back(s.visible < 0.5);
+    if (s.visible >= 0.9) u_visible.push_back(s.uncertainty);
+  }
+  auto mean = [&](int b, int m) {
+    const int c = n[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)];
+    return c ? sum[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)] / c : std::nan("");
+  };
+  const double rho = spearman(u, cd_ours), roc = auroc(u, occluded), med = median(u_visible);
+
+  json j;
+  j["scenes"] = o.scenes;
+  j["seed"] = o.seed;
+  j["difficulty"] = o.difficulty;
+  j["objects"] = samples.size();
+  j["unseen"] = unseen;
+  j["model"] = o.model_path;
+  for (int b = 0; b <= kBins; ++b) {
+    const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
+    for (int m = 0; m < kMethods; ++m)
+      j["by_visibility"][name][kNames[static_cast<std::size_t>(m)]] = {
+          {"cd_mean", clutterest_app::number_or_null(mean(b, m))}, {"objects", n[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)]}};
+  }
+  j["uncertainty"] = {{"spearman_cd", clutterest_app::number_or_null(rho)},
+                      {"auroc_occluded", clutterest_app::number_or_null(roc)},
+                      {"median_visible", clutterest_app::number_or_null(med)},
+                      {"occluded", std::count(occluded.begin(), occluded.end(), true)},
+                      {"visible", u_visible.size()}};
+  j["seconds"] = seconds;
+  for (const Sample& s : samples) {
+    json cd;
+    for (int m = 0; m < kMethods; ++m)
+      cd[kNames[static_cast<std::size_t>(m)]] = clutterest_app::number_or_null(s.cd[static_cast<std::size_t>(m)]);
+    j["per_object"].push_back({{"scene", s.scene},
+                               {"object", s.object},
+                               {"visible_fraction", s.visible},
+                               {"rim_fraction", s.rim_fraction},
+                               {"uncertainty", s.uncertainty},
+                               {"cd", cd}});
+  }
+  if (!o.json_path.empty()) clutterest_app::write_text_atomic(o.json_path, j.dump(2) + "\n");
+
+  std::ostringstream md;
+  md << "Bin scenes: " << o.scenes << " " << o.difficulty << " scenes (seed " << o.seed << "), " << samples.size()
+     << " objects estimated at the first view (" << unseen << " unseen). Mean Chamfer distance in mm by visible "
+     << "fraction.\n\n| visible | objects |";
+  for (const char* name : kNames) md << " " << name << " |";
+  md << "\n|---|---:|";
+  for (int m = 0; m < kMethods; ++m) md << "---:|";
+  md << "\n";
+  for (int b = 0; b <= kBins; ++b) {
+    md << "| " << (b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "**all**") << " | "
+       << n[static_cast<std::size_t>(b)][6] << " |";
+    for (int m = 0; m < kMethods; ++m) md << " " << mm(mean(b, m)) << " |";
+    md << "\n";
+  }
+  md << "\nUncertainty (ours, per object, the map's mean): Spearman's rho against CD " << f2(rho)
+     << ", AUROC for visible < 0.5 " << f2(roc) << ", median of objects >= 0.9 visible " << f2(med) << ".\n";
+  std::printf("%s", md.str().c_str());
+  if (!o.markdown_path.empty()) write_markdown_section(o.markdown_path, md.str(), "eval_shapes_occluded");
+  return 0;
+}
+
+}  // namespace eval_shapes
