@@ -92,6 +92,8 @@ int run(int argc, char** argv) {
   app.add_option("--scenes", occ.scenes, "--occluded: number of scenes")->capture_default_str();
   app.add_option("--difficulty", occ.difficulty, "--occluded: bin difficulty")
       ->check(CLI::IsMember({"easy", "normal", "hard", "challenging"}))->capture_default_str();
+  app.add_option("--pixel-rule", occ.pixel_rule, "--occluded: how the map combines the points of one pixel")
+      ->check(CLI::IsMember({"max", "mean"}))->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   if (occluded) {
     try {

@@ -42,6 +42,7 @@ struct Sample {
   std::array<double, kMethods> cd{};
   double uncertainty = 0.0;  // ours
   double rim_fraction = 0.0;
+  double u_shape_median = 0.0, u_scale = 0.0;  // ours: of the completed points, and the scale's
   int scene = 0, object = 0;
 };
 
@@ -91,6 +92,7 @@ int run_occluded(const OccludedOptions& o) {
       ex.settings.seed = derive_seed(seed, 1);
       ex.settings.threads = o.threads;
       ex.settings.extend_hidden = m != 3;
+      ex.settings.map.pixel = o.pixel_rule == "mean" ? PixelRule::mean : PixelRule::max;
       steps[static_cast<std::size_t>(m)] = ex.perceive(obs, 0);
       auto& b = by_object[static_cast<std::size_t>(m)];
       b.assign(meshes.size(), nullptr);
@@ -123,6 +125,9 @@ int run_occluded(const OccludedOptions& o) {
       const std::size_t e = static_cast<std::size_t>(ours - steps[0].estimates.data());
       s.uncertainty = u[e];
       s.rim_fraction = hidden_extent(obs, ours->instance).rim_fraction();
+      s.u_shape_median = median(std::vector<double>(ours->shape.uncertainty.data(),
+                                                    ours->shape.uncertainty.data() + ours->shape.uncertainty.size()));
+      s.u_scale = ours->scale.uncertainty;
       s.scene = k;
       s.object = static_cast<int>(i);
       samples.push_back(s);
@@ -163,6 +168,7 @@ int run_occluded(const OccludedOptions& o) {
   j["objects"] = samples.size();
   j["unseen"] = unseen;
   j["model"] = o.model_path;
+  j["pixel_rule"] = o.pixel_rule;
   for (int b = 0; b <= kBins; ++b) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
     for (int m = 0; m < kMethods; ++m)
@@ -184,6 +190,8 @@ int run_occluded(const OccludedOptions& o) {
                                {"visible_fraction", s.visible},
                                {"rim_fraction", s.rim_fraction},
                                {"uncertainty", s.uncertainty},
+                               {"u_shape_median", s.u_shape_median},
+                               {"u_scale", s.u_scale},
                                {"cd", cd}});
   }
   if (!o.json_path.empty()) clutterest_app::write_text_atomic(o.json_path, j.dump(2) + "\n");

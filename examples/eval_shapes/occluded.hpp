@@ -22,6 +22,7 @@ struct OccludedOptions {
   std::string model_path, objects_dir, json_path, markdown_path;
   int threads = 2;
   int truth_points = 4096;
+  std::string pixel_rule = "mean";  ///< the map's PixelRule: max or mean
 };
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.

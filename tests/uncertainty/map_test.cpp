@@ -69,6 +69,7 @@ TEST_CASE("height map keeps the highest point and its label", "[map]") {
 TEST_CASE("uncertainty map projects known points to known pixels", "[map]") {
   MapBuilder b;
   b.settings.splat_radius = 0;
+  b.settings.pixel = PixelRule::max;
   // Object 0: two points in pixel (250, 250), one in (260, 250); object 1: a point in (260, 250).
   const auto o0 = object_with({{0.0005f, -0.0005f, 0.0f}, {0.0015f, -0.0015f, 0.05f},
                                {0.0205f, -0.0005f, 0.0f}},
@@ -101,6 +102,14 @@ TEST_CASE("uncertainty map projects known points to known pixels", "[map]") {
   CHECK(m.objects[1].mean == Approx(0.65f));
   CHECK(m.objects[1].seen[0] == 0);
   CHECK(m.object_means() == std::vector<float>{m.objects[0].mean, m.objects[1].mean});
+  // The mean rule: pixel (250, 250) holds (0.2 + 0.4) / 2; object 0's mean is (0.3 + 0.1) / 2.
+  b.settings.pixel = PixelRule::mean;
+  const UncertaintyMap mm = b.uncertainty({o0, o1}, obs);
+  CHECK(mm.uncertainty(250, 250) == Approx(0.3f));
+  CHECK(mm.objects[0].mean == Approx(0.2f));
+  CHECK(mm.uncertainty(260, 250) == Approx(0.65f));  // one point per object there: as before
+  CHECK(mm.objects[1].mean == Approx(0.65f));
+  b.settings.pixel = PixelRule::max;
 
   // Splatting: radius 1 marks the 3 x 3 neighbourhood.
   b.settings.splat_radius = 1;

@@ -51,9 +51,10 @@ void check_same(const UncertaintyMap& a, const UncertaintyMap& b) {
 
 TEST_CASE("memory map without memory equals MapBuilder's map exactly", "[memory_map]") {
   const Scene s = two_objects();
-  for (int splat : {0, 1, 2}) {
+  for (int splat : {0, 1, 2, 10, 11}) {  // 10 + r: the max rule with splat r
     MapBuilder plain;
-    plain.settings.splat_radius = splat;
+    plain.settings.splat_radius = splat % 10;
+    plain.settings.pixel = splat >= 10 ? PixelRule::max : PixelRule::mean;
     MemoryMapBuilder mem;
     mem.settings.map = plain.settings;
     check_same(mem.uncertainty(s.estimates, s.heights), plain.uncertainty(s.estimates, s.heights));

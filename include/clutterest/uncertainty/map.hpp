@@ -99,6 +99,9 @@ struct ObjectFootprint {
   bool empty() const { return pixels.empty(); }
 };
 
+/// How the values of the points that land on one map pixel are combined (MapBuilder::Settings).
+enum class PixelRule : std::uint8_t { max, mean };
+
 /// The uncertainty map: per pixel, the highest uncertainty of any object there.
 struct UncertaintyMap {
   MapGrid grid;
@@ -132,6 +135,10 @@ struct MapBuilder {
     MapGrid grid;
     int splat_radius = 1;        ///< each completed point marks a (2r+1)^2 pixel square
     float unseen_raise = 0.5f;   ///< fraction of the way to 1 that unseen pixels are raised
+    /// How the points that land on one pixel combine: the highest value (the conservative
+    /// reading) or their mean (docs/uncertainty.md: one stray proposal does not paint its
+    /// whole column).
+    PixelRule pixel = PixelRule::mean;
   };
   Settings settings;
 
@@ -209,7 +216,9 @@ struct MapBuilder {
     m.owner = Image<std::uint16_t>(g.width, g.height, 0);
     m.objects.resize(estimates.size());
 
-    Image<float> scratch(g.width, g.height, -1.0f);  // this object's per-pixel max, -1 = untouched
+    Image<float> scratch(g.width, g.height, 0.0f);  // this object's per-pixel max or sum
+    Image<int> hits(g.width, g.height, 0);          // points splatted on the pixel, 0 = untouched
+    const bool mean_rule = settings.pixel == PixelRule::mean;
     std::vector<int> touched;
     const int r = settings.splat_radius;
     const float keep = 1.0f - settings.unseen_raise;
@@ -232,8 +241,8 @@ struct MapBuilder {
         for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v) {
           for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) {
             float& s = scratch(u, v);
-            if (s < 0.0f) touched.push_back(v * g.width + u);
-            s = std::max(s, val);
+            if (hits(u, v)++ == 0) touched.push_back(v * g.width + u);
+            s = mean_rule ? s + val : std::max(s, val);
           }
         }
       }
@@ -246,9 +255,10 @@ struct MapBuilder {
       for (std::size_t j = 0; j < touched.size(); ++j) {
         const int idx = touched[j];
         float& s = scratch.data[static_cast<std::size_t>(idx)];
+        int& h = hits.data[static_cast<std::size_t>(idx)];
         const bool seen = observed.instance.data[static_cast<std::size_t>(idx)] == label;
-        const float u = s;
-        s = -1.0f;
+        const float u = mean_rule ? s / static_cast<float>(h) : s;
+        s = 0.0f, h = 0;
         fp.uncertainty[j] = u;
         fp.seen[j] = seen ? 1 : 0;
         sum += u;

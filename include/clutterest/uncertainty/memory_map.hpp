@@ -87,7 +87,9 @@ struct MemoryMapBuilder {
     m.owner = Image<std::uint16_t>(g.width, g.height, 0);
     m.objects.resize(estimates.size());
 
-    Image<float> scratch(g.width, g.height, -1.0f);       // per-pixel max fused, -1 = untouched
+    Image<float> scratch(g.width, g.height, 0.0f);        // per-pixel max or sum
+    Image<int> hits(g.width, g.height, 0);                // points splatted there, 0 = untouched
+    const bool mean_rule = settings.map.pixel == PixelRule::mean;
     Image<std::uint16_t> views(g.width, g.height, 0);     // per-pixel max remembered views
     std::vector<int> touched, viewed;
     const int r = settings.map.splat_radius;
@@ -136,8 +138,8 @@ struct MemoryMapBuilder {
         }
         splat(p, [&](int u, int v) {
           float& s = scratch(u, v);
-          if (s < 0.0f) touched.push_back(v * g.width + u);
-          s = std::max(s, val);
+          if (hits(u, v)++ == 0) touched.push_back(v * g.width + u);
+          s = mean_rule ? s + val : std::max(s, val);
         });
       }
       std::sort(touched.begin(), touched.end());
@@ -149,10 +151,11 @@ struct MemoryMapBuilder {
       for (std::size_t j = 0; j < touched.size(); ++j) {
         const int idx = touched[j];
         float& s = scratch.data[static_cast<std::size_t>(idx)];
+        int& h = hits.data[static_cast<std::size_t>(idx)];
         const bool seen = observed.instance.data[static_cast<std::size_t>(idx)] == label ||
                           views.data[static_cast<std::size_t>(idx)] >= 1;
-        const float u = s;
-        s = -1.0f;
+        const float u = mean_rule ? s / static_cast<float>(h) : s;
+        s = 0.0f, h = 0;
         fp.uncertainty[j] = u;
         fp.seen[j] = seen ? 1 : 0;
         sum += u;
