@@ -366,6 +366,10 @@ inline json rows_json(const SweepData& d, const std::vector<Row>& rows, int tota
 struct UncertaintyDiagnostics {
   std::size_t objects = 0, occluded = 0, visible = 0;
   double spearman_cd = std::nan(""), auroc_occluded = std::nan(""), median_visible = std::nan("");
+  /// Over every push of every episode: objects estimated before and after it whose visible
+  /// fraction rose by >= 0.2, and the share of them whose uncertainty fell.
+  std::size_t revealed = 0;
+  double revealed_fell = std::nan("");
 };
 
 inline UncertaintyDiagnostics uncertainty_diagnostics(const SweepData& d, const std::string& column) {
@@ -389,6 +393,25 @@ inline UncertaintyDiagnostics uncertainty_diagnostics(const SweepData& d, const 
       }
     }
   }
+  std::size_t fell = 0;
+  for (const auto& diff : pooled_of(column)) {
+    if (!d.episodes.count(diff)) continue;
+    for (const auto& [scene, eps] : d.episodes.at(diff)) {
+      for (const auto& [name, e] : eps) {
+        const auto& st = e.record.steps;
+        for (std::size_t s = 0; s + 1 < st.size(); ++s) {
+          for (std::size_t k = 0; k < st[s].objects.size() && k < st[s + 1].objects.size(); ++k) {
+            const ObjectStep &a = st[s].objects[k], &b = st[s + 1].objects[k];
+            if (!a.visible || !b.visible || !(b.visible_fraction - a.visible_fraction >= 0.2)) continue;
+            if (!std::isfinite(a.uncertainty) || !std::isfinite(b.uncertainty)) continue;
+            ++out.revealed;
+            fell += b.uncertainty < a.uncertainty;
+          }
+        }
+      }
+    }
+  }
+  if (out.revealed) out.revealed_fell = static_cast<double>(fell) / static_cast<double>(out.revealed);
   out.objects = u.size();
   out.occluded = static_cast<std::size_t>(std::count(occluded.begin(), occluded.end(), true));
   out.visible = u_visible.size();
@@ -412,7 +435,9 @@ inline json uncertainty_json(const SweepData& d) {
             {"visible", u.visible},
             {"spearman_cd", number_or_null(u.spearman_cd)},
             {"auroc_occluded", number_or_null(u.auroc_occluded)},
-            {"median_visible", number_or_null(u.median_visible)}};
+            {"median_visible", number_or_null(u.median_visible)},
+            {"revealed", u.revealed},
+            {"revealed_uncertainty_fell", number_or_null(u.revealed_fell)}};
   }
   return j;
 }
@@ -670,8 +695,8 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
   // Paired differences on the same scenes (what the claim rests on): a negative value with an
   // interval below zero means the first method leaves less error than the second.
   o << "### Paired differences on the same scenes: CD (mm) of A minus B, 95 % bootstrap interval over scenes\n\n"
-       "| Scenes | Threshold | guided - baseline | guided - random | exposure - random | random - baseline |\n"
-       "|---|---|---|---|---|---|\n";
+       "| Scenes | Threshold | guided - baseline | guided - random | guided-fig4 - random | exposure - random | random - baseline |\n"
+       "|---|---|---|---|---|---|---|\n";
   {
     std::vector<std::string> cols;
     if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
@@ -688,13 +713,15 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     for (const auto& c : cols)
       for (float t : d.thresholds)
         o << "| " << c << " | " << thr(t) << " | " << cell(c, "guided", "baseline", t) << " | "
-          << cell(c, "guided", "random", t) << " | " << cell(c, "exposure", "random", t) << " | "
+          << cell(c, "guided", "random", t) << " | " << cell(c, "guided-fig4", "random", t) << " | "
+          << cell(c, "exposure", "random", t) << " | "
           << cell(c, "random", "baseline", t) << " |\n";
   }
   o << '\n';
-  o << "### Uncertainty at step 0: Spearman's rho against CD, AUROC for \"visible < 0.5\", median of objects >= 0.9 "
-       "visible\n\n| Scenes | Objects | < 0.5 visible | >= 0.9 visible | rho (U, CD) | AUROC | median U |\n"
-       "|---|---:|---:|---:|---:|---:|---:|\n";
+  o << "### Uncertainty: at step 0, Spearman's rho against CD, AUROC for \"visible < 0.5\", median of objects >= 0.9 "
+       "visible; after a push that raised an object's visible fraction by >= 0.2, the share whose uncertainty fell\n\n"
+       "| Scenes | Objects | < 0.5 visible | >= 0.9 visible | rho (U, CD) | AUROC | median U | revealed | U fell |\n"
+       "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   {
     std::vector<std::string> cols = diffs;
     cols.push_back("pooled");
@@ -702,7 +729,8 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
       const UncertaintyDiagnostics u = uncertainty_diagnostics(d, c);
       if (u.objects == 0) continue;
       o << "| " << c << " | " << u.objects << " | " << u.occluded << " | " << u.visible << " | " << fmt(u.spearman_cd, 2)
-        << " | " << fmt(u.auroc_occluded, 2) << " | " << fmt(u.median_visible, 2) << " |\n";
+        << " | " << fmt(u.auroc_occluded, 2) << " | " << fmt(u.median_visible, 2) << " | " << u.revealed << " | "
+        << pct(u.revealed_fell, 0) << " |\n";
     }
   }
   o << '\n';

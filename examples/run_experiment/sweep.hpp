@@ -80,7 +80,7 @@ inline const std::vector<std::string>& dense_difficulties() {
 }
 inline const std::vector<std::string>& all_methods() {
   static const std::vector<std::string> m = {"baseline",        "random",          "guided",       "exposure",
-                                              "guided-memory", "exposure-memory", "memory-guided"};
+                                              "guided-memory", "exposure-memory", "memory-guided", "guided-fig4"};
   return m;
 }
 /// Display names (the seed's and ours).
@@ -92,6 +92,7 @@ inline std::string method_label(const std::string& m) {
   if (m == "guided-memory") return "UncertaintyGuidedPush + memory";
   if (m == "exposure-memory") return "ExposurePush + memory";
   if (m == "memory-guided") return "MemoryGuidedPush + memory";
+  if (m == "guided-fig4") return "UncertaintyGuidedPush, Fig. 4 reading";
   return m;
 }
 /// Methods that run with memory across pushes (MemoryExplorer, docs/memory.md).
@@ -100,7 +101,7 @@ inline bool uses_memory(const std::string& m) {
 }
 /// The strategy behind a method (its memory suffix dropped).
 inline std::string strategy_of(const std::string& m) {
-  if (m == "guided-memory") return "guided";
+  if (m == "guided-memory" || m == "guided-fig4") return "guided";
   if (m == "exposure-memory") return "exposure";
   return m;
 }
@@ -332,6 +333,8 @@ inline std::uint64_t scene_seed(std::uint64_t seed, const std::string& difficult
 inline AnyStrategy make_strategy(const std::string& method) {
   AnyStrategy s;
   s.name = strategy_of(method);
+  // The paper's Fig. 4 caption: start at the minimum, push towards the maximum.
+  if (method == "guided-fig4") s.guided.settings.reading = clutterest::UncertaintyGuidedPush::Reading::figure4;
   // The seed's random baseline always pushes: enough independent draws that one passes the
   // feasibility check even in a pile (8 draws ran out on challenging scenes).
   s.random.settings.num_candidates = 64;
