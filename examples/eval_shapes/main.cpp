@@ -11,6 +11,8 @@
 // and the mean relative error of the estimated scale factors.
 //
 //   eval_shapes --views 240 --seed 1000003 --json out/eval.json --markdown docs/results.md
+// With --occluded it evaluates on Bullet bin scenes by visible fraction instead (occluded.hpp):
+//   eval_shapes --occluded --scenes 10 --seed 7100001 --json out/occluded.json
 
 #include "clutterest/estimate/prism_guided.hpp"  // first: Eigen under the nn pragma
 

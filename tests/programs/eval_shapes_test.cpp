@@ -1,0 +1,76 @@
+// End-to-end check of eval_shapes --occluded on one easy bin scene with the shipped model: the JSON
+// it writes holds every bin and method, counts that add up, and per object the split of the hidden
+// extent (below a 30 % rim share it is not part of the shape, so ours equals ours_no_hidden exactly).
+
+#include <catch2/catch.hpp>
+
+#include "clutterest_test/paths.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "clutterest_app/json.hpp"
+
+namespace fs = std::filesystem;
+using clutterest_app::json;
+
+namespace eval_shapes_test {
+const std::string kExeEval = std::string(CLUTTEREST_BINARY_DIR) + "/examples/eval_shapes/eval_shapes";
+const std::string kDirEval = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/eval_shapes";
+const std::string kModelEval = std::string(CLUTTEREST_SOURCE_DIR) + "/models/default.clt";
+
+int run(const std::string& args, const std::string& tag) {
+  fs::create_directories(kDirEval);
+  const std::string log = kDirEval + "/" + tag + "_" + std::to_string(::getpid()) + ".txt";
+  const int status = std::system((kExeEval + " " + args + " > " + log + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+}  // namespace eval_shapes_test
+
+TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden extent's split", "[programs][bullet]") {
+  using namespace eval_shapes_test;
+  INFO("build the eval_shapes target first: " + kExeEval);
+  REQUIRE(fs::exists(kExeEval));
+  const std::string path = kDirEval + "/occluded_" + std::to_string(::getpid()) + ".json";
+  REQUIRE(eval_shapes_test::run("--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 --model " + kModelEval +
+                  " --json " + path,
+              "occluded") == 0);
+  const json j = clutterest_app::read_json_file(path);
+  const int objects = j.at("objects").get<int>();
+  REQUIRE(objects >= 5);
+  const char* methods[] = {"ours", "paper", "prism_implicit", "ours_no_hidden", "extruded", "visible", "oracle"};
+  int binned = 0;
+  for (const char* bin : {">= 0.9", "0.5-0.9", "< 0.5"}) binned += j.at("by_visibility").at(bin).at("oracle").at("objects").get<int>();
+  CHECK(binned == objects);
+  for (const char* m : methods) {
+    const json& all = j.at("by_visibility").at("all").at(m);
+    CHECK(all.at("objects").get<int>() == objects);
+    CHECK(all.at("cd_mean").get<double>() > 0.0);
+  }
+  // The oracle floor is below every estimate.
+  CHECK(j["by_visibility"]["all"]["oracle"]["cd_mean"].get<double>() <
+        j["by_visibility"]["all"]["ours"]["cd_mean"].get<double>());
+  const json& u = j.at("uncertainty");
+  REQUIRE(u.contains("spearman_cd"));
+  REQUIRE(u.contains("auroc_occluded"));
+  REQUIRE(u.contains("median_visible"));
+  if (!u["median_visible"].is_null()) CHECK((u["median_visible"].get<double>() >= 0.0 && u["median_visible"].get<double>() <= 1.0));
+  REQUIRE(j.at("per_object").size() == static_cast<std::size_t>(objects));
+  int below = 0;
+  for (const json& o : j["per_object"]) {
+    const double rim = o.at("rim_fraction").get<double>();
+    CHECK((rim >= 0.0 && rim <= 1.0));
+    CHECK((o.at("uncertainty").get<double>() >= 0.0 && o.at("uncertainty").get<double>() <= 1.0));
+    if (rim < 0.3) {
+      ++below;
+      CHECK(o["cd"]["ours"].get<double>() == o["cd"]["ours_no_hidden"].get<double>());
+    }
+  }
+  CHECK(below > 0);
+  // Bad input: one line, exit 1.
+  CHECK(eval_shapes_test::run("--occluded --scenes 0 --model " + kModelEval, "bad") == 1);
+}
