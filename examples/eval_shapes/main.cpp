@@ -3,7 +3,7 @@
 // Chamfer distance (both variants) of
 //   ours            the prism-guided learned estimators (the model file),
 //   visible         the visible points only,
-//   extruded        the extruded prism from the dense image mask (geometry/prism.hpp),
+//   extruded        the extruded prism from the dense image mask (sensing/view_prism.hpp),
 //   prism_implicit  the analytic PrismImplicit through the same refiner and estimators,
 //   oracle          an independent sampling of the true surface (the floor of the metric),
 //   paper           the same networks with the paper's refinement (Gaussian proposals, Adam lr
@@ -26,6 +26,7 @@
 #include <sstream>
 
 #include "clutterest/eval/metrics.hpp"
+#include "clutterest/sensing/view_prism.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/train/model_io.hpp"

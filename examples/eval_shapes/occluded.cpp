@@ -12,7 +12,7 @@
 #include "clutterest/eval/rank_statistics.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/geometry/chamfer.hpp"
-#include "clutterest/geometry/prism.hpp"
+#include "clutterest/sensing/view_prism.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/interaction/random_push.hpp"
 #include "clutterest/objects/catalogue.hpp"

@@ -1,8 +1,9 @@
+// Both prism constructions: from a camera view (sensing/view_prism.hpp) and from a cloud (geometry/prism.hpp).
 #include <catch2/catch.hpp>
 
 #include "clutterest/geometry/mesh_distance.hpp"
 #include "clutterest/geometry/prism.hpp"
-#include "test_meshes.hpp"
+#include "clutterest/sensing/view_prism.hpp"
 
 using namespace clutterest;
 
