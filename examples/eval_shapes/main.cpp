@@ -11,6 +11,8 @@
 // and the mean relative error of the estimated scale factors.
 //
 //   eval_shapes --views 240 --seed 1000003 --json out/eval.json --markdown docs/results.md
+// --profile varied / shifted draws the views from the shipped model's training distribution /
+// from poses and sensors outside it (ViewSettings::varied, ViewSettings::shifted).
 // With --occluded it evaluates on Bullet bin scenes by visible fraction instead (occluded.hpp):
 //   eval_shapes --occluded --scenes 10 --seed 7100001 --json out/occluded.json
 
@@ -78,6 +80,9 @@ int run(int argc, char** argv) {
   app.add_option("--markdown", markdown_path, "write the table into this markdown file (marked section)");
   app.add_option("--threads", threads, "threads (0 = all cores)");
   app.add_option("--truth-points", truth_points, "surface samples of the true shape");
+  std::string profile = "paper";
+  app.add_option("--profile", profile, "held-out view distribution (train/views.hpp): paper, varied or shifted")
+      ->check(CLI::IsMember({"paper", "varied", "shifted"}))->capture_default_str();
   float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1;
   int iterations = -1, proposals = -1, gaussian = -1;
   app.add_option("--shape-lr", shape_lr, "override: Adam lr of the shape refinement");
@@ -137,7 +142,7 @@ int run(int argc, char** argv) {
     const PrismGuidedShapeEstimator<> paper_shape = paper_shape_estimator(HyperSource(model.shape));
     const PrismScaleEstimator prism_scale;
     const PrismShapeEstimator prism_shape = make_prism_shape_estimator();
-    const ViewSettings vs;
+    const ViewSettings vs = ViewSettings::named(profile);
     std::vector<ViewResult> results(static_cast<std::size_t>(views));
     const auto t0 = std::chrono::steady_clock::now();
     std::atomic<int> done{0};
@@ -188,6 +193,7 @@ int run(int argc, char** argv) {
     json j;
     j["views"] = views;
     j["seed"] = seed;
+    j["profile"] = profile;
     j["objects"] = objects_dir.empty() ? "catalogue" : objects_dir;
     j["model"] = model_path;
     for (int k = 0; k < kNumMethods; ++k) {

@@ -1,4 +1,4 @@
-# run_experiment: the seed's evaluation sweep (Tables I-II, Fig. 7 and 9) in the Bullet world.
+# run_experiment: the paper's evaluation sweep (Tables I-II, Fig. 7 and 9) in the Bullet world.
 if(TARGET clutterest_bullet)
   add_executable(run_experiment main.cpp)
   target_include_directories(run_experiment PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

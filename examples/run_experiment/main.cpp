@@ -65,7 +65,7 @@ void print_report(const Report& rep, const std::string& out) {
 
 int main(int argc, char** argv) {
   return clutterest_app::run_main(argc, argv, [](int argc, char** argv) {
-    CLI::App app{"Reproduce the seed's Tables I-II and Fig. 7/9 in the Bullet world"};
+    CLI::App app{"Reproduce the paper's Tables I-II and Fig. 7/9 in the Bullet world"};
     SweepSettings s;
     std::string difficulty = "easy,normal,hard,challenging", methods = "baseline,random,guided,exposure";
     std::string thresholds = "0.15,0.2,0.25", shard;

@@ -1,5 +1,5 @@
 #pragma once
-// The experiment sweep (seed Sec. IV, Tables I-II): difficulties x scenes x methods, each episode
+// The experiment sweep (the paper's Sec. IV, Tables I-II): difficulties x scenes x methods, each episode
 // evaluated against the ground truth (episode.hpp), one JSON file per finished episode.
 //
 //   work items   (difficulty, scene, method[, threshold]) in a fixed order; --shard i/n keeps the
@@ -83,7 +83,7 @@ inline const std::vector<std::string>& all_methods() {
                                               "guided-memory", "exposure-memory", "memory-guided", "guided-fig4"};
   return m;
 }
-/// Display names (the seed's and ours).
+/// Display names (the paper's and ours).
 inline std::string method_label(const std::string& m) {
   if (m == "baseline") return "Baseline (no push)";
   if (m == "random") return "RandomPush";
@@ -191,7 +191,7 @@ struct AnyChecker {
     return r;
   }
 };
-/// The explorer of every method: with memory.enabled = false (the seed's methods) its run() is
+/// The explorer of every method: with memory.enabled = false (the paper's methods) its run() is
 /// InteractiveExplorer::run; the "-memory" methods track objects with PCL GICP + ICP.
 using Explorer = clutterest::MemoryExplorer<AnyShape, AnyScale, clutterest::RadialExpFusion, AnyStrategy, AnyChecker,
                                             clutterest::TrackingRegistration>;
@@ -211,8 +211,8 @@ struct SweepSettings {
   std::string estimator = "learned"; ///< learned (default, docs/reproduction.md) | paper | prism
   std::string model;               ///< model file for "learned"
   std::string checker = "heightmap";  ///< heightmap | workspace
-  int per_object = 2;              ///< seed: 2 pushes per object
-  int total = 10;                  ///< seed: 10 pushes in all
+  int per_object = 2;              ///< the paper: 2 pushes per object
+  int total = 10;                  ///< the paper: 10 pushes in all
   int num_objects = 0;             ///< > 0: overrides the difficulty's object count (tests)
   int shard_index = 0, shard_count = 1;
   Eigen::Index truth_points = 16384;
@@ -335,7 +335,7 @@ inline AnyStrategy make_strategy(const std::string& method) {
   s.name = strategy_of(method);
   // The paper's Fig. 4 caption: start at the minimum, push towards the maximum.
   if (method == "guided-fig4") s.guided.settings.reading = clutterest::UncertaintyGuidedPush::Reading::figure4;
-  // The seed's random baseline always pushes: enough independent draws that one passes the
+  // The paper's random baseline always pushes: enough independent draws that one passes the
   // feasibility check even in a pile (8 draws ran out on challenging scenes).
   s.random.settings.num_candidates = 64;
   return s;

@@ -3,6 +3,8 @@
 // with a progress bar, periodic checkpoints, resume, and the final model file.
 //
 //   train_model --views 20000 --minutes 62 --out models/default.clt --work build/train/run
+// --profile varied (default) or paper chooses the training views (train/views.hpp); --init
+// starts from an existing model file.
 
 #include "clutterest/train/dataset.hpp"  // first: Eigen under the nn pragma
 
@@ -48,6 +50,8 @@ struct Options {
   bool resume = false;
   bool scale = true;
   bool overwrite = false;
+  std::string profile = "varied";
+  std::string init;  // start both networks from this model file
 };
 
 }  // namespace
@@ -71,6 +75,9 @@ int run(int argc, char** argv) {
   app.add_flag("--resume", o.resume, "continue from the checkpoints in --work");
   app.add_flag("--overwrite", o.overwrite, "replace an existing --out model file");
   app.add_flag("!--no-scale", o.scale, "train the shape network only");
+  app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper or varied")
+      ->check(CLI::IsMember({"paper", "varied"}))->capture_default_str();
+  app.add_option("--init", o.init, "start both networks from this model file (fine-tuning; fresh Adam moments)");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
   // maps and faults in fresh pages (measured 4x slower steps).
@@ -88,6 +95,7 @@ int run(int argc, char** argv) {
     DatasetSettings ds;
     ds.seed = o.seed;
     ds.threads = o.threads;
+    ds.view = ViewSettings::named(o.profile);
     const bool tty = isatty(2);
     const auto t_start = std::chrono::steady_clock::now();
     auto elapsed = [&] {
@@ -95,7 +103,8 @@ int run(int argc, char** argv) {
     };
 
     // ---- views: rendered once, cached --------------------------------------------------------
-    const std::uint64_t key = derive_seed(o.seed, o.views * 1000003ull + kModelInputVersion);
+    std::uint64_t key = derive_seed(o.seed, o.views * 1000003ull + kModelInputVersion);
+    if (o.profile == "varied") key = derive_seed(key, 0x7A21EDull);  // the paper profile keeps its old key
     const std::string cache = o.work + "/views.bin";
     std::vector<PreparedView> views;
     if (fs::exists(cache)) {
@@ -126,8 +135,17 @@ int run(int argc, char** argv) {
     shape_ts.adam.lr = o.lr;
     scale_ts.adam.lr = o.scale_lr > 0.0f ? o.scale_lr : o.lr;
     shape_ts.threads = scale_ts.threads = o.threads;
-    HyperTrainer shape(nn::HyperNetwork(shape_architecture(), derive_seed(o.seed, 11)), shape_ts);
-    HyperTrainer scale(nn::HyperNetwork(scale_architecture(), derive_seed(o.seed, 12)), scale_ts);
+    nn::HyperNetwork shape_net(shape_architecture(), derive_seed(o.seed, 11));
+    nn::HyperNetwork scale_net(scale_architecture(), derive_seed(o.seed, 12));
+    if (!o.init.empty()) {
+      PrismGuidedModel start = load_prism_guided_model(o.init);
+      shape_net = std::move(start.shape);
+      scale_net = std::move(start.scale);
+      std::fprintf(stderr, "networks start from %s (%s steps)\n", o.init.c_str(),
+                   start.file.meta("train_steps").c_str());
+    }
+    HyperTrainer shape(std::move(shape_net), shape_ts);
+    HyperTrainer scale(std::move(scale_net), scale_ts);
     const std::string shape_ckpt = o.work + "/shape.ckpt", scale_ckpt = o.work + "/scale.ckpt";
     if (o.resume && fs::exists(shape_ckpt)) {
       shape.load_checkpoint(shape_ckpt);
@@ -168,6 +186,8 @@ int run(int argc, char** argv) {
           {"train_seed", std::to_string(o.seed)},
           {"train_batch", std::to_string(o.batch)},
           {"train_lr", std::to_string(o.lr)},
+          {"train_profile", o.profile},
+          {"train_init", o.init},
           {"trainer", "examples/train_model"}};
     };
     auto save_all = [&] {

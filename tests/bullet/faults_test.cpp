@@ -29,7 +29,7 @@ namespace {
 
 using clutterest_test::box_model;
 
-/// The classical estimators (no model file needed), the seed's strategy, a permissive check.
+/// The classical estimators (no model file needed), the paper's strategy, a permissive check.
 using Explorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion,
                                      UncertaintyGuidedPush, WorkspaceClip>;
 

@@ -52,7 +52,7 @@ Explorer<Strategy> make_explorer(bool memory) {
 }
 }  // namespace
 
-TEST_CASE("memory explorer with memory off is the seed's loop", "[memory_explorer]") {
+TEST_CASE("memory explorer with memory off is the paper's loop", "[memory_explorer]") {
   auto ex = make_explorer<UncertaintyGuidedPush>(false);
   ScriptedWorld a = cluster(), b = cluster();
   std::vector<MemoryUpdate> tracking;

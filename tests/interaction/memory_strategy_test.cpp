@@ -33,7 +33,7 @@ TEST_CASE("memory-guided push: regions already seen are not worth a push", "[mem
   // Everything seen now (build() marks the visible squares seen): nothing left to learn.
   MemoryGuidedPush p;
   CHECK(p.candidates(s.context()).empty());
-  // With the fallback, the seed's choice comes back (object 0, highest mean).
+  // With the fallback, the paper's choice comes back (object 0, highest mean).
   p.settings.fallback_to_guided = true;
   const auto fb = p.candidates(s.context());
   REQUIRE(!fb.empty());
@@ -58,7 +58,7 @@ TEST_CASE("memory-guided push: regions already seen are not worth a push", "[mem
   CHECK(c[0].start.y() == Approx(start.y()));
   CHECK(c[0].direction.x() == Approx(-1.0f));
   CHECK(c[0].distance == Approx(0.15f));
-  // min_value filters small remainders; budgets apply as for the seed.
+  // min_value filters small remainders; budgets apply as for the paper's strategy.
   p.settings.min_value = 0.1f;
   REQUIRE(p.candidates(s.context()).size() == 1);
   s.counts[1] = 2;  // object 1's budget is spent
@@ -69,7 +69,7 @@ TEST_CASE("memory-guided push: objects below the threshold are not targets", "[m
   Scene s = scene(0.1f, 0.05f, 0.12f);
   mark_seen(s, 0, 0, 9, false);
   MemoryGuidedPush p;
-  CHECK(p.candidates(s.context()).empty());  // all means < 0.15 (the seed's eligibility)
+  CHECK(p.candidates(s.context()).empty());  // all means < 0.15 (the paper's eligibility)
   PushBudget b;
   b.threshold = 0.05f;
   const auto c = p.candidates(s.context(0, b));

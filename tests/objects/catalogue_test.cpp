@@ -18,7 +18,7 @@ struct Expected {
   float mass;    // kg, published YCB
 };
 
-// Published YCB sizes (DESIGN.md section 6) in our frames: boxes lie flat (x >= y >= z), bottles
+// Published YCB sizes (docs/objects.md) in our frames: boxes lie flat (x >= y >= z), bottles
 // lie along x, cans, bowl and mug stand. The mug's x includes its handle (body 80 mm), the banana's
 // y is the curvature of its arc (not published).
 const std::map<std::string, Expected>& expected() {

@@ -10,7 +10,7 @@
 using namespace clutterest;
 
 TEST_CASE("proposal Adam step equals a hand-computed step", "[refine]") {
-  AdamOptimizer adam;  // lr 0.1 (the seed)
+  AdamOptimizer adam;  // lr 0.1 (the paper)
   Cloud x(3, 1), g(3, 1);
   x << 0.1f, 0.2f, 0.3f;
   auto s = adam.init(x);

@@ -84,3 +84,83 @@ TEST_CASE("sample_view rejects bad settings") {
   CHECK_THROWS_AS(sample_view({}, ViewSettings{}, 1), Error);
   CHECK_THROWS_AS(sample_view(objects, ViewSettings{}, 1, 999), Error);
 }
+
+TEST_CASE("heap views: a target placed after 'under' neighbours lies on them, and is occluded") {
+  const auto objects = ycb_catalogue();
+  ViewSettings s;
+  s.heap_probability = 1.0f;
+  s.under_probability = 1.0f;  // every neighbour first: the target is dropped onto the heap
+  s.heap_min_neighbors = s.heap_max_neighbors = 6;
+  s.heap_near = 0.1f;
+  s.heap_far = 0.3f;           // neighbours overlap the target's footprint
+  int raised = 0;
+  for (std::uint64_t seed = 20; seed < 26; ++seed) {
+    const View v = sample_view(objects, s, seed);
+    INFO("seed " << seed);
+    CHECK(v.neighbors.size() == 6u);
+    CHECK(v.visible_fraction >= s.heap_min_visible);
+    raised += v.mesh.vertices.row(2).minCoeff() > 0.005f;
+    // Nothing penetrates the table, and the target's pose still maps its frame to its mesh.
+    for (const auto& n : v.neighbors) CHECK(n.vertices.row(2).minCoeff() >= -1e-4f);
+    const TriangleMesh m = transformed(scaled(objects[static_cast<std::size_t>(v.object)].mesh, v.deformation), v.pose);
+    CHECK((m.vertices - v.mesh.vertices).cwiseAbs().maxCoeff() < 1e-4f);
+  }
+  CHECK(raised >= 5);  // with neighbours under its footprint the target rests above the table
+  // Under nothing (under_probability 0): the target stays on the table.
+  s.under_probability = 0.0f;
+  for (std::uint64_t seed = 20; seed < 23; ++seed)
+    CHECK(sample_view(objects, s, seed).mesh.vertices.row(2).minCoeff() == Approx(0.0f).margin(1e-5));
+}
+
+TEST_CASE("view variety: upright poses, exact depth, camera height and focal length") {
+  const auto objects = ycb_catalogue();
+  ViewSettings s;
+  s.max_neighbors = 0;
+  s.upright_probability = 1.0f;
+  s.noise_free_probability = 1.0f;
+  s.camera_height_min = 0.6f;
+  s.camera_height_max = 0.8f;
+  s.focal_scale_min = 1.2f;
+  s.focal_scale_max = 1.3f;
+  for (std::uint64_t seed = 30; seed < 36; ++seed) {
+    const View v = sample_view(objects, s, seed);
+    INFO("seed " << seed << " " << v.name);
+    // Upright: the pose's rotation is a yaw about world z.
+    CHECK(v.pose.linear()(2, 2) == Approx(1.0f).margin(1e-6));
+    // The camera looks straight down from the drawn height, with scaled focal lengths.
+    const Vec3 eye = v.camera.camera_to_world.translation();
+    CHECK(eye.z() >= 0.6f);
+    CHECK(eye.z() <= 0.8f);
+    CHECK(v.camera.intrinsics.fx >= 1.2f * 600.0f - 1e-3f);
+    CHECK(v.camera.intrinsics.fx <= 1.3f * 600.0f + 1e-3f);
+    CHECK(v.camera.intrinsics.fy == v.camera.intrinsics.fx);
+    // Exact depth: every visible point is on the true surface to within the rasteriser's error.
+    const MeshDistanceGrid grid(v.mesh, 0.02f);
+    double worst = 0.0;
+    for (Eigen::Index i = 0; i < v.partial.cols(); ++i) worst = std::max(worst, double(grid.distance(v.partial.col(i))));
+    CHECK(worst < 1e-3);
+  }
+}
+
+TEST_CASE("view profiles: named ones, and the shifted sensor lies outside the varied one") {
+  const ViewSettings p = ViewSettings::named("paper"), v = ViewSettings::named("varied"),
+                     sh = ViewSettings::named("shifted");
+  CHECK(p.heap_probability == 0.0f);
+  CHECK(p.camera_height_max == 0.0f);
+  CHECK(v.heap_probability > 0.0f);
+  CHECK(sh.camera_height_min > v.camera_height_max);
+  CHECK(sh.focal_scale_max < v.focal_scale_min);
+  CHECK(sh.depth_noise > v.depth_noise_max);
+  CHECK_THROWS_WITH(ViewSettings::named("bogus"), Catch::Contains("bogus"));
+  // Deterministic per seed in every profile.
+  const auto objects = ycb_catalogue();
+  const View a = sample_view(objects, v, 77), b = sample_view(objects, v, 77);
+  CHECK(a.partial == b.partial);
+  CHECK(a.camera.camera_to_world.matrix() == b.camera.camera_to_world.matrix());
+  ViewSettings bad = v;
+  bad.heap_far = 0.01f;  // < heap_near
+  CHECK_THROWS_AS(sample_view(objects, bad, 1), Error);
+  bad = v;
+  bad.camera_height_min = 0.0f;
+  CHECK_THROWS_AS(sample_view(objects, bad, 1), Error);
+}

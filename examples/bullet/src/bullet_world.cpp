@@ -883,7 +883,7 @@ struct BulletWorld::Impl {
                                                " behind the start: " + why);
     }
     last.start = start.cast<float>();
-    // 3. Sweep along the push direction (seed Sec. III-D: parallel to the table).
+    // 3. Sweep along the push direction (the paper's Sec. III-D: parallel to the table).
     const Eigen::Vector3d end = start + push.distance * dir;
     last.end = end.cast<float>();
     MotionResult sweep = cartesian_move(start, end, a.tool_speed, "sweep");

@@ -1,7 +1,7 @@
 #pragma once
 // Prism-guided scale and shape estimators: the learned estimators use what the extruded prism
 // of a top-down view knows (geometry/prism.hpp: the mask footprint, the table, the visible
-// height) instead of rediscovering it (DESIGN.md section 7).
+// height) instead of rediscovering it (docs/training.md).
 //   input     the prism points of the partial cloud (normalised; un-scaled for shape) with a
 //             4th channel, 1 on the visible top and 0 on the inferred walls and bottom
 //             (estimate/network_input.hpp; the trainer builds exactly this);

@@ -1,6 +1,6 @@
 #pragma once
 // ShapeEstimator: partial cloud + scale estimate -> completed shape (world frame) with per-point
-// U_shape = 1 - g (DESIGN.md section 1, step 3).
+// U_shape = 1 - g (docs/method.md step 3).
 //   1. partial (world) -> object frame -> normalised units (nn/normalization.hpp)
 //   2. un-scale: q = p_normalised / alpha (per axis), so the object spans about a unit cube
 //   3. the shape hyper-network maps the un-scaled partial to the implicit g(q); N proposals are
@@ -38,7 +38,7 @@ class ShapeEstimator {
   Source source;
   Settings settings;
   /// Defaults: 16384 proposals ~ N(0, 0.3^2), clamped to [-0.6, 0.6]^3 (un-scaled units),
-  /// 20 Adam iterations with lr 0.1, accept 1 - g < 0.2, keep the final proposals (the seed).
+  /// 20 Adam iterations with lr 0.1, accept 1 - g < 0.2, keep the final proposals (the paper).
   Refiner refiner;
 
   ShapeEstimator() = default;

@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation metrics (seed Sec. IV): Chamfer distance per object, aggregated per method and per
+// Evaluation metrics (the paper's Sec. IV): Chamfer distance per object, aggregated per method and per
 // category; better rate; relative error of scale factors.
 
 #include <cmath>
@@ -20,7 +20,7 @@ inline double scale_relative_error(const Vec3& estimate, const Vec3& truth) {
   return ((estimate - truth).cwiseAbs().array() / truth.array()).cast<double>().mean();
 }
 
-/// Share of objects whose CD dropped (after < before), seed Sec. IV "better rate".
+/// Share of objects whose CD dropped (after < before), the paper's Sec. IV "better rate".
 inline double better_rate(const std::vector<double>& before, const std::vector<double>& after) {
   CLUTTEREST_CHECK(before.size() == after.size() && !before.empty(),
                    "better_rate: need the same, non-zero number of objects before and after");

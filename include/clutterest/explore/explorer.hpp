@@ -1,5 +1,5 @@
 #pragma once
-// InteractiveExplorer: the perception-action loop (DESIGN.md section 1, steps 1-7).
+// InteractiveExplorer: the perception-action loop (docs/method.md steps 1-7).
 //   observe -> per-object scale and shape estimation -> fusion (Eq. (7)) -> height and
 //   uncertainty maps -> stop rule -> strategy (ranked candidates) -> feasibility check (first
 //   accepted candidate) -> push -> repeat.

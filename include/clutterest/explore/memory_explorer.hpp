@@ -3,7 +3,7 @@
 //
 // It is an InteractiveExplorer (same policies, same Settings, same records; choose() is the
 // base's) plus an ObjectMemory driven by a Registration policy. With memory.enabled = false,
-// run() IS InteractiveExplorer::run (the seed: every step re-estimates from the current view).
+// run() IS InteractiveExplorer::run (the paper: every step re-estimates from the current view).
 // With memory on, each step
 //   1. extracts the per-object partial views (ascending mask id, as the base);
 //   2. updates the memory (association, motion, accumulation; ObjectMemory::update): the

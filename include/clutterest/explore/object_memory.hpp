@@ -1,6 +1,6 @@
 #pragma once
 // ObjectMemory: keeps every object's identity through the interactions and fuses its views
-// (docs/memory.md). Neither the seed nor HyperPCR remembers; this is what lets a side seen before
+// (docs/memory.md). Neither the paper nor HyperPCR remembers; this is what lets a side seen before
 // a push still count after it.
 //
 // Per observation, update(views, obs, step) takes one partial cloud per object (world frame; the

@@ -1,5 +1,5 @@
 #pragma once
-// Symmetric Chamfer distance between two point clouds (the seed's evaluation metric, Sec. IV),
+// Symmetric Chamfer distance between two point clouds (the paper's evaluation metric, Sec. IV),
 // with nearest neighbours from a kd-tree (geometry/kdtree.hpp).
 //
 // Definition (both directions are averaged, then the two averages are halved):

@@ -47,7 +47,7 @@ inline TriangleMesh transformed(const TriangleMesh& mesh, const Pose& pose) {
 }
 
 /// The mesh with every vertex scaled per axis about the origin (anisotropic scale factors
-/// alpha = (ax, ay, az) of DESIGN.md step 2). Negative factors would flip the orientation and are
+/// alpha = (ax, ay, az) of docs/method.md step 2). Negative factors would flip the orientation and are
 /// rejected.
 inline TriangleMesh scaled(const TriangleMesh& mesh, const Vec3& factors) {
   CLUTTEREST_CHECK(factors.allFinite() && (factors.array() > 0.0f).all(),

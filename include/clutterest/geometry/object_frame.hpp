@@ -1,5 +1,5 @@
 #pragma once
-// The object frame (DESIGN.md section 1, step 2): origin at the partial cloud's centroid, x axis
+// The object frame (docs/method.md step 2): origin at the partial cloud's centroid, x axis
 // along the footprint's major principal axis (yaw about world z), z up.
 
 #include <cmath>

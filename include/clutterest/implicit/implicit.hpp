@@ -1,5 +1,5 @@
 #pragma once
-// The ImplicitFunction policy (DESIGN.md section 3): a field g: R^3 -> [0, 1] over query points
+// The ImplicitFunction policy (docs/architecture.md): a field g: R^3 -> [0, 1] over query points
 // (3D points for shape, 3D scale factors for scale), evaluated in batches.
 //   f.evaluate(points, g)      g[i] = g(points.col(i))
 //   f.gradient(points, g, dg)  also dg.col(i) = d g / d points.col(i)

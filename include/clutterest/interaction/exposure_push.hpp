@@ -28,7 +28,7 @@ namespace clutterest {
 
 struct ExposurePush {
   struct Settings {
-    float distance = 0.15f;          ///< push length, metres (same as the seed's)
+    float distance = 0.15f;          ///< push length, metres (same as the paper's)
     float push_height = 0.02f;       ///< pusher tip height, metres
     int directions = 16;             ///< candidate directions per object, evenly spaced
     float standoff = 0.02f;          ///< start this far behind the object's back edge, metres

@@ -1,5 +1,5 @@
 #pragma once
-// MemoryGuidedPush: the seed's uncertainty-guided push (Eq. (8)-(9)) where a region already seen
+// MemoryGuidedPush: the paper's uncertainty-guided push (Eq. (8)-(9)) where a region already seen
 // is no longer worth a push (docs/memory.md, "Strategy").
 //
 // It reads the footprints' `seen` flags: with the memory map (uncertainty/memory_map.hpp) a pixel
@@ -8,12 +8,12 @@
 //   value V_k = (1 / |F_k|) * sum over p in F_k, not seen, of u(p)
 //     (Eq. (8)'s mean uncertainty with the seen pixels counted as 0: what is left to learn);
 //   targets: objects that may be pushed (budget left), whose mean is at or above the threshold
-//     (the seed's eligibility) and whose value is at least min_value, by decreasing V_k;
+//     (the paper's eligibility) and whose value is at least min_value, by decreasing V_k;
 //   push (Eq. (9) on the unseen pixels): start at the unseen pixel of highest u, towards the
 //     footprint's pixel of lowest u, `distance` long, parallel to the table.
 // An object whose remaining uncertainty lies only in regions already seen gets no push: with no
 // target left the strategy returns nothing and the explorer stops (no_candidates), unless
-// fallback_to_guided, in which case the seed's choice (UncertaintyGuidedPush) is returned.
+// fallback_to_guided, in which case the paper's choice (UncertaintyGuidedPush) is returned.
 
 #include <algorithm>
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
 // A push: the pusher descends at `start`, moves `distance` along `direction` parallel to the table,
-// then lifts (seed Sec. III-D).
+// then lifts (the paper's Sec. III-D).
 
 #include <string>
 

@@ -1,5 +1,5 @@
 #pragma once
-// The seed's random baseline: a random object, a random start on its footprint, a random
+// The paper's random baseline: a random object, a random start on its footprint, a random
 // direction, the same fixed distance. Reproducible per seed (PushContext::seed); the push's end
 // stays on the map grid (directions that would leave it are redrawn).
 

@@ -1,9 +1,9 @@
 #pragma once
-// Interaction strategies (seed Sec. III-D): estimates + maps + per-object push counts -> a ranked
+// Interaction strategies (the paper's Sec. III-D): estimates + maps + per-object push counts -> a ranked
 // list of candidate pushes (best first; empty = nothing to push). The explorer takes the first
 // candidate that the feasibility check accepts.
 //
-// Budgets and the stop rule (DESIGN.md section 1, step 7): at most `per_object` pushes per object,
+// Budgets and the stop rule (docs/method.md step 7): at most `per_object` pushes per object,
 // at most `total` pushes in all, and stop as soon as every object's mean uncertainty is below
 // `threshold`.
 

@@ -1,10 +1,10 @@
 #pragma once
-// The seed's uncertainty-guided push (Sec. III-D, Eq. (8)-(9)):
+// The paper's uncertainty-guided push (Sec. III-D, Eq. (8)-(9)):
 //   Eq. (8): the target is the object of highest mean uncertainty;
 //   Eq. (9): the push starts at the target's pixel of maximum uncertainty and points towards its
 //            pixel of minimum uncertainty (dense -> sparse); fixed distance (15 cm), parallel to
 //            the table.
-// The seed's Fig. 4 caption reads start and direction the other way round (start at the minimum,
+// The paper's Fig. 4 caption reads start and direction the other way round (start at the minimum,
 // push towards the maximum); `Reading::figure4` selects that reading.
 
 #include <algorithm>
@@ -29,7 +29,7 @@ struct UncertaintyGuidedPush {
   Settings settings;
 
   /// One candidate per uncertain, pushable object, by decreasing mean uncertainty (Eq. (8));
-  /// the first one is the seed's choice.
+  /// the first one is the paper's choice.
   std::vector<Push> candidates(const PushContext& ctx) const {
     ctx.validate();
     CLUTTEREST_CHECK(settings.distance > 0.0f, "UncertaintyGuidedPush: distance must be positive");

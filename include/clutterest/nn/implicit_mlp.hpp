@@ -1,6 +1,6 @@
 #pragma once
 // The HyperPCR-style implicit MLP g: R^3 -> [0, 1] whose parameters are supplied per object by a
-// hyper-network (DESIGN.md section 1): layers 3 -> 32 -> 32 -> 32 -> 1, each
+// hyper-network (docs/method.md step 3): layers 3 -> 32 -> 32 -> 32 -> 1, each
 //   x_l = (x_{l-1} W_l) * s_l + b_l        (row-vector convention, W_l is in x out)
 // with LeakyReLU(0.2) between layers and a sigmoid at the end.
 //

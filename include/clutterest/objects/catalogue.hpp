@@ -1,6 +1,6 @@
 #pragma once
 // The built-in object catalogue: 16 YCB-like objects built procedurally to the published YCB
-// dimensions (DESIGN.md section 6) and masses. Every mesh is watertight and outward-oriented, in
+// dimensions (docs/objects.md) and masses. Every mesh is watertight and outward-oriented, in
 // metres, in its own frame: origin at the centre of the bounding box, z up, resting on its
 // largest stable face (boxes lie flat with x >= y >= z, bottles lie on their broad side with the
 // bottle axis along x, cans, bowl and mug stand upright). Each object carries convex parts for

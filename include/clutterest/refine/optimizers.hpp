@@ -1,5 +1,5 @@
 #pragma once
-// ProposalOptimizer policies (DESIGN.md section 3): one update of a batch of proposals given the
+// ProposalOptimizer policies (docs/architecture.md): one update of a batch of proposals given the
 // gradient of the loss with respect to them. Each policy has Settings, a State made by
 // init(proposals) and step(state, proposals, gradient), which allocates nothing.
 
@@ -19,7 +19,7 @@ concept ProposalOptimizer = requires(const O o, typename O::State& s, Cloud& x, 
   o.step(s, x, g);
 };
 
-/// Adam on the proposals (the seed: lr 0.1). Same arithmetic as nn::Adam and PyTorch.
+/// Adam on the proposals (the paper: lr 0.1). Same arithmetic as nn::Adam and PyTorch.
 struct AdamOptimizer {
   struct Settings {
     float lr = 0.1f;

@@ -4,7 +4,7 @@
 // whose uncertainty 1 - g is below a threshold. Used for shape points (ShapeEstimator) and for
 // scale factors (ScaleEstimator) alike.
 //
-// Proposals are clamped to a box after every step (DESIGN.md section 7: outside the volume the
+// Proposals are clamped to a box after every step (docs/training.md: outside the volume the
 // network was trained on the field is untrained and proposals drift into spurious maxima).
 // All buffers are allocated before the iteration loop; the loop itself allocates nothing.
 
@@ -22,7 +22,7 @@ namespace clutterest {
 
 /// Which refined proposals are candidates for acceptance.
 enum class Keep {
-  final,            ///< the proposals after the last iteration (the seed)
+  final,            ///< the proposals after the last iteration (the paper)
   every_iteration,  ///< every iterate, including the initial and the final one (HyperPCR)
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// Proposal samplers: the initial proposals of the refinement (seed: p_i ~ Gaussian).
+// Proposal samplers: the initial proposals of the refinement (the paper: p_i ~ Gaussian).
 
 #include <concepts>
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Training labels (DESIGN.md section 1).
+// Training labels (docs/method.md step 3).
 //  - Shape: query points in the normalised object frame, label 1 when the point lies within
 //    `surface_threshold` (0.005 normalised units) of the true surface, else 0. Queries are
 //    uniform in the normalised volume, near the true surface (surface + Gaussian offset), on the

@@ -1,6 +1,6 @@
 #pragma once
 // Training of a hyper-network (shape or scale) with binary cross-entropy on labelled queries
-// (DESIGN.md section 1; seed: Adam lr 1e-4, batch 32).
+// (docs/training.md; the paper: Adam lr 1e-4, batch 32).
 //
 // One step over a batch: the batch is cut into a fixed number of shards (independent of the
 // thread count); each shard runs forward + backward on its own replica of the network, and the
@@ -39,7 +39,7 @@ struct TrainingExample {
 };
 
 struct TrainerSettings {
-  nn::AdamSettings adam{1e-4f, 0.9f, 0.999f, 1e-8f, 0.0f};  ///< the seed's lr 1e-4
+  nn::AdamSettings adam{1e-4f, 0.9f, 0.999f, 1e-8f, 0.0f};  ///< the paper's lr 1e-4
   int shards = 8;           ///< fixed split of a batch (determinism does not depend on threads)
   int threads = 2;          ///< worker threads (0 = all cores)
   float positive_weight = 1.0f;  ///< BCE weight of label-1 queries (class balance)

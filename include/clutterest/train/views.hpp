@@ -1,5 +1,5 @@
 #pragma once
-// Training and evaluation views in the seed's manner: one target object with a random
+// Training and evaluation views in the paper's manner: one target object with a random
 // anisotropic scale deformation, in a random resting pose, among neighbouring objects, seen by
 // the top-down camera through the same rasteriser the simulator uses (occlusion by neighbours
 // and by itself), with depth noise.
@@ -43,6 +43,64 @@ struct ViewSettings {
   int max_attempts = 20;            ///< re-draws (with derived seeds) when a view is rejected
   Camera camera = Camera::top_down();
   RenderSettings render;
+
+  // Variety beyond the paper's views (all off by default; each adds random draws only when on).
+  float upright_probability = 0.0f;  ///< rest in the catalogue's upright orientation (random yaw)
+  /// > 0: per view, a top-down camera at height U(min, max) above a point within
+  /// camera_offset of the target (x, y), focal lengths scaled by U(focal_min, focal_max).
+  float camera_height_min = 0.0f, camera_height_max = 0.0f;
+  float camera_offset = 0.3f;
+  float focal_scale_min = 1.0f, focal_scale_max = 1.0f;
+  float noise_free_probability = 0.0f;  ///< exact depth
+  float depth_noise_max = 0.0f;      ///< > depth_noise: sigma ~ U(depth_noise, depth_noise_max)
+  /// A heap instead: heap_min..heap_max neighbours at (r_t + r_n) U(heap_near, heap_far); each
+  /// is placed before the target with probability under_probability (the target then lies on
+  /// it); the target may keep as little as heap_min_visible of its pixels.
+  float heap_probability = 0.0f;
+  int heap_min_neighbors = 3, heap_max_neighbors = 10;
+  float heap_near = 0.15f, heap_far = 0.8f;
+  float under_probability = 0.3f;
+  float heap_min_visible = 0.1f;
+
+  /// The paper's training views (the defaults).
+  static ViewSettings paper() { return {}; }
+  /// The shipped model's training views: half the paper's, half heaps (heavy occlusion, targets
+  /// lying on others), upright and resting poses, camera heights 0.7-1.25 m, focal lengths
+  /// x 0.8-1.25, depth exact or with sigma 0.5-2 mm.
+  static ViewSettings varied() {
+    ViewSettings s;
+    s.upright_probability = 0.25f;
+    s.camera_height_min = 0.7f;
+    s.camera_height_max = 1.25f;
+    s.focal_scale_min = 0.8f;
+    s.focal_scale_max = 1.25f;
+    s.noise_free_probability = 0.25f;
+    s.depth_noise = 0.0005f;
+    s.depth_noise_max = 0.002f;
+    s.heap_probability = 0.5f;
+    return s;
+  }
+  /// Held-out views outside varied(): a coarse sensor (camera 1.35-1.6 m, focal x 0.6-0.75,
+  /// 3-4.4 mm pixels at the table), depth noise 2.5-3.5 mm, half upright, heaps as in varied().
+  static ViewSettings shifted() {
+    ViewSettings s = varied();
+    s.upright_probability = 0.5f;
+    s.camera_height_min = 1.35f;
+    s.camera_height_max = 1.6f;
+    s.focal_scale_min = 0.6f;
+    s.focal_scale_max = 0.75f;
+    s.noise_free_probability = 0.0f;
+    s.depth_noise = 0.0025f;
+    s.depth_noise_max = 0.0035f;
+    return s;
+  }
+  /// By name: "paper", "varied" or "shifted"; throws for another name.
+  static ViewSettings named(const std::string& name) {
+    if (name == "paper") return paper();
+    if (name == "varied") return varied();
+    if (name == "shifted") return shifted();
+    throw Error("view profile '" + name + "' is not one of paper, varied, shifted");
+  }
 };
 
 /// One rendered view of a target object.
@@ -214,8 +272,13 @@ inline RestingObject rest_object(const ObjectModel& model, const ViewSettings& s
     r.deformation[k] = std::clamp(static_cast<float>(1.0 + rng.normal(0.0, s.deformation_sigma)),
                                   s.deformation_min, s.deformation_max);
   const TriangleMesh deformed = scaled(model.mesh, r.deformation);
-  const TriangleMesh hull = convex_hull(deformed.vertices);
-  const Mat3 rot = resting_rotation(deformed, hull, rng);
+  Mat3 rot;
+  if (s.upright_probability > 0.0f && rng.uniform() < s.upright_probability) {
+    const float yaw = static_cast<float>(rng.uniform(-3.14159265358979, 3.14159265358979));
+    rot = Eigen::AngleAxisf(yaw, Vec3::UnitZ()).toRotationMatrix();
+  } else {
+    rot = resting_rotation(deformed, convex_hull(deformed.vertices), rng);
+  }
   Pose p = Pose::Identity();
   p.linear() = rot;
   Cloud v = rot * deformed.vertices;
@@ -281,6 +344,14 @@ inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSetti
                    "sample_view: need 0 < neighbor_near <= neighbor_far");
   CLUTTEREST_CHECK(s.workspace_half >= 0.0f && s.height_cell > 0.0f && s.max_attempts >= 1,
                    "sample_view: invalid workspace, height cell or attempts");
+  CLUTTEREST_CHECK(s.heap_min_neighbors >= 0 && s.heap_max_neighbors >= s.heap_min_neighbors &&
+                       s.heap_near > 0.0f && s.heap_far >= s.heap_near,
+                   "sample_view: need 0 <= heap_min_neighbors <= heap_max_neighbors, 0 < heap_near <= heap_far");
+  CLUTTEREST_CHECK(s.camera_height_max <= 0.0f ||
+                       (s.camera_height_min > 0.0f && s.camera_height_max >= s.camera_height_min &&
+                        s.focal_scale_min > 0.0f && s.focal_scale_max >= s.focal_scale_min),
+                   "sample_view: need 0 < camera_height_min <= camera_height_max, 0 < focal_scale_min <= focal_scale_max");
+  CLUTTEREST_CHECK(s.depth_noise >= 0.0f, "sample_view: depth_noise must be >= 0");
   for (int attempt = 0; attempt < s.max_attempts; ++attempt) {
     Rng rng(derive_seed(seed, static_cast<std::uint64_t>(attempt)));
     View view;
@@ -293,34 +364,71 @@ inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSetti
     const Vec2 c(static_cast<float>(rng.uniform(-s.workspace_half, s.workspace_half)),
                  static_cast<float>(rng.uniform(-s.workspace_half, s.workspace_half)));
     detail::translate(t, Vec3(c.x(), c.y(), 0.0f));
-    detail::HeightField field(c, 0.45f, s.height_cell);
-    field.add(t.mesh);
-    const int n = s.min_neighbors +
-                  static_cast<int>(rng.below(static_cast<std::uint64_t>(s.max_neighbors - s.min_neighbors + 1)));
-    std::vector<TriangleMesh> world{t.mesh};
+    const bool heap = s.heap_probability > 0.0f && rng.uniform() < s.heap_probability;
+    const int lo_n = heap ? s.heap_min_neighbors : s.min_neighbors;
+    const int hi_n = heap ? s.heap_max_neighbors : s.max_neighbors;
+    const float near = heap ? s.heap_near : s.neighbor_near, far = heap ? s.heap_far : s.neighbor_far;
+    const int n = lo_n + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi_n - lo_n + 1)));
+    // Neighbours drawn first; in a heap some are placed before the target, which lies on them.
+    std::vector<detail::RestingObject> others;
+    std::vector<std::uint8_t> under;
     for (int j = 0; j < n; ++j) {
       const ObjectModel& other = objects[rng.below(objects.size())];
       detail::RestingObject o = detail::rest_object(other, s, rng);
       const float ang = static_cast<float>(rng.uniform(0.0, 6.283185307179586));
-      const float dist = (t.radius + o.radius) * static_cast<float>(rng.uniform(s.neighbor_near, s.neighbor_far));
+      const float dist = (t.radius + o.radius) * static_cast<float>(rng.uniform(near, far));
       detail::translate(o, Vec3(c.x() + dist * std::cos(ang), c.y() + dist * std::sin(ang), 0.0f));
+      under.push_back(heap && rng.uniform() < s.under_probability);
+      others.push_back(std::move(o));
+    }
+    detail::HeightField field(c, 0.45f, s.height_cell);
+    auto drop = [&](detail::RestingObject& o) {
       detail::translate(o, Vec3(0.0f, 0.0f, field.drop_height(o.mesh) + 1e-4f));
       field.add(o.mesh);
+    };
+    for (int j = 0; j < n; ++j)
+      if (under[static_cast<std::size_t>(j)]) drop(others[static_cast<std::size_t>(j)]);
+    if (std::find(under.begin(), under.end(), 1) != under.end()) {
+      drop(t);
+    } else {
+      field.add(t.mesh);  // on the table
+    }
+    for (int j = 0; j < n; ++j)
+      if (!under[static_cast<std::size_t>(j)]) drop(others[static_cast<std::size_t>(j)]);
+    std::vector<TriangleMesh> world{t.mesh};
+    for (const auto& o : others) {
       world.push_back(o.mesh);
       view.neighbors.push_back(o.mesh);
     }
     view.deformation = t.deformation;
     view.pose = t.pose;
     view.mesh = t.mesh;
+    Camera camera = s.camera;
+    if (s.camera_height_max > 0.0f) {
+      const float h = static_cast<float>(rng.uniform(s.camera_height_min, s.camera_height_max));
+      camera = Camera::top_down(h);
+      camera.camera_to_world.translation().head<2>() =
+          c + Vec2(static_cast<float>(rng.uniform(-s.camera_offset, s.camera_offset)),
+                   static_cast<float>(rng.uniform(-s.camera_offset, s.camera_offset)));
+      const float f = static_cast<float>(rng.uniform(s.focal_scale_min, s.focal_scale_max));
+      camera.intrinsics = s.camera.intrinsics;
+      camera.intrinsics.fx *= f;
+      camera.intrinsics.fy *= f;
+    }
+    float sigma = s.depth_noise;
+    if (s.depth_noise_max > s.depth_noise) sigma = static_cast<float>(rng.uniform(s.depth_noise, s.depth_noise_max));
+    if (s.noise_free_probability > 0.0f && rng.uniform() < s.noise_free_probability) sigma = 0.0f;
     const Vec3 lo = t.mesh.vertices.rowwise().minCoeff(), hi = t.mesh.vertices.rowwise().maxCoeff();
-    view.camera = detail::crop_camera(s.camera, lo, hi, 4);
+    view.camera = detail::crop_camera(camera, lo, hi, 4);
     RenderedFrame frame = render(view.camera, world, {}, s.render);
     const std::size_t with = detail::count_instance(frame.mask, 1);
     std::size_t alone = with;
     if (n > 0) alone = detail::count_instance(render(view.camera, {t.mesh}, {}, s.render).mask, 1);
     view.visible_fraction = alone > 0 ? static_cast<float>(with) / static_cast<float>(alone) : 0.0f;
-    if (static_cast<int>(with) < s.min_points || view.visible_fraction < s.min_visible_fraction) continue;
-    add_depth_noise(frame.depth, s.depth_noise, derive_seed(seed, 1000 + static_cast<std::uint64_t>(attempt)));
+    const float min_visible = heap ? s.heap_min_visible : s.min_visible_fraction;
+    if (static_cast<int>(with) < s.min_points || view.visible_fraction < min_visible) continue;
+    if (sigma > 0.0f)
+      add_depth_noise(frame.depth, sigma, derive_seed(seed, 1000 + static_cast<std::uint64_t>(attempt)));
     view.depth = std::move(frame.depth);
     view.mask = std::move(frame.mask);
     view.partial = depth_to_cloud(view.depth, view.camera, &view.mask, 1);

@@ -1,9 +1,9 @@
 #pragma once
-// Uncertainty fusion (seed Sec. III-C): per-point fused uncertainty from the per-point shape
+// Uncertainty fusion (the paper's Sec. III-C): per-point fused uncertainty from the per-point shape
 // uncertainty U_shape_ij and the per-object scale uncertainty U_scale_j.
 //
 // A fusion policy is a small type with `fuse(shape, scale) -> Scalars` (one value per shape
-// point, in [0, 1]). RadialExpFusion is the seed's Eq. (7); LinearFusion and MaxFusion are
+// point, in [0, 1]). RadialExpFusion is the paper's Eq. (7); LinearFusion and MaxFusion are
 // alternatives without the radial term.
 
 #include <algorithm>
@@ -61,7 +61,7 @@ inline RadialGeometry radial_geometry(const Cloud& points) {
 /// wrong scale moves the rim most. Output is clamped to [0, 1].
 struct RadialExpFusion {
   struct Settings {
-    float lambda = 0.8f;  ///< weight of the shape term (seed: 0.8)
+    float lambda = 0.8f;  ///< weight of the shape term (the paper: 0.8)
   };
   Settings settings;
 

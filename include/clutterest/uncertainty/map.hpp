@@ -1,5 +1,5 @@
 #pragma once
-// Top-down maps over the workspace (seed Sec. III-C, DESIGN.md section 1, step 5):
+// Top-down maps over the workspace (the paper's Sec. III-C; docs/method.md step 5):
 //  - HeightMap: the observed height map (highest observed point per pixel) and the observed
 //    instance map (which object the camera saw there);
 //  - UncertaintyMap: fused per-point uncertainties projected top-down (per pixel, the highest),
@@ -120,7 +120,7 @@ struct UncertaintyMap {
 
 /// Builds the height map from an observation and the uncertainty map from fused estimates.
 ///
-/// The unseen-pixel rule (DESIGN.md section 1, step 5): a completed point of object k counts as
+/// The unseen-pixel rule (docs/method.md step 5): a completed point of object k counts as
 /// seen when the observed instance map shows object k at the point's pixel; every other point
 /// (hidden under or behind another object, outside the camera's view, or where the camera saw
 /// the table although the completion claims the object) has its fused value u raised to

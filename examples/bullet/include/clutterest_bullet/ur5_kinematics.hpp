@@ -1,5 +1,5 @@
 #pragma once
-// UR5 kinematics from the published Denavit-Hartenberg parameters (CB3; DESIGN.md section 6):
+// UR5 kinematics from the published Denavit-Hartenberg parameters (CB3; docs/bullet.md):
 // forward kinematics, the analytic closed-form inverse (all up to 8 solutions, after Hawkins,
 // "Analytic Inverse Kinematics for the Universal Robots UR-5/UR-10 Arms", 2013, re-derived
 // here), and the nearest solution to a seed configuration within the joint limits.

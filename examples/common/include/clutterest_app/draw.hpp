@@ -1,7 +1,7 @@
 #pragma once
 // Drawing helpers for the PNG figures: a perceptual colormap, instance colours, lines, discs and
 // arrows on ColorImage, and renderings of the maps (height, instance, uncertainty + push arrow)
-// in the style of the seed's Fig. 4 and Fig. 10.
+// in the style of the paper's Fig. 4 and Fig. 10.
 
 #include <algorithm>
 #include <array>
