@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <optional>
 
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/train/model_io.hpp"
@@ -52,6 +53,7 @@ struct Options {
   bool overwrite = false;
   std::string profile = "varied";
   std::string init;  // start both networks from this model file
+  float clip = 0.0f;  // global gradient-norm clip (0 = off)
 };
 
 }  // namespace
@@ -77,6 +79,7 @@ int run(int argc, char** argv) {
   app.add_flag("!--no-scale", o.scale, "train the shape network only");
   app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper or varied")
       ->check(CLI::IsMember({"paper", "varied"}))->capture_default_str();
+  app.add_option("--clip", o.clip, "scale each network's batch gradient down to this L2 norm when larger (0 = off)");
   app.add_option("--init", o.init, "start both networks from this model file (fine-tuning; fresh Adam moments)");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
@@ -90,6 +93,10 @@ int run(int argc, char** argv) {
     // Checked before any work: a model file is never replaced unless asked.
     CLUTTEREST_CHECK(o.overwrite || !fs::exists(o.out),
                      "model file '" + o.out + "' exists (pass --overwrite to replace it, or another --out)");
+    // The starting model is read before any work too: a bad file fails in a second, not after
+    // the views are rendered.
+    std::optional<PrismGuidedModel> start;
+    if (!o.init.empty()) start = load_prism_guided_model(o.init);
     fs::create_directories(o.work);
     const auto objects = ycb_catalogue();
     DatasetSettings ds;
@@ -135,14 +142,14 @@ int run(int argc, char** argv) {
     shape_ts.adam.lr = o.lr;
     scale_ts.adam.lr = o.scale_lr > 0.0f ? o.scale_lr : o.lr;
     shape_ts.threads = scale_ts.threads = o.threads;
+    shape_ts.clip_norm = scale_ts.clip_norm = o.clip;
     nn::HyperNetwork shape_net(shape_architecture(), derive_seed(o.seed, 11));
     nn::HyperNetwork scale_net(scale_architecture(), derive_seed(o.seed, 12));
-    if (!o.init.empty()) {
-      PrismGuidedModel start = load_prism_guided_model(o.init);
-      shape_net = std::move(start.shape);
-      scale_net = std::move(start.scale);
+    if (start) {
+      shape_net = std::move(start->shape);
+      scale_net = std::move(start->scale);
       std::fprintf(stderr, "networks start from %s (%s steps)\n", o.init.c_str(),
-                   start.file.meta("train_steps").c_str());
+                   start->file.meta("train_steps").c_str());
     }
     HyperTrainer shape(std::move(shape_net), shape_ts);
     HyperTrainer scale(std::move(scale_net), scale_ts);
@@ -175,6 +182,7 @@ int run(int argc, char** argv) {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_train).count();
     };
     double last_ckpt = 0.0, last_print = -1e9, ema_shape = -1, ema_scale = -1;
+    double max_norm_shape = 0.0, max_norm_scale = 0.0;  // since the last validation
     long step0 = shape.steps();
     std::vector<TrainingExample> bs(static_cast<std::size_t>(o.batch)), bc(static_cast<std::size_t>(o.batch));
     std::vector<std::size_t> order;
@@ -188,6 +196,7 @@ int run(int argc, char** argv) {
           {"train_lr", std::to_string(o.lr)},
           {"train_profile", o.profile},
           {"train_init", o.init},
+          {"train_clip", std::to_string(o.clip)},
           {"trainer", "examples/train_model"}};
     };
     auto save_all = [&] {
@@ -228,6 +237,8 @@ int run(int argc, char** argv) {
       if (o.scale) lc = scale.step(pc);
       ema_shape = ema_shape < 0 ? ls.loss : 0.98 * ema_shape + 0.02 * ls.loss;
       ema_scale = ema_scale < 0 ? lc.loss : 0.98 * ema_scale + 0.02 * lc.loss;
+      max_norm_shape = std::max(max_norm_shape, ls.grad_norm);
+      max_norm_scale = std::max(max_norm_scale, lc.grad_norm);
       const long done = shape.steps() - step0;
       const double t2 = train_elapsed();
       const bool validate = shape.steps() % 200 == 0;
@@ -238,8 +249,9 @@ int run(int argc, char** argv) {
             << lc.loss << "," << lc.accuracy << "," << a.loss << "," << a.accuracy << "," << b.loss << ","
             << b.accuracy << "\n";
         log.flush();
-        std::fprintf(stderr, "%sstep %ld  validation: shape %.4f (acc %.3f)  scale %.4f (acc %.3f)\n",
-                     tty ? "\n" : "", shape.steps(), a.loss, a.accuracy, b.loss, b.accuracy);
+        std::fprintf(stderr, "%sstep %ld  validation: shape %.4f (acc %.3f)  scale %.4f (acc %.3f)  largest gradient norm: shape %.3g scale %.3g\n",
+                     tty ? "\n" : "", shape.steps(), a.loss, a.accuracy, b.loss, b.accuracy, max_norm_shape, max_norm_scale);
+        max_norm_shape = max_norm_scale = 0.0;
       }
       if (t2 - last_print >= (tty ? 1.0 : 30.0)) {
         last_print = t2;

@@ -116,6 +116,11 @@ TEST_CASE("programs: missing, truncated and hostile files are one line", "[progr
   expect_one_line_error("train_model", "--steps 1 --views 64 --batch 32 --work " + kDir + "/train --out " + kept,
                         "--overwrite");
   CHECK(slurp(kept) == "precious");
+  // A bad starting model or view profile is named before any training.
+  expect_one_line_error("train_model", "--steps 1 --views 64 --batch 32 --init " + junk_model + " --work " + kDir +
+                                           "/train_init --out " + kDir + "/init.clt", "junk.clt");
+  expect_one_line_error("train_model", "--profile bogus --out " + kDir + "/p.clt", "bogus");
+  expect_one_line_error("eval_shapes", "--profile bogus", "bogus");
   const std::string empty_dir = kDir + "/no_objects";
   fs::create_directories(empty_dir);
   expect_one_line_error("bullet_scene", "--objects " + empty_dir, "");

@@ -126,3 +126,37 @@ TEST_CASE("checkpoints restore the network and Adam exactly") {
   CHECK_THROWS_AS(c.load_checkpoint(path + ".missing"), Error);
   std::remove(path.c_str());
 }
+
+TEST_CASE("gradient clipping scales the batch gradient to clip_norm and keeps its direction") {
+  const auto ex = box_examples(4);
+  const auto batch = pointers(ex);
+  TrainerSettings s;
+  s.threads = 1;
+  HyperTrainer free(nn::HyperNetwork(tiny_architecture(), 5), s);
+  const BatchLoss a = free.step(batch);
+  REQUIRE(a.grad_norm > 0.0);
+  // The reported norm is the norm of the gradient left in the network.
+  double sq = 0.0;
+  for (const auto& p : free.net.parameters()) sq += p.tensor->grad.cast<double>().squaredNorm();
+  CHECK(std::sqrt(sq) == Approx(a.grad_norm).epsilon(1e-5));
+  s.clip_norm = static_cast<float>(0.25 * a.grad_norm);
+  HyperTrainer clipped(nn::HyperNetwork(tiny_architecture(), 5), s);
+  const BatchLoss b = clipped.step(batch);
+  CHECK(b.grad_norm == Approx(a.grad_norm).epsilon(1e-6));  // reported before clipping
+  auto pa = free.net.parameters(), pb = clipped.net.parameters();
+  double sb = 0.0, dot = 0.0;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    sb += pb[k].tensor->grad.cast<double>().squaredNorm();
+    dot += (pa[k].tensor->grad.cast<double>().array() * pb[k].tensor->grad.cast<double>().array()).sum();
+  }
+  CHECK(std::sqrt(sb) == Approx(s.clip_norm).epsilon(1e-4));
+  CHECK(dot / (std::sqrt(sb) * a.grad_norm) == Approx(1.0).epsilon(1e-5));  // same direction
+  // A clip above the norm changes nothing: the same values after the step.
+  s.clip_norm = static_cast<float>(2.0 * a.grad_norm);
+  HyperTrainer loose(nn::HyperNetwork(tiny_architecture(), 5), s);
+  loose.step(batch);
+  auto pl = loose.net.parameters();
+  for (std::size_t k = 0; k < pa.size(); ++k) CHECK(pl[k].tensor->value == pa[k].tensor->value);
+  s.clip_norm = -1.0f;
+  CHECK_THROWS_AS(HyperTrainer(nn::HyperNetwork(tiny_architecture(), 5), s), Error);
+}

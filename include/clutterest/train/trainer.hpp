@@ -43,10 +43,14 @@ struct TrainerSettings {
   int shards = 8;           ///< fixed split of a batch (determinism does not depend on threads)
   int threads = 2;          ///< worker threads (0 = all cores)
   float positive_weight = 1.0f;  ///< BCE weight of label-1 queries (class balance)
+  /// > 0: the batch gradient is scaled down to this global L2 norm when it is larger (a guard
+  /// against the rare spike that sends the multiplicative HyperPCR layers into a dead state).
+  float clip_norm = 0.0f;
 
   void validate() const {
     nn::check_adam_settings(adam);
     CLUTTEREST_CHECK(shards >= 1, "trainer: shards must be >= 1");
+    CLUTTEREST_CHECK(std::isfinite(clip_norm) && clip_norm >= 0.0f, "trainer: clip_norm must be finite and >= 0");
     CLUTTEREST_CHECK(threads >= 0, "trainer: threads must be >= 0");
     CLUTTEREST_CHECK(positive_weight > 0.0f, "trainer: positive_weight must be positive");
   }
@@ -56,6 +60,7 @@ struct TrainerSettings {
 struct BatchLoss {
   double loss = 0.0;      ///< mean over examples of the mean (weighted) BCE over queries
   double accuracy = 0.0;  ///< mean share of queries classified right at g = 0.5
+  double grad_norm = 0.0; ///< step(): global L2 norm of the batch gradient, before clipping
 };
 
 namespace detail {
@@ -126,14 +131,24 @@ class HyperTrainer {
     }
     total.loss /= static_cast<double>(batch.size());
     total.accuracy /= static_cast<double>(batch.size());
-    ++t_;
-    const nn::AdamStepConstants c = nn::adam_step_constants(settings.adam, t_);
+    double sq = 0.0;
     for (std::size_t k = 0; k < master.size(); ++k) {
       nn::Matrix& g = master[k].tensor->grad;
       g = rp[0][k].tensor->grad;
       for (int s = 1; s < shards; ++s) g += rp[static_cast<std::size_t>(s)][k].tensor->grad;
+      sq += g.cast<double>().squaredNorm();
+    }
+    total.grad_norm = std::sqrt(sq);
+    CLUTTEREST_CHECK(std::isfinite(total.grad_norm), "trainer: the batch gradient is not finite");
+    if (settings.clip_norm > 0.0f && total.grad_norm > settings.clip_norm) {
+      const float f = static_cast<float>(settings.clip_norm / total.grad_norm);
+      for (auto& p : master) p.tensor->grad *= f;
+    }
+    ++t_;
+    const nn::AdamStepConstants c = nn::adam_step_constants(settings.adam, t_);
+    for (std::size_t k = 0; k < master.size(); ++k) {
       nn::Tensor& p = *master[k].tensor;
-      nn::adam_update(p.value.data(), g.data(), m_[k].data(), v_[k].data(),
+      nn::adam_update(p.value.data(), p.grad.data(), m_[k].data(), v_[k].data(),
                       static_cast<std::size_t>(p.value.size()), settings.adam, c);
     }
     return total;

@@ -367,7 +367,7 @@ inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSetti
     const bool heap = s.heap_probability > 0.0f && rng.uniform() < s.heap_probability;
     const int lo_n = heap ? s.heap_min_neighbors : s.min_neighbors;
     const int hi_n = heap ? s.heap_max_neighbors : s.max_neighbors;
-    const float near = heap ? s.heap_near : s.neighbor_near, far = heap ? s.heap_far : s.neighbor_far;
+    const float d_near = heap ? s.heap_near : s.neighbor_near, d_far = heap ? s.heap_far : s.neighbor_far;
     const int n = lo_n + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi_n - lo_n + 1)));
     // Neighbours drawn first; in a heap some are placed before the target, which lies on them.
     std::vector<detail::RestingObject> others;
@@ -376,7 +376,7 @@ inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSetti
       const ObjectModel& other = objects[rng.below(objects.size())];
       detail::RestingObject o = detail::rest_object(other, s, rng);
       const float ang = static_cast<float>(rng.uniform(0.0, 6.283185307179586));
-      const float dist = (t.radius + o.radius) * static_cast<float>(rng.uniform(near, far));
+      const float dist = (t.radius + o.radius) * static_cast<float>(rng.uniform(d_near, d_far));
       detail::translate(o, Vec3(c.x() + dist * std::cos(ang), c.y() + dist * std::sin(ang), 0.0f));
       under.push_back(heap && rng.uniform() < s.under_probability);
       others.push_back(std::move(o));
