@@ -21,6 +21,7 @@
 #include <CLI/CLI.hpp>
 #include <malloc.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -53,6 +54,8 @@ constexpr int kNumMethods = 6;
 
 struct ViewResult {
   std::string category;
+  float visible_fraction = 1.0f;
+  bool ours_fallback = false, paper_fallback = false;  ///< the estimator returned its prism fallback
   ChamferResult cd[kNumMethods];
   double scale_error_ours = 0.0, scale_error_prism = 0.0;
 };
@@ -151,6 +154,7 @@ int run(int argc, char** argv) {
       const View v = sample_view(objects, vs, s);
       ViewResult& r = results[i];
       r.category = v.category;
+      r.visible_fraction = v.visible_fraction;
       const Cloud truth = sample_surface(v.mesh, truth_points, derive_seed(s, 1));
       const KdTree truth_tree(truth);
       auto cd = [&](const Cloud& c) { return chamfer_distance(KdTree(c), truth_tree); };
@@ -158,6 +162,7 @@ int run(int argc, char** argv) {
       // ours
       const ScaleEstimate se = scale_est.estimate(v.partial, frame, derive_seed(s, 2));
       const ShapeEstimate sh = shape_est.estimate(v.partial, frame, se, derive_seed(s, 3));
+      r.ours_fallback = sh.fallback;
       r.cd[0] = cd(sh.points);
       r.cd[1] = cd(v.partial);
       Image<std::uint8_t> m(v.mask.width, v.mask.height, 0);
@@ -167,7 +172,9 @@ int run(int argc, char** argv) {
       r.cd[3] = cd(prism_shape.estimate(v.partial, frame, pe, derive_seed(s, 3)).points);
       r.cd[4] = cd(sample_surface(v.mesh, truth_points, derive_seed(s, 4)));
       const ScaleEstimate ps = paper_scale.estimate(v.partial, frame, derive_seed(s, 2));
-      r.cd[5] = cd(paper_shape.estimate(v.partial, frame, ps, derive_seed(s, 3)).points);
+      const ShapeEstimate psh = paper_shape.estimate(v.partial, frame, ps, derive_seed(s, 3));
+      r.paper_fallback = psh.fallback;
+      r.cd[5] = cd(psh.points);
       const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
       const Vec3 truth_factors = true_scale_factors(v.mesh, frame, n);
       r.scale_error_ours = scale_relative_error(se.factors, truth_factors);
@@ -204,6 +211,21 @@ int run(int argc, char** argv) {
         mj["per_category"][cat] = {{"cd_mean", sum.mean()}, {"cd_sq_mean", sum.mean_sq()}, {"views", sum.n}};
       j["methods"][kMethods[k]] = mj;
     }
+    for (const ViewResult& r : results) {  // for paired comparisons of two runs on the same seed
+      json pv;
+      pv["category"] = r.category;
+      pv["visible_fraction"] = r.visible_fraction;
+      for (int k = 0; k < kNumMethods; ++k) pv[kMethods[k]] = r.cd[k].mean;
+      pv["scale_rel_error"] = r.scale_error_ours;
+      pv["ours_fallback"] = r.ours_fallback;
+      pv["paper_fallback"] = r.paper_fallback;
+      j["per_view"].push_back(pv);
+    }
+    const auto fallbacks = [&](bool ViewResult::*f) {
+      return std::count_if(results.begin(), results.end(), [&](const ViewResult& r) { return r.*f; });
+    };
+    j["fallback_views"] = {{"ours", fallbacks(&ViewResult::ours_fallback)},
+                           {"paper", fallbacks(&ViewResult::paper_fallback)}};
     j["scale_rel_error"] = se_ours;
     j["scale_rel_error_prism"] = se_prism;
     j["seconds"] = seconds;
@@ -239,6 +261,9 @@ int run(int argc, char** argv) {
                   stats[0].all.mean() / stats[1].all.mean(), stats[0].all.mean() / stats[2].all.mean(),
                   stats[3].all.mean() / stats[2].all.mean(), 100 * se_ours, 100 * se_prism);
     md << buf;
+    md << "Views where the estimator accepted too few proposals and returned its prism fallback: ours "
+       << fallbacks(&ViewResult::ours_fallback) << ", paper " << fallbacks(&ViewResult::paper_fallback) << " of "
+       << views << ".\n";
     std::printf("%s", md.str().c_str());
     if (!markdown_path.empty()) write_markdown_section(markdown_path, md.str());
   } catch (const std::exception& e) {

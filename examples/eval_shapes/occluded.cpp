@@ -1,6 +1,7 @@
 // eval_shapes --occluded (occluded.hpp).
 #include "occluded.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -44,6 +45,7 @@ struct Sample {
   double rim_fraction = 0.0;
   double u_shape_median = 0.0, u_scale = 0.0;  // ours: of the completed points, and the scale's
   int scene = 0, object = 0;
+  bool ours_fallback = false, paper_fallback = false;  // the estimator returned its prism fallback
 };
 
 std::string mm(double m) {
@@ -128,6 +130,8 @@ int run_occluded(const OccludedOptions& o) {
       s.u_shape_median = median(std::vector<double>(ours->shape.uncertainty.data(),
                                                     ours->shape.uncertainty.data() + ours->shape.uncertainty.size()));
       s.u_scale = ours->scale.uncertainty;
+      s.ours_fallback = ours->shape.fallback;
+      s.paper_fallback = by_object[1][i] && by_object[1][i]->shape.fallback;
       s.scene = k;
       s.object = static_cast<int>(i);
       samples.push_back(s);
@@ -181,6 +185,10 @@ int run_occluded(const OccludedOptions& o) {
                       {"occluded", std::count(occluded.begin(), occluded.end(), true)},
                       {"visible", u_visible.size()}};
   j["seconds"] = seconds;
+  const auto fallbacks = [&](bool Sample::*f) {
+    return std::count_if(samples.begin(), samples.end(), [&](const Sample& x) { return x.*f; });
+  };
+  j["fallback_objects"] = {{"ours", fallbacks(&Sample::ours_fallback)}, {"paper", fallbacks(&Sample::paper_fallback)}};
   for (const Sample& s : samples) {
     json cd;
     for (int m = 0; m < kMethods; ++m)
@@ -211,7 +219,10 @@ int run_occluded(const OccludedOptions& o) {
     md << "\n";
   }
   md << "\nUncertainty (ours, per object, the map's mean): Spearman's rho against CD " << f2(rho)
-     << ", AUROC for visible < 0.5 " << f2(roc) << ", median of objects >= 0.9 visible " << f2(med) << ".\n";
+     << ", AUROC for visible < 0.5 " << f2(roc) << ", median of objects >= 0.9 visible " << f2(med) << ".\n"
+     << "Objects where the estimator accepted too few proposals and returned its prism fallback: ours "
+     << fallbacks(&Sample::ours_fallback) << ", paper " << fallbacks(&Sample::paper_fallback) << " of " << samples.size()
+     << ".\n";
   std::printf("%s", md.str().c_str());
   if (!o.markdown_path.empty()) write_markdown_section(o.markdown_path, md.str(), "eval_shapes_occluded");
   return 0;

@@ -23,6 +23,9 @@ struct ScaleEstimate {
 struct ShapeEstimate {
   Cloud points;         ///< 3 x M, world frame, metres
   Scalars uncertainty;  ///< M values in [0, 1]
+  /// The estimator accepted too few refined proposals and returned its fallback instead (the
+  /// prism-guided estimators: the prism of the view, marked uncertain).
+  bool fallback = false;
 };
 
 /// Everything known about one object after one observation.

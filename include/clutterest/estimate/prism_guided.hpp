@@ -243,6 +243,7 @@ class PrismGuidedShapeEstimator {
     } else {  // the field accepted (almost) nothing: the prism, marked uncertain
       local = q;
       e.uncertainty = Scalars::Constant(q.cols(), settings.fallback_uncertainty);
+      e.fallback = true;
     }
     const Cloud rescaled = scale.factors.asDiagonal() * local;
     e.points = transform(frame.to_world(), np.object.normalization.denormalize(rescaled));
