@@ -734,6 +734,35 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     }
   }
   o << '\n';
+  // What the world made of the pushes the checker accepted (the recorded runs, every step).
+  o << "### Accepted pushes and what the arm did with them (recorded runs, all difficulties)\n\n"
+       "| Method | Pushes | executed | unreachable | collision | failed | rejected | unreachable twice in a row |\n"
+       "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& m : methods) {
+    if (m == "baseline") continue;
+    std::map<std::string, int> n;
+    int total_pushes = 0, repeated = 0;
+    for (const auto& [diff, scenes] : d.episodes)
+      for (const auto& [scene, eps] : scenes)
+        for (const auto& [name, e] : eps) {
+          if (e.record.method != m) continue;
+          const auto& st = e.record.steps;
+          for (std::size_t k = 0; k < st.size(); ++k) {
+            if (!st[k].push) continue;
+            ++total_pushes;
+            ++n[st[k].status];
+            if (k > 0 && st[k].status == "unreachable" && st[k - 1].status == "unreachable" && st[k - 1].push &&
+                (st[k].push->start - st[k - 1].push->start).norm() < 0.01f)
+              ++repeated;
+          }
+        }
+    auto share = [&](const char* status) {
+      return std::to_string(n[status]) + " (" + pct(total_pushes ? double(n[status]) / total_pushes : std::nan(""), 0) + ")";
+    };
+    o << "| " << m << " | " << total_pushes << " | " << share("executed") << " | " << share("unreachable") << " | "
+      << share("collision") << " | " << share("failed") << " | " << share("rejected") << " | " << repeated << " |\n";
+  }
+  o << '\n';
   // Memory across pushes (docs/memory.md): each memory method against its memoryless twin.
   const bool any_memory = std::any_of(methods.begin(), methods.end(), [](const std::string& m) { return uses_memory(m); });
   if (any_memory) {

@@ -80,7 +80,8 @@ inline const std::vector<std::string>& dense_difficulties() {
 }
 inline const std::vector<std::string>& all_methods() {
   static const std::vector<std::string> m = {"baseline",        "random",          "guided",       "exposure",
-                                              "guided-memory", "exposure-memory", "memory-guided", "guided-fig4"};
+                                              "guided-memory", "exposure-memory", "memory-guided", "guided-fig4",
+                                              "random-region"};
   return m;
 }
 /// Display names (the paper's and ours).
@@ -93,6 +94,7 @@ inline std::string method_label(const std::string& m) {
   if (m == "exposure-memory") return "ExposurePush + memory";
   if (m == "memory-guided") return "MemoryGuidedPush + memory";
   if (m == "guided-fig4") return "UncertaintyGuidedPush, Fig. 4 reading";
+  if (m == "random-region") return "RandomPush, start anywhere in the heap";
   return m;
 }
 /// Methods that run with memory across pushes (MemoryExplorer, docs/memory.md).
@@ -103,6 +105,7 @@ inline bool uses_memory(const std::string& m) {
 inline std::string strategy_of(const std::string& m) {
   if (m == "guided-memory" || m == "guided-fig4") return "guided";
   if (m == "exposure-memory") return "exposure";
+  if (m == "random-region") return "random";
   return m;
 }
 
@@ -338,6 +341,7 @@ inline AnyStrategy make_strategy(const std::string& method) {
   // The paper's random baseline always pushes: enough independent draws that one passes the
   // feasibility check even in a pile (8 draws ran out on challenging scenes).
   s.random.settings.num_candidates = 64;
+  if (method == "random-region") s.random.settings.start = clutterest::RandomPush::Start::region;
   return s;
 }
 

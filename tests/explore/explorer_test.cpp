@@ -218,3 +218,68 @@ TEST_CASE("explorer: completed points in observed free space are carved away bef
     CHECK(carved[k].fused.size() == n + 1);
   }
 }
+
+namespace {
+// Two fixed candidates, best first: A starts left of the cluster, B right of it.
+struct TwoPushes {
+  std::vector<Push> candidates(const PushContext& ctx) const {
+    Push a, b;
+    a.start = Vec3(-0.12f, 0.0f, 0.02f);
+    a.direction = Vec3(1.0f, 0.0f, 0.0f);
+    b.start = Vec3(0.12f, 0.0f, 0.02f);
+    b.direction = Vec3(-1.0f, 0.0f, 0.0f);
+    a.distance = b.distance = 0.02f;
+    a.object = b.object = -1;
+    std::vector<Push> out;
+    for (const Push& p : {a, b})
+      if (ctx.pushes_done < ctx.budget.total) out.push_back(p);
+    return out;
+  }
+};
+static_assert(InteractionStrategy<TwoPushes>);
+// The arm cannot reach anything left of x = 0.
+struct HalfReachable {
+  ScriptedWorld world = cluster();
+  int refused = 0;
+  Observation observe() { return world.observe(); }
+  PushOutcome execute(const Push& p) {
+    if (p.start.x() < 0.0f) {
+      ++refused;
+      return {PushStatus::unreachable, "out of reach", 0};
+    }
+    return world.execute(p);
+  }
+};
+static_assert(World<HalfReachable>);
+}  // namespace
+
+TEST_CASE("explorer: a push the world did not execute is never chosen again", "[explorer]") {
+  HalfReachable world;
+  auto ex = make_explorer<TwoPushes>();
+  ex.settings.budget.threshold = 0.0f;  // never certain: the budget ends the run
+  ex.settings.budget.total = 3;
+  const ExplorationResult r = ex.run(world);
+  REQUIRE(r.steps.size() == 4);
+  CHECK(world.refused == 1);
+  REQUIRE(r.steps[0].push);
+  CHECK(r.steps[0].push->start.x() < 0.0f);
+  CHECK(r.steps[0].outcome->status == PushStatus::unreachable);
+  for (int k : {1, 2}) {
+    REQUIRE(r.steps[static_cast<std::size_t>(k)].push);
+    CHECK(r.steps[static_cast<std::size_t>(k)].push->start.x() > 0.0f);
+    CHECK(r.steps[static_cast<std::size_t>(k)].outcome->status == PushStatus::executed);
+    const auto& checks = r.steps[static_cast<std::size_t>(k)].checks;
+    REQUIRE(checks.size() == 2);
+    CHECK(!checks[0].feasible);
+    CHECK_THAT(checks[0].reason, Catch::Contains("not executed before"));
+  }
+  CHECK(r.pushes == 3);
+  CHECK(r.executed == 2);
+  // With avoidance off, A (the best candidate) is tried at every step.
+  HalfReachable again;
+  ex.settings.avoid_distance = -1.0f;
+  const ExplorationResult r2 = ex.run(again);
+  CHECK(again.refused == 3);
+  CHECK(r2.executed == 0);
+  CHECK_THROWS_AS([&] { auto bad = ex; bad.settings.avoid_cos = 2.0f; bad.settings.validate(); }(), Error);
+}

@@ -52,3 +52,49 @@ TEST_CASE("random pushes are reproducible per seed and stay in the workspace", "
   s.counts = {0, 0, 0};
   for (const Push& p : strat.candidates(s.context(0, {}, 7))) CHECK(p.object != 1);
 }
+
+TEST_CASE("region random pushes start uniformly over the objects' box, counted to the nearest object", "[strategy]") {
+  Scene s;
+  s.estimates.push_back(square(100, 100, 10, [](int, int) { return 0.4f; }));
+  s.estimates.push_back(square(200, 150, 10, [](int, int) { return 0.4f; }));
+  s.build();
+  RandomPush strat;
+  strat.settings.start = RandomPush::Start::region;
+  const MapGrid& g = s.uncertainty.grid;
+  // The box of the footprints' pixel centres.
+  const Vec2 lo = g.centre(100, 100), hi = g.centre(209, 159);
+  const Vec2 bl = lo.cwiseMin(hi), bh = lo.cwiseMax(hi);
+  int off_footprint = 0, n = 0;
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    const auto a = strat.candidates(s.context(0, {}, seed));
+    const auto b = strat.candidates(s.context(0, {}, seed));
+    REQUIRE(a.size() == 8);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const Push& p = a[i];
+      CHECK(p.start == b[i].start);
+      check_push(p);
+      CHECK(p.start.x() >= bl.x() - 1e-6f);
+      CHECK(p.start.x() <= bh.x() + 1e-6f);
+      CHECK(p.start.y() >= bl.y() - 1e-6f);
+      CHECK(p.start.y() <= bh.y() + 1e-6f);
+      // Nearest footprint, by brute force over both squares.
+      float best = 1e9f;
+      int nearest = -1;
+      for (int k = 0; k < 2; ++k)
+        for (int px : s.uncertainty.objects[static_cast<std::size_t>(k)].pixels) {
+          const float d = (g.centre(px) - p.start.head<2>()).squaredNorm();
+          if (d < best) {
+            best = d;
+            nearest = k;
+          }
+        }
+      CHECK(p.object == nearest);
+      int u = 0, v = 0;
+      REQUIRE(g.pixel(p.start.x(), p.start.y(), u, v));
+      off_footprint += s.uncertainty.owner(u, v) == 0;
+      ++n;
+    }
+  }
+  // The two 10 x 10 squares cover 200 of the box's 110 x 60 pixels: most starts miss them.
+  CHECK(off_footprint > n / 2);
+}

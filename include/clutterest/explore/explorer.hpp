@@ -161,6 +161,7 @@ inline ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& 
   c.points << a.points, b.points;
   c.uncertainty.resize(a.uncertainty.size() + b.uncertainty.size());
   c.uncertainty << a.uncertainty, b.uncertainty;
+  c.fallback = a.fallback || b.fallback;
   return c;
 }
 
@@ -204,6 +205,11 @@ struct InteractiveExplorer {
     HiddenExtentSettings hidden;
     float hidden_uncertainty = 1.0f;  ///< U_shape of the hidden-extent points
     float complete_min_rim = 0.3f;
+    /// run(): a push the world did not execute (unreachable, collision, failed, rejected) is not
+    /// chosen again: a later candidate starting within avoid_distance (metres) of it with a
+    /// direction within acos(avoid_cos) of its direction is refused. Negative: never refused.
+    float avoid_distance = 0.01f;
+    float avoid_cos = 0.985f;
 
     void validate() const {
       free_space.validate();
@@ -212,6 +218,8 @@ struct InteractiveExplorer {
                        "explorer: hidden_uncertainty must be in [0, 1]");
       CLUTTEREST_CHECK(complete_min_rim >= 0.0f && complete_min_rim <= 2.0f,
                        "explorer: complete_min_rim must be in [0, 2] (above 1: never in the shape)");
+      CLUTTEREST_CHECK(std::isfinite(avoid_distance) && avoid_cos >= -1.0f && avoid_cos <= 1.0f,
+                       "explorer: need a finite avoid_distance and avoid_cos in [-1, 1]");
     }
   };
 
@@ -333,7 +341,8 @@ struct InteractiveExplorer {
   /// ranked candidates and the feasibility checks. Sets rec.candidates, rec.checks, rec.push
   /// (the first accepted candidate) and rec.stop (none when a push was chosen). This is the call
   /// a robot integration makes once per observation.
-  void choose(ExplorationStep& rec, int pushes_done) const {
+  /// `failed`: pushes the world did not execute earlier in this run (see Settings::avoid_distance).
+  void choose(ExplorationStep& rec, int pushes_done, const std::vector<Push>& failed = {}) const {
     settings.budget.validate();
     CLUTTEREST_CHECK(rec.push_counts.size() == rec.estimates.size(),
                      "explorer: push_counts must have one entry per estimate");
@@ -354,6 +363,9 @@ struct InteractiveExplorer {
                                 settings.budget.per_object)) {
         r.push = c;
         r.reason = "object " + std::to_string(c.object) + " has no push budget left";
+      } else if (repeats_failed(c, failed)) {
+        r.push = c;
+        r.reason = "the same push was not executed before in this run";
       } else {
         r = checker.check(c, ctx);
       }
@@ -366,6 +378,16 @@ struct InteractiveExplorer {
     rec.stop = rec.candidates.empty() ? StopReason::no_candidates : StopReason::no_feasible_push;
   }
 
+  /// The candidate starts where a failed push started and points the same way.
+  bool repeats_failed(const Push& c, const std::vector<Push>& failed) const {
+    if (settings.avoid_distance < 0.0f) return false;
+    for (const Push& f : failed)
+      if ((c.start.head<2>() - f.start.head<2>()).norm() <= settings.avoid_distance &&
+          c.direction.head<2>().normalized().dot(f.direction.head<2>().normalized()) >= settings.avoid_cos)
+        return true;
+    return false;
+  }
+
   /// Runs the loop on `world` until the stop rule (or a budget) ends it. `on_step(step)` is
   /// called with every recorded step as soon as it is complete (after its push was executed),
   /// e.g. to write figures or log progress while the loop runs.
@@ -374,6 +396,7 @@ struct InteractiveExplorer {
     settings.budget.validate();
     ExplorationResult result;
     std::vector<int> track_pushes;  // per track id
+    std::vector<Push> failed;       // pushes the world did not execute
     const ExplorationStep* prev = nullptr;
     HeightMap prev_heights;
     for (int step = 0;; ++step) {
@@ -404,11 +427,12 @@ struct InteractiveExplorer {
       rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights);
       rec.object_uncertainty = rec.uncertainty.object_means();
 
-      choose(rec, result.pushes);
+      choose(rec, result.pushes, failed);
       if (rec.stop == StopReason::none) {
         rec.outcome = world.execute(*rec.push);
         ++result.pushes;
         if (rec.outcome->status == PushStatus::executed) ++result.executed;
+        else failed.push_back(*rec.push);
         if (rec.push->object >= 0) {
           ++track_pushes[static_cast<std::size_t>(rec.tracks[static_cast<std::size_t>(rec.push->object)])];
         }

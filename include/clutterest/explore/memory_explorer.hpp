@@ -94,15 +94,17 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
     ObjectMemory<Reg> mem(registration, memory.tracking);
     ExplorationResult result;
     std::map<int, int> track_pushes;
+    std::vector<Push> failed;  // pushes the world did not execute (Settings::avoid_distance)
     for (int step = 0;; ++step) {
       MemoryUpdate update;
       ExplorationStep rec = perceive_with_memory(world.observe(), step, mem, update);
       for (std::size_t i = 0; i < rec.tracks.size(); ++i) rec.push_counts[i] = track_pushes[rec.tracks[i]];
-      this->choose(rec, result.pushes);
+      this->choose(rec, result.pushes, failed);
       if (rec.stop == StopReason::none) {
         rec.outcome = world.execute(*rec.push);
         ++result.pushes;
         if (rec.outcome->status == PushStatus::executed) ++result.executed;
+        else failed.push_back(*rec.push);
         if (rec.push->object >= 0) ++track_pushes[rec.tracks[static_cast<std::size_t>(rec.push->object)]];
       }
       if (!s.keep_maps) {

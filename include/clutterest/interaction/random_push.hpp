@@ -1,9 +1,14 @@
 #pragma once
-// The paper's random baseline: a random object, a random start on its footprint, a random
-// direction, the same fixed distance. Reproducible per seed (PushContext::seed); the push's end
-// stays on the map grid (directions that would leave it are redrawn).
+// Random baselines (the paper does not say how its random actions were drawn), both with a random
+// direction and the same fixed distance:
+//   Start::footprint  a random object, a random start on its footprint;
+//   Start::region     a start uniform over the box that the objects' footprints occupy, the push
+//                     counted against the object whose footprint lies nearest to it.
+// Reproducible per seed (PushContext::seed); the push's end stays on the map grid (directions
+// that would leave it are redrawn).
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "clutterest/core/random.hpp"
@@ -12,7 +17,9 @@
 namespace clutterest {
 
 struct RandomPush {
+  enum class Start { footprint, region };
   struct Settings {
+    Start start = Start::footprint;
     float distance = 0.15f;
     float push_height = 0.02f;
     int num_candidates = 8;       ///< independent draws, in draw order (fallbacks for feasibility)
@@ -32,11 +39,34 @@ struct RandomPush {
     std::vector<Push> out;
     if (eligible.empty()) return out;
     const MapGrid& g = ctx.uncertainty.grid;
+    // The box the eligible objects' footprints occupy (region starts).
+    Vec2 lo = Vec2::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+    if (settings.start == Start::region)
+      for (std::size_t k : eligible)
+        for (auto px : ctx.uncertainty.objects[k].pixels) {
+          lo = lo.cwiseMin(g.centre(px));
+          hi = hi.cwiseMax(g.centre(px));
+        }
     Rng rng(ctx.seed);
     for (int c = 0; c < settings.num_candidates; ++c) {
-      const std::size_t k = eligible[rng.below(eligible.size())];
-      const ObjectFootprint& fp = ctx.uncertainty.objects[k];
-      const Vec2 s = g.centre(fp.pixels[rng.below(fp.pixels.size())]);
+      std::size_t k = 0;
+      Vec2 s;
+      if (settings.start == Start::footprint) {
+        k = eligible[rng.below(eligible.size())];
+        const ObjectFootprint& fp = ctx.uncertainty.objects[k];
+        s = g.centre(fp.pixels[rng.below(fp.pixels.size())]);
+      } else {
+        s = Vec2(static_cast<float>(rng.uniform(lo.x(), hi.x())), static_cast<float>(rng.uniform(lo.y(), hi.y())));
+        float best = std::numeric_limits<float>::infinity();
+        for (std::size_t j : eligible)
+          for (auto px : ctx.uncertainty.objects[j].pixels) {
+            const float d2 = (g.centre(px) - s).squaredNorm();
+            if (d2 < best) {
+              best = d2;
+              k = j;
+            }
+          }
+      }
       for (int t = 0; t < settings.direction_tries; ++t) {
         const double a = rng.uniform(0.0, 6.283185307179586);
         const Vec3 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), 0.0f);
