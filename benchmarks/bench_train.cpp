@@ -10,6 +10,7 @@
 #include "clutterest/train/dataset.hpp"  // first: Eigen under the nn pragma
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/train/model_io.hpp"
@@ -82,4 +83,14 @@ void train_step_scale(benchmark::State& state) { run_step(state, scale_architect
 BENCHMARK(train_step_shape)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(train_step_scale)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
-BENCHMARK_MAIN();
+// As in train_model: keep the large, short-lived training matrices in the heap (otherwise every
+// forward pass maps and faults in fresh pages).
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
