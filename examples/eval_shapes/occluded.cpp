@@ -95,6 +95,7 @@ int run_occluded(const OccludedOptions& o) {
       ex.settings.threads = o.threads;
       ex.settings.extend_hidden = m != 3;
       ex.settings.map.pixel = o.pixel_rule == "mean" ? PixelRule::mean : PixelRule::max;
+      ex.settings.map.seen_tolerance = o.seen_tolerance;
       steps[static_cast<std::size_t>(m)] = ex.perceive(obs, 0);
       auto& b = by_object[static_cast<std::size_t>(m)];
       b.assign(meshes.size(), nullptr);
@@ -173,6 +174,7 @@ int run_occluded(const OccludedOptions& o) {
   j["unseen"] = unseen;
   j["model"] = o.model_path;
   j["pixel_rule"] = o.pixel_rule;
+  j["seen_tolerance"] = o.seen_tolerance;
   for (int b = 0; b <= kBins; ++b) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
     for (int m = 0; m < kMethods; ++m)

@@ -23,6 +23,7 @@ struct OccludedOptions {
   int threads = 2;
   int truth_points = 4096;
   std::string pixel_rule = "mean";  ///< the map's PixelRule: max or mean
+  int seen_tolerance = 0;           ///< the map's MapBuilder::Settings::seen_tolerance
 };
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.

@@ -151,3 +151,34 @@ TEST_CASE("height map of an observation labels objects by estimate index", "[map
   CHECK(m.instance(u, v) == 0);
   CHECK(m.height(u, v) == Approx(0.0f).margin(1e-4));
 }
+
+TEST_CASE("seen tolerance: a point within t pixels of its object's observed pixels counts as seen", "[map]") {
+  MapBuilder b;
+  b.settings.splat_radius = 0;
+  HeightMap obs;
+  obs.grid = b.settings.grid;
+  obs.height = Image<float>(500, 500, 0.0f);
+  obs.instance = Image<std::uint16_t>(500, 500, 0);
+  for (int v = 245; v < 255; ++v)
+    for (int u = 245; u < 255; ++u) obs.instance(u, v) = 1;  // object 1 seen on a 10 x 10 square
+  // Points 1 and 3 pixels right of the square (pixels 255 and 257 of row 250), value 0.2.
+  const Vec2 c1 = obs.grid.centre(255, 250), c3 = obs.grid.centre(257, 250);
+  const auto o = object_with({{c1.x(), c1.y(), 0.0f}, {c3.x(), c3.y(), 0.0f}}, {0.2f, 0.2f}, 1);
+  const float raised = 1.0f - 0.8f * 0.5f;  // the unseen-pixel rule
+  for (int t : {0, 1, 2, 3}) {
+    b.settings.seen_tolerance = t;
+    const UncertaintyMap m = b.uncertainty({o}, obs);
+    INFO("tolerance " << t);
+    CHECK(m.uncertainty(255, 250) == Approx(t >= 1 ? 0.2f : raised));
+    CHECK(m.uncertainty(257, 250) == Approx(t >= 3 ? 0.2f : raised));
+  }
+  // Another object's pixels never count: the same square labelled 2 leaves both raised.
+  const auto other = object_with({{c1.x(), c1.y(), 0.0f}}, {0.2f}, 2);
+  HeightMap obs2 = obs;
+  for (auto& l : obs2.instance.data)
+    if (l == 1) l = 2;
+  b.settings.seen_tolerance = 3;
+  CHECK(b.uncertainty({other}, obs2).uncertainty(255, 250) == Approx(raised));
+  b.settings.seen_tolerance = -1;
+  CHECK_THROWS_AS(b.uncertainty({o}, obs), Error);
+}

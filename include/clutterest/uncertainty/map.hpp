@@ -118,6 +118,16 @@ struct UncertaintyMap {
   }
 };
 
+/// The observed instance map shows `label` within `tolerance` pixels of (u0, v0) (the unseen-pixel
+/// rule's test; MapBuilder::Settings::seen_tolerance).
+inline bool seen_near(const Image<std::uint16_t>& instance, int u0, int v0, std::uint16_t label, int tolerance) {
+  if (tolerance == 0) return instance(u0, v0) == label;
+  for (int v = std::max(0, v0 - tolerance); v <= std::min(instance.height - 1, v0 + tolerance); ++v)
+    for (int u = std::max(0, u0 - tolerance); u <= std::min(instance.width - 1, u0 + tolerance); ++u)
+      if (instance(u, v) == label) return true;
+  return false;
+}
+
 /// Builds the height map from an observation and the uncertainty map from fused estimates.
 ///
 /// The unseen-pixel rule (docs/method.md step 5): a completed point of object k counts as
@@ -139,6 +149,10 @@ struct MapBuilder {
     /// reading) or their mean (docs/uncertainty.md: one stray proposal does not paint its
     /// whole column).
     PixelRule pixel = PixelRule::mean;
+    /// A completed point counts as seen when its object is observed within this many map pixels
+    /// of the point's pixel (0: at that pixel only). Absorbs the pixel or two by which completed
+    /// walls fall outside the observed outline (docs/uncertainty.md).
+    int seen_tolerance = 0;
   };
   Settings settings;
 
@@ -206,6 +220,8 @@ struct MapBuilder {
     CLUTTEREST_CHECK(settings.unseen_raise >= 0.0f && settings.unseen_raise <= 1.0f,
                      "MapBuilder: unseen_raise must be in [0, 1], got " +
                          std::to_string(settings.unseen_raise));
+    CLUTTEREST_CHECK(settings.seen_tolerance >= 0 && settings.seen_tolerance < 50,
+                     "MapBuilder: seen_tolerance must be in [0, 50), got " + std::to_string(settings.seen_tolerance));
     CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
                          observed.instance.width == g.width && observed.instance.height == g.height,
                      "MapBuilder::uncertainty: the height map's size does not match the grid");
@@ -237,7 +253,9 @@ struct MapBuilder {
         // The unseen-pixel rule is judged at the point's own pixel, then the value is splatted:
         // the splat ring must not turn into "unseen" table pixels.
         const float c = std::clamp(f, 0.0f, 1.0f);
-        const float val = observed.instance(u0, v0) == label ? c : 1.0f - (1.0f - c) * keep;
+        const float val = seen_near(observed.instance, u0, v0, label, settings.seen_tolerance)
+                              ? c
+                              : 1.0f - (1.0f - c) * keep;
         for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v) {
           for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) {
             float& s = scratch(u, v);

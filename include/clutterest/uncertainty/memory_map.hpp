@@ -67,6 +67,8 @@ struct MemoryMapBuilder {
     CLUTTEREST_CHECK(settings.map.splat_radius >= 0 && settings.map.splat_radius < 50,
                      "MemoryMapBuilder: splat_radius must be in [0, 50), got " +
                          std::to_string(settings.map.splat_radius));
+    CLUTTEREST_CHECK(settings.map.seen_tolerance >= 0 && settings.map.seen_tolerance < 50,
+                     "MemoryMapBuilder: seen_tolerance must be in [0, 50)");
     CLUTTEREST_CHECK(settings.map.unseen_raise >= 0.0f && settings.map.unseen_raise <= 1.0f,
                      "MemoryMapBuilder: unseen_raise must be in [0, 1], got " +
                          std::to_string(settings.map.unseen_raise));
@@ -130,7 +132,7 @@ struct MemoryMapBuilder {
         const float c = std::clamp(f, 0.0f, 1.0f);
         const int nv = views(u0, v0);
         float val = 0.0f;
-        if (observed.instance(u0, v0) == label || nv >= 1) {
+        if (seen_near(observed.instance, u0, v0, label, settings.map.seen_tolerance) || nv >= 1) {
           const int n = std::min(std::max(nv, 1), settings.max_views);
           val = n == 1 ? c : c * std::pow(decay, static_cast<float>(n - 1));
         } else {
