@@ -9,6 +9,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include "memory_scenarios.hpp"
 
 using namespace clutterest;
@@ -28,4 +30,77 @@ TEST_CASE("object memory: a wrong association is rejected by the fitness check",
 TEST_CASE("object memory: two complementary views cover more of the true surface", "[memory]") {
   ObjectMemory<ReferenceRegistration> memory;
   check_two_views_cover_more(memory);
+}
+
+TEST_CASE("object memory registers only what moved", "[memory]") {
+  // The scripted sequence: at every step only the scripted objects move; the others fit their
+  // track at the identity and are kept there without a registration.
+  for (const bool skip : {true, false}) {
+    INFO("skip unmoved: " << skip);
+    ObjectMemory<ReferenceRegistration> memory;
+    if (!skip) memory.settings.tight_rmse = -1.0f;
+    MeshWorld w = tracking_scene();
+    MemoryUpdate up;
+    observe_into(memory, w, 0, up);
+    for (std::size_t step = 1; step <= tracking_script().size(); ++step) {
+      std::vector<bool> moved(w.objects.size(), false);
+      for (const Motion& m : tracking_script()[step - 1]) {
+        w.objects[m.object].move(m.dx, m.dy, m.dyaw);
+        moved[m.object] = true;
+      }
+      const std::vector<PartialView> views = observe_into(memory, w, static_cast<int>(step), up);
+      int still = 0;
+      for (std::size_t k = 0; k < w.objects.size(); ++k) {
+        const ViewAssociation& a = up.views[view_of(w, views, k)];
+        INFO("step " << step << ", object " << k);
+        CHECK(a.check.unmoved == (skip && !moved[k]));
+        if (a.check.unmoved) CHECK(a.check.motion.isApprox(Pose::Identity()));
+        still += !moved[k];
+      }
+      CHECK(up.unmoved == (skip ? still : 0));
+      // Registrations are spent on the moved objects only (at least one each).
+      const int moved_count = static_cast<int>(w.objects.size()) - still;
+      if (skip) CHECK(up.registrations <= 2 * moved_count * (1 + memory.settings.max_candidates) *
+                                             static_cast<int>(memory.settings.yaw_hypotheses.size()));
+      else CHECK(up.registrations >= static_cast<int>(w.objects.size()));
+    }
+  }
+}
+
+// The shortcuts' motion accuracy against the truth is the scripted-sequence test above (default
+// settings); here: the same associations as registering every view from every guess, for fewer
+// registrations.
+TEST_CASE("object memory: the tight-fit shortcuts keep the associations of registering everything", "[memory]") {
+  ObjectMemory<ReferenceRegistration> fast, full;
+  full.settings.tight_rmse = -1.0f;
+  MeshWorld a = tracking_scene(), b = tracking_scene();
+  MemoryUpdate ua, ub;
+  int regs_a = 0, regs_b = 0;
+  for (std::size_t step = 0; step <= tracking_script().size(); ++step) {
+    if (step > 0)
+      for (const Motion& m : tracking_script()[step - 1]) {
+        a.objects[m.object].move(m.dx, m.dy, m.dyaw);
+        b.objects[m.object].move(m.dx, m.dy, m.dyaw);
+      }
+    observe_into(fast, a, static_cast<int>(step), ua);
+    observe_into(full, b, static_cast<int>(step), ub);
+    REQUIRE(ua.views.size() == ub.views.size());
+    for (std::size_t v = 0; v < ua.views.size(); ++v) {
+      INFO("step " << step << ", view " << v);
+      CHECK(ua.views[v].track == ub.views[v].track);
+      CHECK(ua.views[v].kind == ub.views[v].kind);
+    }
+    regs_a += ua.registrations;
+    regs_b += ub.registrations;
+  }
+  CHECK(regs_a < regs_b);
+}
+
+TEST_CASE("object memory settings: bad tight-fit settings are refused", "[memory]") {
+  ObjectMemorySettings s;
+  s.tight_rmse = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("tight_rmse"));
+  s = ObjectMemorySettings();
+  s.tight_inlier_fraction = 1.5f;
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("tight_inlier_fraction"));
 }

@@ -8,8 +8,9 @@
 // image and camera, for the visibility tests of the fitness check):
 //  1. Association, pass 1 (objects that stayed): every track's accumulated cloud at its last
 //     pose is projected top-down (predicted mask) and compared with each view's projection
-//     (observed mask); pairs with IoU >= min_mask_iou, best first, are registered from the
-//     identity guess and kept when the fitness check accepts.
+//     (observed mask); pairs with IoU >= min_mask_iou, best first, are kept at the identity
+//     when they fit tightly there (unmoved: no registration), else registered from the
+//     identity guess, and kept when the fitness check accepts.
 //  2. Association, pass 2 (objects that moved): each remaining view is tried against the
 //     max_candidates nearest remaining tracks (x-y distance of the view's centroid to the
 //     track's last view centroid <= gate_distance), from the guesses "centroid onto centroid,
@@ -210,6 +211,7 @@ struct AlignmentCheck {
   std::string reason;                 ///< the first failed criterion; empty when accepted
   Pose motion = Pose::Identity();     ///< world-frame motion since the track's last observation
   int hypothesis = -1;                ///< -1: identity guess (pass 1); k: yaw_hypotheses[k]
+  bool unmoved = false;               ///< kept at the identity without a registration
   bool converged = false;
   double registration_fitness = std::numeric_limits<double>::infinity();  ///< backend's score
   Eigen::Index points = 0;            ///< view points judged
@@ -314,11 +316,18 @@ struct MemoryUpdate {
   std::vector<int> lost;               ///< tracks not seen in this observation (kept)
   std::vector<int> forgotten;          ///< tracks dropped in this update
   int registrations = 0;               ///< align() calls
+  int unmoved = 0;                     ///< views kept at the identity without a registration
 };
 
 struct ObjectMemorySettings {
   BoundedVoxelSettings accumulation;   ///< 3 mm voxels, at most 4096 points per object
   float registration_voxel = 0.003f;   ///< the view is downsampled to this for align(), m
+  /// A tight fit: accepted, inlier fraction >= tight_inlier_fraction and inlier RMSE <=
+  /// tight_rmse. Pass 1 keeps a view that fits its track tightly at the identity without a
+  /// registration (register only what moved); pass 2 stops trying yaw guesses at the first
+  /// tight fit (the guesses come in order of the size of the turn). Negative: neither shortcut.
+  float tight_rmse = 0.0015f;              ///< m
+  float tight_inlier_fraction = 0.95f;
   MapGrid grid;                        ///< top-down grid of the pass-1 masks
   float min_mask_iou = 0.3f;           ///< pass 1
   float gate_distance = 0.3f;          ///< pass 2, m (pushes are 15 cm)
@@ -342,6 +351,8 @@ struct ObjectMemorySettings {
     grid.validate();
     CLUTTEREST_CHECK(registration_voxel > 0.0f && std::isfinite(registration_voxel),
                      "ObjectMemorySettings: registration_voxel must be positive");
+    CLUTTEREST_CHECK(std::isfinite(tight_rmse) && tight_inlier_fraction >= 0.0f && tight_inlier_fraction <= 1.0f,
+                     "ObjectMemorySettings: tight_rmse must be finite, tight_inlier_fraction in [0, 1]");
     CLUTTEREST_CHECK(min_mask_iou > 0.0f && min_mask_iou <= 1.0f,
                      "ObjectMemorySettings: min_mask_iou must be in (0, 1]");
     CLUTTEREST_CHECK(gate_distance >= 0.0f && max_candidates >= 0 && max_lost_steps >= 0,
@@ -501,6 +512,7 @@ class ObjectMemory {
       out.views[v].track = t.id;
       out.views[v].check = accepted[v];
       out.views[v].model_points = t.model.size();
+      out.unmoved += accepted[v].unmoved;
     }
     std::vector<Track> created;
     for (std::size_t v = 0; v < nv; ++v) {
@@ -674,6 +686,19 @@ class ObjectMemory {
     best.reason = "no registration converged";
     bool have = false;
     const int n = all ? static_cast<int>(settings.yaw_hypotheses.size()) : 1;
+    auto tight = [&](const AlignmentCheck& c) {
+      return settings.tight_rmse >= 0.0f && c.accepted && c.inlier_fraction >= settings.tight_inlier_fraction &&
+             c.inlier_rmse <= settings.tight_rmse;
+    };
+    if (!all && settings.tight_rmse >= 0.0f) {  // register only what moved
+      RegistrationResult id;
+      id.converged = true;
+      AlignmentCheck c = check(p, t, source, now, id);
+      if (tight(c)) {
+        c.unmoved = true;
+        return c;
+      }
+    }
     for (int h = 0; h < n; ++h) {
       Pose guess = Pose::Identity();  // T: view -> track cloud
       if (all) {  // centroid onto the last view's centroid, then a yaw about it
@@ -702,6 +727,7 @@ class ObjectMemory {
         best = std::move(c);
         have = true;
       }
+      if (tight(best)) break;  // later guesses turn more
     }
     return best;
   }

@@ -7,7 +7,7 @@
 // starting from the previous result (the first from the guess), so a guess a few centimetres off
 // still converges while the last stage only uses close pairs. `converged` is PCL's verdict for
 // the last stage; `fitness` is PCL's getFitnessScore within the last stage's distance (m^2).
-// Deterministic: exact kd-tree search, no random sampling.
+// Deterministic: exact kd-tree search (clutterest's, pcl/search.hpp), no random sampling.
 
 // GCC 12 with AVX-512 reports false -Wmaybe-uninitialized / -Warray-bounds inside Eigen's
 // vectorised code that PCL's SVD transformation estimation (Eigen::umeyama) instantiates. The
@@ -26,12 +26,15 @@
 
 #include <Eigen/SVD>
 
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "clutterest/core/error.hpp"
 #include "clutterest/geometry/registration.hpp"
 #include "clutterest/pcl/conversions.hpp"
+#include "clutterest/pcl/search.hpp"
 
 namespace clutterest {
 
@@ -48,12 +51,22 @@ inline void check_registration_input(const Cloud& source, const Cloud& target, c
                      std::string(who) + ": correspondence distances must be positive");
 }
 
-/// Runs a configured PCL registration object through the stages.
-template <class PclReg>
+struct NoInputHook {
+  template <class R>
+  void operator()(R&) const {}
+};
+
+/// Runs a configured PCL registration object through the stages; `after_inputs(reg)` runs once
+/// the clouds are set (GICP: hand it the target's cached covariances).
+template <class PclReg, class Hook = NoInputHook>
 RegistrationResult run_stages(PclReg& reg, const Cloud& source, const Cloud& target, const Pose& guess,
-                              const std::vector<float>& stages) {
+                              const std::vector<float>& stages, Hook&& after_inputs = {}) {
+  // Our kd-tree instead of FLANN's (pcl/search.hpp): same neighbours, no OpenMP region per query.
+  reg.setSearchMethodSource(std::make_shared<PclNanoflannSearch>());
+  reg.setSearchMethodTarget(std::make_shared<PclNanoflannSearch>());
   reg.setInputSource(to_pcl(source));
   reg.setInputTarget(to_pcl(target));
+  after_inputs(reg);
   ::pcl::PointCloud<::pcl::PointXYZ> aligned;
   Eigen::Matrix4f t = guess.matrix();
   RegistrationResult r;
@@ -82,6 +95,57 @@ RegistrationResult run_stages(PclReg& reg, const Cloud& source, const Cloud& tar
   r.transform = p;
   return r;
 }
+
+/// PCL's GICP with its covariance computation reachable (a protected member there).
+struct PclGicp : ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> {
+  using Base = ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ>;
+  MatricesVectorPtr covariances_of(const ::pcl::PointCloud<::pcl::PointXYZ>::ConstPtr& cloud) {
+    auto tree = std::make_shared<PclNanoflannSearch>();
+    tree->setInputCloud(cloud);
+    auto out = std::make_shared<MatricesVector>();
+    computeCovariances<::pcl::PointXYZ>(cloud, tree, *out);
+    return out;
+  }
+};
+
+/// GICP's per-point target covariances by target cloud (exact content match), so that aligning
+/// many views or guesses to the same target computes them once. Bounded (oldest dropped first);
+/// thread-safe; shared by the copies of a GicpRegistration.
+class GicpCovarianceCache {
+ public:
+  using Covariances = PclGicp::MatricesVectorPtr;
+  explicit GicpCovarianceCache(std::size_t capacity = 32) : capacity_(capacity) {}
+
+  /// The covariances of `target` from the cache, or computed by `compute()` and stored.
+  template <class Compute>
+  Covariances get(const Cloud& target, int neighbors, Compute&& compute) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const Entry& e : entries_)
+        if (e.neighbors == neighbors && e.cloud.cols() == target.cols() && e.cloud == target) return e.covariances;
+    }
+    Covariances c = compute();  // outside the lock: other threads keep working
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (capacity_ == 0) return c;
+    if (entries_.size() >= capacity_) entries_.erase(entries_.begin());
+    entries_.push_back({target, neighbors, c});
+    return c;
+  }
+  std::size_t size() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return entries_.size();
+  }
+
+ private:
+  struct Entry {
+    Cloud cloud;
+    int neighbors = 0;
+    Covariances covariances;
+  };
+  std::size_t capacity_;
+  mutable std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
 
 }  // namespace detail
 
@@ -125,6 +189,8 @@ struct GicpRegistration {
     double rotation_gradient_tolerance = 1e-10;
   };
   Settings settings;
+  /// Target covariances by target cloud (copies share it; null: computed at every align()).
+  std::shared_ptr<detail::GicpCovarianceCache> cache = std::make_shared<detail::GicpCovarianceCache>();
 
   RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
     detail::check_registration_input(source, target, guess, settings.max_correspondence_distances,
@@ -137,7 +203,7 @@ struct GicpRegistration {
                          target.cols() >= settings.covariance_neighbors,
                      "GicpRegistration: clouds need at least covariance_neighbors (" +
                          std::to_string(settings.covariance_neighbors) + ") points");
-    ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> gicp;
+    detail::PclGicp gicp;
     gicp.setMaximumIterations(settings.max_iterations);
     gicp.setCorrespondenceRandomness(settings.covariance_neighbors);
     gicp.setTransformationEpsilon(settings.transformation_epsilon);
@@ -145,7 +211,13 @@ struct GicpRegistration {
     gicp.setMaximumOptimizerIterations(settings.max_optimizer_iterations);
     gicp.setTranslationGradientTolerance(settings.translation_gradient_tolerance);
     gicp.setRotationGradientTolerance(settings.rotation_gradient_tolerance);
-    return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances);
+    if (!cache) return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances);
+    return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances,
+                              [&](detail::PclGicp& g) {
+                                g.setTargetCovariances(cache->get(target, settings.covariance_neighbors, [&] {
+                                  return g.covariances_of(g.getInputTarget());
+                                }));
+                              });
   }
 };
 
