@@ -813,6 +813,31 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     }
     o << '\n';
   }
+  // Equal motions, paired: the claim at the same push budget, scene by scene.
+  o << "### Equal motions, paired: CD (mm) of A minus B after a total budget of k pushes (lowest threshold "
+    << thr(d.thresholds.front()) << "), 95 % bootstrap interval over scenes\n\n"
+       "| Scenes | k | guided - random | guided - random-region | exposure - guided |\n|---|---|---|---|---|\n";
+  {
+    std::vector<std::string> cols;
+    if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
+      cols.push_back("pooled");
+    cols.insert(cols.end(), diffs.begin(), diffs.end());
+    auto has = [&](const char* m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
+    auto cell = [&](const std::string& c, const char* a, const char* b, int k) {
+      if (!has(a) || !has(b)) return std::string("-");
+      const clutterest::Interval iv = paired_cd(d, c, a, b, d.thresholds.front(), k);
+      if (!std::isfinite(iv.mean)) return std::string("-");
+      return fmt(1e3 * iv.mean, 2) + " [" + fmt(1e3 * iv.lo, 2) + ", " + fmt(1e3 * iv.hi, 2) + "]";
+    };
+    std::vector<int> ks;
+    for (int k = 2; k < total; k += 2) ks.push_back(k);
+    if (total > 0) ks.push_back(total);
+    for (const auto& c : cols)
+      for (int k : ks)
+        o << "| " << c << " | " << k << " | " << cell(c, "guided", "random", k) << " | "
+          << cell(c, "guided", "random-region", k) << " | " << cell(c, "exposure", "guided", k) << " |\n";
+  }
+  o << '\n';
   // Cost of the episodes (CPU time of their threads: robust on a shared machine).
   o << "### Cost of the episodes\n\n| Difficulty | Method | Episodes | Scene CPU (s) | Episode CPU (s) | of which "
        "physics | Pushes | Estimates computed | reused |\n|---|---|---|---|---|---|---|---|---|\n";
