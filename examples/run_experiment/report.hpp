@@ -321,6 +321,16 @@ inline clutterest::Interval paired_cd(const SweepData& d, const std::string& col
   return clutterest::bootstrap_paired_difference(sa, sb, 20240611u);
 }
 
+/// The columns of the paired tables: "pooled" (when a bin difficulty ran), then each difficulty.
+inline std::vector<std::string> paired_columns(const std::vector<std::string>& diffs) {
+  std::vector<std::string> cols;
+  if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
+    cols.push_back("pooled");
+  cols.insert(cols.end(), diffs.begin(), diffs.end());
+  return cols;
+}
+
+
 /// results.json: one object per row; non-baseline rows carry the paired CD differences against
 /// baseline and random on the same scenes (m, with the 95 % interval).
 inline json rows_json(const SweepData& d, const std::vector<Row>& rows, int total) {
@@ -451,6 +461,17 @@ inline std::string fmt(double x, int prec) {
   return b;
 }
 inline std::string pct(double x, int prec = 1) { return std::isfinite(x) ? fmt(100.0 * x, prec) + " %" : "-"; }
+
+/// One cell "mean [lo, hi]" (mm) of paired_cd, or "-" when a method did not run.
+inline std::string paired_cell(const SweepData& d, const std::vector<std::string>& methods, const std::string& column,
+                               const char* a, const char* b, float threshold, int total) {
+  if (std::find(methods.begin(), methods.end(), a) == methods.end() ||
+      std::find(methods.begin(), methods.end(), b) == methods.end())
+    return "-";
+  const clutterest::Interval iv = paired_cd(d, column, a, b, threshold, total);
+  if (!std::isfinite(iv.mean)) return "-";
+  return fmt(1e3 * iv.mean, 2) + " [" + fmt(1e3 * iv.lo, 2) + ", " + fmt(1e3 * iv.hi, 2) + "]";
+}
 inline std::string thr(float t) { return fmt(t, 2); }
 
 inline const Row* find_row(const std::vector<Row>& rows, const std::string& diff, const std::string& m, float t) {
@@ -698,19 +719,10 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
        "| Scenes | Threshold | guided - baseline | guided - random | guided-fig4 - random | exposure - random | random - baseline |\n"
        "|---|---|---|---|---|---|---|\n";
   {
-    std::vector<std::string> cols;
-    if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
-      cols.push_back("pooled");
-    cols.insert(cols.end(), diffs.begin(), diffs.end());
     auto cell = [&](const std::string& c, const char* a, const char* b, float t) {
-      if (std::find(methods.begin(), methods.end(), a) == methods.end() ||
-          std::find(methods.begin(), methods.end(), b) == methods.end())
-        return std::string("-");
-      const clutterest::Interval iv = paired_cd(d, c, a, b, t, total);
-      if (!std::isfinite(iv.mean)) return std::string("-");
-      return fmt(1e3 * iv.mean, 2) + " [" + fmt(1e3 * iv.lo, 2) + ", " + fmt(1e3 * iv.hi, 2) + "]";
+      return paired_cell(d, methods, c, a, b, t, total);
     };
-    for (const auto& c : cols)
+    for (const auto& c : paired_columns(diffs))
       for (float t : d.thresholds)
         o << "| " << c << " | " << thr(t) << " | " << cell(c, "guided", "baseline", t) << " | "
           << cell(c, "guided", "random", t) << " | " << cell(c, "guided-fig4", "random", t) << " | "
@@ -818,21 +830,13 @@ inline std::string tables_markdown(const SweepData& d, const std::vector<Row>& r
     << thr(d.thresholds.front()) << "), 95 % bootstrap interval over scenes\n\n"
        "| Scenes | k | guided - random | guided - random-region | exposure - guided |\n|---|---|---|---|---|\n";
   {
-    std::vector<std::string> cols;
-    if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
-      cols.push_back("pooled");
-    cols.insert(cols.end(), diffs.begin(), diffs.end());
-    auto has = [&](const char* m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
     auto cell = [&](const std::string& c, const char* a, const char* b, int k) {
-      if (!has(a) || !has(b)) return std::string("-");
-      const clutterest::Interval iv = paired_cd(d, c, a, b, d.thresholds.front(), k);
-      if (!std::isfinite(iv.mean)) return std::string("-");
-      return fmt(1e3 * iv.mean, 2) + " [" + fmt(1e3 * iv.lo, 2) + ", " + fmt(1e3 * iv.hi, 2) + "]";
+      return paired_cell(d, methods, c, a, b, d.thresholds.front(), k);
     };
     std::vector<int> ks;
     for (int k = 2; k < total; k += 2) ks.push_back(k);
     if (total > 0) ks.push_back(total);
-    for (const auto& c : cols)
+    for (const auto& c : paired_columns(diffs))
       for (int k : ks)
         o << "| " << c << " | " << k << " | " << cell(c, "guided", "random", k) << " | "
           << cell(c, "guided", "random-region", k) << " | " << cell(c, "exposure", "guided", k) << " |\n";
