@@ -108,21 +108,29 @@ TEST_CASE("tracking with PCL: a view too small for GICP is a failed alignment, n
   CHECK(memory.tracks().size() >= 1);
 }
 
-TEST_CASE("GICP's target covariance cache gives bit-identical alignments", "[pcl][registration]") {
+TEST_CASE("GICP's covariance cache gives bit-identical alignments", "[pcl][registration]") {
   const Cloud target = asymmetric_surface(3000, 1);
   GicpRegistration cached, plain;
   plain.cache.reset();
+  std::vector<Cloud> sources;
   for (int i = 0; i < 3; ++i) {
     const Pose truth = pose_from_xyz_yaw(Vec3(0.004f * static_cast<float>(i), -0.006f, 0.002f), 0.1f * static_cast<float>(i));
-    const Cloud source = transform(truth.inverse(Eigen::Isometry), asymmetric_surface(800, 10 + static_cast<std::uint64_t>(i)));
-    const RegistrationResult a = cached.align(source, target, Pose::Identity());
-    const RegistrationResult b = plain.align(source, target, Pose::Identity());
+    sources.push_back(transform(truth.inverse(Eigen::Isometry), asymmetric_surface(800, 10 + static_cast<std::uint64_t>(i))));
+    const RegistrationResult a = cached.align(sources.back(), target, Pose::Identity());
+    const RegistrationResult b = plain.align(sources.back(), target, Pose::Identity());
     CHECK(a.converged == b.converged);
     CHECK(a.transform.matrix() == b.transform.matrix());
     CHECK(a.fitness == b.fitness);
   }
-  CHECK(cached.cache->size() == 1);  // one target, computed once
+  CHECK(cached.cache->size() == 4);  // one target and three sources, each computed once
+  // The same source from another guess: its covariances come from the cache, the result is the same.
+  const Pose guess = pose_from_xyz_yaw(Vec3(0.003f, 0.0f, 0.0f), 0.05f);
+  const RegistrationResult a = cached.align(sources[1], target, guess);
+  const RegistrationResult b = plain.align(sources[1], target, guess);
+  CHECK(a.transform.matrix() == b.transform.matrix());
+  CHECK(a.fitness == b.fitness);
+  CHECK(cached.cache->size() == 4);
   const GicpRegistration copy = cached;  // copies share the cache
   copy.align(asymmetric_surface(500, 99), asymmetric_surface(2000, 98), Pose::Identity());
-  CHECK(cached.cache->size() == 2);
+  CHECK(cached.cache->size() == 6);
 }

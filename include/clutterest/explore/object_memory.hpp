@@ -22,7 +22,7 @@
 //     for max_lost_steps observations (they may reappear), then forgotten.
 //
 // The registration (source = the view, voxel-downsampled; target = the track's accumulated cloud
-// at its last pose) comes from a `Registration` policy; the fitness check is ours and does not
+// at its last pose, downsampled to target_voxel when it is accumulated finer) comes from a `Registration` policy; the fitness check is ours and does not
 // trust the backend's score (FitnessCheckSettings).
 
 #include <algorithm>
@@ -322,6 +322,9 @@ struct MemoryUpdate {
 struct ObjectMemorySettings {
   BoundedVoxelSettings accumulation;   ///< 3 mm voxels, at most 4096 points per object
   float registration_voxel = 0.003f;   ///< the view is downsampled to this for align(), m
+  /// The track's cloud is downsampled to this for align() when it is accumulated finer (the
+  /// fitness check still uses all of it); 0 = align to the whole cloud.
+  float target_voxel = 0.003f;         ///< m
   /// A tight fit: accepted, inlier fraction >= tight_inlier_fraction and inlier RMSE <=
   /// tight_rmse. Pass 1 keeps a view that fits its track tightly at the identity without a
   /// registration (register only what moved); pass 2 stops trying yaw guesses at the first
@@ -351,6 +354,8 @@ struct ObjectMemorySettings {
     grid.validate();
     CLUTTEREST_CHECK(registration_voxel > 0.0f && std::isfinite(registration_voxel),
                      "ObjectMemorySettings: registration_voxel must be positive");
+    CLUTTEREST_CHECK(target_voxel >= 0.0f && std::isfinite(target_voxel),
+                     "ObjectMemorySettings: target_voxel must be >= 0 (0 = off)");
     CLUTTEREST_CHECK(std::isfinite(tight_rmse) && tight_inlier_fraction >= 0.0f && tight_inlier_fraction <= 1.0f,
                      "ObjectMemorySettings: tight_rmse must be finite, tight_inlier_fraction in [0, 1]");
     CLUTTEREST_CHECK(min_mask_iou > 0.0f && min_mask_iou <= 1.0f,
@@ -546,6 +551,7 @@ class ObjectMemory {
  private:
   struct Prepared {
     Cloud world;                 // accumulated cloud at the last pose
+    Cloud target;                // `world` as align() sees it (target_voxel)
     std::optional<KdTree> tree;  // over `world`
     std::vector<int> footprint;  // predicted mask
   };
@@ -560,6 +566,8 @@ class ObjectMemory {
     check_cloud(p.world, "ObjectMemory: track " + std::to_string(t.id) + " cloud");
     CLUTTEREST_CHECK(t.last_frame != nullptr, "ObjectMemory: track " + std::to_string(t.id) + " has no frame");
     p.tree.emplace(p.world);
+    const bool coarser = settings.target_voxel > settings.accumulation.voxel && p.world.cols() > 0;
+    p.target = coarser ? voxel_downsample(p.world, settings.target_voxel) : p.world;
     p.footprint = footprint_pixels(p.world, settings.grid);
     return p;
   }
@@ -706,7 +714,7 @@ class ObjectMemory {
                 Eigen::AngleAxisf(-settings.yaw_hypotheses[static_cast<std::size_t>(h)], Vec3::UnitZ()) *
                 Eigen::Translation3f(-centroid);
       }
-      RegistrationResult r = try_align(source, p.world, guess);
+      RegistrationResult r = try_align(source, p.target, guess);
       ++calls;
       if (!r.converged || !r.transform.matrix().allFinite()) continue;
       if (settings.refine_on_expected) {
@@ -714,7 +722,7 @@ class ObjectMemory {
         // cloud and drags the fit; align again from here with the expected part of the view only.
         const Cloud expected = expected_points(p, t, source, r.transform);
         if (expected.cols() >= 3 && expected.cols() < source.cols()) {
-          const RegistrationResult again = try_align(expected, p.world, r.transform);
+          const RegistrationResult again = try_align(expected, p.target, r.transform);
           ++calls;
           if (again.converged && again.transform.matrix().allFinite()) r = again;
         }

@@ -108,13 +108,13 @@ struct PclGicp : ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl:
   }
 };
 
-/// GICP's per-point target covariances by target cloud (exact content match), so that aligning
-/// many views or guesses to the same target computes them once. Bounded (oldest dropped first);
+/// GICP's per-point covariances by cloud (exact content match), so that aligning many views or
+/// guesses to the same target, or one view from many guesses, computes them once. Bounded (oldest dropped first);
 /// thread-safe; shared by the copies of a GicpRegistration.
 class GicpCovarianceCache {
  public:
   using Covariances = PclGicp::MatricesVectorPtr;
-  explicit GicpCovarianceCache(std::size_t capacity = 32) : capacity_(capacity) {}
+  explicit GicpCovarianceCache(std::size_t capacity = 64) : capacity_(capacity) {}
 
   /// The covariances of `target` from the cache, or computed by `compute()` and stored.
   template <class Compute>
@@ -189,7 +189,7 @@ struct GicpRegistration {
     double rotation_gradient_tolerance = 1e-10;
   };
   Settings settings;
-  /// Target covariances by target cloud (copies share it; null: computed at every align()).
+  /// Source and target covariances by cloud (copies share it; null: computed at every align()).
   std::shared_ptr<detail::GicpCovarianceCache> cache = std::make_shared<detail::GicpCovarianceCache>();
 
   RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
@@ -214,9 +214,11 @@ struct GicpRegistration {
     if (!cache) return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances);
     return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances,
                               [&](detail::PclGicp& g) {
-                                g.setTargetCovariances(cache->get(target, settings.covariance_neighbors, [&] {
-                                  return g.covariances_of(g.getInputTarget());
-                                }));
+                                const int k = settings.covariance_neighbors;
+                                g.setTargetCovariances(
+                                    cache->get(target, k, [&] { return g.covariances_of(g.getInputTarget()); }));
+                                g.setSourceCovariances(
+                                    cache->get(source, k, [&] { return g.covariances_of(g.getInputSource()); }));
                               });
   }
 };

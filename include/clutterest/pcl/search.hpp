@@ -58,6 +58,12 @@ class PclNanoflannSearch : public ::pcl::search::KdTree<::pcl::PointXYZ> {
     k_indices.clear();
     k_sqr_distances.clear();
     if (k <= 0) return 0;
+    if (k == 1) {  // correspondence search (ICP, GICP): no allocation per query
+      const Neighbor nb = tree_->nearest(Vec3(point.x, point.y, point.z));
+      k_indices.push_back(original(nb.index));
+      k_sqr_distances.push_back(nb.squared_distance);
+      return 1;
+    }
     for (const Neighbor& nb : tree_->knn(Vec3(point.x, point.y, point.z), k)) {
       k_indices.push_back(original(nb.index));
       k_sqr_distances.push_back(nb.squared_distance);
