@@ -73,6 +73,9 @@ void run_step(benchmark::State& state, const nn::HyperNetworkArchitecture& arch,
   state.counters["samples_per_s"] = benchmark::Counter(samples, benchmark::Counter::kIsRate);
   const double flop = 3.0 * forward_flop(arch, examples[0].input.cols(), examples[0].queries.cols());
   state.counters["GFLOP_per_s"] = benchmark::Counter(samples * flop * 1e-9, benchmark::Counter::kIsRate);
+  // The sizes torch_train_reference.py must be given (its defaults).
+  state.counters["points"] = static_cast<double>(examples[0].input.cols());
+  state.counters["queries"] = static_cast<double>(examples[0].queries.cols());
 }
 
 void train_step_shape(benchmark::State& state) { run_step(state, shape_architecture(), batches().shape); }

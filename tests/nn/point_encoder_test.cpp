@@ -57,6 +57,45 @@ TEST_CASE("point encoder backward matches finite differences", "[nn][gradient]")
   CHECK(gradcheck::relative_error(loss, X.data(), dX.data(), X.size()) < 5e-3);
 }
 
+TEST_CASE("point encoder backward over the argmax points equals the dense backward", "[nn][gradient]") {
+  // The dense reference: the pooled gradient scattered into all N columns, then every layer's
+  // backward over all of them.
+  PointEncoderArchitecture a;
+  a.in_channels = 4;
+  a.widths = {16, 24, 12};
+  PointEncoder enc(a, 8);
+  for (auto& l : enc.layers) l.b.value = gradcheck::random_matrix(l.out(), 1, 3, 0.1);
+  const Matrix X = gradcheck::random_matrix(4, 300, 2);
+  const std::vector<Eigen::Index> offsets{0, 120, 300};
+  const Matrix R = gradcheck::random_matrix(12, 2, 5);
+  PointEncoderCache c;
+  enc.forward(X, offsets, c);
+  PointEncoder ref = enc;
+  enc.zero_grad();
+  ref.zero_grad();
+  Matrix dX;
+  enc.backward(c, R, &dX);
+  Matrix d = Matrix::Zero(12, 300), dprev;
+  for (Eigen::Index b = 0; b < 2; ++b)
+    for (Eigen::Index f = 0; f < 12; ++f) d(f, c.argmax(f, b)) += R(f, b);
+  for (std::size_t k = ref.layers.size(); k-- > 0;) {
+    relu_backward_inplace(d, c.act[k + 1]);
+    ref.layers[k].backward(c.act[k], d, &dprev);
+    d.swap(dprev);
+  }
+  int touched = 0;
+  for (Eigen::Index i = 0; i < 300; ++i) touched += d.col(i).squaredNorm() > 0.0f ? 1 : 0;
+  CHECK(touched <= 24);  // at most F x B columns carry a gradient
+  CHECK(touched >= 2);
+  for (std::size_t k = 0; k < enc.layers.size(); ++k) {
+    CHECK((enc.layers[k].W.grad - ref.layers[k].W.grad).norm() <= 1e-5f * ref.layers[k].W.grad.norm());
+    CHECK((enc.layers[k].b.grad - ref.layers[k].b.grad).norm() <= 1e-5f * ref.layers[k].b.grad.norm());
+  }
+  REQUIRE(dX.rows() == 4);
+  REQUIRE(dX.cols() == 300);
+  CHECK((dX - d).norm() <= 1e-5f * d.norm());
+}
+
 TEST_CASE("point encoder validates its input", "[nn]") {
   PointEncoder enc(PointEncoderArchitecture{}, 1);
   PointEncoderCache c;

@@ -86,6 +86,46 @@ TEST_CASE("training steps are identical for any thread count") {
   for (std::size_t k = 0; k < pa.size(); ++k) REQUIRE(pa[k].tensor->value == pb[k].tensor->value);
 }
 
+TEST_CASE("a training step's gradient equals one backward pass over the whole batch") {
+  // The trainer splits the batch into shards, runs the head once over all of them and skips
+  // the encoder columns without gradient; the reference does none of that.
+  const auto examples = box_examples(6);
+  const auto batch = pointers(examples);
+  TrainerSettings s;
+  s.shards = 4;
+  s.positive_weight = 2.0f;
+  HyperTrainer trainer(nn::HyperNetwork(tiny_architecture(), 4), s);
+  nn::HyperNetwork ref = trainer.net;
+  ref.zero_grad();
+  nn::Matrix X(3, 6 * 64);
+  std::vector<Eigen::Index> offsets{0};
+  for (int i = 0; i < 6; ++i) {
+    X.middleCols(i * 64, 64) = examples[static_cast<std::size_t>(i)].input;
+    offsets.push_back((i + 1) * 64);
+  }
+  nn::HyperNetworkCache cache;
+  const nn::Matrix params = ref.forward(X, offsets, cache);
+  nn::Matrix dparams = nn::Matrix::Zero(params.rows(), params.cols());
+  nn::ImplicitCache ic;
+  Eigen::RowVectorXf dlogit;
+  for (int i = 0; i < 6; ++i) {
+    const auto& e = examples[static_cast<std::size_t>(i)];
+    nn::implicit_forward(ref.architecture.implicit, params.col(i).data(), e.queries, ic);
+    detail::bce_on_logits(ic.logit, e.labels, 2.0f, 6.0, &dlogit);
+    nn::implicit_backward(ref.architecture.implicit, params.col(i).data(), ic, dlogit, dparams.col(i).data(), nullptr);
+  }
+  ref.backward(cache, dparams);
+  trainer.step(batch);  // the master's grads hold the batch gradient after the step
+  const auto pt = trainer.net.parameters(), pr = ref.parameters();
+  REQUIRE(pt.size() == pr.size());
+  for (std::size_t k = 0; k < pt.size(); ++k) {
+    INFO(pt[k].name);
+    const nn::Matrix& g = pr[k].tensor->grad;
+    CHECK(g.norm() > 0.0f);
+    CHECK((pt[k].tensor->grad - g).norm() <= 1e-5f * g.norm());
+  }
+}
+
 TEST_CASE("the BCE gradient matches finite differences") {
   Eigen::RowVectorXf z(4);
   z << -2.0f, -0.1f, 0.3f, 4.0f;

@@ -92,8 +92,8 @@ class HyperNetwork {
   int input_channels() const { return architecture.encoder.in_channels; }
   Eigen::Index parameter_count() const { return architecture.implicit.parameter_count(); }
 
-  /// Implicit parameters (P x B) for the B objects whose points are the columns of X.
-  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const {
+  /// The head's input (head_inputs() x B): the encoder and the trunk.
+  Matrix features(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const {
     CLUTTEREST_CHECK(!empty(), "hyper-network: no network loaded");
     c.trunk.resize(trunk.size() + 1);
     c.trunk[0] = encoder.forward(X, offsets, c.encoder);
@@ -101,6 +101,11 @@ class HyperNetwork {
       trunk[k].forward(c.trunk[k], c.trunk[k + 1]);
       relu_inplace(c.trunk[k + 1]);
     }
+    return c.trunk.back();
+  }
+  /// Implicit parameters (P x B) for the B objects whose points are the columns of X.
+  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const {
+    features(X, offsets, c);
     return head.forward(c.trunk.back());
   }
   /// Single object: implicit parameters of the object whose points are the columns of X.
@@ -114,8 +119,17 @@ class HyperNetwork {
     CLUTTEREST_CHECK(c.trunk.size() == trunk.size() + 1 && dparams.rows() == head.out() &&
                          dparams.cols() == c.trunk.back().cols(),
                      "hyper-network backward: gradient does not match the forward pass");
-    Matrix d, dprev;
+    Matrix d;
     head.backward(c.trunk.back(), dparams, &d);
+    backward_features(c, d, dX);
+  }
+  /// Backward from dL/dfeatures (head_inputs() x B) through the trunk and the encoder (the head
+  /// untouched: a trainer may run it once for many feature batches).
+  void backward_features(const HyperNetworkCache& c, Matrix d, Matrix* dX = nullptr) {
+    CLUTTEREST_CHECK(c.trunk.size() == trunk.size() + 1 && d.rows() == c.trunk.back().rows() &&
+                         d.cols() == c.trunk.back().cols(),
+                     "hyper-network backward: feature gradient does not match the forward pass");
+    Matrix dprev;
     for (std::size_t k = trunk.size(); k-- > 0;) {
       relu_backward_inplace(d, c.trunk[k + 1]);
       trunk[k].backward(c.trunk[k], d, &dprev);

@@ -112,23 +112,46 @@ class PointEncoder {
 
   /// Backward from dL/dF (F x B): routes each feature's gradient to its argmax point, then
   /// through the shared MLP; accumulates parameter gradients; writes dL/dX when dX is non-null.
+  /// Only the argmax points receive a gradient, so the MLP's backward runs over those columns
+  /// alone (the other columns contribute exact zeros): at most F x B of the N points.
   void backward(const PointEncoderCache& c, const Matrix& dF, Matrix* dX) {
     CLUTTEREST_CHECK(c.act.size() == layers.size() + 1 && dF.rows() == c.argmax.rows() &&
                          dF.cols() == c.argmax.cols(),
                      "point encoder backward: gradient does not match the forward pass");
-    Matrix d = Matrix::Zero(c.act.back().rows(), c.act.back().cols());
+    const Eigen::Index n = c.act.back().cols();
+    std::vector<int> slot(static_cast<std::size_t>(n), -1);
     for (Eigen::Index b = 0; b < dF.cols(); ++b)
-      for (Eigen::Index f = 0; f < dF.rows(); ++f) d(f, c.argmax(f, b)) += dF(f, b);
-    Matrix dprev;
+      for (Eigen::Index f = 0; f < dF.rows(); ++f) slot[static_cast<std::size_t>(c.argmax(f, b))] = 0;
+    std::vector<Eigen::Index> cols;  // the argmax points, in increasing order
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (slot[static_cast<std::size_t>(i)] == 0) {
+        slot[static_cast<std::size_t>(i)] = static_cast<int>(cols.size());
+        cols.push_back(i);
+      }
+    const Eigen::Index m = static_cast<Eigen::Index>(cols.size());
+    auto gather = [&](const Matrix& a) {
+      Matrix g(a.rows(), m);
+      for (Eigen::Index j = 0; j < m; ++j) g.col(j) = a.col(cols[static_cast<std::size_t>(j)]);
+      return g;
+    };
+    Matrix d = Matrix::Zero(c.act.back().rows(), m);
+    for (Eigen::Index b = 0; b < dF.cols(); ++b)
+      for (Eigen::Index f = 0; f < dF.rows(); ++f)
+        d(f, slot[static_cast<std::size_t>(c.argmax(f, b))]) += dF(f, b);
+    Matrix out = gather(c.act.back()), dprev;
     for (std::size_t k = layers.size(); k-- > 0;) {
-      relu_backward_inplace(d, c.act[k + 1]);
+      relu_backward_inplace(d, out);
+      Matrix in = gather(c.act[k]);
       const bool need_input_grad = k > 0 || dX != nullptr;
-      layers[k].backward(c.act[k], d, need_input_grad ? &dprev : nullptr);
+      layers[k].backward(in, d, need_input_grad ? &dprev : nullptr);
       if (need_input_grad) d.swap(dprev);
+      out.swap(in);
     }
-    if (dX) *dX = d;
+    if (dX) {
+      dX->setZero(c.act[0].rows(), n);
+      for (Eigen::Index j = 0; j < m; ++j) dX->col(cols[static_cast<std::size_t>(j)]) = d.col(j);
+    }
   }
-
   void zero_grad() {
     for (auto& l : layers) l.zero_grad();
   }

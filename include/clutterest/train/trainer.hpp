@@ -114,16 +114,24 @@ class HyperTrainer {
     const int shards = std::min<int>(settings.shards, static_cast<int>(batch.size()));
     if (static_cast<int>(replicas_.size()) != shards) replicas_.assign(static_cast<std::size_t>(shards), net);
     std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
+    const Eigen::Index n = static_cast<Eigen::Index>(batch.size());
+    head_in_.resize(net.architecture.head_inputs(), n);
+    head_grad_.resize(net.head.out(), n);
     parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
       nn::HyperNetwork& r = replicas_[s];
-      copy_values(net, r);
-      r.zero_grad();
-      shard_loss[s] = run(r, batch, shard_range(batch.size(), shards, s), true);
+      copy_values(net, r);  // the encoder and the trunk: the head is the master's
+      r.encoder.zero_grad();
+      for (auto& t : r.trunk) t.zero_grad();
+      shard_loss[s] = run(r, batch, shard_range(batch.size(), shards, s), &head_in_, &head_grad_);
     });
-    // Deterministic reduction: shard order.
+    // The head's gradient over the whole batch at once (its input and output gradient per
+    // example were kept by run()); the other tensors: deterministic reduction in shard order.
+    net.head.W.grad.noalias() = head_grad_ * head_in_.transpose();
+    net.head.b.grad = head_grad_.rowwise().sum();
     auto master = net.parameters();
     std::vector<std::vector<nn::NamedTensor>> rp;
     for (auto& r : replicas_) rp.push_back(r.parameters());
+    const std::size_t heads = 2;  // parameters(): ..., head.W, head.b
     BatchLoss total;
     for (int s = 0; s < shards; ++s) {
       total.loss += shard_loss[static_cast<std::size_t>(s)].loss;
@@ -134,8 +142,10 @@ class HyperTrainer {
     double sq = 0.0;
     for (std::size_t k = 0; k < master.size(); ++k) {
       nn::Matrix& g = master[k].tensor->grad;
-      g = rp[0][k].tensor->grad;
-      for (int s = 1; s < shards; ++s) g += rp[static_cast<std::size_t>(s)][k].tensor->grad;
+      if (k + heads < master.size()) {
+        g = rp[0][k].tensor->grad;
+        for (int s = 1; s < shards; ++s) g += rp[static_cast<std::size_t>(s)][k].tensor->grad;
+      }
       sq += g.cast<double>().squaredNorm();
     }
     total.grad_norm = std::sqrt(sq);
@@ -161,7 +171,7 @@ class HyperTrainer {
     std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
     nn::HyperNetwork& n = const_cast<nn::HyperNetwork&>(net);  // forward only; no grads touched
     parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
-      shard_loss[s] = run(n, batch, shard_range(batch.size(), shards, s), false);
+      shard_loss[s] = run(n, batch, shard_range(batch.size(), shards, s));
     });
     BatchLoss total;
     for (const auto& l : shard_loss) {
@@ -231,12 +241,15 @@ class HyperTrainer {
   static void copy_values(const nn::HyperNetwork& from, nn::HyperNetwork& to) {
     auto a = const_cast<nn::HyperNetwork&>(from).parameters();
     auto b = to.parameters();
-    for (std::size_t k = 0; k < a.size(); ++k) b[k].tensor->value = a[k].tensor->value;
+    for (std::size_t k = 0; k + 2 < a.size(); ++k) b[k].tensor->value = a[k].tensor->value;  // not the head
   }
 
-  // Forward (+ backward into r's grads when `train`) over batch[range]; returns summed stats.
+  // Forward over batch[range]; returns summed stats. Training (head buffers given): backward
+  // into r's encoder and trunk grads, the head's input and dL/dparams into the buffers' columns.
   BatchLoss run(nn::HyperNetwork& r, const std::vector<const TrainingExample*>& batch,
-                std::pair<std::size_t, std::size_t> range, bool train) const {
+                std::pair<std::size_t, std::size_t> range, nn::Matrix* head_in = nullptr,
+                nn::Matrix* head_grad = nullptr) const {
+    const bool train = head_in != nullptr && head_grad != nullptr;
     const auto [lo, hi] = range;
     const int channels = r.input_channels();
     Eigen::Index total = 0;
@@ -254,8 +267,10 @@ class HyperTrainer {
     nn::Matrix X(channels, total);
     for (std::size_t i = lo; i < hi; ++i)
       X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
+    // The encoder and the trunk of `r`, the head of the master network (replicas do not copy it).
     nn::HyperNetworkCache cache;
-    const nn::Matrix params = r.forward(X, offsets, cache);
+    r.features(X, offsets, cache);
+    const nn::Matrix params = net.head.forward(cache.trunk.back());
     nn::Matrix dparams;
     if (train) dparams = nn::Matrix::Zero(params.rows(), params.cols());
     nn::ImplicitCache ic;
@@ -274,11 +289,18 @@ class HyperTrainer {
         nn::implicit_backward(r.architecture.implicit, params.col(b).data(), ic, dlogit,
                               dparams.col(b).data(), nullptr);
     }
-    if (train) r.backward(cache, dparams);
+    if (train) {
+      // This shard owns columns [lo, hi) of the head buffers; step() reduces them.
+      const Eigen::Index c0 = static_cast<Eigen::Index>(lo), nc = static_cast<Eigen::Index>(hi - lo);
+      head_in->middleCols(c0, nc) = cache.trunk.back();
+      head_grad->middleCols(c0, nc) = dparams;
+      r.backward_features(cache, net.head.W.value.transpose() * dparams);
+    }
     return out;
   }
 
   std::vector<nn::Matrix> m_, v_;
+  nn::Matrix head_in_, head_grad_;  // per example of the batch: the head's input, dL/dparams
   long t_ = 0;
   std::vector<nn::HyperNetwork> replicas_;
 };
