@@ -90,6 +90,16 @@ inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, 
 
 }  // namespace detail
 
+/// Per-shard working memory of a training step, kept across steps (no reallocation when the
+/// batch shape repeats).
+struct TrainerShardBuffers {
+  nn::Matrix X;
+  nn::HyperNetworkCache cache;
+  nn::Matrix params, dparams;
+  nn::ImplicitCache implicit;
+  Eigen::RowVectorXf dlogit;
+};
+
 class HyperTrainer {
  public:
   TrainerSettings settings;
@@ -112,7 +122,10 @@ class HyperTrainer {
     settings.validate();
     CLUTTEREST_CHECK(!batch.empty(), "trainer: empty batch");
     const int shards = std::min<int>(settings.shards, static_cast<int>(batch.size()));
-    if (static_cast<int>(replicas_.size()) != shards) replicas_.assign(static_cast<std::size_t>(shards), net);
+    if (static_cast<int>(replicas_.size()) != shards) {
+      replicas_.assign(static_cast<std::size_t>(shards), net);
+      buffers_.assign(static_cast<std::size_t>(shards), TrainerShardBuffers{});
+    }
     std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
     const Eigen::Index n = static_cast<Eigen::Index>(batch.size());
     head_in_.resize(net.architecture.head_inputs(), n);
@@ -122,7 +135,7 @@ class HyperTrainer {
       copy_values(net, r);  // the encoder and the trunk: the head is the master's
       r.encoder.zero_grad();
       for (auto& t : r.trunk) t.zero_grad();
-      shard_loss[s] = run(r, batch, shard_range(batch.size(), shards, s), &head_in_, &head_grad_);
+      shard_loss[s] = run(r, buffers_[s], batch, shard_range(batch.size(), shards, s), &head_in_, &head_grad_);
     });
     // The head's gradient over the whole batch at once (its input and output gradient per
     // example were kept by run()); the other tensors: deterministic reduction in shard order.
@@ -170,8 +183,9 @@ class HyperTrainer {
     const int shards = std::min<int>(settings.shards, static_cast<int>(batch.size()));
     std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
     nn::HyperNetwork& n = const_cast<nn::HyperNetwork&>(net);  // forward only; no grads touched
+    std::vector<TrainerShardBuffers> work(static_cast<std::size_t>(shards));
     parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
-      shard_loss[s] = run(n, batch, shard_range(batch.size(), shards, s));
+      shard_loss[s] = run(n, work[s], batch, shard_range(batch.size(), shards, s));
     });
     BatchLoss total;
     for (const auto& l : shard_loss) {
@@ -246,7 +260,7 @@ class HyperTrainer {
 
   // Forward over batch[range]; returns summed stats. Training (head buffers given): backward
   // into r's encoder and trunk grads, the head's input and dL/dparams into the buffers' columns.
-  BatchLoss run(nn::HyperNetwork& r, const std::vector<const TrainingExample*>& batch,
+  BatchLoss run(nn::HyperNetwork& r, TrainerShardBuffers& w, const std::vector<const TrainingExample*>& batch,
                 std::pair<std::size_t, std::size_t> range, nn::Matrix* head_in = nullptr,
                 nn::Matrix* head_grad = nullptr) const {
     const bool train = head_in != nullptr && head_grad != nullptr;
@@ -264,17 +278,18 @@ class HyperTrainer {
       total += e.input.cols();
       offsets.push_back(total);
     }
-    nn::Matrix X(channels, total);
+    w.X.resize(channels, total);
     for (std::size_t i = lo; i < hi; ++i)
-      X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
+      w.X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
     // The encoder and the trunk of `r`, the head of the master network (replicas do not copy it).
-    nn::HyperNetworkCache cache;
-    r.features(X, offsets, cache);
-    const nn::Matrix params = net.head.forward(cache.trunk.back());
-    nn::Matrix dparams;
-    if (train) dparams = nn::Matrix::Zero(params.rows(), params.cols());
-    nn::ImplicitCache ic;
-    Eigen::RowVectorXf dlogit;
+    nn::HyperNetworkCache& cache = w.cache;
+    r.features(w.X, offsets, cache);
+    net.head.forward(cache.trunk.back(), w.params);
+    const nn::Matrix& params = w.params;
+    nn::Matrix& dparams = w.dparams;
+    if (train) dparams.setZero(params.rows(), params.cols());
+    nn::ImplicitCache& ic = w.implicit;
+    Eigen::RowVectorXf& dlogit = w.dlogit;
     BatchLoss out;
     for (std::size_t i = lo; i < hi; ++i) {
       const Eigen::Index b = static_cast<Eigen::Index>(i - lo);
@@ -300,6 +315,7 @@ class HyperTrainer {
   }
 
   std::vector<nn::Matrix> m_, v_;
+  std::vector<TrainerShardBuffers> buffers_;
   nn::Matrix head_in_, head_grad_;  // per example of the batch: the head's input, dL/dparams
   long t_ = 0;
   std::vector<nn::HyperNetwork> replicas_;
