@@ -56,6 +56,7 @@ struct ViewResult {
   std::string category;
   float visible_fraction = 1.0f;
   bool ours_fallback = false, paper_fallback = false;  ///< the estimator returned its prism fallback
+  double ours_iterations = 0.0, paper_iterations = 0.0;  ///< proposal-iterations of the refinement
   ChamferResult cd[kNumMethods];
   double scale_error_ours = 0.0, scale_error_prism = 0.0;
 };
@@ -86,13 +87,15 @@ int run(int argc, char** argv) {
   std::string profile = "paper";
   app.add_option("--profile", profile, "held-out view distribution (train/views.hpp): paper, varied or shifted")
       ->check(CLI::IsMember({"paper", "varied", "shifted"}))->capture_default_str();
-  float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1;
+  float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1, converged_step = 0;
   int iterations = -1, proposals = -1, gaussian = -1;
   app.add_option("--shape-lr", shape_lr, "override: Adam lr of the shape refinement");
   app.add_option("--jitter", jitter, "override: jitter of the prism proposals");
   app.add_option("--keep-fraction", keep_fraction, "override: relative acceptance (0 = absolute)");
   app.add_option("--max-uncertainty", max_uncertainty, "override: absolute acceptance threshold");
   app.add_option("--iterations", iterations, "override: refinement iterations");
+  app.add_option("--converged-step", converged_step,
+                 "convergence skipping of ours and the paper's refinement: freeze proposals after 2 steps shorter than this (0 = off)");
   app.add_option("--proposals", proposals, "override: prism proposals");
   app.add_option("--gaussian", gaussian, "override: Gaussian proposals");
   bool include_visible = false;
@@ -143,8 +146,11 @@ int run(int argc, char** argv) {
     if (proposals >= 0) shape_est.settings.prism_proposals = proposals;
     if (gaussian >= 0) shape_est.settings.gaussian_proposals = gaussian;
     if (include_visible) shape_est.settings.include_visible = true;
+    CLUTTEREST_CHECK(converged_step >= 0.0f, "--converged-step must be >= 0");
+    shape_est.refiner.settings.converged_step = converged_step;
     const PrismGuidedScaleEstimator<> paper_scale = paper_scale_estimator(HyperSource(model.scale));
-    const PrismGuidedShapeEstimator<> paper_shape = paper_shape_estimator(HyperSource(model.shape));
+    PrismGuidedShapeEstimator<> paper_shape = paper_shape_estimator(HyperSource(model.shape));
+    paper_shape.refiner.settings.converged_step = converged_step;
     const PrismScaleEstimator prism_scale;
     const PrismShapeEstimator prism_shape = make_prism_shape_estimator();
     const ViewSettings vs = ViewSettings::named(profile);
@@ -165,6 +171,7 @@ int run(int argc, char** argv) {
       const ScaleEstimate se = scale_est.estimate(v.partial, frame, derive_seed(s, 2));
       const ShapeEstimate sh = shape_est.estimate(v.partial, frame, se, derive_seed(s, 3));
       r.ours_fallback = sh.fallback;
+      r.ours_iterations = static_cast<double>(sh.proposal_iterations);
       r.cd[0] = cd(sh.points);
       r.cd[1] = cd(v.partial);
       Image<std::uint8_t> m(v.mask.width, v.mask.height, 0);
@@ -176,6 +183,7 @@ int run(int argc, char** argv) {
       const ScaleEstimate ps = paper_scale.estimate(v.partial, frame, derive_seed(s, 2));
       const ShapeEstimate psh = paper_shape.estimate(v.partial, frame, ps, derive_seed(s, 3));
       r.paper_fallback = psh.fallback;
+      r.paper_iterations = static_cast<double>(psh.proposal_iterations);
       r.cd[5] = cd(psh.points);
       const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
       const Vec3 truth_factors = true_scale_factors(v.mesh, frame, n);
@@ -228,6 +236,10 @@ int run(int argc, char** argv) {
     };
     j["fallback_views"] = {{"ours", fallbacks(&ViewResult::ours_fallback)},
                            {"paper", fallbacks(&ViewResult::paper_fallback)}};
+    double it_ours = 0.0, it_paper = 0.0;
+    for (const ViewResult& r : results) it_ours += r.ours_iterations, it_paper += r.paper_iterations;
+    j["converged_step"] = converged_step;
+    j["proposal_iterations_per_view"] = {{"ours", it_ours / views}, {"paper", it_paper / views}};
     j["scale_rel_error"] = se_ours;
     j["scale_rel_error_prism"] = se_prism;
     j["seconds"] = seconds;
@@ -266,6 +278,9 @@ int run(int argc, char** argv) {
     md << "Views where the estimator accepted too few proposals and returned its prism fallback: ours "
        << fallbacks(&ViewResult::ours_fallback) << ", paper " << fallbacks(&ViewResult::paper_fallback) << " of "
        << views << ".\n";
+    std::snprintf(buf, sizeof(buf), "Proposal-iterations per view (gradient evaluations): ours %.0f, paper %.0f%s.\n",
+                  it_ours / views, it_paper / views, converged_step > 0.0f ? " (convergence skipping on)" : "");
+    md << buf;
     std::printf("%s", md.str().c_str());
     if (!markdown_path.empty()) write_markdown_section(markdown_path, md.str());
   } catch (const std::exception& e) {

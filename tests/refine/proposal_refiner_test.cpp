@@ -14,6 +14,8 @@ static_assert(ProposalOptimizer<AdamOptimizer>);
 static_assert(ProposalOptimizer<GradientDescent>);
 static_assert(ProposalOptimizer<MomentumDescent>);
 static_assert(ProposalSampler<GaussianSampler>);
+static_assert(CompactableOptimizer<AdamOptimizer> && CompactableOptimizer<GradientDescent> &&
+              CompactableOptimizer<MomentumDescent>);
 
 TEST_CASE("refined proposals on an analytic sphere lie on the sphere", "[refine]") {
   const SphereImplicit sphere{{Vec3(0.05f, -0.02f, 0.0f), 0.3f}, 0.01f};
@@ -95,6 +97,56 @@ TEST_CASE("same seed gives the same refined points, bit for bit", "[refine]") {
   CHECK(refiner.refine(f, 43).proposals != r1.proposals);
 }
 
+TEST_CASE("convergence skipping freezes each proposal where the full run's short steps begin", "[refine]") {
+  // Brute force: the full trajectory, iteration by iteration. A frozen proposal must sit at the
+  // full run's iterate k after `patience` short steps, and the gradient evaluations must add up
+  // to the sum of those k.
+  const SphereImplicit sphere{{Vec3(0.05f, -0.02f, 0.0f), 0.3f}, 0.01f};
+  ProposalRefiner<SphereImplicit> full;
+  full.settings.proposals = 500;
+  full.settings.max_uncertainty = 0.009f;
+  full.optimizer.settings.lr = 0.02f;
+  const int iterations = 40;
+  std::vector<Cloud> ref;
+  for (int k = 0; k <= iterations; ++k) {
+    full.settings.iterations = k;
+    ref.push_back(full.refine(sphere, 7).proposals);
+  }
+  ProposalRefiner<SphereImplicit> skip = full;
+  skip.settings.iterations = iterations;
+  skip.settings.converged_step = 2e-3f;
+  skip.settings.converged_patience = 2;
+  const RefineResult r = skip.refine(sphere, 7);
+  Eigen::Index sum = 0;
+  int frozen = 0;
+  for (Eigen::Index i = 0; i < r.proposals.cols(); ++i) {
+    int k = -1;
+    for (int j = 0; j <= iterations && k < 0; ++j)
+      if (ref[static_cast<std::size_t>(j)].col(i) == r.proposals.col(i)) k = j;
+    REQUIRE(k >= 0);
+    sum += k;
+    if (k < iterations) {
+      ++frozen;
+      REQUIRE(k >= 2);
+      for (int j = k - 1; j <= k; ++j) {
+        const float step = (ref[static_cast<std::size_t>(j)].col(i) - ref[static_cast<std::size_t>(j) - 1].col(i)).norm();
+        CHECK(step < 2e-3f);
+      }
+    }
+  }
+  CHECK(r.proposal_iterations == sum);
+  CHECK(frozen > 100);  // the test exercises freezing
+  CHECK(r.proposal_iterations < 500 * iterations);
+  // The accepted points are as good as the full run's.
+  for (Eigen::Index i = 0; i < r.points.cols(); ++i)
+    CHECK(std::abs((r.points.col(i) - sphere.sdf.center).norm() - 0.3f) < 1e-3f);
+  Scalars g;
+  sphere.evaluate(r.points, g);
+  CHECK((Scalars::Ones(g.size()) - g).isApprox(r.uncertainty));
+  full.settings.iterations = iterations;
+  CHECK(full.refine(sphere, 7).proposal_iterations == 500 * iterations);
+}
+
 TEST_CASE("refiner rejects impossible settings", "[refine]") {
   const SphereImplicit s;
   ProposalRefiner<SphereImplicit> refiner;
@@ -105,5 +157,11 @@ TEST_CASE("refiner rejects impossible settings", "[refine]") {
   CHECK_THROWS_AS(refiner.refine(s, 1), Error);
   refiner.settings.box_min = Vec3::Constant(-1.0f);
   refiner.settings.proposals = 0;
+  CHECK_THROWS_AS(refiner.refine(s, 1), Error);
+  refiner.settings.proposals = 10;
+  refiner.settings.converged_step = -1.0f;
+  CHECK_THROWS_AS(refiner.refine(s, 1), Error);
+  refiner.settings.converged_step = 1e-3f;
+  refiner.settings.converged_patience = 0;
   CHECK_THROWS_AS(refiner.refine(s, 1), Error);
 }

@@ -26,6 +26,9 @@ struct ShapeEstimate {
   /// The estimator accepted too few refined proposals and returned its fallback instead (the
   /// prism-guided estimators: the prism of the view, marked uncertain).
   bool fallback = false;
+  /// Gradient evaluations of the proposal refinement (proposals x iterations, fewer with
+  /// convergence skipping); 0 for estimators that do not refine.
+  Eigen::Index proposal_iterations = 0;
 };
 
 /// Everything known about one object after one observation.

@@ -230,6 +230,7 @@ class PrismGuidedShapeEstimator {
     Eigen::Index kept = 0;
     for (Eigen::Index i = 0; i < r.confidence.size(); ++i) kept += r.confidence[i] >= threshold;
     ShapeEstimate e;
+    e.proposal_iterations = r.proposal_iterations;
     Cloud local;
     if (kept >= settings.min_accepted) {
       local.resize(3, kept);

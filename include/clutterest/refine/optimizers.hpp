@@ -6,6 +6,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstddef>
+#include <vector>
 
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
@@ -18,6 +19,20 @@ concept ProposalOptimizer = requires(const O o, typename O::State& s, Cloud& x, 
   { o.init(x) } -> std::same_as<typename O::State>;
   o.step(s, x, g);
 };
+
+/// An optimiser whose state can follow a subset of the proposals (ProposalRefiner's convergence
+/// skipping): compact(state, keep) keeps the state of proposals keep[0], keep[1], ... in that order.
+template <class O>
+concept CompactableOptimizer = ProposalOptimizer<O> &&
+    requires(const O o, typename O::State& s, const std::vector<Eigen::Index>& keep) { o.compact(s, keep); };
+
+namespace detail {
+inline Cloud gather_columns(const Cloud& c, const std::vector<Eigen::Index>& keep) {
+  Cloud out(c.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t j = 0; j < keep.size(); ++j) out.col(static_cast<Eigen::Index>(j)) = c.col(keep[j]);
+  return out;
+}
+}  // namespace detail
 
 /// Adam on the proposals (the paper: lr 0.1). Same arithmetic as nn::Adam and PyTorch.
 struct AdamOptimizer {
@@ -51,6 +66,10 @@ struct AdamOptimizer {
     nn::adam_update(x.data(), g.data(), s.m.data(), s.v.data(), static_cast<std::size_t>(x.size()),
                     a, nn::adam_step_constants(a, s.t));
   }
+  void compact(State& s, const std::vector<Eigen::Index>& keep) const {
+    s.m = detail::gather_columns(s.m, keep);
+    s.v = detail::gather_columns(s.v, keep);
+  }
 };
 
 /// Plain gradient descent: x -= lr * g.
@@ -66,6 +85,7 @@ struct GradientDescent {
     return {};
   }
   void step(State&, Cloud& x, const Cloud& g) const { x -= settings.lr * g; }
+  void compact(State&, const std::vector<Eigen::Index>&) const {}
 };
 
 /// Heavy-ball momentum: v = mu v + g; x -= lr * v (PyTorch's SGD with momentum, dampening 0).
@@ -93,6 +113,9 @@ struct MomentumDescent {
       s.velocity = settings.momentum * s.velocity + g;
     }
     x -= settings.lr * s.velocity;
+  }
+  void compact(State& s, const std::vector<Eigen::Index>& keep) const {
+    if (s.t > 0) s.velocity = detail::gather_columns(s.velocity, keep);
   }
 };
 
