@@ -10,12 +10,21 @@ inputs and labels (the arithmetic does not depend on their values). Prints time 
 samples/s and GFLOP/s with the FLOP count of bench_train (forward multiply-adds x 2, backward =
 2 x forward), one and two threads.
 
+PyTorch's GEMMs go through the system BLAS (Debian: the reference BLAS unless OpenBLAS,
+`libopenblas0-pthread`, is installed); each thread count runs in its own process with
+OPENBLAS_NUM_THREADS set to it.
+
 usage: /usr/bin/python3 benchmarks/torch_train_reference.py [--steps 20] [--threads 1,2]
 """
 import argparse
+import os
+import subprocess
+import sys
 import time
 
-import torch
+if __name__ == "__main__" and "--one" in sys.argv:  # a child: one thread count, BLAS threads too
+    os.environ["OPENBLAS_NUM_THREADS"] = sys.argv[sys.argv.index("--one") + 1]
+import torch  # noqa: E402
 
 NETWORKS = {
     # name: (input channels, encoder widths, trunk widths, points, queries)
@@ -114,11 +123,17 @@ def main():
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
-    print(f"PyTorch {torch.__version__}, batch {args.batch}, wall time per step")
-    for name in NETWORKS:
-        for t in (int(x) for x in args.threads.split(",")):
-            measure(name, t, args.steps, args.batch)
+    if args.one is not None:
+        for name in NETWORKS:
+            measure(name, args.one, args.steps, args.batch)
+        return
+    blas = "OpenBLAS" if "openblas" in os.path.realpath("/usr/lib/x86_64-linux-gnu/libblas.so.3") else "system"
+    print(f"PyTorch {torch.__version__} ({blas} BLAS), batch {args.batch}, wall time per step")
+    for t in args.threads.split(","):
+        subprocess.run([sys.executable, __file__, "--steps", str(args.steps), "--batch", str(args.batch),
+                        "--one", t], check=True)
 
 
 if __name__ == "__main__":
