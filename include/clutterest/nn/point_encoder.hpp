@@ -91,20 +91,22 @@ class PointEncoder {
     const Eigen::Index B = static_cast<Eigen::Index>(offsets.size()) - 1;
     Matrix F(H.rows(), B);
     c.argmax.resize(H.rows(), B);
+    // Max-pool, column by column (contiguous in H); ties keep the first point.
     for (Eigen::Index b = 0; b < B; ++b) {
       const Eigen::Index lo = offsets[static_cast<std::size_t>(b)];
       const Eigen::Index hi = offsets[static_cast<std::size_t>(b) + 1];
-      for (Eigen::Index f = 0; f < H.rows(); ++f) {
-        float best = -std::numeric_limits<float>::infinity();
-        Eigen::Index arg = lo;
-        for (Eigen::Index i = lo; i < hi; ++i) {
-          if (H(f, i) > best) {
-            best = H(f, i);
-            arg = i;
-          }
+      float* best = F.col(b).data();
+      int* arg = c.argmax.col(b).data();
+      const Eigen::Index rows = H.rows();
+      for (Eigen::Index f = 0; f < rows; ++f) best[f] = H(f, lo), arg[f] = static_cast<int>(lo);
+      for (Eigen::Index i = lo + 1; i < hi; ++i) {
+        const float* h = H.col(i).data();
+        const int ii = static_cast<int>(i);
+        for (Eigen::Index f = 0; f < rows; ++f) {
+          const bool more = h[f] > best[f];
+          best[f] = more ? h[f] : best[f];
+          arg[f] = more ? ii : arg[f];
         }
-        F(f, b) = best;
-        c.argmax(f, b) = static_cast<int>(arg);
       }
     }
     return F;
