@@ -11,8 +11,11 @@ samples/s and GFLOP/s with the FLOP count of bench_train (forward multiply-adds 
 2 x forward), one and two threads.
 
 PyTorch's GEMMs go through the system BLAS (Debian: the reference BLAS unless OpenBLAS,
-`libopenblas0-pthread`, is installed); each thread count runs in its own process with
-OPENBLAS_NUM_THREADS set to it.
+`libopenblas0-pthread`, is installed). Each thread count runs in its own process: PyTorch's own
+thread pool gets the threads, OpenBLAS runs single-threaded inside it (two pools on two cores
+oversubscribe them), and glibc gets the heap settings bench_train uses (mallopt: large blocks
+from the heap, no trimming), without which every fresh tensor is mapped and faulted in anew
+(measured: 4-5x slower elementwise operations on this machine).
 
 usage: /usr/bin/python3 benchmarks/torch_train_reference.py [--steps 20] [--threads 1,2]
 """
@@ -22,8 +25,8 @@ import subprocess
 import sys
 import time
 
-if __name__ == "__main__" and "--one" in sys.argv:  # a child: one thread count, BLAS threads too
-    os.environ["OPENBLAS_NUM_THREADS"] = sys.argv[sys.argv.index("--one") + 1]
+if __name__ == "__main__" and "--one" in sys.argv:  # a child: one thread count
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
 import torch  # noqa: E402
 
 NETWORKS = {
@@ -131,9 +134,10 @@ def main():
         return
     blas = "OpenBLAS" if "openblas" in os.path.realpath("/usr/lib/x86_64-linux-gnu/libblas.so.3") else "system"
     print(f"PyTorch {torch.__version__} ({blas} BLAS), batch {args.batch}, wall time per step")
+    env = dict(os.environ, MALLOC_MMAP_THRESHOLD_=str(512 << 20), MALLOC_TRIM_THRESHOLD_=str(1 << 30))
     for t in args.threads.split(","):
         subprocess.run([sys.executable, __file__, "--steps", str(args.steps), "--batch", str(args.batch),
-                        "--one", t], check=True)
+                        "--one", t], check=True, env=env)
 
 
 if __name__ == "__main__":
