@@ -9,7 +9,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <limits>
+#include <memory>
 
 #include "memory_scenarios.hpp"
 
@@ -94,6 +96,60 @@ TEST_CASE("object memory: the tight-fit shortcuts keep the associations of regis
     regs_b += ub.registrations;
   }
   CHECK(regs_a < regs_b);
+}
+
+// Records the largest target cloud it was asked to align to.
+struct TargetSizeRegistration {
+  ReferenceRegistration inner;
+  std::shared_ptr<Eigen::Index> largest = std::make_shared<Eigen::Index>(0);
+  RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
+    *largest = std::max(*largest, target.cols());
+    return inner.align(source, target, guess);
+  }
+};
+
+TEST_CASE("object memory: a finely accumulated track is registered through its target_voxel copy", "[memory]") {
+  // Accumulated at 1 mm as the programs do: with target_voxel (3 mm) the registration sees a
+  // coarser copy of the track, and the associations are those of registering the whole cloud.
+  ObjectMemory<TargetSizeRegistration> coarse, whole;
+  for (auto* m : {&coarse, &whole}) {
+    m->settings.accumulation.voxel = 0.001f;
+    m->settings.accumulation.max_points = 16384;
+    m->settings.tight_rmse = -1.0f;  // register every view
+  }
+  whole.settings.target_voxel = 0.0f;
+  MeshWorld a = tracking_scene(), b = tracking_scene();
+  MemoryUpdate ua, ub;
+  for (std::size_t step = 0; step <= tracking_script().size(); ++step) {
+    if (step > 0)
+      for (const Motion& m : tracking_script()[step - 1]) {
+        a.objects[m.object].move(m.dx, m.dy, m.dyaw);
+        b.objects[m.object].move(m.dx, m.dy, m.dyaw);
+      }
+    observe_into(coarse, a, static_cast<int>(step), ua);
+    observe_into(whole, b, static_cast<int>(step), ub);
+    REQUIRE(ua.views.size() == ub.views.size());
+    for (std::size_t v = 0; v < ua.views.size(); ++v) {
+      INFO("step " << step << ", view " << v);
+      CHECK(ua.views[v].track == ub.views[v].track);
+      CHECK(ua.views[v].kind == ub.views[v].kind);
+      // (The accumulated point counts differ: sub-millimetre differences of the motions put a
+      // view into other 1 mm voxels.)
+    }
+  }
+  INFO("largest target: " << *coarse.registration.largest << " vs " << *whole.registration.largest);
+  CHECK(*coarse.registration.largest > 0);
+  CHECK(*coarse.registration.largest * 3 < *whole.registration.largest);
+  // Identities hold through the 3 mm copy; the motions are less accurate than at the 3 mm
+  // default (measured: worst 0.6 mm / 5.7 degrees, object 0 at step 4; the PCL test has the
+  // same finding for the real registration). The bound records that, it is not a target.
+  ObjectMemory<ReferenceRegistration> fine;
+  fine.settings.accumulation.voxel = 0.001f;
+  fine.settings.accumulation.max_points = 16384;
+  check_tracking_sequence(fine, 0.002f, 6.0f * kDeg);
+  ObjectMemorySettings s;
+  s.target_voxel = -0.001f;
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("target_voxel"));
 }
 
 TEST_CASE("object memory settings: bad tight-fit settings are refused", "[memory]") {

@@ -73,6 +73,23 @@ TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 2 d
   check_tracking_sequence(memory, 0.002f, 2.0f * kDeg);
 }
 
+// The programs accumulate at 1 mm (finer than the 2 mm pixels: 3 mm voxels cost about 1 mm of
+// CD at step 0). Identities hold, but the motions are less accurate than with the 3 mm default
+// above. Measured on the release build, worst step (object 0, step 4): 3.2 mm / 8.0 degrees when
+// registering to the whole 1 mm cloud, 3.4 mm / 7.8 degrees through the 3 mm registration copy
+// (target_voxel). The bounds record that, they are not a target.
+TEST_CASE("tracking with PCL as the programs run it (1 mm accumulation, 3 mm registration copy)",
+          "[memory][pcl]") {
+#if defined(__SANITIZE_ADDRESS__)
+  WARN("skipped under AddressSanitizer: the motion bound is a release-build measurement");
+  return;
+#endif
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  memory.settings.accumulation.voxel = 0.001f;
+  memory.settings.accumulation.max_points = 16384;
+  check_tracking_sequence(memory, 0.004f, 8.5f * kDeg);
+}
+
 TEST_CASE("tracking with PCL: a wrong association is rejected by the fitness check", "[memory][pcl]") {
   ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
   check_wrong_association_rejected(memory);
