@@ -139,7 +139,13 @@ class HyperTrainer {
     });
     // The head's gradient over the whole batch at once (its input and output gradient per
     // example were kept by run()); the other tensors: deterministic reduction in shard order.
-    net.head.W.grad.noalias() = head_grad_ * head_in_.transpose();
+    // In fixed row blocks (independent of the thread count), in parallel.
+    const Eigen::Index hp = net.head.out(), block = (hp + kBlocks - 1) / kBlocks;
+    parallel_for(static_cast<std::size_t>(kBlocks), settings.threads, [&](std::size_t i) {
+      const Eigen::Index r0 = static_cast<Eigen::Index>(i) * block, nr = std::min(block, hp - r0);
+      if (nr <= 0) return;
+      net.head.W.grad.middleRows(r0, nr).noalias() = head_grad_.middleRows(r0, nr) * head_in_.transpose();
+    });
     net.head.b.grad = head_grad_.rowwise().sum();
     auto master = net.parameters();
     std::vector<std::vector<nn::NamedTensor>> rp;
@@ -152,15 +158,28 @@ class HyperTrainer {
     }
     total.loss /= static_cast<double>(batch.size());
     total.accuracy /= static_cast<double>(batch.size());
-    double sq = 0.0;
-    for (std::size_t k = 0; k < master.size(); ++k) {
-      nn::Matrix& g = master[k].tensor->grad;
-      if (k + heads < master.size()) {
-        g = rp[0][k].tensor->grad;
-        for (int s = 1; s < shards; ++s) g += rp[static_cast<std::size_t>(s)][k].tensor->grad;
+    // The shard sums, the norm and Adam run over fixed chunks of every tensor (the same chunks for
+    // any thread count; partial norms summed in chunk order).
+    std::vector<Chunk> chunks;
+    for (std::size_t k = 0; k < master.size(); ++k)
+      for (Eigen::Index b = 0; b < master[k].tensor->grad.size(); b += kChunk)
+        chunks.push_back({k, b, std::min<Eigen::Index>(kChunk, master[k].tensor->grad.size() - b)});
+    std::vector<double> partial(chunks.size(), 0.0);
+    parallel_for(chunks.size(), settings.threads, [&](std::size_t i) {
+      const Chunk& ch = chunks[i];
+      auto g = Eigen::Map<Eigen::VectorXf>(master[ch.tensor].tensor->grad.data() + ch.begin, ch.size);
+      if (ch.tensor + heads < master.size()) {
+        auto shard = [&](int s) {
+          return Eigen::Map<const Eigen::VectorXf>(rp[static_cast<std::size_t>(s)][ch.tensor].tensor->grad.data() + ch.begin,
+                                                   ch.size);
+        };
+        g = shard(0);
+        for (int s = 1; s < shards; ++s) g += shard(s);
       }
-      sq += g.cast<double>().squaredNorm();
-    }
+      partial[i] = g.cast<double>().squaredNorm();
+    });
+    double sq = 0.0;
+    for (double v : partial) sq += v;
     total.grad_norm = std::sqrt(sq);
     CLUTTEREST_CHECK(std::isfinite(total.grad_norm), "trainer: the batch gradient is not finite");
     if (settings.clip_norm > 0.0f && total.grad_norm > settings.clip_norm) {
@@ -169,11 +188,12 @@ class HyperTrainer {
     }
     ++t_;
     const nn::AdamStepConstants c = nn::adam_step_constants(settings.adam, t_);
-    for (std::size_t k = 0; k < master.size(); ++k) {
-      nn::Tensor& p = *master[k].tensor;
-      nn::adam_update(p.value.data(), p.grad.data(), m_[k].data(), v_[k].data(),
-                      static_cast<std::size_t>(p.value.size()), settings.adam, c);
-    }
+    parallel_for(chunks.size(), settings.threads, [&](std::size_t i) {
+      const Chunk& ch = chunks[i];
+      nn::Tensor& p = *master[ch.tensor].tensor;
+      nn::adam_update(p.value.data() + ch.begin, p.grad.data() + ch.begin, m_[ch.tensor].data() + ch.begin,
+                      v_[ch.tensor].data() + ch.begin, static_cast<std::size_t>(ch.size), settings.adam, c);
+    });
     return total;
   }
 
@@ -314,6 +334,12 @@ class HyperTrainer {
     return out;
   }
 
+  static constexpr int kBlocks = 8;             // row blocks of the head's gradient product
+  static constexpr Eigen::Index kChunk = 65536;  // elements per chunk of the reduction and Adam
+  struct Chunk {
+    std::size_t tensor = 0;
+    Eigen::Index begin = 0, size = 0;
+  };
   std::vector<nn::Matrix> m_, v_;
   std::vector<TrainerShardBuffers> buffers_;
   nn::Matrix head_in_, head_grad_;  // per example of the batch: the head's input, dL/dparams
