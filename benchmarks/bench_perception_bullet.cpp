@@ -41,10 +41,17 @@ const clutterest_app::Estimators& learned() {
   return e;
 }
 
-void perception_step_20(benchmark::State& state) {
+// The same with the shape refinement's convergence skipping at 0.0025 (BENCHMARKS.md).
+const clutterest_app::Estimators& learned_skipping() {
+  static const clutterest_app::Estimators e =
+      clutterest_app::Estimators::make("learned", CLUTTEREST_DEFAULT_MODEL, 0.0025f);
+  return e;
+}
+
+void run_perception(benchmark::State& state, const clutterest_app::Estimators& est) {
   const Observation& obs = hard_scene();
   Explorer ex;
-  ex.shape.est = ex.scale.est = &learned();
+  ex.shape.est = ex.scale.est = &est;
   ex.settings.threads = static_cast<int>(state.range(0));
   using clock = std::chrono::steady_clock;
   double t_segment = 0, t_estimate = 0, t_maps = 0, t_choose = 0;
@@ -79,7 +86,10 @@ void perception_step_20(benchmark::State& state) {
   state.counters["estimate_share"] = t_estimate / total;
   state.counters["maps_share"] = t_maps / total;
 }
+void perception_step_20(benchmark::State& state) { run_perception(state, learned()); }
+void perception_step_20_skipping(benchmark::State& state) { run_perception(state, learned_skipping()); }
 BENCHMARK(perception_step_20)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(perception_step_20_skipping)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 

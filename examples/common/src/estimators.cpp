@@ -2,6 +2,7 @@
 
 #include "clutterest_app/estimators.hpp"
 
+#include <cmath>
 #include <utility>
 
 #include "clutterest/estimate/passthrough.hpp"
@@ -16,7 +17,9 @@ struct Estimators::Impl {
   std::shared_ptr<const clutterest::PrismGuidedShapeEstimator<>> learned_shape;
 };
 
-Estimators Estimators::make(const std::string& name, const std::string& model_path) {
+Estimators Estimators::make(const std::string& name, const std::string& model_path, float converged_step) {
+  CLUTTEREST_CHECK(std::isfinite(converged_step) && converged_step >= 0.0f,
+                   "estimators: converged_step must be >= 0 (0 = off)");
   Estimators e;
   e.name = name;
   auto impl = std::make_shared<Impl>();
@@ -28,15 +31,15 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
     CLUTTEREST_CHECK(!model_path.empty(), "estimator '" + name + "' needs a model file (--model, or models/default.clt)");
     clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
     clutterest::HyperSource scale(std::move(m.scale)), shape(std::move(m.shape));
-    if (name == "paper") {
-      impl->learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
-          clutterest::paper_scale_estimator(std::move(scale)));
-      impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(
-          clutterest::paper_shape_estimator(std::move(shape)));
-    } else {
-      impl->learned_scale = std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
-      impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(std::move(shape));
-    }
+    clutterest::PrismGuidedShapeEstimator<> shape_est =
+        name == "paper" ? clutterest::paper_shape_estimator(std::move(shape))
+                        : clutterest::PrismGuidedShapeEstimator<>(std::move(shape));
+    shape_est.refiner.settings.converged_step = converged_step;
+    impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(std::move(shape_est));
+    impl->learned_scale =
+        name == "paper" ? std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
+                              clutterest::paper_scale_estimator(std::move(scale)))
+                        : std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
   } else if (name != "passthrough") {
     throw clutterest::Error("unknown estimator '" + name + "' (expected learned, paper, prism or passthrough)");
   }

@@ -26,7 +26,8 @@ struct Estimators {
   std::shared_ptr<const Impl> impl;
 
   /// `name` is learned, paper, prism or passthrough; `model_path` is needed for learned and paper.
-  static Estimators make(const std::string& name, const std::string& model_path);
+  /// `converged_step` > 0 turns on the shape refinement's convergence skipping (learned, paper).
+  static Estimators make(const std::string& name, const std::string& model_path, float converged_step = 0.0f);
 };
 
 /// The chosen scale estimator; with `cache`, an unchanged partial cloud keeps its estimate.
