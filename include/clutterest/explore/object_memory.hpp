@@ -551,7 +551,8 @@ class ObjectMemory {
  private:
   struct Prepared {
     Cloud world;                 // accumulated cloud at the last pose
-    Cloud target;                // `world` as align() sees it (target_voxel)
+    Cloud coarse;                // `world` downsampled to target_voxel (empty: not needed)
+    const Cloud& target() const { return coarse.cols() > 0 ? coarse : world; }  // what align() sees
     std::optional<KdTree> tree;  // over `world`
     std::vector<int> footprint;  // predicted mask
   };
@@ -566,8 +567,8 @@ class ObjectMemory {
     check_cloud(p.world, "ObjectMemory: track " + std::to_string(t.id) + " cloud");
     CLUTTEREST_CHECK(t.last_frame != nullptr, "ObjectMemory: track " + std::to_string(t.id) + " has no frame");
     p.tree.emplace(p.world);
-    const bool coarser = settings.target_voxel > settings.accumulation.voxel && p.world.cols() > 0;
-    p.target = coarser ? voxel_downsample(p.world, settings.target_voxel) : p.world;
+    if (settings.target_voxel > settings.accumulation.voxel && p.world.cols() > 0)
+      p.coarse = voxel_downsample(p.world, settings.target_voxel);
     p.footprint = footprint_pixels(p.world, settings.grid);
     return p;
   }
@@ -714,7 +715,7 @@ class ObjectMemory {
                 Eigen::AngleAxisf(-settings.yaw_hypotheses[static_cast<std::size_t>(h)], Vec3::UnitZ()) *
                 Eigen::Translation3f(-centroid);
       }
-      RegistrationResult r = try_align(source, p.target, guess);
+      RegistrationResult r = try_align(source, p.target(), guess);
       ++calls;
       if (!r.converged || !r.transform.matrix().allFinite()) continue;
       if (settings.refine_on_expected) {
@@ -722,7 +723,7 @@ class ObjectMemory {
         // cloud and drags the fit; align again from here with the expected part of the view only.
         const Cloud expected = expected_points(p, t, source, r.transform);
         if (expected.cols() >= 3 && expected.cols() < source.cols()) {
-          const RegistrationResult again = try_align(expected, p.target, r.transform);
+          const RegistrationResult again = try_align(expected, p.target(), r.transform);
           ++calls;
           if (again.converged && again.transform.matrix().allFinite()) r = again;
         }

@@ -99,26 +99,15 @@ struct ProposalRefiner {
 
     if (skipping()) {
       refine_skipping(f, x, state, g, dg, grad, r);
-      f.evaluate(x, g);
-      collect();
-      r.points.conservativeResize(3, kept);
-      r.uncertainty.conservativeResize(kept);
-      r.proposals = std::move(x);
-      r.confidence = std::move(g);
-      return r;
-    }
-    r.proposal_iterations = n * settings.iterations;
-    for (int it = 0; it < settings.iterations; ++it) {
-      f.gradient(x, g, dg);
-      if (settings.keep == Keep::every_iteration) collect();
-      // Eq. (5): dL/dp = -sign(1 - g) dg/dp for L = |1 - g|.
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const float d = 1.0f - g[i];
-        const float s = d > 0.0f ? -1.0f : (d < 0.0f ? 1.0f : 0.0f);
-        grad.col(i) = s * dg.col(i);
+    } else {
+      r.proposal_iterations = n * settings.iterations;
+      for (int it = 0; it < settings.iterations; ++it) {
+        f.gradient(x, g, dg);
+        if (settings.keep == Keep::every_iteration) collect();
+        loss_gradient(g, dg, grad);
+        optimizer.step(state, x, grad);
+        if (settings.clamp) clamp(x);
       }
-      optimizer.step(state, x, grad);
-      if (settings.clamp) clamp(x);
     }
     f.evaluate(x, g);
     collect();
@@ -131,6 +120,15 @@ struct ProposalRefiner {
   }
 
  private:
+  // Eq. (5): dL/dp = -sign(1 - g) dg/dp for L = |1 - g|, over the first g.size() proposals.
+  static void loss_gradient(const Scalars& g, const Cloud& dg, Cloud& grad) {
+    for (Eigen::Index i = 0; i < g.size(); ++i) {
+      const float d = 1.0f - g[i];
+      const float s = d > 0.0f ? -1.0f : (d < 0.0f ? 1.0f : 0.0f);
+      grad.col(i) = s * dg.col(i);
+    }
+  }
+
   bool skipping() const {
     return settings.converged_step > 0.0f && settings.keep == Keep::final && CompactableOptimizer<Optimizer>;
   }
@@ -144,21 +142,18 @@ struct ProposalRefiner {
       for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<Eigen::Index>(i);
       std::vector<int> still(index.size(), 0);  // iterations in a row with a short step
       Cloud xa = x, before(3, x.cols());
+      std::vector<Eigen::Index> keep;
+      keep.reserve(index.size());
       const float tol2 = settings.converged_step * settings.converged_step;
       for (int it = 0; it < settings.iterations && xa.cols() > 0; ++it) {
         const Eigen::Index na = xa.cols();
         r.proposal_iterations += na;
         f.gradient(xa, g, dg);
-        for (Eigen::Index i = 0; i < na; ++i) {  // Eq. (5)
-          const float d = 1.0f - g[i];
-          const float s = d > 0.0f ? -1.0f : (d < 0.0f ? 1.0f : 0.0f);
-          grad.col(i) = s * dg.col(i);
-        }
+        loss_gradient(g, dg, grad);
         before.leftCols(na) = xa;
         optimizer.step(state, xa, grad);
         if (settings.clamp) clamp(xa);
-        std::vector<Eigen::Index> keep;
-        keep.reserve(static_cast<std::size_t>(na));
+        keep.clear();
         for (Eigen::Index i = 0; i < na; ++i) {
           int& c = still[static_cast<std::size_t>(i)];
           c = (xa.col(i) - before.col(i)).squaredNorm() < tol2 ? c + 1 : 0;

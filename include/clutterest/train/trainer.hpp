@@ -160,11 +160,13 @@ class HyperTrainer {
     total.accuracy /= static_cast<double>(batch.size());
     // The shard sums, the norm and Adam run over fixed chunks of every tensor (the same chunks for
     // any thread count; partial norms summed in chunk order).
-    std::vector<Chunk> chunks;
-    for (std::size_t k = 0; k < master.size(); ++k)
-      for (Eigen::Index b = 0; b < master[k].tensor->grad.size(); b += kChunk)
-        chunks.push_back({k, b, std::min<Eigen::Index>(kChunk, master[k].tensor->grad.size() - b)});
-    std::vector<double> partial(chunks.size(), 0.0);
+    if (chunks_.empty())
+      for (std::size_t k = 0; k < master.size(); ++k)
+        for (Eigen::Index b = 0; b < master[k].tensor->grad.size(); b += kChunk)
+          chunks_.push_back({k, b, std::min<Eigen::Index>(kChunk, master[k].tensor->grad.size() - b)});
+    const std::vector<Chunk>& chunks = chunks_;
+    partial_.assign(chunks.size(), 0.0);
+    std::vector<double>& partial = partial_;
     parallel_for(chunks.size(), settings.threads, [&](std::size_t i) {
       const Chunk& ch = chunks[i];
       auto g = Eigen::Map<Eigen::VectorXf>(master[ch.tensor].tensor->grad.data() + ch.begin, ch.size);
@@ -341,6 +343,8 @@ class HyperTrainer {
     Eigen::Index begin = 0, size = 0;
   };
   std::vector<nn::Matrix> m_, v_;
+  std::vector<Chunk> chunks_;    // fixed by the architecture
+  std::vector<double> partial_;  // per chunk: squared norm of the batch gradient
   std::vector<TrainerShardBuffers> buffers_;
   nn::Matrix head_in_, head_grad_;  // per example of the batch: the head's input, dL/dparams
   long t_ = 0;
