@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <limits>
 #include <memory>
+#include <utility>
 
 #include "memory_scenarios.hpp"
 
@@ -69,12 +70,10 @@ TEST_CASE("object memory registers only what moved", "[memory]") {
   }
 }
 
-// The shortcuts' motion accuracy against the truth is the scripted-sequence test above (default
-// settings); here: the same associations as registering every view from every guess, for fewer
-// registrations.
-TEST_CASE("object memory: the tight-fit shortcuts keep the associations of registering everything", "[memory]") {
-  ObjectMemory<ReferenceRegistration> fast, full;
-  full.settings.tight_rmse = -1.0f;
+// Runs the scripted tracking sequence through two memories and checks that every view gets the
+// same track and association kind in both; returns the registrations of each.
+template <class RegA, class RegB>
+static std::pair<int, int> check_same_associations(ObjectMemory<RegA>& ma, ObjectMemory<RegB>& mb) {
   MeshWorld a = tracking_scene(), b = tracking_scene();
   MemoryUpdate ua, ub;
   int regs_a = 0, regs_b = 0;
@@ -84,8 +83,8 @@ TEST_CASE("object memory: the tight-fit shortcuts keep the associations of regis
         a.objects[m.object].move(m.dx, m.dy, m.dyaw);
         b.objects[m.object].move(m.dx, m.dy, m.dyaw);
       }
-    observe_into(fast, a, static_cast<int>(step), ua);
-    observe_into(full, b, static_cast<int>(step), ub);
+    observe_into(ma, a, static_cast<int>(step), ua);
+    observe_into(mb, b, static_cast<int>(step), ub);
     REQUIRE(ua.views.size() == ub.views.size());
     for (std::size_t v = 0; v < ua.views.size(); ++v) {
       INFO("step " << step << ", view " << v);
@@ -95,6 +94,16 @@ TEST_CASE("object memory: the tight-fit shortcuts keep the associations of regis
     regs_a += ua.registrations;
     regs_b += ub.registrations;
   }
+  return {regs_a, regs_b};
+}
+
+// The shortcuts' motion accuracy against the truth is the scripted-sequence test above (default
+// settings); here: the same associations as registering every view from every guess, for fewer
+// registrations.
+TEST_CASE("object memory: the tight-fit shortcuts keep the associations of registering everything", "[memory]") {
+  ObjectMemory<ReferenceRegistration> fast, full;
+  full.settings.tight_rmse = -1.0f;
+  const auto [regs_a, regs_b] = check_same_associations(fast, full);
   CHECK(regs_a < regs_b);
 }
 
@@ -118,25 +127,9 @@ TEST_CASE("object memory: a finely accumulated track is registered through its t
     m->settings.tight_rmse = -1.0f;  // register every view
   }
   whole.settings.target_voxel = 0.0f;
-  MeshWorld a = tracking_scene(), b = tracking_scene();
-  MemoryUpdate ua, ub;
-  for (std::size_t step = 0; step <= tracking_script().size(); ++step) {
-    if (step > 0)
-      for (const Motion& m : tracking_script()[step - 1]) {
-        a.objects[m.object].move(m.dx, m.dy, m.dyaw);
-        b.objects[m.object].move(m.dx, m.dy, m.dyaw);
-      }
-    observe_into(coarse, a, static_cast<int>(step), ua);
-    observe_into(whole, b, static_cast<int>(step), ub);
-    REQUIRE(ua.views.size() == ub.views.size());
-    for (std::size_t v = 0; v < ua.views.size(); ++v) {
-      INFO("step " << step << ", view " << v);
-      CHECK(ua.views[v].track == ub.views[v].track);
-      CHECK(ua.views[v].kind == ub.views[v].kind);
-      // (The accumulated point counts differ: sub-millimetre differences of the motions put a
-      // view into other 1 mm voxels.)
-    }
-  }
+  // (The accumulated point counts differ: sub-millimetre differences of the motions put a view
+  // into other 1 mm voxels.)
+  check_same_associations(coarse, whole);
   INFO("largest target: " << *coarse.registration.largest << " vs " << *whole.registration.largest);
   CHECK(*coarse.registration.largest > 0);
   CHECK(*coarse.registration.largest * 3 < *whole.registration.largest);

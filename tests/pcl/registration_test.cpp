@@ -57,20 +57,29 @@ TEST_CASE("PCL registration rejects bad input", "[registration][pcl]") {
   CHECK_THROWS_AS(gicp.align(c.leftCols(10), c, Pose::Identity()), Error);  // < 20 neighbours
 }
 
+// The scripted tracking sequence with the PCL chain, accumulated at `voxel` (0: the default
+// 3 mm; otherwise up to 16384 points, as the programs do). The bounds are release-build
+// measurements: the ASan build (-O1, other float contraction) changes the summation order.
+static void check_pcl_tracking(float voxel, float max_translation, float max_rotation) {
+#if defined(__SANITIZE_ADDRESS__)
+  WARN("skipped under AddressSanitizer: the motion bound is a release-build measurement");
+  return;
+#endif
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  if (voxel > 0.0f) {
+    memory.settings.accumulation.voxel = voxel;
+    memory.settings.accumulation.max_points = 16384;
+  }
+  check_tracking_sequence(memory, max_translation, max_rotation);
+}
+
 // The rotation bound is 2 degrees: GICP's worst step (object 0 at step 4) moves with the float
 // summation order of its covariances. Measured on the release build: 0.77 degrees with FLANN's
 // neighbour order, 1.6 with FLANN and Eigen precompiled first, 1.59 with clutterest's kd-tree
 // (pcl/search.hpp), 1.85 with it and the tight-fit shortcuts; the translation stays under 1.4 mm.
 TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 2 degrees",
           "[memory][pcl]") {
-#if defined(__SANITIZE_ADDRESS__)
-  // The ASan build (-O1, other float contraction) changes the summation order again; the bound
-  // is a release-build measurement.
-  WARN("skipped under AddressSanitizer: the motion bound is a release-build measurement");
-  return;
-#endif
-  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
-  check_tracking_sequence(memory, 0.002f, 2.0f * kDeg);
+  check_pcl_tracking(0.0f, 0.002f, 2.0f * kDeg);
 }
 
 // The programs accumulate at 1 mm (finer than the 2 mm pixels: 3 mm voxels cost about 1 mm of
@@ -80,14 +89,7 @@ TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 2 d
 // (target_voxel). The bounds record that, they are not a target.
 TEST_CASE("tracking with PCL as the programs run it (1 mm accumulation, 3 mm registration copy)",
           "[memory][pcl]") {
-#if defined(__SANITIZE_ADDRESS__)
-  WARN("skipped under AddressSanitizer: the motion bound is a release-build measurement");
-  return;
-#endif
-  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
-  memory.settings.accumulation.voxel = 0.001f;
-  memory.settings.accumulation.max_points = 16384;
-  check_tracking_sequence(memory, 0.004f, 8.5f * kDeg);
+  check_pcl_tracking(0.001f, 0.004f, 8.5f * kDeg);
 }
 
 TEST_CASE("tracking with PCL: a wrong association is rejected by the fitness check", "[memory][pcl]") {
