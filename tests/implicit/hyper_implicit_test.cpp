@@ -91,3 +91,61 @@ TEST_CASE("both kernel backends equal the Eigen reference", "[implicit]") {
   CHECK((g - gr).cwiseAbs().maxCoeff() < 1e-5f);
   CHECK((dg - dgr).cwiseAbs().maxCoeff() < 1e-4f);
 }
+
+namespace {
+template <class B>
+void check_transposes() {
+  constexpr int n = B::lanes;
+  alignas(64) float xyz[3 * n], back[3 * n];
+  alignas(64) float x[n], y[n], z[n];
+  for (int i = 0; i < 3 * n; ++i) xyz[i] = static_cast<float>(i) + 0.25f;
+  B::deinterleave3(xyz, x, y, z);
+  for (int k = 0; k < n; ++k) {
+    CHECK(x[k] == xyz[3 * k]);
+    CHECK(y[k] == xyz[3 * k + 1]);
+    CHECK(z[k] == xyz[3 * k + 2]);
+  }
+  B::interleave3(x, y, z, back);
+  for (int i = 0; i < 3 * n; ++i) CHECK(back[i] == xyz[i]);
+}
+}  // namespace
+
+TEST_CASE("kernel backends move points between xyz order and SoA exactly", "[implicit]") {
+  check_transposes<nn::kernel::Portable>();
+  check_transposes<nn::kernel::Best>();
+#if defined(__AVX2__) && defined(__FMA__)
+  check_transposes<nn::kernel::Avx2>();
+#endif
+}
+
+#if defined(__AVX2__) && defined(__FMA__)
+TEST_CASE("the AVX2 kernel equals the Eigen reference", "[implicit]") {
+  // Best is AVX-512 where the compiler targets it; AVX2 is checked on its own as well.
+  nn::ImplicitArchitecture a;
+  const nn::Vector params = nn::random_implicit_parameters(a, 43, 0.3f);
+  const HyperImplicit f(a, params);
+  const nn::kernel::PackedImplicit packed(a, params.data());
+  for (Eigen::Index n : {1, 23, 24, 25, 100}) {
+    const Cloud p = gradcheck::random_matrix(3, n, 44 + n, 0.4);
+    Scalars gr, g(n);
+    Cloud dgr, dg(3, n);
+    f.gradient_reference(p, gr, dgr);
+    nn::kernel::run<nn::kernel::Avx2>(packed, p.data(), n, g.data(), dg.data());
+    CHECK((g - gr).cwiseAbs().maxCoeff() < 1e-5f);
+    CHECK((dg - dgr).cwiseAbs().maxCoeff() < 1e-4f);
+    nn::kernel::run<nn::kernel::Avx2>(packed, p.data(), n, g.data(), nullptr);
+    CHECK((g - gr).cwiseAbs().maxCoeff() < 1e-5f);
+  }
+  // The sigmoid saturates without NaN or a wrong sign far from the surface.
+  nn::Vector big = params * 40.0f;
+  const nn::kernel::PackedImplicit loud(a, big.data());
+  const HyperImplicit fl(a, big);
+  const Cloud p = gradcheck::random_matrix(3, 48, 45, 1.0);
+  Scalars gl(48), glr;
+  Cloud dgl(3, 48), dglr;
+  fl.gradient_reference(p, glr, dglr);
+  nn::kernel::run<nn::kernel::Avx2>(loud, p.data(), 48, gl.data(), dgl.data());
+  CHECK(gl.allFinite());
+  CHECK((gl - glr).cwiseAbs().maxCoeff() < 1e-5f);
+}
+#endif

@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#endif
+
 #include "clutterest/core/error.hpp"
 #include "clutterest/nn/layers.hpp"
 
@@ -44,16 +48,46 @@ inline AdamStepConstants adam_step_constants(const AdamSettings& s, long t) {
 }
 
 /// One Adam update of n elements in place (x, m, v), gradient g.
+namespace detail {
+/// a * b + c, rounded once where the target has FMA, as the vector path of adam_update does.
+inline float fused(float a, float b, float c) {
+#if defined(__FMA__)
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+}  // namespace detail
+
 inline void adam_update(float* x, const float* g, float* m, float* v, std::size_t n,
                         const AdamSettings& s, const AdamStepConstants& c) {
   const float b1 = s.beta1, b2 = s.beta2, a1 = 1.0f - s.beta1, a2 = 1.0f - s.beta2;
   const float wd = s.weight_decay;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float gi = wd != 0.0f ? g[i] + wd * x[i] : g[i];
-    m[i] = m[i] * b1 + gi * a1;
-    v[i] = v[i] * b2 + gi * gi * a2;
+  std::size_t i = 0;
+#if defined(__AVX2__) && defined(__FMA__)
+  // 8 at a time; the same roundings as the scalar loop below, so that an element's result does
+  // not depend on where it sits (the refiner compacts its proposals).
+  const __m256 vb1 = _mm256_set1_ps(b1), vb2 = _mm256_set1_ps(b2), va1 = _mm256_set1_ps(a1),
+               va2 = _mm256_set1_ps(a2), vwd = _mm256_set1_ps(wd), vstep = _mm256_set1_ps(c.step_size),
+               vbias2 = _mm256_set1_ps(c.bias2_sqrt), veps = _mm256_set1_ps(s.eps);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 xi = _mm256_loadu_ps(x + i);
+    __m256 gi = _mm256_loadu_ps(g + i);
+    if (wd != 0.0f) gi = _mm256_fmadd_ps(vwd, xi, gi);
+    const __m256 mi = _mm256_fmadd_ps(_mm256_loadu_ps(m + i), vb1, _mm256_mul_ps(gi, va1));
+    const __m256 vi = _mm256_fmadd_ps(_mm256_loadu_ps(v + i), vb2, _mm256_mul_ps(_mm256_mul_ps(gi, gi), va2));
+    const __m256 denom = _mm256_add_ps(_mm256_div_ps(_mm256_sqrt_ps(vi), vbias2), veps);
+    _mm256_storeu_ps(m + i, mi);
+    _mm256_storeu_ps(v + i, vi);
+    _mm256_storeu_ps(x + i, _mm256_fnmadd_ps(vstep, _mm256_div_ps(mi, denom), xi));
+  }
+#endif
+  for (; i < n; ++i) {
+    const float gi = wd != 0.0f ? detail::fused(wd, x[i], g[i]) : g[i];
+    m[i] = detail::fused(m[i], b1, gi * a1);
+    v[i] = detail::fused(v[i], b2, gi * gi * a2);
     const float denom = std::sqrt(v[i]) / c.bias2_sqrt + s.eps;
-    x[i] = x[i] - c.step_size * (m[i] / denom);
+    x[i] = detail::fused(-c.step_size, m[i] / denom, x[i]);
   }
 }
 
