@@ -107,7 +107,11 @@ json score_against(const Truth& t, const ExplorationStep& rec, const Options& o,
   for (std::size_t k = 0; k < t.meshes.size(); ++k)
     for (const ObjectEstimate& e : rec.estimates)
       if (given_id(given_of, e.instance) == t.instances[k]) est[k] = e.shape.points.cols() > 0 ? &e.shape.points : &e.partial;
-  const StepScore sc = scorer.score(est, t.poses, std::vector<std::uint8_t>(t.meshes.size(), 0));
+  std::vector<const Cloud*> unmatched;  // estimates of no listed object: still part of the scene
+  for (const ObjectEstimate& e : rec.estimates)
+    if (std::find(t.instances.begin(), t.instances.end(), given_id(given_of, e.instance)) == t.instances.end())
+      unmatched.push_back(e.shape.points.cols() > 0 ? &e.shape.points : &e.partial);
+  const StepScore sc = scorer.score(est, t.poses, std::vector<std::uint8_t>(t.meshes.size(), 0), nullptr, unmatched);
   json objs = json::array();
   double cd = 0.0, cd_sq = 0.0, floor = 0.0;
   for (std::size_t k = 0; k < t.meshes.size(); ++k) {

@@ -74,6 +74,8 @@ int run(int argc, char** argv) {
   app.add_option("--segmentation", o.segmentation, "instance masks: given (the renderer's) or auto (PCL, from depth "
                  "alone; docs/segmentation.md)")
       ->check(CLI::IsMember({"given", "auto"}))->capture_default_str();
+  app.add_option("--depth-filter", o.depth_filter, "with --segmentation auto: px radius of the depth smoothing inside "
+                 "each segment before estimation (sensing/depth_filter.hpp), 0 = off")->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--sensor", o.sensor, "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
   app.add_option("--depth-noise", o.depth_noise, "sigma of Gaussian depth noise, metres")->capture_default_str();
@@ -154,7 +156,14 @@ int run(int argc, char** argv) {
   };
   // --segmentation auto: the explorer sees the PCL segmenter's masks, computed from depth alone.
   std::optional<SegmentingWorld<RecordingWorld<BulletWorld>, PclDepthSegmenter>> segmenting;
-  if (o.segmentation == "auto") segmenting.emplace(rec, PclDepthSegmenter{});
+  if (o.segmentation == "auto") {
+    segmenting.emplace(rec, PclDepthSegmenter{});
+    if (o.depth_filter > 0) {
+      segmenting->depth_filter.emplace();
+      segmenting->depth_filter->radius = o.depth_filter;
+      segmenting->depth_filter->validate();
+    }
+  }
   const ExplorationResult result = segmenting ? ex.run(*segmenting, on_step) : ex.run(rec, on_step);
   const double loop_cpu = cpu_now() - loop_cpu0;
 

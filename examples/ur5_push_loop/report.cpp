@@ -76,7 +76,12 @@ void write_report(const LoopRun& run) {
       const ObjectEstimate& e = result.steps[s].estimates[static_cast<std::size_t>(ek[static_cast<std::size_t>(k)])];
       est[static_cast<std::size_t>(k)] = e.shape.points.cols() > 0 ? &e.shape.points : &e.partial;
     }
-    return scorer.score(est, rec.poses[s], rec.off[s], first);
+    std::vector<const Cloud*> unmatched;  // segments no object matches: still part of the scene
+    for (const ObjectEstimate& e : result.steps[s].estimates) {
+      const int k = object_of(run, s, e.instance);
+      if (k < 0 || k >= n) unmatched.push_back(e.shape.points.cols() > 0 ? &e.shape.points : &e.partial);
+    }
+    return scorer.score(est, rec.poses[s], rec.off[s], first, unmatched);
   };
   const StepScore score0 = score_at(0, nullptr);
   const StepScore score1 = score_at(last_obs, &score0);
@@ -154,7 +159,7 @@ void write_report(const LoopRun& run) {
                  {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
                  {"message", scene.message}}},
       {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" || o.estimator == "paper" ? o.model : ""},
-                    {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"threshold", o.threshold},
+                    {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"depth_filter", o.depth_filter}, {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
       {"seed", o.seed},
       {"strategy", o.strategy},

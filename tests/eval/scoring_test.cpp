@@ -89,6 +89,34 @@ TEST_CASE("SceneScorer: exact estimate, missing object, off the table", "[scorin
   CHECK_THROWS_AS(scorer.score({&exact0}, {p0, p1}, {0, 0}), Error);
 }
 
+TEST_CASE("SceneScorer: an estimate that matches no object is part of the scene", "[scoring]") {
+  const std::vector<TriangleMesh> meshes = {make_box(Vec3(0.05f, 0.05f, 0.05f)),
+                                            make_box(Vec3(0.04f, 0.06f, 0.03f))};
+  ScoringSettings st;
+  st.points = 512;
+  const SceneScorer scorer(meshes, st);
+  Pose p0 = Pose::Identity(), p1 = Pose::Identity();
+  p0.translation() = Vec3(0.1f, 0.0f, 0.025f);
+  p1.translation() = Vec3(-0.1f, 0.05f, 0.015f);
+  const Cloud exact0 = transform(p0, scorer.truth_local(0));
+  const Cloud exact1 = transform(p1, scorer.truth_local(1));
+  // Object 1's surface estimated by a segment that no object's mask matched (say, merged with a
+  // neighbour): object 1 stays missing, but its penalty and the scene CD see those points.
+  const StepScore without = scorer.score({&exact0, nullptr}, {p0, p1}, {0, 0});
+  const StepScore with = scorer.score({&exact0, nullptr}, {p0, p1}, {0, 0}, nullptr, {&exact1});
+  CHECK(with.objects[1].state == ScoreState::missing);
+  CHECK(with.objects[1].cd == 0.0);  // every true point has an estimated point on it
+  CHECK(without.objects[1].cd > 0.05);
+  CHECK(with.objects[0].cd == without.objects[0].cd);
+  CHECK(with.scene_cd == 0.0);
+  CHECK(without.scene_cd > 0.0);
+  // Empty or null unmatched estimates change nothing.
+  const Cloud none(3, 0);
+  const StepScore same = scorer.score({&exact0, nullptr}, {p0, p1}, {0, 0}, nullptr, {nullptr, &none});
+  CHECK(same.objects[1].cd == without.objects[1].cd);
+  CHECK(same.scene_cd == without.scene_cd);
+}
+
 TEST_CASE("better rate counts drops beyond the tolerance over every object", "[scoring]") {
   const std::vector<double> before = {0.004, 0.004, 0.004, 0.004};
   const std::vector<double> after = {0.004, 0.00395, 0.0038, std::nan("")};

@@ -149,8 +149,12 @@ class SceneScorer {
   /// no estimate), `poses[k]` where it lies, `off_table[k]` whether it has left the table;
   /// `step0`: the episode's first step score (required once an object is off the table; the
   /// first step itself passes nullptr, and an object off the table there counts as missing).
+  /// `unmatched`: estimates of the view that belong to no true object (a segment no object's mask
+  /// matches): points of the scene's estimate, so they count in the missing-object penalty and the
+  /// scene Chamfer distance, but they are no object's estimate.
   StepScore score(const std::vector<const Cloud*>& estimates, const std::vector<Pose>& poses,
-                  const std::vector<std::uint8_t>& off_table, const StepScore* step0 = nullptr) const {
+                  const std::vector<std::uint8_t>& off_table, const StepScore* step0 = nullptr,
+                  const std::vector<const Cloud*>& unmatched = {}) const {
     const std::size_t n = truth_local_.size();
     CLUTTEREST_CHECK(estimates.size() == n && poses.size() == n && off_table.size() == n,
                      "SceneScorer::score: need one estimate slot, pose and off-table flag per object (" +
@@ -170,7 +174,18 @@ class SceneScorer {
         truth_total += truth[k].cols();
       }
     }
-    const Cloud all_est = concat(est, est_total);
+    std::vector<Cloud> extra;
+    for (std::size_t i = 0; i < unmatched.size(); ++i) {
+      if (!unmatched[i] || unmatched[i]->cols() == 0) continue;
+      check_cloud(*unmatched[i], "SceneScorer::score: unmatched estimate " + std::to_string(i));
+      extra.push_back(resample(*unmatched[i], settings_.points, derive_seed(settings_.seed ^ 0xa11ull, i)));
+    }
+    std::vector<Cloud> scene_parts = est;
+    for (Cloud& c : extra) {
+      est_total += c.cols();
+      scene_parts.push_back(std::move(c));
+    }
+    const Cloud all_est = concat(scene_parts, est_total);
     std::unique_ptr<KdTree> scene_tree;
     if (all_est.cols() > 0) scene_tree = std::make_unique<KdTree>(all_est);
 
