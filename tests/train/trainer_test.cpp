@@ -45,6 +45,13 @@ std::vector<TrainingExample> box_examples(int n) {
   return out;
 }
 
+// The same with an implicit the fused training kernel supports (3 -> 32 -> 32 -> 1).
+nn::HyperNetworkArchitecture kernel_architecture() {
+  nn::HyperNetworkArchitecture a = tiny_architecture();
+  a.implicit.widths = {3, 32, 32, 1};
+  return a;
+}
+
 std::vector<const TrainingExample*> pointers(const std::vector<TrainingExample>& v) {
   std::vector<const TrainingExample*> p;
   for (const auto& e : v) p.push_back(&e);
@@ -84,6 +91,60 @@ TEST_CASE("training steps are identical for any thread count") {
   }
   const auto pa = a.net.parameters(), pb = b.net.parameters();
   for (std::size_t k = 0; k < pa.size(); ++k) REQUIRE(pa[k].tensor->value == pb[k].tensor->value);
+}
+
+TEST_CASE("training steps through the implicit kernel are identical for any thread count") {
+  const auto examples = box_examples(6);
+  const auto batch = pointers(examples);
+  REQUIRE(nn::kernel::supports(kernel_architecture().implicit));
+  TrainerSettings s;
+  s.adam.lr = 1e-3f;
+  s.shards = 3;
+  s.threads = 1;
+  HyperTrainer a(nn::HyperNetwork(kernel_architecture(), 2), s);
+  s.threads = 2;
+  HyperTrainer b(nn::HyperNetwork(kernel_architecture(), 2), s);
+  for (int it = 0; it < 5; ++it) {
+    const BatchLoss la = a.step(batch), lb = b.step(batch);
+    REQUIRE(la.loss == lb.loss);
+    REQUIRE(la.accuracy == lb.accuracy);
+  }
+  const auto pa = a.net.parameters(), pb = b.net.parameters();
+  for (std::size_t k = 0; k < pa.size(); ++k) REQUIRE(pa[k].tensor->value == pb[k].tensor->value);
+}
+
+TEST_CASE("the implicit kernel's training step has the Eigen path's loss and gradient") {
+  const auto examples = box_examples(6);
+  const auto batch = pointers(examples);
+  TrainerSettings s;
+  s.shards = 4;
+  s.positive_weight = 2.0f;
+  HyperTrainer fused(nn::HyperNetwork(kernel_architecture(), 4), s);
+  s.implicit_kernel = false;
+  HyperTrainer eigen(nn::HyperNetwork(kernel_architecture(), 4), s);
+  const BatchLoss ef = fused.evaluate(batch), ee = eigen.evaluate(batch);  // forward only
+  CHECK(ef.loss == Approx(ee.loss).epsilon(1e-5));
+  CHECK(ef.accuracy == Approx(ee.accuracy).epsilon(1e-2));
+  for (int it = 0; it < 2; ++it) {  // the second step reuses every buffer
+    if (it > 0) {  // at the same parameters (Adam's first steps are +-lr wherever g is tiny)
+      const auto pf = fused.net.parameters(), pe = eigen.net.parameters();
+      for (std::size_t k = 0; k < pf.size(); ++k) pe[k].tensor->value = pf[k].tensor->value;
+    }
+    const BatchLoss lf = fused.step(batch), le = eigen.step(batch);
+    CHECK(lf.loss == Approx(le.loss).epsilon(1e-5));
+    CHECK(lf.accuracy == Approx(le.accuracy).epsilon(1e-2));
+    CHECK(lf.grad_norm == Approx(le.grad_norm).epsilon(1e-4));
+    const auto pf = fused.net.parameters(), pe = eigen.net.parameters();
+    bool differs = false;  // the kernel ran: its float sums differ from Eigen's in the last bits
+    for (std::size_t k = 0; k < pf.size(); ++k) {
+      INFO("step " << it << ", " << pf[k].name);
+      const nn::Matrix& g = pe[k].tensor->grad;
+      CHECK(g.norm() > 0.0f);
+      CHECK((pf[k].tensor->grad - g).norm() <= 1e-4f * g.norm());
+      differs = differs || pf[k].tensor->grad != g;
+    }
+    CHECK(differs);
+  }
 }
 
 TEST_CASE("a training step's gradient equals one backward pass over the whole batch") {

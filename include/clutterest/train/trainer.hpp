@@ -7,15 +7,22 @@
 // shard gradients are summed in shard order. The result is bit-identical for any thread count.
 // Adam keeps its moments here (nn::adam_update does the arithmetic) so that a checkpoint can
 // store and restore them exactly.
+//
+// The emitted implicit runs, per example, through the fused training kernel
+// (nn/implicit_train_kernel.hpp) when its architecture is one the kernel supports, otherwise
+// through the Eigen reference (nn/implicit_mlp.hpp); each example is computed by one thread either
+// way.
 
 #include "clutterest/nn/layers.hpp"
 #include "clutterest/nn/adam.hpp"
 #include "clutterest/nn/hyper_network.hpp"
+#include "clutterest/nn/implicit_train_kernel.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +47,9 @@ struct TrainerSettings {
   /// > 0: the batch gradient is scaled down to this global L2 norm when it is larger (a guard
   /// against the rare spike that sends the multiplicative HyperPCR layers into a dead state).
   float clip_norm = 0.0f;
+  /// The emitted implicit through the fused kernel where it supports the architecture
+  /// (nn::kernel::supports); false: always the Eigen reference (the kernel's "before").
+  bool implicit_kernel = true;
 
   void validate() const {
     nn::check_adam_settings(adam);
@@ -59,14 +69,12 @@ struct BatchLoss {
 
 namespace detail {
 
-/// Weighted BCE of one example on its logits; writes dL/dlogit (already divided by Q and by the
-/// batch size `batch`) into dlogit when non-null. Returns {loss, accuracy}.
-inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, const Scalars& y,
-                                               float positive_weight, double batch,
-                                               Eigen::RowVectorXf* dlogit) {
-  const Eigen::Index q = logit.size();
+/// Weighted BCE of one example on its q logits; writes dL/dlogit (already divided by q and by
+/// the batch size `batch`) into dlogit (q floats) when non-null. Returns {loss, accuracy}.
+inline std::pair<double, double> bce_on_logits(const float* logit, Eigen::Index q, const Scalars& y,
+                                               float positive_weight, double batch, float* dlogit) {
+  CLUTTEREST_CHECK(q > 0 && y.size() == q, "trainer: one label per logit");
   double loss = 0.0, correct = 0.0;
-  if (dlogit) dlogit->resize(q);
   const double scale = 1.0 / (static_cast<double>(q) * batch);
   for (Eigen::Index i = 0; i < q; ++i) {
     const double z = logit[i], t = y[i];
@@ -76,10 +84,19 @@ inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, 
     correct += ((z > 0.0) == (t > 0.5)) ? 1.0 : 0.0;
     if (dlogit) {
       const double g = 1.0 / (1.0 + std::exp(-z));
-      (*dlogit)[i] = static_cast<float>(w * (g - t) * scale);
+      dlogit[i] = static_cast<float>(w * (g - t) * scale);
     }
   }
   return {loss / static_cast<double>(q), correct / static_cast<double>(q)};
+}
+
+/// The same on a row of logits; resizes dlogit to it.
+inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, const Scalars& y,
+                                               float positive_weight, double batch,
+                                               Eigen::RowVectorXf* dlogit) {
+  if (dlogit) dlogit->resize(logit.size());
+  return bce_on_logits(logit.data(), logit.size(), y, positive_weight, batch,
+                       dlogit ? dlogit->data() : nullptr);
 }
 
 }  // namespace detail
@@ -92,6 +109,10 @@ struct TrainerShardBuffers {
   nn::Matrix params, dparams;
   nn::ImplicitCache implicit;
   Eigen::RowVectorXf dlogit;
+  // The fused kernel's path: the example's packed implicit, activations, logits and dL/dlogit.
+  std::optional<nn::kernel::PackedImplicit> packed;
+  nn::kernel::TrainKernelBuffers kernel;
+  std::vector<float> logits, dlogits;
 };
 
 class HyperTrainer {
@@ -306,10 +327,19 @@ class HyperTrainer {
     if (train) dparams.setZero(params.rows(), params.cols());
     nn::ImplicitCache& ic = w.implicit;
     Eigen::RowVectorXf& dlogit = w.dlogit;
+    const nn::ImplicitArchitecture& ia = r.architecture.implicit;
+    const bool fused = settings.implicit_kernel && nn::kernel::supports(ia);
     BatchLoss out;
     for (std::size_t i = lo; i < hi; ++i) {
       const Eigen::Index b = static_cast<Eigen::Index>(i - lo);
       const TrainingExample& e = *batch[i];
+      if (fused) {
+        const BatchLoss l = run_kernel(ia, w, e, params.col(b).data(), batch.size(),
+                                       train ? dparams.col(b).data() : nullptr);
+        out.loss += l.loss;
+        out.accuracy += l.accuracy;
+        continue;
+      }
       nn::implicit_forward(r.architecture.implicit, params.col(b).data(), e.queries, ic);
       const auto [l, acc] = detail::bce_on_logits(ic.logit, e.labels, settings.positive_weight,
                                                   static_cast<double>(batch.size()),
@@ -327,6 +357,30 @@ class HyperTrainer {
       head_grad->middleCols(c0, nc) = dparams;
       r.backward_features(cache, net.head.W.value.transpose() * dparams);
     }
+    return out;
+  }
+
+  // One example through the fused kernel: logits, the BCE, and (dparams non-null) dL/dparams
+  // accumulated into dparams. The shard's buffers grow to the largest example and stay.
+  BatchLoss run_kernel(const nn::ImplicitArchitecture& ia, TrainerShardBuffers& w, const TrainingExample& e,
+                       const float* params, std::size_t batch, float* dparams) const {
+    using B = nn::kernel::TrainBest;
+    if (w.packed)
+      nn::kernel::repack(*w.packed, ia, params);
+    else
+      w.packed.emplace(ia, params);
+    const Eigen::Index q = e.queries.cols();
+    if (w.logits.size() < static_cast<std::size_t>(q)) {
+      w.logits.resize(static_cast<std::size_t>(q));
+      w.dlogits.resize(static_cast<std::size_t>(q));
+    }
+    nn::kernel::train_forward<B>(*w.packed, e.queries.data(), q, w.kernel, w.logits.data());
+    const auto [l, acc] = detail::bce_on_logits(w.logits.data(), q, e.labels, settings.positive_weight,
+                                                static_cast<double>(batch), dparams ? w.dlogits.data() : nullptr);
+    if (dparams) nn::kernel::train_backward<B>(*w.packed, params, w.dlogits.data(), q, w.kernel, dparams);
+    BatchLoss out;
+    out.loss = l;
+    out.accuracy = acc;
     return out;
   }
 
