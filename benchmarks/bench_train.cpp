@@ -3,7 +3,9 @@
 // encoder, the trunk, the head and the emitted implicit over the queries, then Adam. One and two
 // threads (the result is bit-identical for any thread count, trainer.hpp). Counters:
 // samples_per_s and GFLOP/s (multiply-adds of the forward pass counted twice, backward = twice
-// the forward).
+// the forward). The emitted implicit runs through the fused training kernel
+// (nn/implicit_train_kernel.hpp); the *_eigen cases run it through the Eigen reference instead
+// (TrainerSettings::implicit_kernel = false), the path before that kernel.
 //
 //   bench_train [--benchmark_filter=train_step_shape]
 
@@ -60,9 +62,10 @@ const Batches& batches() {
 }
 
 void run_step(benchmark::State& state, const nn::HyperNetworkArchitecture& arch,
-              const std::vector<TrainingExample>& examples) {
+              const std::vector<TrainingExample>& examples, bool implicit_kernel = true) {
   TrainerSettings ts;
   ts.threads = static_cast<int>(state.range(0));
+  ts.implicit_kernel = implicit_kernel;
   HyperTrainer trainer(nn::HyperNetwork(arch, 11), ts);
   std::vector<const TrainingExample*> batch;
   for (const auto& e : examples) batch.push_back(&e);
@@ -80,11 +83,19 @@ void run_step(benchmark::State& state, const nn::HyperNetworkArchitecture& arch,
 
 void train_step_shape(benchmark::State& state) { run_step(state, shape_architecture(), batches().shape); }
 void train_step_scale(benchmark::State& state) { run_step(state, scale_architecture(), batches().scale); }
+void train_step_shape_eigen(benchmark::State& state) {
+  run_step(state, shape_architecture(), batches().shape, false);
+}
+void train_step_scale_eigen(benchmark::State& state) {
+  run_step(state, scale_architecture(), batches().scale, false);
+}
 
 }  // namespace
 
 BENCHMARK(train_step_shape)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(train_step_scale)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(train_step_shape_eigen)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(train_step_scale_eigen)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // As in train_model: keep the large, short-lived training matrices in the heap (otherwise every
 // forward pass maps and faults in fresh pages).
