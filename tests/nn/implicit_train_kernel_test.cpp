@@ -106,8 +106,8 @@ TEST_CASE("the training kernel matches the Eigen reference (Portable backend)", 
 }
 
 #if defined(__AVX2__) && defined(__FMA__)
-TEST_CASE("the training kernel matches the Eigen reference (Avx2 backend)", "[nn][kernel]") {
-  check_backend<kernel::Avx2>();
+TEST_CASE("the training kernel matches the Eigen reference (Avx2Pair backend)", "[nn][kernel]") {
+  check_backend<kernel::Avx2Pair>();
 }
 #endif
 

@@ -4,8 +4,8 @@
 // from dL/dlogit, dL/dparams accumulated in the flat parameter layout. It reuses that kernel's
 // backends, its packed weights (scale folded into W) and its register-blocked dense_block.
 //
-// train_forward keeps every hidden layer's output of every 48-query block (structure of arrays)
-// in caller-owned buffers. train_backward then runs layer by layer over all blocks:
+// train_forward keeps every hidden layer's output of every 48-query block (structure of arrays;
+// the 16-lane backends Portable, Avx2Pair, Avx512) in caller-owned buffers. train_backward then runs layer by layer over all blocks:
 //   1. G_l = sum_q x_{l-1,q} (outer) dz_{l,q} (in x out), accumulated lane-wise (the queries are
 //      the lanes) in a register tile of 16-float vectors over all blocks, then summed across the
 //      lanes once per example;
@@ -34,6 +34,9 @@
 #include "clutterest/nn/implicit_mlp.hpp"
 
 namespace clutterest::nn::kernel {
+
+/// The training layout: blocks of 3 vectors of 16 queries (the backends below all have 16 lanes).
+inline constexpr int kLanes = 16, kGroups = 3, kBlock = kLanes * kGroups;
 
 /// Repacks `k` for the parameters p (flat layout of implicit_mlp.hpp) of architecture a into its
 /// existing storage: the same values as PackedImplicit(a, p), and no allocation once k has held
@@ -80,10 +83,11 @@ inline void repack(PackedImplicit& k, const ImplicitArchitecture& a, const float
 // ---- a backend for AVX2 targets ------------------------------------------------------------
 
 #if defined(__AVX2__) && defined(__FMA__)
-/// AVX2 + FMA: one 16-float vector in two 8-float registers. Only the primitives that
-/// dense_block and the training pass use (no sigmoid: the training pass stops at the logits).
-/// On targets without AVX-512 the Portable backend's 16-float arrays are not kept in registers.
-struct Avx2 {
+/// AVX2 + FMA in the training layout: one 16-float vector in two 8-float registers. Only the
+/// primitives that dense_block and the training pass use (no sigmoid: the pass stops at the
+/// logits). The refinement's Avx2 backend (nn/kernel_backends.hpp) has 8 lanes.
+struct Avx2Pair {
+  static constexpr int lanes = 16, groups = 3, unroll = 2;
   struct V {
     __m256 lo, hi;
   };
@@ -117,7 +121,7 @@ struct Avx2 {
 #if defined(__AVX512F__)
 using TrainBest = Avx512;
 #elif defined(__AVX2__) && defined(__FMA__)
-using TrainBest = Avx2;
+using TrainBest = Avx2Pair;
 #else
 using TrainBest = Portable;
 #endif
@@ -140,7 +144,7 @@ struct TrainTiles<Portable> {
 #endif
 #if defined(__AVX2__) && defined(__FMA__)
 template <>
-struct TrainTiles<Avx2> {
+struct TrainTiles<Avx2Pair> {
   static constexpr int dense = 2, gi = 2, gj = 2;
 };
 #endif
@@ -271,6 +275,7 @@ template <class B>
 inline void train_forward(const PackedImplicit& k, const float* queries, Eigen::Index n,
                           TrainKernelBuffers& w, float* logits) {
   using V = typename B::V;
+  static_assert(B::lanes == kLanes && B::groups == kGroups, "train_forward: a backend of the training layout");
   constexpr int H = kHidden;
   constexpr int J = TrainTiles<B>::dense;
   const std::size_t mid = static_cast<std::size_t>(k.hidden - 1);
@@ -332,6 +337,7 @@ template <class B>
 inline void train_backward(const PackedImplicit& k, const float* params, const float* dlogit,
                            Eigen::Index n, TrainKernelBuffers& w, float* dparams) {
   using V = typename B::V;
+  static_assert(B::lanes == kLanes && B::groups == kGroups, "train_backward: a backend of the training layout");
   constexpr int H = kHidden;
   constexpr int J = TrainTiles<B>::dense, GI = TrainTiles<B>::gi, GJ = TrainTiles<B>::gj;
   CLUTTEREST_CHECK(w.queries > 0 && w.hidden >= 1,
