@@ -75,7 +75,8 @@ int run(int argc, char** argv) {
                  "alone; docs/segmentation.md)")
       ->check(CLI::IsMember({"given", "auto"}))->capture_default_str();
   app.add_option("--depth-filter", o.depth_filter, "with --segmentation auto: px radius of the depth smoothing inside "
-                 "each segment before estimation (sensing/depth_filter.hpp), 0 = off")->check(CLI::Range(0, 32))->capture_default_str();
+                 "each segment before estimation (sensing/depth_filter.hpp), 0 = off, -1 = 4 px with a noisy sensor, off with exact "
+                 "depth")->check(CLI::Range(-1, 32))->capture_default_str();
   app.add_option("--sensor", o.sensor, "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
   app.add_option("--depth-noise", o.depth_noise, "sigma of Gaussian depth noise, metres")->capture_default_str();
@@ -158,9 +159,10 @@ int run(int argc, char** argv) {
   std::optional<SegmentingWorld<RecordingWorld<BulletWorld>, PclDepthSegmenter>> segmenting;
   if (o.segmentation == "auto") {
     segmenting.emplace(rec, PclDepthSegmenter{});
-    if (o.depth_filter > 0) {
+    const int radius = o.depth_filter >= 0 ? o.depth_filter : (ws.sensor.is_exact() && ws.depth_noise == 0 ? 0 : 4);
+    if (radius > 0) {
       segmenting->depth_filter.emplace();
-      segmenting->depth_filter->radius = o.depth_filter;
+      segmenting->depth_filter->radius = radius;
       segmenting->depth_filter->validate();
     }
   }
