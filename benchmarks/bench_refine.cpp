@@ -20,12 +20,10 @@
 #include <string>
 #include <vector>
 
-#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
-#include <immintrin.h>
-#endif
 
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/implicit/hyper_implicit.hpp"
+#include "clutterest/nn/kernel_backends.hpp"
 #include "clutterest/nn/model_file.hpp"
 #include "clutterest/refine/proposal_refiner.hpp"
 
@@ -38,76 +36,42 @@ constexpr Eigen::Index kProposals = 16384;
 constexpr int kIterations = 20;
 
 // ---- single-core FP32 FMA peak probe --------------------------------------------------------
-// 12 independent accumulators in named registers (an array in a rolled loop would spill),
-// started from different values so that the compiler cannot merge the chains.
-#if defined(__AVX512F__)
+// 12 independent accumulators of the kernel's backend (nn/kernel_backends.hpp) in named
+// registers (an array in a rolled loop would spill), started from different values so that the
+// compiler cannot merge the chains. On the Portable backend (no AVX2) it measures that backend's
+// arrays, not the core's peak.
+using ProbeBackend = nn::kernel::Best;
 __attribute__((noinline)) float fma_probe(long iterations) {
-  // Distinct starting values: identical chains would be merged into one by the compiler.
-  __m512 a0 = _mm512_set1_ps(0.0f), a1 = _mm512_set1_ps(1.0f), a2 = _mm512_set1_ps(2.0f),
-         a3 = _mm512_set1_ps(3.0f), a4 = _mm512_set1_ps(4.0f), a5 = _mm512_set1_ps(5.0f),
-         a6 = _mm512_set1_ps(6.0f), a7 = _mm512_set1_ps(7.0f), a8 = _mm512_set1_ps(8.0f),
-         a9 = _mm512_set1_ps(9.0f), a10 = _mm512_set1_ps(10.0f), a11 = _mm512_set1_ps(11.0f);
-  const __m512 m = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-7f);
+  using B = ProbeBackend;
+  using V = B::V;
+  V a0 = B::set1(0.0f), a1 = B::set1(1.0f), a2 = B::set1(2.0f), a3 = B::set1(3.0f), a4 = B::set1(4.0f),
+    a5 = B::set1(5.0f), a6 = B::set1(6.0f), a7 = B::set1(7.0f), a8 = B::set1(8.0f), a9 = B::set1(9.0f),
+    a10 = B::set1(10.0f), a11 = B::set1(11.0f);
+  const V m = B::set1(0.999999f), c = B::set1(1e-7f);
   for (long i = 0; i < iterations; ++i) {
-    a0 = _mm512_fmadd_ps(a0, m, c);
-    a1 = _mm512_fmadd_ps(a1, m, c);
-    a2 = _mm512_fmadd_ps(a2, m, c);
-    a3 = _mm512_fmadd_ps(a3, m, c);
-    a4 = _mm512_fmadd_ps(a4, m, c);
-    a5 = _mm512_fmadd_ps(a5, m, c);
-    a6 = _mm512_fmadd_ps(a6, m, c);
-    a7 = _mm512_fmadd_ps(a7, m, c);
-    a8 = _mm512_fmadd_ps(a8, m, c);
-    a9 = _mm512_fmadd_ps(a9, m, c);
-    a10 = _mm512_fmadd_ps(a10, m, c);
-    a11 = _mm512_fmadd_ps(a11, m, c);
+    a0 = B::fma(a0, m, c);
+    a1 = B::fma(a1, m, c);
+    a2 = B::fma(a2, m, c);
+    a3 = B::fma(a3, m, c);
+    a4 = B::fma(a4, m, c);
+    a5 = B::fma(a5, m, c);
+    a6 = B::fma(a6, m, c);
+    a7 = B::fma(a7, m, c);
+    a8 = B::fma(a8, m, c);
+    a9 = B::fma(a9, m, c);
+    a10 = B::fma(a10, m, c);
+    a11 = B::fma(a11, m, c);
   }
-  const __m512 s = _mm512_add_ps(
-      _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(a0, a1), _mm512_add_ps(a2, a3)),
-                    _mm512_add_ps(_mm512_add_ps(a4, a5), _mm512_add_ps(a6, a7))),
-      _mm512_add_ps(_mm512_add_ps(a8, a9), _mm512_add_ps(a10, a11)));
-  return _mm512_reduce_add_ps(s);
-}
-constexpr double kFlopsPerProbeIteration = 12 * 16 * 2;
-#elif defined(__AVX2__) && defined(__FMA__)
-__attribute__((noinline)) float fma_probe(long iterations) {
-  __m256 a0 = _mm256_set1_ps(0.0f), a1 = _mm256_set1_ps(1.0f), a2 = _mm256_set1_ps(2.0f),
-         a3 = _mm256_set1_ps(3.0f), a4 = _mm256_set1_ps(4.0f), a5 = _mm256_set1_ps(5.0f),
-         a6 = _mm256_set1_ps(6.0f), a7 = _mm256_set1_ps(7.0f), a8 = _mm256_set1_ps(8.0f),
-         a9 = _mm256_set1_ps(9.0f), a10 = _mm256_set1_ps(10.0f), a11 = _mm256_set1_ps(11.0f);
-  const __m256 m = _mm256_set1_ps(0.999999f), c = _mm256_set1_ps(1e-7f);
-  for (long i = 0; i < iterations; ++i) {
-    a0 = _mm256_fmadd_ps(a0, m, c);
-    a1 = _mm256_fmadd_ps(a1, m, c);
-    a2 = _mm256_fmadd_ps(a2, m, c);
-    a3 = _mm256_fmadd_ps(a3, m, c);
-    a4 = _mm256_fmadd_ps(a4, m, c);
-    a5 = _mm256_fmadd_ps(a5, m, c);
-    a6 = _mm256_fmadd_ps(a6, m, c);
-    a7 = _mm256_fmadd_ps(a7, m, c);
-    a8 = _mm256_fmadd_ps(a8, m, c);
-    a9 = _mm256_fmadd_ps(a9, m, c);
-    a10 = _mm256_fmadd_ps(a10, m, c);
-    a11 = _mm256_fmadd_ps(a11, m, c);
+  alignas(64) float lanes[12][B::lanes];
+  const V all[12] = {a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11};
+  float sum = 0.0f;
+  for (int k = 0; k < 12; ++k) {
+    B::store(lanes[k], all[k]);
+    for (int l = 0; l < B::lanes; ++l) sum += lanes[k][l];
   }
-  const __m256 s = _mm256_add_ps(
-      _mm256_add_ps(_mm256_add_ps(_mm256_add_ps(a0, a1), _mm256_add_ps(a2, a3)),
-                    _mm256_add_ps(_mm256_add_ps(a4, a5), _mm256_add_ps(a6, a7))),
-      _mm256_add_ps(_mm256_add_ps(a8, a9), _mm256_add_ps(a10, a11)));
-  alignas(32) float lanes[8];
-  _mm256_store_ps(lanes, s);
-  return lanes[0] + lanes[1] + lanes[2] + lanes[3] + lanes[4] + lanes[5] + lanes[6] + lanes[7];
+  return sum;
 }
-constexpr double kFlopsPerProbeIteration = 12 * 8 * 2;
-#else
-__attribute__((noinline)) float fma_probe(long iterations) {
-  float a[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-  for (long i = 0; i < iterations; ++i)
-    for (float& x : a) x = x * 0.999999f + 1e-7f;
-  return a[0] + a[1] + a[2] + a[3] + a[4] + a[5] + a[6] + a[7];
-}
-constexpr double kFlopsPerProbeIteration = 8 * 2;
-#endif
+constexpr double kFlopsPerProbeIteration = 12.0 * ProbeBackend::lanes * 2;
 
 double thread_cpu_seconds() {
   timespec t{};

@@ -55,15 +55,30 @@ TEST_CASE("missing penalty: capped distance to the nearest estimated point", "[s
   CHECK(none.cd_sq == Approx(0.01));
 }
 
+namespace {
+// Two boxes 0.2 m apart, scored with 512 samples each.
+struct TwoBoxes {
+  ScoringSettings st = [] {
+    ScoringSettings s;
+    s.points = 512;
+    return s;
+  }();
+  SceneScorer scorer{{make_box(Vec3(0.05f, 0.05f, 0.05f)), make_box(Vec3(0.04f, 0.06f, 0.03f))}, st};
+  static Pose at(float x, float y, float z) {
+    Pose p = Pose::Identity();
+    p.translation() = Vec3(x, y, z);
+    return p;
+  }
+  Pose p0 = at(0.1f, 0.0f, 0.025f);
+  Pose p1 = at(-0.1f, 0.05f, 0.015f);
+};
+}  // namespace
+
 TEST_CASE("SceneScorer: exact estimate, missing object, off the table", "[scoring]") {
-  const std::vector<TriangleMesh> meshes = {make_box(Vec3(0.05f, 0.05f, 0.05f)),
-                                            make_box(Vec3(0.04f, 0.06f, 0.03f))};
-  ScoringSettings st;
-  st.points = 512;
-  const SceneScorer scorer(meshes, st);
-  Pose p0 = Pose::Identity(), p1 = Pose::Identity();
-  p0.translation() = Vec3(0.1f, 0.0f, 0.025f);
-  p1.translation() = Vec3(-0.1f, 0.05f, 0.015f);
+  const TwoBoxes b;
+  const ScoringSettings& st = b.st;
+  const SceneScorer& scorer = b.scorer;
+  const Pose &p0 = b.p0, &p1 = b.p1;
   const Cloud exact0 = transform(p0, scorer.truth_local(0));
 
   // Object 0 estimated exactly (its own truth samples), object 1 hidden.
@@ -90,14 +105,9 @@ TEST_CASE("SceneScorer: exact estimate, missing object, off the table", "[scorin
 }
 
 TEST_CASE("SceneScorer: an estimate that matches no object is part of the scene", "[scoring]") {
-  const std::vector<TriangleMesh> meshes = {make_box(Vec3(0.05f, 0.05f, 0.05f)),
-                                            make_box(Vec3(0.04f, 0.06f, 0.03f))};
-  ScoringSettings st;
-  st.points = 512;
-  const SceneScorer scorer(meshes, st);
-  Pose p0 = Pose::Identity(), p1 = Pose::Identity();
-  p0.translation() = Vec3(0.1f, 0.0f, 0.025f);
-  p1.translation() = Vec3(-0.1f, 0.05f, 0.015f);
+  const TwoBoxes b;
+  const SceneScorer& scorer = b.scorer;
+  const Pose &p0 = b.p0, &p1 = b.p1;
   const Cloud exact0 = transform(p0, scorer.truth_local(0));
   const Cloud exact1 = transform(p1, scorer.truth_local(1));
   // Object 1's surface estimated by a segment that no object's mask matched (say, merged with a
