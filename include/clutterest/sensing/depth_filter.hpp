@@ -6,7 +6,9 @@
 // the masks put them, and a depth edge inside an instance (a wall seen at a slant) is kept by the
 // step gate. Pixels without an instance (id 0) and invalid depths are copied unchanged.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "clutterest/core/error.hpp"
