@@ -125,7 +125,7 @@ TEST_CASE("the AVX2 kernel equals the Eigen reference", "[implicit]") {
   const nn::Vector params = nn::random_implicit_parameters(a, 43, 0.3f);
   const HyperImplicit f(a, params);
   const nn::kernel::PackedImplicit packed(a, params.data());
-  for (Eigen::Index n : {1, 23, 24, 25, 100}) {
+  for (Eigen::Index n : {1, 15, 16, 17, 23, 24, 25, 100}) {
     const Cloud p = gradcheck::random_matrix(3, n, 44 + n, 0.4);
     Scalars gr, g(n);
     Cloud dgr, dg(3, n);
