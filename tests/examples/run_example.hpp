@@ -24,9 +24,12 @@ struct Output {
 
 /// A scratch directory of this process (test cases run as parallel ctest processes).
 inline std::string scratch() {
-  const std::string dir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/examples/" + std::to_string(::getpid());
+  // A path, not string concatenation: GCC 12 reports a false -Wstringop-overflow for the inlined
+  // std::string operator+ when the build directory's name is short (a clone in /tmp).
+  const std::filesystem::path dir =
+      std::filesystem::path(CLUTTEREST_BINARY_DIR) / "test_out" / "examples" / std::to_string(::getpid());
   std::filesystem::create_directories(dir);
-  return dir;
+  return dir.string();
 }
 
 inline Output run(const std::string& example, const std::string& program, const std::string& args = "") {
