@@ -26,6 +26,7 @@ struct Options {
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
   std::string masks = "given";      // given (--mask) | auto (PCL from the depth image alone)
+  int depth_filter = 0;              // px radius of the depth smoothing inside each mask, 0 = off
   std::string fusion = "radial-exp";  // radial-exp (Eq. 7) | linear | max
   double depth_scale = 0.001;       // metres per depth unit
   std::uint64_t seed = 0;

@@ -26,6 +26,7 @@
 #include "clutterest/eval/segmentation.hpp"
 #include "clutterest/pcl/io.hpp"
 #include "clutterest/pcl/segmentation.hpp"
+#include "clutterest/sensing/depth_filter.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/draw.hpp"
@@ -52,6 +53,9 @@ int run(int argc, char** argv) {
   app.add_option("--masks", o.masks, "given (--mask) or auto (segmented from the depth image alone by PCL, "
                  "docs/segmentation.md)")
       ->check(CLI::IsMember({"given", "auto"}))->capture_default_str();
+  app.add_option("--depth-filter", o.depth_filter, "px radius of the depth smoothing inside each instance mask before "
+                 "estimation (sensing/depth_filter.hpp; 4 suits an active-stereo camera such as the D435), 0 = off")
+      ->check(CLI::Range(0, 32))->capture_default_str();
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
       ->required()->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
@@ -87,6 +91,11 @@ int run(int argc, char** argv) {
     const InstanceMask given = obs.mask;
     obs.mask = PclDepthSegmenter{}(obs);
     given_of = matched_truth_ids(obs.mask, given);
+  }
+  if (o.depth_filter > 0) {
+    SegmentDepthFilter filter;
+    filter.radius = o.depth_filter;
+    obs.depth = filter(obs.depth, obs.mask);
   }
   CLUTTEREST_CHECK(o.truth_points >= 16, "--truth-points must be at least 16");
   const Truth truth = o.truth.empty() ? Truth{} : read_truth(o.truth);  // before any work: fail early
@@ -133,7 +142,7 @@ int run(int argc, char** argv) {
                {"strategy", o.strategy},
                {"checker", o.checker},
                {"fusion", o.fusion},
-               {"masks", o.masks},
+               {"masks", o.masks}, {"depth_filter", o.depth_filter},
                {"estimator", o.estimator},
                {"threshold", o.threshold},
                {"objects", object_summary(rec)},

@@ -90,6 +90,11 @@ TEST_CASE("plan_push end to end on a scripted scene", "[explorer]") {
 
   // Exposure strategy and the shape-scene FCL check also run.
   CHECK(run(common + " --out " + out + "2 --strategy exposure --checker fcl-shapes").code == 0);
+  // The depth smoothing inside each mask runs and is recorded; a radius out of range is refused.
+  REQUIRE(run(common + " --out " + out + "4 --depth-filter 4").code == 0);
+  CHECK(read_json_file(out + "4/plan.json").at("depth_filter") == 4);
+  CHECK(read_json_file(out + "4/plan.json").at("objects").size() == 3);
+  CHECK(run(common + " --out " + out + "5 --depth-filter 40").code != 0);
   // A threshold nobody exceeds: no push, stop reason recorded.
   REQUIRE(run(common + " --out " + out + "3 --threshold 1").code == 0);
   CHECK(read_json_file(out + "3/plan.json").at("push").is_null());
