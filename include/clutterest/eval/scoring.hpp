@@ -180,12 +180,7 @@ class SceneScorer {
       check_cloud(*unmatched[i], "SceneScorer::score: unmatched estimate " + std::to_string(i));
       extra.push_back(resample(*unmatched[i], settings_.points, derive_seed(settings_.seed ^ 0xa11ull, i)));
     }
-    std::vector<Cloud> scene_parts = est;
-    for (Cloud& c : extra) {
-      est_total += c.cols();
-      scene_parts.push_back(std::move(c));
-    }
-    const Cloud all_est = concat(scene_parts, est_total);
+    const Cloud all_est = concat(est, est_total, extra);
     std::unique_ptr<KdTree> scene_tree;
     if (all_est.cols() > 0) scene_tree = std::make_unique<KdTree>(all_est);
 
@@ -217,12 +212,16 @@ class SceneScorer {
   }
 
  private:
-  static Cloud concat(const std::vector<Cloud>& parts, Eigen::Index total) {
+  /// `parts` (total columns) followed by `more`, side by side.
+  static Cloud concat(const std::vector<Cloud>& parts, Eigen::Index total, const std::vector<Cloud>& more = {}) {
+    for (const Cloud& p : more) total += p.cols();
     Cloud all(3, total);
     Eigen::Index at = 0;
-    for (const Cloud& p : parts) {
-      all.middleCols(at, p.cols()) = p;
-      at += p.cols();
+    for (const std::vector<Cloud>* list : {&parts, &more}) {
+      for (const Cloud& p : *list) {
+        all.middleCols(at, p.cols()) = p;
+        at += p.cols();
+      }
     }
     return all;
   }

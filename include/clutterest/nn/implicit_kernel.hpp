@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -50,28 +52,52 @@ struct PackedImplicit {
   std::vector<float> w_last;                      ///< 32
   float b_last = 0.0f;
 
-  PackedImplicit(const ImplicitArchitecture& a, const float* p) {
-    CLUTTEREST_CHECK(supports(a), "implicit kernel: unsupported architecture");
-    hidden = a.layers() - 1;
-    slope = a.leaky_slope;
-    auto fold = [&](int l, std::vector<float>& w, std::vector<float>& wt, std::vector<float>& b) {
-      const int in = a.in(l), out = a.out(l);
-      const float* W = p + a.w_offset(l);
-      const float* s = p + a.s_offset(l);
-      const float* bb = p + a.b_offset(l);
-      for (int i = 0; i < in; ++i)
-        for (int j = 0; j < out; ++j) w.push_back(W[i * out + j] * s[j]);
-      for (int j = 0; j < out; ++j)
-        for (int i = 0; i < in; ++i) wt.push_back(W[i * out + j] * s[j]);
-      for (int j = 0; j < out; ++j) b.push_back(bb[j]);
-    };
-    fold(0, w_first, wt_first, b_first);
-    for (int l = 1; l < hidden; ++l) fold(l, w_mid, wt_mid, b_mid);
-    std::vector<float> wt_last, b;
-    fold(hidden, w_last, wt_last, b);
-    b_last = b[0];
-  }
+  PackedImplicit(const ImplicitArchitecture& a, const float* p);
 };
+
+/// Repacks `k` for the parameters p (flat layout of implicit_mlp.hpp) of architecture a into its
+/// existing storage: the same values as PackedImplicit(a, p), and no allocation once k has held
+/// a network with as many hidden layers.
+inline void repack(PackedImplicit& k, const ImplicitArchitecture& a, const float* p) {
+  CLUTTEREST_CHECK(supports(a), "implicit kernel: unsupported architecture (3 -> 32 x k -> 1, k <= " +
+                                    std::to_string(kMaxHidden) + ")");
+  CLUTTEREST_CHECK(a.leaky_slope >= 0.0f && a.leaky_slope < 1.0f,
+                   "implicit kernel: leaky slope must be in [0, 1)");
+  CLUTTEREST_CHECK(p != nullptr, "implicit kernel: no parameters");
+  constexpr int H = kHidden;
+  k.hidden = a.layers() - 1;
+  k.slope = a.leaky_slope;
+  // w[i * out + j] = W_ij s_j, wt[j * in + i] the same, b[j] = b_j (the PackedImplicit layout).
+  auto fold = [&](int l, float* w, float* wt, float* b) {
+    const int in = a.in(l), out = a.out(l);
+    const float* W = p + a.w_offset(l);
+    const float* s = p + a.s_offset(l);
+    const float* bb = p + a.b_offset(l);
+    for (int i = 0; i < in; ++i)
+      for (int j = 0; j < out; ++j) {
+        const float v = W[i * out + j] * s[j];
+        w[i * out + j] = v;
+        if (wt) wt[j * in + i] = v;
+      }
+    for (int j = 0; j < out; ++j) b[j] = bb[j];
+  };
+  const std::size_t mid = static_cast<std::size_t>(k.hidden - 1);
+  k.w_first.resize(3 * H);
+  k.wt_first.resize(3 * H);
+  k.b_first.resize(H);
+  k.w_mid.resize(mid * H * H);
+  k.wt_mid.resize(mid * H * H);
+  k.b_mid.resize(mid * H);
+  k.w_last.resize(H);
+  fold(0, k.w_first.data(), k.wt_first.data(), k.b_first.data());
+  for (int l = 1; l < k.hidden; ++l) {
+    const std::size_t o = static_cast<std::size_t>(l - 1);
+    fold(l, k.w_mid.data() + o * H * H, k.wt_mid.data() + o * H * H, k.b_mid.data() + o * H);
+  }
+  fold(k.hidden, k.w_last.data(), nullptr, &k.b_last);
+}
+
+inline PackedImplicit::PackedImplicit(const ImplicitArchitecture& a, const float* p) { repack(*this, a, p); }
 
 // ---- the kernel ----------------------------------------------------------------------------
 
