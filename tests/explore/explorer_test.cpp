@@ -283,3 +283,65 @@ TEST_CASE("explorer: a push the world did not execute is never chosen again", "[
   CHECK(r2.executed == 0);
   CHECK_THROWS_AS([&] { auto bad = ex; bad.settings.avoid_cos = 2.0f; bad.settings.validate(); }(), Error);
 }
+
+namespace {
+// A (-0.12), then A2 (-0.14, 2 cm behind A, the same way), then B (+0.12).
+struct ThreePushes {
+  std::vector<Push> candidates(const PushContext& ctx) const {
+    std::vector<Push> out;
+    if (ctx.pushes_done >= ctx.budget.total) return out;
+    for (const float x : {-0.12f, -0.14f, 0.12f}) {
+      Push p;
+      p.start = Vec3(x, 0.0f, 0.02f);
+      p.direction = Vec3(x < 0.0f ? 1.0f : -1.0f, 0.0f, 0.0f);
+      p.distance = 0.02f;
+      p.object = -1;
+      out.push_back(p);
+    }
+    return out;
+  }
+};
+static_assert(InteractionStrategy<ThreePushes>);
+// Moves every start left of x = -0.095 forward to x = -0.095 (as a clearance check moves a start
+// off an obstacle): A is sent 2.5 cm from where it was proposed, and A2 is sent exactly where A was.
+struct ClampLeft {
+  FeasibilityResult check(const Push& p, const PushContext&) const {
+    FeasibilityResult r;
+    r.feasible = true;
+    r.push = p;
+    if (p.start.x() < -0.095f) {
+      r.shifted = -0.095f - p.start.x();
+      r.push.start.x() = -0.095f;
+      r.reason = "moved";
+    }
+    return r;
+  }
+};
+static_assert(PushChecker<ClampLeft>);
+}  // namespace
+
+TEST_CASE("explorer: a failed push is not chosen again after the checker moved it", "[explorer]") {
+  HalfReachable world;
+  InteractiveExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, ThreePushes, ClampLeft> ex;
+  ex.fusion.settings.lambda = 1.0f;
+  ex.scale.settings.uncertainty = 0.0f;
+  ex.settings.map.grid.width = ex.settings.map.grid.height = kMapPixels;
+  ex.settings.map.grid.resolution = 0.004f;
+  ex.settings.budget.threshold = 0.0f;
+  ex.settings.budget.total = 3;
+  const ExplorationResult r = ex.run(world);
+  REQUIRE(r.steps.size() == 4);
+  CHECK(world.refused == 1);  // only the first push; before the fix A was sent again at every step
+  REQUIRE(r.steps[0].push);
+  CHECK(r.steps[0].push->start.x() == Approx(-0.095f));
+  for (int k : {1, 2}) {
+    const ExplorationStep& s = r.steps[static_cast<std::size_t>(k)];
+    REQUIRE(s.push);
+    CHECK(s.push->start.x() == Approx(0.12f));
+    REQUIRE(s.checks.size() == 3);
+    CHECK_THAT(s.checks[0].reason, Catch::Contains("not executed before"));  // A as proposed
+    CHECK_FALSE(s.checks[1].feasible);  // A2, moved onto the push that failed
+    CHECK_THAT(s.checks[1].reason, Catch::Contains("checked push was not executed before"));
+  }
+  CHECK(r.executed == 2);
+}

@@ -122,7 +122,9 @@ struct InteractiveExplorer {
     float complete_min_rim = 0.3f;
     /// run(): a push the world did not execute (unreachable, collision, failed, rejected) is not
     /// chosen again: a later candidate starting within avoid_distance (metres) of it with a
-    /// direction within acos(avoid_cos) of its direction is refused. Negative: never refused.
+    /// direction within acos(avoid_cos) of its direction is refused. Compared twice: the candidate
+    /// against the failed candidates and checked pushes, and again after the checker moved it.
+    /// Negative: never refused.
     float avoid_distance = 0.01f;
     float avoid_cos = 0.985f;
 
@@ -261,6 +263,11 @@ struct InteractiveExplorer {
         r.reason = "the same push was not executed before in this run";
       } else {
         r = checker.check(c, ctx);
+        // The checker may move the start onto a push that failed (as proposed or as sent).
+        if (r.feasible && repeats_failed(r.push, failed)) {
+          r.feasible = false;
+          r.reason = "the checked push was not executed before in this run";
+        }
       }
       rec.checks.push_back(r);
       if (r.feasible) {
@@ -330,8 +337,13 @@ struct InteractiveExplorer {
       if (rec.stop == StopReason::none) {
         rec.outcome = world.execute(*rec.push);
         ++result.pushes;
-        if (rec.outcome->status == PushStatus::executed) ++result.executed;
-        else failed.push_back(*rec.push);
+        if (rec.outcome->status == PushStatus::executed) {
+          ++result.executed;
+        } else {
+          // Both the candidate as the strategy proposed it and the push the checker sent.
+          failed.push_back(rec.candidates[rec.checks.size() - 1]);
+          failed.push_back(*rec.push);
+        }
         if (rec.push->object >= 0) ++track_pushes[rec.tracks[static_cast<std::size_t>(rec.push->object)]];
       }
       if (!settings.keep_maps) {
