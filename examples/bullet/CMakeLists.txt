@@ -9,7 +9,8 @@ add_library(clutterest_bullet STATIC
   src/arm_geometry.cpp
   src/arm_motion.cpp
   src/camera.cpp
-  src/ur5_arm.cpp)
+  src/ur5_arm.cpp
+  src/ur5_reach.cpp)
 target_include_directories(clutterest_bullet PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(clutterest_bullet SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(clutterest_bullet

@@ -25,6 +25,7 @@ struct Options {
   std::string model = CLUTTEREST_DEFAULT_MODEL;
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
+  std::string arm = "ur5";          // ur5 (the simulated mount's reach, when built with Bullet) | none
   std::string masks = "given";      // given (--mask) | auto (PCL from the depth image alone)
   int depth_filter = 0;              // px radius of the depth smoothing inside each mask, 0 = off
   std::string fusion = "radial-exp";  // radial-exp (Eq. 7) | linear | max

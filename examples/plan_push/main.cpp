@@ -34,6 +34,12 @@
 #include "clutterest_app/policies.hpp"
 #include "clutterest_app/png.hpp"
 #include "inputs.hpp"
+// With the Bullet adapter on the include path (examples/plan_push/CMakeLists.txt): the UR5's reach.
+#if __has_include("clutterest_bullet/ur5_reach.hpp")
+#define CLUTTEREST_PLAN_PUSH_BULLET 1
+#include "clutterest_bullet/bullet_world.hpp"
+#include "clutterest_bullet/ur5_reach.hpp"
+#endif
 
 using namespace clutterest;
 using namespace clutterest_app;
@@ -67,6 +73,9 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember(strategy_flags()))->capture_default_str();
   app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
       ->check(CLI::IsMember(checker_flags()))->capture_default_str();
+  app.add_option("--arm", o.arm, "ur5: refuse pushes out of the reach of the simulated UR5's mount "
+                 "(docs/bullet.md; needs the Bullet adapter), none: no reach check")
+      ->check(CLI::IsMember({"ur5", "none"}))->capture_default_str();
   app.add_option("--fusion", o.fusion, "radial-exp (Eq. 7), linear or max")
       ->check(CLI::IsMember(fusion_flags()))->capture_default_str();
   app.add_option("--depth-scale", o.depth_scale, "metres per depth unit")->capture_default_str();
@@ -113,6 +122,13 @@ int run(int argc, char** argv) {
   ex.strategy = make_strategy(o.strategy);
   set_push_geometry(ex.strategy, o.distance, o.push_height);
   ex.checker = make_checker(o.checker);
+  if (o.arm == "ur5") {
+#ifdef CLUTTEREST_PLAN_PUSH_BULLET
+    ex.checker.reach.set(bullet::BulletWorld().reach_check());  // an empty world: its arm at home
+#else
+    throw Error("--arm ur5 needs plan_push built with the Bullet adapter; pass --arm none");
+#endif
+  }
   ex.fusion = make_fusion(o.fusion);
 
   ExplorationStep rec = ex.perceive(obs, 0);
@@ -141,6 +157,7 @@ int run(int argc, char** argv) {
                {"stop", to_string(rec.stop)},
                {"strategy", o.strategy},
                {"checker", o.checker},
+               {"arm", o.arm},
                {"fusion", o.fusion},
                {"masks", o.masks}, {"depth_filter", o.depth_filter},
                {"estimator", o.estimator},

@@ -35,6 +35,7 @@
 #include "clutterest_app/policies.hpp"
 #include "clutterest_app/png.hpp"
 #include "clutterest_app/segmenting_world.hpp"
+#include "clutterest_bullet/ur5_reach.hpp"
 #include "report.hpp"
 
 using namespace clutterest;
@@ -119,6 +120,7 @@ int run(int argc, char** argv) {
   }
 
   BulletWorld world(ws);
+  ex.checker.reach.set(world.reach_check());  // the arm's IK over every waypoint, before a push is chosen
   ClutterSettings clutter = ClutterSettings::for_difficulty(o.scene);
   if (o.objects > 0) clutter.num_objects = o.objects;
   const bullet::SceneReport scene = world.generate(models, clutter, o.seed);

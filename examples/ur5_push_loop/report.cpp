@@ -148,6 +148,10 @@ void write_report(const LoopRun& run) {
       if (s.push->object >= 0) js["push_track"] = s.tracks[static_cast<std::size_t>(s.push->object)];
     }
     js["tracks"] = s.tracks;
+    json refused = json::array();  // the candidates checked before the chosen one, and why they were refused
+    for (const FeasibilityResult& c : s.checks)
+      if (!c.feasible) refused.push_back({{"start", {c.push.start.x(), c.push.start.y()}}, {"reason", c.reason}});
+    js["refused"] = refused;
     if (s.outcome) {
       js["outcome"] = {{"status", to_string(s.outcome->status)}, {"message", s.outcome->message},
                        {"objects_off_table", s.outcome->objects_off_table}};

@@ -16,7 +16,7 @@ TEST_CASE("policies: the flags make the named policies", "[app][policies]") {
   REQUIRE(shapes.first.holds<PushFeasibility>());
   CHECK(shapes.first.get<PushFeasibility>().settings.scene == PushFeasibility::Scene::estimated_shapes);
   CHECK(make_checker("heightmap").first.holds<HeightMapClearance>());
-  CHECK(make_checker("fcl").then.settings.radius == 0.0f);  // no keep-out by default
+  CHECK(make_checker("fcl").keep_out.settings.radius == 0.0f);  // no keep-out by default
   CHECK(make_fusion("max").holds<MaxFusion>());
   for (const std::string& f : strategy_flags()) CHECK_NOTHROW(make_strategy(f));
   for (const std::string& f : checker_flags()) CHECK_NOTHROW(make_checker(f));
@@ -46,4 +46,46 @@ TEST_CASE("policies: a noisy sensor's table noise and lost pixels are not obstac
   Checker hm = make_checker("heightmap");
   adapt_to_sensor(hm, d435, 1.0f);
   CHECK_FALSE(hm.first.get<HeightMapClearance>().settings.unknown_is_obstacle);
+}
+
+namespace {
+struct RefuseFar {  // refuses starts right of x = 0.25
+  FeasibilityResult check(const Push& p, const PushContext&) const {
+    FeasibilityResult r;
+    r.push = p;
+    r.feasible = p.start.x() <= 0.25f;
+    if (!r.feasible) r.reason = "far";
+    return r;
+  }
+};
+}  // namespace
+
+TEST_CASE("policies: the arm's reach is the last check, empty by default", "[app][policies]") {
+  const std::vector<ObjectEstimate> estimates;
+  const HeightMap heights;
+  const UncertaintyMap uncertainty;
+  const std::vector<int> counts;
+  const PushContext ctx{estimates, heights, uncertainty, counts, 0, PushBudget{}, 0};
+  Push p;
+  p.start = Vec3(0.3f, 0.3f, 0.02f);
+  p.direction = Vec3::UnitX();
+  p.distance = 0.3f;  // the workspace clip shortens it to 0.2 m
+  Checker c = make_checker("workspace");
+  CHECK_FALSE(c.reach.reach);
+  const FeasibilityResult open = c.check(p, ctx);
+  CHECK(open.feasible);
+  CHECK(open.clipped);
+  c.reach.set(RefuseFar{});
+  const FeasibilityResult left = c.check(p, ctx);
+  CHECK_FALSE(left.feasible);
+  CHECK(left.clipped);  // the earlier checks' changes are kept
+  CHECK_THAT(left.reason, Catch::EndsWith("; far"));
+  p.start.x() = 0.1f;
+  CHECK(c.check(p, ctx).feasible);
+  // The keep-out disk comes before the reach: its refusal is the one reported.
+  c.keep_out.settings.centre = Vec2(0.25f, 0.3f);
+  c.keep_out.settings.radius = 0.05f;
+  const FeasibilityResult kept_out = c.check(p, ctx);
+  CHECK_FALSE(kept_out.feasible);
+  CHECK_THAT(kept_out.reason, Catch::Contains("keep-out"));
 }

@@ -95,7 +95,7 @@ BulletWorld::Impl::MotionResult BulletWorld::Impl::cartesian_move(const Eigen::V
   Joints prev = arm->target();
   for (int s = 1; s <= n; ++s) {
     const Eigen::Vector3d p = p0 + smoothstep(static_cast<double>(s) / n) * (p1 - p0);
-    const IkResult ik = ik_tip(p, prev);
+    const IkResult ik = reach.ik_tip(p, prev);
     if (!ik.ok) {
       r.ok = false;
       r.message = std::string(what) + ": no IK at " + fmt(p) + " (" + ik.message + ")";
@@ -164,19 +164,15 @@ PushOutcome BulletWorld::Impl::execute(const Push& push) {
                                             std::to_string(push.start.y()) + ") is outside the workspace");
   }
   const int off_before = count_off();
-  const double height = std::clamp(static_cast<double>(push.start.z()), a.min_push_height, a.max_push_height);
   const double travel = std::max(a.approach_height, top_all() + a.approach_clearance);
   const Eigen::Vector3d dir = push.direction.cast<double>();
-  Eigen::Vector3d start(push.start.x(), push.start.y(), height);
+  Eigen::Vector3d start = reach.sweep_start(push);
+  const double height = start.z();
   // Tip waypoints from `from` down to the sweep start s, along the sweep, and up again.
   auto tail_for = [&](const Eigen::Vector3d& from_pt, const Eigen::Vector3d& s) {
-    const Eigen::Vector3d e = s + push.distance * dir;
-    std::vector<Eigen::Vector3d> path = densify(from_pt, s, 0.02);
-    for (const auto& p : densify(s, e, 0.01)) path.push_back(p);
-    for (const auto& p : densify(e, Eigen::Vector3d(e.x(), e.y(), travel), 0.02)) path.push_back(p);
-    return path;
+    return Ur5Reach::push_tail(from_pt, s, push, travel);
   };
-  const PathPlan first = plan(tail_for(Eigen::Vector3d(start.x(), start.y(), travel), start), arm->target());
+  const Ur5Reach::PathPlan first = reach.plan_push(push, travel, arm->target());
   if (!first.ok) return finish(PushStatus::unreachable, "push not reachable: " + first.message);
 
   // 1. Above the start, in joint space, on the IK branch that follows the whole path.
@@ -210,10 +206,10 @@ PushOutcome BulletWorld::Impl::execute(const Push& push) {
     const Eigen::Vector3d up(tip.x(), tip.y(), std::min(travel, tip.z() + a.backoff_lift));
     const Eigen::Vector3d next = start - a.backoff_step * dir;
     const Eigen::Vector3d next_up(next.x(), next.y(), up.z());
-    std::vector<Eigen::Vector3d> rest = densify(tip, up, 0.02);
-    for (const auto& p : densify(up, next_up, 0.01)) rest.push_back(p);
+    std::vector<Eigen::Vector3d> rest = Ur5Reach::densify(tip, up, 0.02);
+    for (const auto& p : Ur5Reach::densify(up, next_up, 0.01)) rest.push_back(p);
     for (const auto& p : tail_for(next_up, next)) rest.push_back(p);
-    const std::string problem = chain_problem(rest, arm->target());
+    const std::string problem = reach.chain_problem(rest, arm->target());
     if (!problem.empty()) {
       why += "; backing off: " + problem;
       break;

@@ -97,6 +97,14 @@ int BulletWorld::pushes_executed() const { return impl_->executed; }
 bool BulletWorld::has_arm() const { return impl_->arm != nullptr; }
 const Ur5Kinematics& BulletWorld::kinematics() const { return impl_->kin; }
 
+Ur5ReachCheck BulletWorld::reach_check() const {
+  CLUTTEREST_CHECK(impl_->arm != nullptr, "BulletWorld::reach_check: the world has no arm");
+  Ur5ReachCheck c;
+  c.reach = std::make_shared<const Ur5Reach>(impl_->reach);
+  c.from = impl_->home;
+  return c;
+}
+
 Joints BulletWorld::arm_joints() const {
   CLUTTEREST_CHECK(has_arm(), "BulletWorld: the world has no arm");
   return impl_->arm->joints();

@@ -3,7 +3,8 @@
 //   bullet_world.cpp  public API, settings validation
 //   scene.cpp         world lifetime, table, bin walls, settling, clutter generation
 //   objects.cpp       rigid bodies of the objects, off-table bookkeeping, heights
-//   arm_geometry.cpp  arm poses, view checks, home, IK path planning
+//   arm_geometry.cpp  arm capsules, view checks, home
+//   ur5_reach.cpp     IK path planning (Ur5Reach, Bullet-free) and its push checker
 //   arm_motion.cpp    motor-driven moves and the push
 //   camera.cpp        observe()
 
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "clutterest_bullet/bullet_world.hpp"
+#include "clutterest_bullet/ur5_reach.hpp"
 #include "ur5_arm.hpp"
 
 namespace clutterest::bullet {
@@ -69,19 +71,12 @@ struct BulletWorld::Impl {
     std::string message;
   };
 
-  struct PathPlan {
-    bool ok = false;
-    Joints above = Joints::Zero();  // joints at path[0], the branch the whole path follows
-    std::string message;
-  };
-
-  /// Largest joint change between path waypoints <= 2 cm apart (rad) before the plan is refused.
-  static constexpr double kMaxJointJump = 0.35;
   /// Largest joint change of the IK target in one simulation step (rad).
   static constexpr double kMaxJointStep = 0.1;
 
   Settings settings;
   Ur5Kinematics kin;
+  Ur5Reach reach{settings.arm, kin};  // the arm's IK path planning (ur5_reach.hpp)
   Joints home = Joints::Zero();
 
   std::unique_ptr<btDefaultCollisionConfiguration> config;
@@ -133,16 +128,9 @@ struct BulletWorld::Impl {
   float top_all() const;
 
   // arm_geometry.cpp
-  Pose3d flange_for_tip(const Eigen::Vector3d& tip) const;
-  Pose3d to_base(const Pose3d& world_pose) const;
   std::vector<LinkSegment> fk_segments(const Joints& q) const;
   bool segments_in_view(const std::vector<LinkSegment>& segs) const;
-  double elbow_height(const Joints& q) const;
-  IkResult ik_tip(const Eigen::Vector3d& tip, const Joints& seed) const;
   Joints choose_home() const;
-  PathPlan plan(const std::vector<Eigen::Vector3d>& path, const Joints& from) const;
-  std::string chain_problem(const std::vector<Eigen::Vector3d>& path, const Joints& seed0) const;
-  static std::vector<Eigen::Vector3d> densify(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double spacing);
   bool arm_in_view() const;
   Eigen::Vector3d tip_world() const { return arm->tool_tip().translation(); }
 

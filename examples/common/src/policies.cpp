@@ -25,6 +25,14 @@ Checker make_checker(const std::string& flag) {
   return c;
 }
 
+clutterest::FeasibilityResult ArmReach::check(const clutterest::Push& p, const clutterest::PushContext& ctx) const {
+  if (reach) return reach(p, ctx);
+  clutterest::FeasibilityResult r;
+  r.feasible = true;
+  r.push = p;
+  return r;
+}
+
 Fusion make_fusion(const std::string& flag) { return Fusion(flag); }
 
 void adapt_to_sensor(Checker& c, const clutterest::SensorModel& sensor, float table_depth) {

@@ -20,6 +20,7 @@
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
+#include "clutterest_bullet/ur5_reach.hpp"
 #include "clutterest_experiment/episode_file.hpp"
 #include "clutterest_experiment/sweep.hpp"
 
@@ -127,6 +128,7 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   if (s.reuse_estimates) ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();
   ex.strategy = make_strategy(item.method);
   ex.checker = make_checker(s.checker, world.settings().arm.base.translation().head<2>().cast<float>(), s.dead_radius);
+  ex.checker.reach.set(world.reach_check());
   ex.fusion = clutterest_app::make_fusion(s.fusion);
   ex.settings.budget.per_object = s.per_object;
   ex.settings.budget.total = item.method == "baseline" ? 0 : s.total;

@@ -20,11 +20,7 @@ void SweepSettings::validate() const {
   CLUTTEREST_CHECK(!difficulties.empty(), "sweep: no difficulty selected");
   for (const auto& d : difficulties) (void)difficulty_index(d);
   CLUTTEREST_CHECK(!methods.empty(), "sweep: no method selected");
-  for (const auto& m : methods)
-    CLUTTEREST_CHECK(std::find(all_methods().begin(), all_methods().end(), m) != all_methods().end(),
-                     "unknown method '" + m +
-                         "' (expected baseline, random, guided, exposure, guided-memory, exposure-memory, "
-                         "memory-guided)");
+  for (const auto& m : methods) (void)find_method(m);
   CLUTTEREST_CHECK(!thresholds.empty(), "sweep: no threshold given");
   for (float t : thresholds)
     CLUTTEREST_CHECK(t >= 0.0f && t <= 1.0f, "threshold " + std::to_string(t) + " is outside [0, 1]");
@@ -77,6 +73,7 @@ json run_config(const SweepSettings& s) {
   j["truth_points"] = s.truth_points;
   j["reuse_estimates"] = s.reuse_estimates;
   j["dead_radius"] = s.dead_radius;
+  j["arm_reach"] = true;  // the UR5's IK over the push before it is chosen (Ur5ReachCheck)
   j["isolated"] = s.isolated;
   j["memory_voxel"] = s.memory_voxel;
   j["random_candidates"] = 64;

@@ -67,20 +67,25 @@ struct KeepOutDisk {
   }
 };
 
-/// `first`, then `then` on the push `first` accepted (moved or clipped); the shift, clip flag and
-/// reasons of both are kept.
+/// `next` on the push an earlier check accepted as `a` (moved or clipped); the shift, clip flag
+/// and reasons of both are kept. A rejected `a` is returned as it is.
+template <PushChecker Next>
+FeasibilityResult check_after(FeasibilityResult a, const Next& next, const PushContext& ctx) {
+  if (!a.feasible) return a;
+  FeasibilityResult b = next.check(a.push, ctx);
+  b.shifted += a.shifted;
+  b.clipped = b.clipped || a.clipped;
+  if (!a.reason.empty()) b.reason = b.reason.empty() ? a.reason : a.reason + "; " + b.reason;
+  return b;
+}
+
+/// `first`, then `then` on the push `first` accepted (check_after).
 template <PushChecker First, PushChecker Then>
 struct CheckerSequence {
   First first;
   Then then;
   FeasibilityResult check(const Push& p, const PushContext& ctx) const {
-    FeasibilityResult a = first.check(p, ctx);
-    if (!a.feasible) return a;
-    FeasibilityResult b = then.check(a.push, ctx);
-    b.shifted += a.shifted;
-    b.clipped = b.clipped || a.clipped;
-    if (!a.reason.empty()) b.reason = b.reason.empty() ? a.reason : a.reason + "; " + b.reason;
-    return b;
+    return check_after(first.check(p, ctx), then, ctx);
   }
 };
 

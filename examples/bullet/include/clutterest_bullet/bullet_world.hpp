@@ -33,6 +33,8 @@
 
 namespace clutterest::bullet {
 
+struct Ur5ReachCheck;  // ur5_reach.hpp
+
 /// Rigid-body simulation parameters.
 struct PhysicsSettings {
   double time_step = 1.0 / 240.0;  ///< seconds, fixed (one Bullet step per call, no substeps)
@@ -256,6 +258,9 @@ class BulletWorld {
   const Ur5Kinematics& kinematics() const;
   Joints arm_joints() const;                   ///< simulated joint angles
   Joints home_joints() const;
+  /// The arm's reach from home, for the push checks (clutterest_bullet/ur5_reach.hpp): the plan
+  /// execute() makes before it moves, without moving. Requires an arm.
+  Ur5ReachCheck reach_check() const;
   Pose3d flange_pose() const;                  ///< world, from the simulated links (not FK)
   Pose3d tool_tip_pose() const;                ///< world, from the simulated links
   /// World pose of DH frame i (0 = base ... 6 = flange) from the simulated links.

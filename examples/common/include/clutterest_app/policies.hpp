@@ -1,6 +1,7 @@
 #pragma once
 // The policies every program chooses by flag (core/choice.hpp), defined once: the interaction
-// strategy, the feasibility check (then a keep-out disk, e.g. under the arm's base) and the
+// strategy, the feasibility check (then a keep-out disk, e.g. under the arm's base, then the
+// arm's reach) and the
 // uncertainty fusion, and the explorer built from them with the run-time estimators
 // (estimators.hpp).
 //
@@ -8,7 +9,9 @@
 //   --checker  fcl | fcl-shapes | heightmap | workspace
 //   --fusion   radial-exp (Eq. 7) | linear | max
 
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "clutterest/explore/explorer.hpp"
@@ -27,9 +30,29 @@ namespace clutterest_app {
 using Strategy = clutterest::StrategyChoice<clutterest::NoPush, clutterest::UncertaintyGuidedPush,
                                             clutterest::RandomPush, clutterest::ExposurePush,
                                             clutterest::MemoryGuidedPush>;
-using Checker = clutterest::CheckerSequence<
-    clutterest::CheckerChoice<clutterest::PushFeasibility, clutterest::HeightMapClearance, clutterest::WorkspaceClip>,
-    clutterest::KeepOutDisk>;
+/// The arm's reach, the last check of every program that knows its arm (the simulated UR5's,
+/// clutterest_bullet's Ur5ReachCheck): empty, it passes every push.
+struct ArmReach {
+  static constexpr std::string_view name = "arm-reach";
+  std::function<clutterest::FeasibilityResult(const clutterest::Push&, const clutterest::PushContext&)> reach;
+  clutterest::FeasibilityResult check(const clutterest::Push& p, const clutterest::PushContext& ctx) const;
+  /// Checks with a copy of `c`.
+  template <clutterest::PushChecker C>
+  void set(C c) {
+    reach = [c = std::move(c)](const clutterest::Push& p, const clutterest::PushContext& ctx) { return c.check(p, ctx); };
+  }
+};
+
+/// The programs' feasibility check: the flag's check, then the keep-out disk, then the arm's reach.
+struct Checker {
+  clutterest::CheckerChoice<clutterest::PushFeasibility, clutterest::HeightMapClearance, clutterest::WorkspaceClip> first;
+  clutterest::KeepOutDisk keep_out;
+  ArmReach reach;
+  clutterest::FeasibilityResult check(const clutterest::Push& p, const clutterest::PushContext& ctx) const {
+    return clutterest::check_after(clutterest::check_after(first.check(p, ctx), keep_out, ctx), reach, ctx);
+  }
+};
+static_assert(clutterest::PushChecker<Checker>);
 using Fusion = clutterest::FusionChoice<clutterest::RadialExpFusion, clutterest::LinearFusion, clutterest::MaxFusion>;
 
 /// The programs' explorer (run_experiment adds the memory: clutterest::MemoryExplorer with the
@@ -45,7 +68,8 @@ std::vector<std::string> fusion_flags();
 /// reading of start and direction).
 Strategy make_strategy(const std::string& flag);
 /// A checker by flag: fcl, fcl-shapes (FCL against the estimated shapes instead of the height
-/// map), heightmap or workspace; the keep-out disk is off (radius 0).
+/// map), heightmap or workspace; the keep-out disk is off (radius 0) and the reach empty (the
+/// programs with an arm set it).
 Checker make_checker(const std::string& flag);
 Fusion make_fusion(const std::string& flag);
 

@@ -38,17 +38,18 @@ using clutterest_app::Strategy;
 /// objects with PCL GICP + ICP.
 using Explorer = clutterest::MemoryExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker, clutterest::TrackingRegistration>;
 
-/// The strategy of a method (names.hpp): baseline never pushes; guided-fig4 reads the paper's
-/// Fig. 4 caption (start at the minimum, push towards the maximum); the paper's random baseline
-/// always pushes: enough independent draws that one passes the feasibility check even in a pile
-/// (8 draws ran out on challenging scenes); random-region starts anywhere in the object's region.
+/// The strategy of a method (names.hpp's table): baseline never pushes; guided-fig4 reads the
+/// paper's Fig. 4 caption (start at the minimum, push towards the maximum); the paper's random
+/// baseline always pushes: enough independent draws that one passes the feasibility check even in
+/// a pile (8 draws ran out on challenging scenes); random-region starts anywhere in the object's
+/// region. A method and its memory twin get the same strategy.
 inline Strategy make_strategy(const std::string& method) {
-  const std::string base = strategy_of(method);
-  Strategy s = clutterest_app::make_strategy(base == "baseline" ? "none" : method == "guided-fig4" ? method : base);
+  const Method& m = find_method(method);
+  Strategy s = clutterest_app::make_strategy(m.strategy);
   if (s.holds<clutterest::RandomPush>()) {
     clutterest::RandomPush::Settings& r = s.get<clutterest::RandomPush>().settings;
     r.num_candidates = 64;
-    if (method == "random-region") r.start = clutterest::RandomPush::Start::region;
+    if (m.region) r.start = clutterest::RandomPush::Start::region;
   }
   return s;
 }
@@ -70,8 +71,8 @@ inline ThresholdRule threshold_rule(const Strategy& s) {
 /// 0.14 m of the base).
 inline Checker make_checker(const std::string& name, const clutterest::Vec2& base_xy, float dead_radius) {
   Checker c = clutterest_app::make_checker(name);
-  c.then.settings.centre = base_xy;
-  c.then.settings.radius = dead_radius;
+  c.keep_out.settings.centre = base_xy;
+  c.keep_out.settings.radius = dead_radius;
   return c;
 }
 
