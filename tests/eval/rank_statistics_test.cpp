@@ -74,3 +74,67 @@ TEST_CASE("rank statistics: Spearman equals Pearson of the ranks computed anothe
   const double n = static_cast<double>(x.size());
   CHECK(spearman(x, y) == Approx(1.0 - 6.0 * d2 / (n * (n * n - 1.0))).epsilon(1e-12));
 }
+
+namespace {
+// Brute force: every one of the 2^n sign assignments of the observed |d| ranks.
+double brute_signed_rank_p(const std::vector<double>& d) {
+  std::vector<double> a;
+  std::vector<bool> pos;
+  for (double x : d)
+    if (x != 0.0) a.push_back(std::abs(x)), pos.push_back(x > 0.0);
+  const std::vector<double> r = average_ranks(a);
+  double w = 0.0;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (pos[i]) w += r[i];
+  const std::size_t n = r.size();
+  double below = 0.0, above = 0.0;
+  for (std::size_t mask = 0; mask < (std::size_t{1} << n); ++mask) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (mask >> i & 1u) s += r[i];
+    if (s <= w + 1e-9) below += 1.0;
+    if (s >= w - 1e-9) above += 1.0;
+  }
+  const double all = static_cast<double>(std::size_t{1} << n);
+  return std::min(1.0, 2.0 * std::min(below, above) / all);
+}
+}  // namespace
+
+TEST_CASE("wilcoxon_signed_rank: exact p-values, analytic and against every sign assignment", "[stats]") {
+  // All n positive: only one of 2^n assignments reaches W+ = n(n+1)/2.
+  const SignedRankTest five = wilcoxon_signed_rank({0.3, 0.1, 0.5, 0.2, 0.4});
+  CHECK(five.n == 5);
+  CHECK(five.w_plus == 15.0);
+  CHECK(five.p == Approx(2.0 / 32.0).epsilon(1e-12));
+  CHECK(wilcoxon_signed_rank({-1, -2, -3, -4, -5, -6}).p == Approx(2.0 / 64.0).epsilon(1e-12));
+  CHECK(wilcoxon_signed_rank({-1, -2, -3, -4, -5, -6}).w_plus == 0.0);
+  // Symmetric data: p = 1; zeros and NaN are dropped.
+  const SignedRankTest sym = wilcoxon_signed_rank({1, -1, 2, -2, 0, std::nan("")});
+  CHECK(sym.n == 4);
+  CHECK(sym.p == Approx(1.0));
+  CHECK(std::isnan(wilcoxon_signed_rank({0.0, 0.0}).p));
+  // Random differences with ties, against brute force.
+  Rng rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> d(3 + static_cast<std::size_t>(trial % 12));
+    for (double& x : d) x = std::round((rng.uniform() - 0.35) * 8.0) / 4.0;  // ties and zeros
+    const SignedRankTest t = wilcoxon_signed_rank(d);
+    if (t.n == 0) continue;
+    CHECK(t.p == Approx(brute_signed_rank_p(d)).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("holm: the step-down adjustment", "[stats]") {
+  const std::vector<double> adj = holm({0.01, 0.04, 0.03, 0.005});
+  // Sorted 0.005, 0.01, 0.03, 0.04 -> 4 x 0.005, 3 x 0.01, 2 x 0.03, max(0.06, 0.04).
+  REQUIRE(adj.size() == 4);
+  CHECK(adj[3] == Approx(0.02));
+  CHECK(adj[0] == Approx(0.03));
+  CHECK(adj[2] == Approx(0.06));
+  CHECK(adj[1] == Approx(0.06));
+  const std::vector<double> capped = holm({0.5, std::nan(""), 0.6});
+  CHECK(capped[0] == Approx(1.0));
+  CHECK(capped[2] == Approx(1.0));
+  CHECK(std::isnan(capped[1]));
+  CHECK_THROWS_AS(holm({1.5}), Error);
+}
