@@ -4,7 +4,7 @@
 // ExposurePush, each at every stop-rule threshold, on the same scenes and seeds.
 //
 //   run_experiment [--scenes 20] [--difficulty easy,normal,hard,challenging]
-//                  [--methods baseline,random,guided,exposure[,guided-memory,exposure-memory,memory-guided]] [--thresholds 0.15,0.2,0.25]
+//                  [--methods baseline,random,guided,exposure[,random-memory,guided-memory,...]] [--thresholds 0.15,0.2,0.25]
 //                  [--seed 1] [--threads 2] [--objects DIR] [--out DIR]
 //                  [--estimator learned|paper|prism] [--model FILE] [--shard i/n]
 //   run_experiment merge --out DIR [--from DIR ...]
@@ -22,7 +22,9 @@
 #include <vector>
 
 #include "clutterest_app/cli.hpp"
+#include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/default_model.hpp"
+#include "clutterest_experiment/confirm.hpp"
 #include "clutterest_app/policies.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest_experiment/report.hpp"
@@ -75,7 +77,8 @@ int main(int argc, char** argv) {
     bool no_progress = false, no_plots = false;
     app.add_option("--scenes", s.scenes, "scenes per difficulty")->capture_default_str();
     app.add_option("--difficulty", difficulty, "any of easy,normal,hard,challenging,sparse")->capture_default_str();
-    app.add_option("--methods", methods, "any of baseline,random,guided,exposure")->capture_default_str();
+    app.add_option("--methods", methods, "comma-separated, any of " + method_list() +
+                   " (X-memory: strategy X with memory across pushes, docs/memory.md)")->capture_default_str();
     app.add_option("--thresholds", thresholds, "stop-rule uncertainty thresholds")->capture_default_str();
     app.add_option("--seed", s.seed, "sweep seed (scene seeds derive from it)")->capture_default_str();
     app.add_option("--threads", s.threads, "episodes in parallel (0 = all cores)")->capture_default_str();
@@ -106,6 +109,14 @@ int main(int argc, char** argv) {
     CLI::App* merge = app.add_subcommand("merge", "join the episodes of shard runs and write the report");
     std::vector<std::string> from;
     merge->add_option("--from", from, "sweep output directories to join (default: --out itself)");
+    CLI::App* confirm = app.add_subcommand(
+        "confirm", "run a pre-registered confirmation once (its protocol file, docs/reproduction.md) and write "
+                   "confirmation.md / confirmation.json, targets first");
+    std::string protocol_path;
+    bool report_only = false;
+    confirm->add_option("--protocol", protocol_path, "the protocol JSON, committed before the run")
+        ->required()->check(CLI::ExistingFile);
+    confirm->add_flag("--report-only", report_only, "write the report from the episodes already in --out");
     if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
     s.difficulties = split_list(difficulty);
@@ -123,6 +134,39 @@ int main(int argc, char** argv) {
       CLUTTEREST_CHECK(!d.episodes.empty(), "merge: no episodes found under " + from.front() + "/episodes");
       const Report rep = write_report(s.out, d, s.methods, !no_plots);
       print_report(rep, s.out);
+      return 0;
+    }
+
+    if (confirm->parsed()) {
+      const Protocol p = read_protocol(protocol_path);
+      if (!report_only) {
+        SweepSettings base = s;
+        base.estimator = p.estimator;
+        if ((base.estimator == "learned" || base.estimator == "paper") && base.model.empty())
+          base.model = clutterest_app::find_default_model(argv[0]);
+        if (!p.model_digest.empty())
+          CLUTTEREST_CHECK(!base.model.empty() && file_digest(base.model) == p.model_digest,
+                           "confirm: the model '" + base.model + "' is not the one the protocol was registered with (" +
+                               p.model_digest + ")");
+        for (const Protocol::Part& part : p.parts) {
+          const RunSummary sum = run_sweep(p.sweep(part, base));
+          std::fprintf(stderr, "%s: %zu episodes, %zu already done, %zu run in %.1f s\n", part.difficulty.c_str(),
+                       sum.items, sum.skipped, sum.ran, sum.wall_seconds);
+        }
+        if (s.shard_count > 1) {
+          std::fprintf(stderr, "shard %d/%d done; when every shard is done: run_experiment --out %s confirm "
+                       "--protocol %s --report-only\n", s.shard_index, s.shard_count, s.out.c_str(), protocol_path.c_str());
+          return 0;
+        }
+      }
+      const SweepData d = load_sweep({s.out});
+      CLUTTEREST_CHECK(!d.episodes.empty(), "confirm: no episodes found under " + s.out + "/episodes");
+      const Report rep = write_report(s.out, d, p.methods, !no_plots);
+      print_report(rep, s.out);
+      const Confirmation c = confirmation_report(d, p);
+      clutterest_app::write_text_atomic(s.out + "/confirmation.md", c.markdown);
+      clutterest_app::write_text_atomic(s.out + "/confirmation.json", c.report.dump(2) + "\n");
+      std::printf("%s\nwrote %s/confirmation.md, confirmation.json\n", c.markdown.c_str(), s.out.c_str());
       return 0;
     }
 

@@ -1,6 +1,7 @@
 // run_experiment: the episode's prefix rule (exact, against real reruns), the scoring, and tiny
 // Bullet sweeps (valid results.json, resume skips finished episodes, shard + merge == unsharded).
 #include "clutterest_experiment/episode.hpp"  // first: the estimators (policies.hpp)
+#include "clutterest_experiment/confirm.hpp"
 #include "clutterest_experiment/plots.hpp"
 #include "clutterest_experiment/report.hpp"
 #include "clutterest_experiment/sweep.hpp"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -203,6 +205,51 @@ TEST_CASE("sweep: work items, sharding and file names") {
   REQUIRE_THROWS_AS(s.validate(), Error);
 }
 
+TEST_CASE("methods: one table, every strategy with and without memory under its own name") {
+  const auto& t = method_table();
+  REQUIRE(all_methods().size() == t.size());
+  std::set<std::string> names;
+  for (const Method& m : t) {
+    CHECK(names.insert(m.name).second);  // unique
+    CHECK(method_label(m.name) == m.label);
+    CHECK(uses_memory(m.name) == m.memory);
+    CHECK(m.name.ends_with("-memory") == (m.memory && m.name != "memory-guided"));
+    if (m.twin.empty()) {
+      // Only the baseline (no pushes) and MemoryGuidedPush (it needs the memory) have no twin.
+      CHECK((m.name == "baseline" || m.name == "memory-guided"));
+      continue;
+    }
+    const Method& tw = find_method(m.twin);
+    CHECK(tw.twin == m.name);  // symmetric
+    CHECK(tw.memory != m.memory);
+    CHECK(tw.strategy == m.strategy);
+    CHECK(tw.region == m.region);
+    CHECK((m.memory ? m.name == tw.name + "-memory" : tw.name == m.name + "-memory"));
+    // The same strategy and settings, so that the pair differs by the memory alone.
+    const Strategy a = make_strategy(m.name), b = make_strategy(tw.name);
+    CHECK(a.policy.index() == b.policy.index());
+    CHECK(threshold_rule(a) == threshold_rule(b));
+    if (a.holds<RandomPush>()) {
+      CHECK(a.get<RandomPush>().settings.start == b.get<RandomPush>().settings.start);
+      CHECK(a.get<RandomPush>().settings.num_candidates == b.get<RandomPush>().settings.num_candidates);
+    }
+    if (a.holds<UncertaintyGuidedPush>())
+      CHECK(a.get<UncertaintyGuidedPush>().settings.reading == b.get<UncertaintyGuidedPush>().settings.reading);
+  }
+  for (const char* m : {"random", "random-region", "guided", "guided-fig4", "exposure"}) {
+    CHECK(names.count(m) == 1);
+    CHECK(names.count(std::string(m) + "-memory") == 1);
+  }
+  CHECK(make_strategy("random-region-memory").get<RandomPush>().settings.start == RandomPush::Start::region);
+  CHECK(make_strategy("guided-fig4-memory").get<UncertaintyGuidedPush>().settings.reading ==
+        UncertaintyGuidedPush::Reading::figure4);
+  CHECK(make_strategy("baseline").holds<NoPush>());
+  CHECK_THROWS_WITH(find_method("guided-memroy"), Catch::Contains("unknown method 'guided-memroy'") &&
+                                                        Catch::Contains("random-region-memory"));
+  CHECK_THROWS_AS(uses_memory("bogus"), Error);
+  CHECK(memory_twin("guided") == "guided-memory");
+}
+
 // ---- tiny Bullet sweeps ----
 
 namespace {
@@ -373,9 +420,9 @@ TEST_CASE("checker: pushes whose sweep passes the arm's dead zone are rejected")
   p.start = Vec3(-0.2f, 0.1f, 0.02f);
   p.direction = Vec3(-1.0f, 0.0f, 0.0f);  // passes 0.1 m from the base
   p.distance = 0.3f;
-  REQUIRE(c.then.distance(p) == Approx(0.1f));
+  REQUIRE(c.keep_out.distance(p) == Approx(0.1f));
   p.direction = Vec3(1.0f, 0.0f, 0.0f);   // away from it: the start is nearest
-  REQUIRE(c.then.distance(p) == Approx(std::hypot(0.18f, 0.1f)));
+  REQUIRE(c.keep_out.distance(p) == Approx(std::hypot(0.18f, 0.1f)));
   // Through check(): an empty scene, workspace clip, then the dead zone.
   std::vector<ObjectEstimate> none;
   HeightMap hm;
@@ -389,4 +436,100 @@ TEST_CASE("checker: pushes whose sweep passes the arm's dead zone are rejected")
   const FeasibilityResult r = c.check(p, ctx);
   REQUIRE_FALSE(r.feasible);
   REQUIRE(r.reason.find("keep-out") != std::string::npos);
+}
+
+// ---- the pre-registered confirmation ----
+
+namespace {
+fs::path write_file(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p.string()) << text;
+  return p;
+}
+}  // namespace
+
+TEST_CASE("confirm: the committed protocol reads; broken ones are refused with the reason") {
+  const Protocol p = read_protocol(std::string(CLUTTEREST_SOURCE_DIR) + "/docs/confirmation/2026-12-21/protocol.json");
+  CHECK(p.seed == 20261221u);
+  REQUIRE(p.parts.size() == 2);
+  CHECK(p.parts[0].scenes == 50);
+  CHECK(p.parts[1].scenes == 30);
+  CHECK(p.primary.a == "guided-memory");
+  CHECK(p.primary.b == "random-memory");
+  CHECK(p.primary_k == 6);
+  CHECK(p.budgets == std::vector<int>{2, 4, 6, 10});
+  SweepSettings base;
+  base.out = "x";
+  const SweepSettings hard = p.sweep(p.parts[0], base);
+  CHECK(hard.difficulties == std::vector<std::string>{"hard"});
+  CHECK(hard.scenes == 50);
+  CHECK(hard.total == 10);
+  CHECK(hard.thresholds == std::vector<float>{0.0f});  // the stop rule never ends a run
+  CHECK(hard.seed == 20261221u);
+
+  const fs::path dir = scratch("protocols");
+  const std::string ok = R"({"name": "t", "seed": 5, "parts": [{"difficulty": "easy", "scenes": 2}],
+    "methods": ["random", "guided"], "budgets": [1, 2], "primary": {"a": "guided", "b": "random"},
+    "primary_k": 2, "best": "guided", "reference": "random"})";
+  CHECK_NOTHROW(read_protocol(write_file(dir / "ok.json", ok).string()));
+  auto refused = [&](const std::string& name, const std::string& text, const std::string& why) {
+    CHECK_THROWS_WITH(read_protocol(write_file(dir / name, text).string()), Catch::Contains(why));
+  };
+  refused("truncated.json", ok.substr(0, ok.size() / 2), "truncated.json");
+  std::string bad = ok;
+  refused("method.json", bad.replace(bad.find("\"guided\", \"b\""), 8, "\"guidde\""), "uses a method not run");
+  bad = ok;
+  refused("budgets.json", bad.replace(bad.find("[1, 2]"), 6, "[2, 1]"), "ascending");
+  bad = ok;
+  refused("k.json", bad.replace(bad.find("\"primary_k\": 2"), 14, "\"primary_k\": 3"), "primary_k");
+  bad = ok;
+  refused("part.json", bad.replace(bad.find("\"easy\""), 6, "\"medium\""), "unknown difficulty");
+  refused("missing.json", R"({"name": "t"})", "missing.json");
+}
+
+TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orders the budgets") {
+  const fs::path out = scratch("confirm");
+  SweepSettings s = tiny(out.string());
+  s.scenes = 3;
+  s.methods = {"baseline", "random", "guided"};
+  s.thresholds = {0.0f};
+  s.total = 2;
+  s.isolated = false;
+  run_sweep(s);
+  const SweepData d = load_sweep({out.string()});
+  const std::vector<PairedTest> t = paired_tests(d, "easy", "guided", "random", {1, 2}, 0.05);
+  REQUIRE(t.size() == 2);
+  for (const PairedTest& x : t) {
+    CHECK(x.scenes == 3);
+    const clutterest::Interval iv = paired_cd(d, "easy", "guided", "random", 0.0f, x.k);
+    CHECK(x.diff.mean == Approx(iv.mean).margin(1e-12));
+    CHECK(x.cd_a - x.cd_b == Approx(x.diff.mean).margin(1e-12));
+    CHECK(x.wilcoxon.n <= 3);
+    CHECK((std::isnan(x.wilcoxon.p) || x.p_holm >= x.wilcoxon.p));
+    CHECK(x.holm_diff.lo <= x.diff.lo + 1e-12);  // a level of at least 95 %: no narrower
+    CHECK(x.holm_diff.hi >= x.diff.hi - 1e-12);
+    CHECK(x.motions_a <= x.k);
+  }
+  // The smaller p is tested at alpha / 2, the other at alpha.
+  const std::size_t first = t[0].wilcoxon.p <= t[1].wilcoxon.p || std::isnan(t[1].wilcoxon.p) ? 0 : 1;
+  CHECK(t[first].holm_level == Approx(0.975));
+  CHECK(t[1 - first].holm_level == Approx(0.95));
+
+  Protocol p;
+  p.name = "tiny";
+  p.seed = s.seed;
+  p.parts = {{"easy", 3}};
+  p.methods = {"random", "guided"};
+  p.budgets = {1, 2};
+  p.primary = {"guided", "random", {"pooled"}};
+  p.primary_k = 2;
+  p.best = "guided";
+  p.reference = "random";
+  p.validate();
+  const Confirmation c = confirmation_report(d, p);
+  // The verdict comes first, whatever it says.
+  CHECK_THAT(c.markdown, Catch::StartsWith("# Confirmation tiny\n\n**"));
+  CHECK_THAT(c.markdown, Catch::Contains("primary: guided - random at k = 2"));
+  CHECK(c.report["all_met"].get<bool>() == c.all_met);
+  CHECK(c.report["tests"].size() == 2);
 }

@@ -15,33 +15,52 @@ const std::vector<std::string>& dense_difficulties() {
   static const std::vector<std::string> d = {"easy", "normal", "hard", "challenging"};
   return d;
 }
+const std::vector<Method>& method_table() {
+  // {name, label, strategy, region, memory, twin}
+  static const std::vector<Method> t = {
+      {"baseline", "Baseline (no push)", "none", false, false, ""},
+      {"random", "RandomPush", "random", false, false, "random-memory"},
+      {"guided", "UncertaintyGuidedPush", "guided", false, false, "guided-memory"},
+      {"exposure", "ExposurePush (new)", "exposure", false, false, "exposure-memory"},
+      {"guided-memory", "UncertaintyGuidedPush + memory", "guided", false, true, "guided"},
+      {"exposure-memory", "ExposurePush + memory", "exposure", false, true, "exposure"},
+      {"memory-guided", "MemoryGuidedPush + memory", "memory-guided", false, true, ""},
+      {"guided-fig4", "UncertaintyGuidedPush, Fig. 4 reading", "guided-fig4", false, false, "guided-fig4-memory"},
+      {"random-region", "RandomPush, start anywhere in the heap", "random", true, false, "random-region-memory"},
+      {"random-memory", "RandomPush + memory", "random", false, true, "random"},
+      {"guided-fig4-memory", "UncertaintyGuidedPush, Fig. 4 reading + memory", "guided-fig4", false, true, "guided-fig4"},
+      {"random-region-memory", "RandomPush, start anywhere in the heap + memory", "random", true, true, "random-region"},
+  };
+  return t;
+}
+
+std::string method_list() {
+  std::string out;
+  for (const Method& m : method_table()) out += (out.empty() ? "" : ", ") + m.name;
+  return out;
+}
+
+const Method& find_method(const std::string& name) {
+  for (const Method& m : method_table())
+    if (m.name == name) return m;
+  throw clutterest::Error("unknown method '" + name + "' (expected one of " + method_list() + ")");
+}
+
 const std::vector<std::string>& all_methods() {
-  static const std::vector<std::string> m = {"baseline",        "random",          "guided",       "exposure",
-                                              "guided-memory", "exposure-memory", "memory-guided", "guided-fig4",
-                                              "random-region"};
+  static const std::vector<std::string> m = [] {
+    std::vector<std::string> out;
+    for (const Method& x : method_table()) out.push_back(x.name);
+    return out;
+  }();
   return m;
 }
 std::string method_label(const std::string& m) {
-  if (m == "baseline") return "Baseline (no push)";
-  if (m == "random") return "RandomPush";
-  if (m == "guided") return "UncertaintyGuidedPush";
-  if (m == "exposure") return "ExposurePush (new)";
-  if (m == "guided-memory") return "UncertaintyGuidedPush + memory";
-  if (m == "exposure-memory") return "ExposurePush + memory";
-  if (m == "memory-guided") return "MemoryGuidedPush + memory";
-  if (m == "guided-fig4") return "UncertaintyGuidedPush, Fig. 4 reading";
-  if (m == "random-region") return "RandomPush, start anywhere in the heap";
+  for (const Method& x : method_table())
+    if (x.name == m) return x.label;
   return m;
 }
-bool uses_memory(const std::string& m) {
-  return m == "guided-memory" || m == "exposure-memory" || m == "memory-guided";
-}
-std::string strategy_of(const std::string& m) {
-  if (m == "guided-memory" || m == "guided-fig4") return "guided";
-  if (m == "exposure-memory") return "exposure";
-  if (m == "random-region") return "random";
-  return m;
-}
+bool uses_memory(const std::string& m) { return find_method(m).memory; }
+std::string memory_twin(const std::string& m) { return find_method(m).twin; }
 
 int difficulty_index(const std::string& d) {
   const auto& all = all_difficulties();

@@ -1,6 +1,7 @@
 // results.json, uncertainty.json and the CSV files of a sweep (results.hpp).
 #include "clutterest_experiment/results.hpp"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
@@ -38,6 +39,11 @@ json rows_json(const SweepData& d, const std::vector<Row>& rows, int total) {
       a.back()["cd_minus_baseline"] = interval_json(paired_cd(d, r.difficulty, r.method, "baseline", r.threshold, total));
       if (r.method != "random")
         a.back()["cd_minus_random"] = interval_json(paired_cd(d, r.difficulty, r.method, "random", r.threshold, total));
+      const std::string twin = memory_twin(r.method);
+      if (!twin.empty() && std::any_of(rows.begin(), rows.end(), [&](const Row& x) { return x.method == twin; })) {
+        a.back()["memory_twin"] = twin;
+        a.back()["cd_minus_twin"] = interval_json(paired_cd(d, r.difficulty, r.method, twin, r.threshold, total));
+      }
     }
   }
   return a;

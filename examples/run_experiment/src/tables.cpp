@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "clutterest_experiment/names.hpp"
 
@@ -226,23 +227,35 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
       << share("collision") << " | " << share("failed") << " | " << share("rejected") << " | " << repeated << " |\n";
   }
   o << '\n';
-  // Memory across pushes (docs/memory.md): each memory method against its memoryless twin.
-  const bool any_memory = std::any_of(methods.begin(), methods.end(), [](const std::string& m) { return uses_memory(m); });
-  if (any_memory) {
-    o << "### Memory across pushes: CD reduction (and motions) against the same strategy without memory\n\n"
-         "| Difficulty | Threshold | guided+memory vs guided | exposure+memory vs exposure | "
-         "MemoryGuidedPush+memory vs guided |\n|---|---|---|---|---|\n";
+  // Memory across pushes (docs/memory.md): every method with memory against its memoryless twin
+  // (names.hpp), the pairs that ran.
+  std::vector<std::pair<std::string, std::string>> twins;
+  for (const auto& m : methods) {
+    const std::string t = memory_twin(m);
+    if (uses_memory(m) && !t.empty() && std::find(methods.begin(), methods.end(), t) != methods.end())
+      twins.emplace_back(m, t);
+  }
+  if (!twins.empty()) {
+    o << "### Memory across pushes: CD reduction (and motions) of each method with memory against its twin without\n\n"
+         "| Difficulty | Threshold |";
+    for (const auto& [m, t] : twins) o << ' ' << m << " vs " << t << " |";
+    o << "\n|---|---|";
+    for (std::size_t i = 0; i < twins.size(); ++i) o << "---|";
+    o << '\n';
     for (const auto& diff : diffs) {
       for (float t : d.thresholds) {
-        auto red = [&](const char* a, const char* ref) {
-          const Row* x = find_row(rows, diff, a, t);
-          const Row* y = find_row(rows, diff, ref, t);
-          if (!x || !y) return std::string("-");
-          return pct(reduction(x->stats.cd_mean(), y->stats.cd_mean())) + " (M " + fmt(x->stats.motions_mean(), 1) +
-                 " vs " + fmt(y->stats.motions_mean(), 1) + ")";
-        };
-        o << "| " << diff << " | " << thr(t) << " | " << red("guided-memory", "guided") << " | "
-          << red("exposure-memory", "exposure") << " | " << red("memory-guided", "guided") << " |\n";
+        o << "| " << diff << " | " << thr(t) << " |";
+        for (const auto& [m, twin] : twins) {
+          const Row* x = find_row(rows, diff, m, t);
+          const Row* y = find_row(rows, diff, twin, t);
+          if (!x || !y) {
+            o << " - |";
+            continue;
+          }
+          o << ' ' << pct(reduction(x->stats.cd_mean(), y->stats.cd_mean())) << " (M " << fmt(x->stats.motions_mean(), 1)
+            << " vs " << fmt(y->stats.motions_mean(), 1) << ") |";
+        }
+        o << '\n';
       }
     }
     o << '\n';
@@ -281,22 +294,32 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
     << thr(d.thresholds.front()) << "), 95 % bootstrap interval over scenes "
        "(scenes that have both episodes; with memory only the scenes it ran on)\n\n";
   {
-    const bool memory = std::find(methods.begin(), methods.end(), "guided-memory") != methods.end();
-    o << "| Scenes | k | guided - random | guided - random-region | exposure - guided |"
-      << (memory ? " guided+memory - guided | guided+memory - random |\n|---|---|---|---|---|---|---|\n"
-                 : "\n|---|---|---|---|---|\n");
-    auto cell = [&](const std::string& c, const char* a, const char* b, int k) {
-      return paired_cell(d, methods, c, a, b, d.thresholds.front(), k);
+    // The memoryless comparisons, then each method with memory minus its twin, then the methods
+    // with memory against each other (guided-memory - random-memory: the claim with memory).
+    std::vector<std::pair<std::string, std::string>> pairs = {
+        {"guided", "random"}, {"guided", "random-region"}, {"exposure", "guided"}};
+    for (const auto& tw : twins) pairs.push_back(tw);
+    for (const auto& pr : std::vector<std::pair<std::string, std::string>>{
+             {"guided-memory", "random-memory"}, {"guided-memory", "random-region-memory"},
+             {"exposure-memory", "guided-memory"}})
+      if (std::find(methods.begin(), methods.end(), pr.first) != methods.end() &&
+          std::find(methods.begin(), methods.end(), pr.second) != methods.end())
+        pairs.push_back(pr);
+    o << "| Scenes | k |";
+    for (const auto& [a, b] : pairs) o << ' ' << a << " - " << b << " |";
+    o << "\n|---|---|";
+    for (std::size_t i = 0; i < pairs.size(); ++i) o << "---|";
+    o << '\n';
+    auto cell = [&](const std::string& c, const std::string& a, const std::string& b, int k) {
+      return paired_cell(d, methods, c, a.c_str(), b.c_str(), d.thresholds.front(), k);
     };
     std::vector<int> ks;
     for (int k = 2; k < total; k += 2) ks.push_back(k);
     if (total > 0) ks.push_back(total);
     for (const auto& c : paired_columns(diffs))
       for (int k : ks) {
-        o << "| " << c << " | " << k << " | " << cell(c, "guided", "random", k) << " | "
-          << cell(c, "guided", "random-region", k) << " | " << cell(c, "exposure", "guided", k) << " |";
-        if (memory)
-          o << " " << cell(c, "guided-memory", "guided", k) << " | " << cell(c, "guided-memory", "random", k) << " |";
+        o << "| " << c << " | " << k << " |";
+        for (const auto& [a, b] : pairs) o << ' ' << cell(c, a, b, k) << " |";
         o << "\n";
       }
   }

@@ -12,6 +12,7 @@
 //   visible_fraction mean visible fraction at step 0, and the share of objects below 0.25
 //   cd_minus_baseline, cd_minus_random  paired differences of cd_mean on the same scenes, with
 //                    their 95 % bootstrap intervals (the scenes resampled together)
+//   cd_minus_twin    the same against the method's memory twin (memory_twin), when it ran
 // Baseline is step 0 (no push): after = before, better rate 0, 0 motions.
 
 #include <cmath>
