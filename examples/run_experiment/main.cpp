@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
     app.add_option("--objects", s.objects_dir, "directory of .obj objects instead of the YCB catalogue");
     app.add_option("--out", s.out, "output directory")->capture_default_str();
     CLI::Option* est_opt =
-        app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement) or prism (classical)")->capture_default_str();
+        app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement) or prism (classical)")
+            ->check(CLI::IsMember({"learned", "paper", "prism"}))->capture_default_str();
     app.add_option("--model", s.model, "model file for --estimator learned (default: models/default.clt)");
     bool no_hidden = false;
     app.add_flag("--no-hidden-extent", no_hidden, "do not extend shapes under their occluders (docs/uncertainty.md)");

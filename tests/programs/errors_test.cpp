@@ -89,6 +89,14 @@ TEST_CASE("programs: bad values are named in one line", "[programs]") {
   expect_one_line_error("run_experiment", "--difficulty impossible --out " + kDir + "/sweep", "impossible");
   expect_one_line_error("run_experiment", "--thresholds 0.2,1.7 --out " + kDir + "/sweep", "outside [0, 1]");
   expect_one_line_error("run_experiment", "--shard 3/2 --out " + kDir + "/sweep", "shard");
+  expect_one_line_error("run_experiment", "--estimator bogus --out " + kDir + "/sweep", "bogus");
+  expect_one_line_error("run_experiment", "--methods guided,random-memroy --out " + kDir + "/sweep",
+                        "unknown method 'random-memroy'");
+  expect_one_line_error("run_experiment", "--out " + kDir + "/confirm confirm --protocol " + kDir + "/no_protocol.json",
+                        "no_protocol.json");
+  const std::string readme = std::string(CLUTTEREST_SOURCE_DIR) + "/README.md";  // exists
+  expect_one_line_error("plan_push", "--arm ur10 --depth " + readme + " --camera " + readme + " --out " + kDir + "/plan",
+                        "ur10");
   expect_one_line_error("eval_shapes", "--views -1", "");
   expect_one_line_error("train_model", "--views -5 --work " + kDir + "/train --out " + kDir + "/m.clt", "");
   expect_one_line_error("ur5_push_loop", "--per-object -1 --out " + kDir + "/demo", "budget");
