@@ -27,7 +27,8 @@ int run(int argc, char** argv) {
   CLI::App app{"Estimate the scale and the full shape of one object from its partial cloud"};
   app.add_option("input", input, "partial cloud (.ply or .pcd), world frame, z up, table at z = 0")->required();
   app.add_option("--out", output, "output PLY: completed shape with per-point 'uncertainty'")->required();
-  app.add_option("--model", model_path, "model file (default: the shipped models/default.clt)");
+  app.add_option("--model", model_path, "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
+                 "default.clt, else the source tree's models/default.clt)");
   app.add_option("--estimator", estimator, "learned (the model), paper (the model with the paper's refinement) or prism (the analytic prism field)")
       ->check(CLI::IsMember({"learned", "paper", "prism"}));
   app.add_option("--seed", seed, "seed of the proposal sampling");
@@ -46,10 +47,9 @@ int run(int argc, char** argv) {
                          " m; expected one object, in metres");
     const ObjectFrame frame = object_frame(partial);
     if (estimator != "prism") {
-      if (model_path.empty()) model_path = clutterest_app::find_default_model(argv[0]);
-      CLUTTEREST_CHECK(!model_path.empty(),
-                       "no --model given and no default model found (models/default.clt); "
-                       "use --estimator prism to run without one");
+      const clutterest_app::DataLookup m = clutterest_app::locate_model(model_path, argv[0]);
+      CLUTTEREST_CHECK(m.found(), m.error() + " (use --estimator prism to run without one)");
+      model_path = m.path.string();
     }
     const clutterest_app::Estimators est = clutterest_app::Estimators::make(estimator, model_path);
     const ScaleEstimate scale = clutterest_app::AnyScale{&est, nullptr}.estimate(partial, frame, seed);
@@ -57,6 +57,7 @@ int run(int argc, char** argv) {
     write_ply_with_scalars(output, shape.points, shape.uncertainty, "uncertainty");
     const Vec3 metres = metric_extents(scale, partial, frame);
     std::printf("estimator: %s\n", estimator.c_str());
+    if (estimator != "prism") std::printf("model: %s\n", model_path.c_str());
     std::printf("points: %ld in, %ld out (%s)\n", static_cast<long>(partial.cols()),
                 static_cast<long>(shape.points.cols()), output.c_str());
     std::printf("scale factors (normalised): %.4f %.4f %.4f\n", scale.factors.x(), scale.factors.y(),

@@ -69,7 +69,8 @@ int run(int argc, char** argv) {
   CLI::App app{"Held-out evaluation of shape completion on partial top-down views"};
   app.add_option("--views", views, "number of held-out views");
   CLI::Option* seed_opt = app.add_option("--seed", seed, "seed of the held-out views (training uses --seed 1 streams)");
-  app.add_option("--model", model_path, "model file (default: the shipped models/default.clt)");
+  app.add_option("--model", model_path, "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
+                 "default.clt, else the source tree's models/default.clt)");
   app.add_option("--objects", objects_dir, "directory of .obj objects instead of the catalogue");
   app.add_option("--json", json_path, "write the results as JSON");
   app.add_option("--markdown", markdown_path, "write the table into this markdown file (marked section)");
@@ -110,8 +111,7 @@ int run(int argc, char** argv) {
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   if (occluded) {
     try {
-      if (model_path.empty()) model_path = clutterest_app::find_default_model(argv[0]);
-      occ.model_path = model_path;
+      occ.model_path = clutterest_app::model_path(model_path, argv[0]);
       occ.objects_dir = objects_dir;
       occ.json_path = json_path;
       occ.markdown_path = markdown_path;
@@ -128,8 +128,7 @@ int run(int argc, char** argv) {
   try {
     CLUTTEREST_CHECK(views > 0, "--views must be positive");
     CLUTTEREST_CHECK(truth_points > 0, "--truth-points must be positive");
-    if (model_path.empty()) model_path = clutterest_app::find_default_model(argv[0]);
-    CLUTTEREST_CHECK(!model_path.empty(), "no model given and no default model found (models/default.clt)");
+    model_path = clutterest_app::model_path(model_path, argv[0]);
     const PrismGuidedModel model = load_prism_guided_model(model_path);
     const std::vector<ObjectModel> objects =
         objects_dir.empty() ? ycb_catalogue() : load_object_directory(objects_dir);

@@ -9,7 +9,6 @@
 
 #include "clutterest/explore/exploration_step.hpp"
 #include "clutterest/eval/scoring.hpp"
-#include "clutterest_app/build_paths.hpp"
 #include "clutterest_app/json.hpp"
 
 namespace plan_push {
@@ -22,7 +21,7 @@ using clutterest_app::json;
 struct Options {
   std::string depth, mask, camera, out = "plan_out", truth;
   std::string estimator = "learned";  // learned | paper | prism | passthrough
-  std::string model = CLUTTEREST_DEFAULT_MODEL;
+  std::string model;                  // "" = the lookup of clutterest_app/default_model.hpp
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
   std::string arm = "ur5";          // ur5 (the simulated mount's reach, when built with Bullet) | none

@@ -29,6 +29,7 @@
 #include "clutterest/sensing/depth_filter.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/cli.hpp"
+#include "clutterest_app/default_model.hpp"
 #include "clutterest_app/draw.hpp"
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/policies.hpp"
@@ -67,8 +68,8 @@ int run(int argc, char** argv) {
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
   app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement), prism (analytic prism field) or passthrough (observed points only)")
       ->check(CLI::IsMember({"learned", "paper", "prism", "passthrough"}))->capture_default_str();
-  app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale'")
-      ->capture_default_str();
+  app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
+                 "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
   app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
       ->check(CLI::IsMember(strategy_flags()))->capture_default_str();
   app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
@@ -113,10 +114,12 @@ int run(int argc, char** argv) {
   ex.settings.seed = o.seed;
   ex.settings.threads = o.threads;
   ex.settings.budget.threshold = o.threshold;
-  if (o.estimator == "learned" || o.estimator == "paper")
-    CLUTTEREST_CHECK(std::filesystem::exists(o.model),
-                     "model file '" + o.model + "' not found (train one with train_model, pass --model, "
-                     "or use --estimator prism)");
+  const bool learned = o.estimator == "learned" || o.estimator == "paper";
+  if (learned) {
+    const DataLookup m = locate_model(o.model, argv[0]);
+    CLUTTEREST_CHECK(m.found(), m.error() + " (train one with train_model, or use --estimator prism)");
+    o.model = std::filesystem::absolute(m.path).lexically_normal().string();
+  }
   const Estimators estimators = Estimators::make(o.estimator, o.model);
   ex.shape.est = ex.scale.est = &estimators;
   ex.strategy = make_strategy(o.strategy);
@@ -161,6 +164,7 @@ int run(int argc, char** argv) {
                {"fusion", o.fusion},
                {"masks", o.masks}, {"depth_filter", o.depth_filter},
                {"estimator", o.estimator},
+               {"model", learned ? o.model : ""},
                {"threshold", o.threshold},
                {"objects", object_summary(rec)},
                {"candidates", candidates},

@@ -86,7 +86,8 @@ int main(int argc, char** argv) {
     app.add_option("--out", s.out, "output directory")->capture_default_str();
     CLI::Option* est_opt =
         app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement) or prism (classical)")->capture_default_str();
-    app.add_option("--model", s.model, "model file for --estimator learned (default: models/default.clt)");
+    app.add_option("--model", s.model, "model file for --estimator learned (default: $CLUTTEREST_MODEL, else "
+                 "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
     bool no_hidden = false;
     app.add_flag("--no-hidden-extent", no_hidden, "do not extend shapes under their occluders (docs/uncertainty.md)");
     app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")
@@ -142,8 +143,13 @@ int main(int argc, char** argv) {
       if (!report_only) {
         SweepSettings base = s;
         base.estimator = p.estimator;
-        if ((base.estimator == "learned" || base.estimator == "paper") && base.model.empty())
-          base.model = clutterest_app::find_default_model(argv[0]);
+        if (base.estimator == "learned" || base.estimator == "paper") {
+          const clutterest_app::DataLookup m = clutterest_app::locate_model(base.model, argv[0]);
+          CLUTTEREST_CHECK(m.found(), "confirm: " + m.error());
+          base.model = m.path.string();
+          std::printf("model: %s (%s)\n", base.model.c_str(), m.origin.c_str());
+          std::fflush(stdout);
+        }
         if (!p.model_digest.empty())
           CLUTTEREST_CHECK(!base.model.empty() && file_digest(base.model) == p.model_digest,
                            "confirm: the model '" + base.model + "' is not the one the protocol was registered with (" +
@@ -170,10 +176,15 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    if ((s.estimator == "learned" || s.estimator == "paper") && s.model.empty()) {
-      s.model = clutterest_app::find_default_model(argv[0]);
-      if (s.model.empty() && !estimator_given) {
-        std::fprintf(stderr, "warning: no default model (models/default.clt) found; using --estimator prism\n");
+    if (s.estimator == "learned" || s.estimator == "paper") {
+      const clutterest_app::DataLookup m = clutterest_app::locate_model(s.model, argv[0]);
+      if (m.found()) {
+        s.model = m.path.string();
+        std::printf("model: %s (%s)\n", s.model.c_str(), m.origin.c_str());
+        std::fflush(stdout);
+      } else {
+        CLUTTEREST_CHECK(!m.named && !estimator_given, m.error());
+        std::fprintf(stderr, "warning: %s; using --estimator prism\n", m.error().c_str());
         s.estimator = "prism";
       }
     }

@@ -29,6 +29,7 @@
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/pcl/segmentation.hpp"
 #include "clutterest_app/cli.hpp"
+#include "clutterest_app/default_model.hpp"
 #include "clutterest_app/draw.hpp"
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/obj_loader.hpp"
@@ -59,7 +60,8 @@ int run(int argc, char** argv) {
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
   app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement), prism (analytic prism field) or passthrough (observed points only)")
       ->check(CLI::IsMember({"learned", "paper", "prism", "passthrough"}))->capture_default_str();
-  app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale'")->capture_default_str();
+  app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
+                 "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
   app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
       ->check(CLI::IsMember(strategy_flags()))->capture_default_str();
   app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
@@ -95,10 +97,13 @@ int run(int argc, char** argv) {
   ex.settings.budget.total = o.max_pushes;
   ex.settings.budget.per_object = o.per_object;
   ex.settings.budget.validate();  // before the scene is built: bad settings fail at once
-  if (o.estimator == "learned" || o.estimator == "paper")
-    CLUTTEREST_CHECK(std::filesystem::exists(o.model),
-                     "model file '" + o.model + "' not found (train one with train_model, pass --model, "
-                     "or use --estimator prism)");
+  if (o.estimator == "learned" || o.estimator == "paper") {
+    const DataLookup m = locate_model(o.model, argv[0]);
+    CLUTTEREST_CHECK(m.found(), m.error() + " (train one with train_model, or use --estimator prism)");
+    o.model = std::filesystem::absolute(m.path).lexically_normal().string();
+    o.model_origin = m.origin;
+    std::printf("model: %s (%s)\n", o.model.c_str(), o.model_origin.c_str());
+  }
   const Estimators estimators = Estimators::make(o.estimator, o.model);
   ex.shape.est = ex.scale.est = &estimators;
   ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();  // unchanged clouds keep their estimate

@@ -162,7 +162,7 @@ void write_report(const LoopRun& run) {
       {"scene", {{"name", o.scene}, {"seed", o.seed}, {"objects", clutter.num_objects}, {"region", clutter.region},
                  {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
                  {"message", scene.message}}},
-      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" || o.estimator == "paper" ? o.model : ""},
+      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" || o.estimator == "paper" ? o.model : ""}, {"model_origin", o.model_origin},
                     {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"depth_filter", o.depth_filter}, {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
       {"seed", o.seed},
@@ -196,7 +196,7 @@ void write_report(const LoopRun& run) {
   md << "# ur5_push_loop: " << o.scene << " scene, seed " << o.seed << "\n\n"
      << "- " << clutter.num_objects << " objects over " << clutter.region << " m x " << clutter.region << " m; "
      << (scene.settled ? "settled" : "not settled") << "; " << scene.objects_off_table << " off the table\n"
-     << "- estimator " << o.estimator << ", strategy " << o.strategy << ", checker " << o.checker << ", threshold "
+     << "- estimator " << o.estimator << (o.model_origin.empty() ? "" : " (model " + o.model + ")") << ", strategy " << o.strategy << ", checker " << o.checker << ", threshold "
      << o.threshold << "\n"
      << "- " << result.pushes << " pushes (" << result.executed << " executed), stop: " << to_string(result.stop) << "\n"
      << "- mean Chamfer distance of all " << before.size() << " objects (hidden ones pay the missing-object penalty): "

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "clutterest/explore/exploration_step.hpp"
-#include "clutterest_app/build_paths.hpp"
 #include "clutterest_app/recording_world.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 
@@ -19,7 +18,8 @@ struct Options {
   std::uint64_t seed = 1;
   std::string out = "out/demo";
   std::string estimator = "learned";  // learned | paper | prism | passthrough
-  std::string model = CLUTTEREST_DEFAULT_MODEL;
+  std::string model;                  // "" = the lookup of clutterest_app/default_model.hpp
+  std::string model_origin;           // where the lookup found it ("--model", "install prefix", ...)
   std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
   std::string fusion = "radial-exp";  // radial-exp (Eq. 7) | linear | max

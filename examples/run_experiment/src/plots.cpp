@@ -1,5 +1,5 @@
 // The report's figures (plots.hpp): the data files are written here, the figures drawn by the
-// scripts in examples/run_experiment/plots.
+// scripts in examples/run_experiment/plots (installed as <prefix>/share/clutterest/plots).
 #include "clutterest_experiment/plots.hpp"
 
 #include <cstdlib>
@@ -8,7 +8,7 @@
 
 #include "clutterest/core/error.hpp"
 #include "clutterest_app/atomic_file.hpp"
-#include "clutterest_app/build_paths.hpp"
+#include "clutterest_app/default_model.hpp"
 #include "clutterest_experiment/names.hpp"
 #include "clutterest_experiment/tables.hpp"
 
@@ -45,17 +45,13 @@ std::string gp_array(const std::string& name, const std::vector<std::string>& v)
 }  // namespace
 
 std::string plot_scripts_dir() {
-#ifdef CLUTTEREST_EXPERIMENT_PLOTS
-  const std::string dir = CLUTTEREST_EXPERIMENT_PLOTS;
-#else
-  const std::string dir;
-#endif
+  const std::string dir = clutterest_app::require_data(clutterest_app::plot_scripts_query()).string();
   for (const char* f : {"style.gp", "fig7.gp", "fig9.gp", "tradeoff.gp"}) {
     std::error_code ec;
-    CLUTTEREST_CHECK(!dir.empty() && fs::is_regular_file(fs::path(dir) / f, ec),
+    CLUTTEREST_CHECK(fs::is_regular_file(fs::path(dir) / f, ec),
                      "the gnuplot script '" + (fs::path(dir) / f).string() +
-                         "' is missing (the figures' scripts are read from examples/run_experiment/plots of "
-                         "the source tree the program was built from); run with --no-plots to skip the figures");
+                         "' is missing (the figures' scripts are read from <prefix>/share/clutterest/plots or the "
+                         "source tree's examples/run_experiment/plots); run with --no-plots to skip the figures");
   }
   return dir;
 }

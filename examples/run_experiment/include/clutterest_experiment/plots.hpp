@@ -10,9 +10,10 @@
 
 namespace clutterest_experiment {
 
-/// The folder of the gnuplot scripts (style.gp, fig7.gp, fig9.gp, tradeoff.gp): the source tree's
-/// examples/run_experiment/plots (CLUTTEREST_EXPERIMENT_PLOTS, clutterest_app/build_paths.hpp).
-/// Throws clutterest::Error naming the first script that is missing.
+/// The folder of the gnuplot scripts (style.gp, fig7.gp, fig9.gp, tradeoff.gp): the install
+/// prefix's share/clutterest/plots, else the source tree's examples/run_experiment/plots
+/// (clutterest_app/default_model.hpp). Throws clutterest::Error naming the places looked at, or
+/// the first script that is missing.
 std::string plot_scripts_dir();
 
 /// Writes the data files and gnuplot.sh (the commands, to redraw by hand) under <out>/plots and
