@@ -12,6 +12,7 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <system_error>
 
 #include "clutterest_app/default_model.hpp"
 
@@ -42,6 +43,12 @@ struct Fake {
         exe(root / "prefix" / "bin" / "program"),
         prefix_model(root / "prefix" / "share" / "clutterest" / "models" / "default.clt"),
         source_model(root / "src" / "models" / "default.clt") {}
+  ~Fake() {
+    std::error_code ec;
+    fs::remove_all(root, ec);
+  }
+  Fake(const Fake&) = delete;
+  Fake& operator=(const Fake&) = delete;
 
   DataQuery query(const std::string& option = "", std::optional<std::string> env = std::nullopt) const {
     DataQuery q;

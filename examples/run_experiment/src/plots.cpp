@@ -45,7 +45,9 @@ std::string gp_array(const std::string& name, const std::vector<std::string>& v)
 }  // namespace
 
 std::string plot_scripts_dir() {
-  const std::string dir = clutterest_app::require_data(clutterest_app::plot_scripts_query()).string();
+  const clutterest_app::DataLookup found = clutterest_app::locate_data(clutterest_app::plot_scripts_query());
+  CLUTTEREST_CHECK(found.found(), found.error() + "; run with --no-plots to skip the figures");
+  const std::string dir = found.path.string();
   for (const char* f : {"style.gp", "fig7.gp", "fig9.gp", "tradeoff.gp"}) {
     std::error_code ec;
     CLUTTEREST_CHECK(fs::is_regular_file(fs::path(dir) / f, ec),
