@@ -11,6 +11,7 @@ option(CLUTTEREST_WITH_PCL "Provide the clutterest::pcl adapter target" ON)
 option(CLUTTEREST_WITH_FCL "Provide the clutterest::fcl adapter target" ON)
 option(CLUTTEREST_NATIVE "Compile our own tests, examples and benchmarks for this machine's instruction set (-march=native); installed headers impose nothing" ${PROJECT_IS_TOP_LEVEL})
 option(CLUTTEREST_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+option(CLUTTEREST_INSTALL_PROGRAMS "Install the programs that build (bin/) and their data (share/clutterest)" ON)
 option(CLUTTEREST_HEADER_CHECK "Compile every public header on its own (one TU per header)" ${PROJECT_IS_TOP_LEVEL})
 
 include(cmake/ClutterestBuild.cmake)  # ccache + precompiled headers for our own targets
@@ -73,6 +74,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/clutterestConfigVersion.c
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${PROJECT_BINARY_DIR}/clutterestConfig.cmake
   ${PROJECT_BINARY_DIR}/clutterestConfigVersion.cmake DESTINATION ${clutterest_cmake_dir})
+# The programs find it here relative to their bin/ (examples/common/include/clutterest_app/default_model.hpp).
 install(FILES models/default.clt DESTINATION ${CMAKE_INSTALL_DATADIR}/clutterest/models OPTIONAL)
 
 # ---- our programs -----------------------------------------------------------------------------

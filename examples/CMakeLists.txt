@@ -13,3 +13,19 @@ foreach(d IN LISTS example_dirs)
     add_subdirectory(${name})
   endif()
 endforeach()
+
+# The programs and what they read at run time, under the install prefix: bin/<program>,
+# share/clutterest/plots (run_experiment's gnuplot scripts); the model is installed by the top
+# level. The programs look for both relative to their own bin/ (clutterest_app/default_model.hpp).
+if(CLUTTEREST_INSTALL_PROGRAMS)
+  foreach(program ur5_push_loop run_experiment train_model estimate_cloud eval_shapes eval_segmentation plan_push
+                  bullet_scene)
+    if(TARGET ${program})
+      install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT programs)
+    endif()
+  endforeach()
+  if(TARGET run_experiment)
+    install(DIRECTORY run_experiment/plots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/clutterest/plots
+            COMPONENT programs FILES_MATCHING PATTERN "*.gp")
+  endif()
+endif()

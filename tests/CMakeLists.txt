@@ -148,3 +148,13 @@ if(TARGET clutterest::pcl)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
   set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 900 LABELS consumer)
 endif()
+
+# Program tests run as scripts (tests/programs/*_test.sh), named like the Catch2 ones.
+# The programs installed into a scratch prefix run from it alone (needs the whole build: it installs everything).
+if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experiment)
+  add_test(NAME "programs/install_prefix_test:the installed programs use the prefix's model and scripts"
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/install_prefix_test.sh ${PROJECT_BINARY_DIR}
+      ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/install_prefix ${CMAKE_COMMAND})
+  set_tests_properties("programs/install_prefix_test:the installed programs use the prefix's model and scripts"
+    PROPERTIES TIMEOUT 300 LABELS programs)
+endif()
