@@ -150,6 +150,14 @@ if(TARGET clutterest::pcl)
 endif()
 
 # Program tests run as scripts (tests/programs/*_test.sh), named like the Catch2 ones.
+# sweep-slurm: the generated array tasks and merge run here equal the unsharded sweep.
+if(TARGET run_experiment)
+  add_test(NAME "programs/sweep_slurm_test:array tasks and merge equal the unsharded run"
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/sweep_slurm_test.sh ${PROJECT_SOURCE_DIR}
+      $<TARGET_FILE:run_experiment> ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/sweep_slurm)
+  set_tests_properties("programs/sweep_slurm_test:array tasks and merge equal the unsharded run"
+    PROPERTIES TIMEOUT 300 LABELS programs)
+endif()
 # The programs installed into a scratch prefix run from it alone (needs the whole build: it installs everything).
 if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experiment)
   add_test(NAME "programs/install_prefix_test:the installed programs use the prefix's model and scripts"
