@@ -80,6 +80,7 @@ refuse "positive integer" --shards 0 --out "$work/x" --bin "$bin"
 refuse "--out DIR is required" --shards 2 --bin "$bin"
 refuse "remove --shard" --shards 2 --out "$work/x" --bin "$bin" -- --shard 0/2
 refuse "not among run_experiment's arguments" --shards 2 --out "$work/x" --bin "$bin" -- --out y
+refuse "'confirm' is not supported" --shards 2 --out "$work/x" --bin "$bin" -- confirm --protocol p.json
 refuse "not an executable" --shards 2 --out "$work/x" --bin "$work/no_such_program"
 refuse "unknown option" --shards 2 --out "$work/x" --bin "$bin" --scenes 3
 echo "sweep-slurm: all checks passed"
