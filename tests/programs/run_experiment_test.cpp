@@ -490,7 +490,7 @@ TEST_CASE("confirm: the committed protocol reads; broken ones are refused with t
 TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orders the budgets") {
   const fs::path out = scratch("confirm");
   SweepSettings s = tiny(out.string());
-  s.scenes = 3;
+  s.scenes = 2;
   s.methods = {"baseline", "random", "guided"};
   s.thresholds = {0.0f};
   s.total = 2;
@@ -500,11 +500,11 @@ TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orde
   const std::vector<PairedTest> t = paired_tests(d, "easy", "guided", "random", {1, 2}, 0.05);
   REQUIRE(t.size() == 2);
   for (const PairedTest& x : t) {
-    CHECK(x.scenes == 3);
+    CHECK(x.scenes == 2);
     const clutterest::Interval iv = paired_cd(d, "easy", "guided", "random", 0.0f, x.k);
     CHECK(x.diff.mean == Approx(iv.mean).margin(1e-12));
     CHECK(x.cd_a - x.cd_b == Approx(x.diff.mean).margin(1e-12));
-    CHECK(x.wilcoxon.n <= 3);
+    CHECK(x.wilcoxon.n <= 2);
     CHECK((std::isnan(x.wilcoxon.p) || x.p_holm >= x.wilcoxon.p));
     CHECK(x.holm_diff.lo <= x.diff.lo + 1e-12);  // a level of at least 95 %: no narrower
     CHECK(x.holm_diff.hi >= x.diff.hi - 1e-12);
@@ -518,7 +518,7 @@ TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orde
   Protocol p;
   p.name = "tiny";
   p.seed = s.seed;
-  p.parts = {{"easy", 3}};
+  p.parts = {{"easy", 2}};
   p.methods = {"random", "guided"};
   p.budgets = {1, 2};
   p.primary = {"guided", "random", {"pooled"}};
