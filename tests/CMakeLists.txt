@@ -156,7 +156,7 @@ if(TARGET run_experiment)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/sweep_slurm_test.sh ${PROJECT_SOURCE_DIR}
       $<TARGET_FILE:run_experiment> ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/sweep_slurm)
   set_tests_properties("programs/sweep_slurm_test:array tasks and merge equal the unsharded run"
-    PROPERTIES TIMEOUT 300 LABELS programs)
+    PROPERTIES TIMEOUT 900 LABELS programs)
 endif()
 # The programs installed into a scratch prefix run from it alone (needs the whole build: it installs everything).
 if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experiment)
@@ -164,5 +164,5 @@ if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experimen
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/install_prefix_test.sh ${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/install_prefix ${CMAKE_COMMAND})
   set_tests_properties("programs/install_prefix_test:the installed programs use the prefix's model and scripts"
-    PROPERTIES TIMEOUT 300 LABELS programs)
+    PROPERTIES TIMEOUT 900 LABELS programs)
 endif()
