@@ -29,8 +29,8 @@ int run(int argc, char** argv) {
   app.add_option("--out", output, "output PLY: completed shape with per-point 'uncertainty'")->required();
   app.add_option("--model", model_path, "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
                  "default.clt, else the source tree's models/default.clt)");
-  app.add_option("--estimator", estimator, "learned (the model), paper (the model with the paper's refinement) or prism (the analytic prism field)")
-      ->check(CLI::IsMember({"learned", "paper", "prism"}));
+  app.add_option("--estimator", estimator, "learned (the model), paper (the model with the paper's refinement, every iterate; paper-final: the final one only) or prism (the analytic prism field)")
+      ->check(CLI::IsMember(clutterest_app::estimator_names(false)));
   app.add_option("--seed", seed, "seed of the proposal sampling");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   try {
@@ -60,6 +60,8 @@ int run(int argc, char** argv) {
     if (estimator != "prism") std::printf("model: %s\n", model_path.c_str());
     std::printf("points: %ld in, %ld out (%s)\n", static_cast<long>(partial.cols()),
                 static_cast<long>(shape.points.cols()), output.c_str());
+    std::printf("accepted proposals: %ld%s\n", static_cast<long>(shape.accepted),
+                shape.fallback ? " (too few: the prism fallback was returned, U = 0.5)" : "");
     std::printf("scale factors (normalised): %.4f %.4f %.4f\n", scale.factors.x(), scale.factors.y(),
                 scale.factors.z());
     std::printf("extents (m, object frame x y z): %.4f %.4f %.4f\n", metres.x(), metres.y(), metres.z());

@@ -65,6 +65,7 @@ void report_held_out(const std::vector<ViewResult>& results, const HeldOutRun& r
     pv["scale_rel_error"] = r.scale_error_ours;
     pv["ours_fallback"] = r.ours_fallback;
     pv["paper_fallback"] = r.paper_fallback;
+    pv["paper_accepted"] = r.paper_accepted;
     j["per_view"].push_back(pv);
   }
   const auto fallbacks = [&](bool ViewResult::*f) {

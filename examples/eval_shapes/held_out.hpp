@@ -18,6 +18,7 @@ struct ViewResult {
   float visible_fraction = 1.0f;
   bool ours_fallback = false, paper_fallback = false;  ///< the estimator returned its prism fallback
   double ours_iterations = 0.0, paper_iterations = 0.0;  ///< proposal-iterations of the refinement
+  long long paper_accepted = 0;  ///< refined points of the paper's configuration that passed 1 - g < 0.2
   clutterest::ChamferResult cd[kNumMethods];
   double scale_error_ours = 0.0, scale_error_prism = 0.0;
 };

@@ -15,6 +15,8 @@
 // from poses and sensors outside it (ViewSettings::varied, ViewSettings::shifted).
 // With --occluded it evaluates on Bullet bin scenes by visible fraction instead (occluded.hpp):
 //   eval_shapes --occluded --scenes 10 --seed 7100001 --json out/occluded.json
+// With --calibration it measures the fields against the truth (calibration.hpp):
+//   eval_shapes --calibration --views 240 --seed 2000003 --json out/cal.json --png out/cal.png
 
 #include "clutterest/estimate/prism_guided.hpp"
 
@@ -40,6 +42,7 @@
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/cli.hpp"
+#include "calibration.hpp"
 #include "held_out.hpp"
 #include "markdown.hpp"
 #include "occluded.hpp"
@@ -108,7 +111,34 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
   app.add_option("--seen-tolerance", occ.seen_tolerance, "--occluded: map pixels within which a point counts as seen")
       ->check(CLI::Range(0, 49))->capture_default_str();
+  bool calibration = false;
+  std::string png_path;
+  int bins = 10;
+  app.add_flag("--calibration", calibration, "measure the fields' calibration on the held-out views instead (calibration.hpp)");
+  app.add_option("--png", png_path, "--calibration: write the reliability diagram here (PNG, through gnuplot)");
+  app.add_option("--bins", bins, "--calibration: confidence bins of the reliability diagram")->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
+  if (calibration) {
+    try {
+      CLUTTEREST_CHECK(!occluded, "--calibration and --occluded are separate modes");
+      eval_shapes::CalibrationOptions c;
+      c.views = views;
+      if (seed_opt->count() > 0) c.seed = seed;
+      c.profile = profile;
+      c.model_path = clutterest_app::model_path(model_path, argv[0]);
+      c.objects_dir = objects_dir;
+      c.json_path = json_path;
+      c.markdown_path = markdown_path;
+      c.png_path = png_path;
+      c.threads = threads;
+      c.truth_points = truth_points;
+      c.bins = bins;
+      return eval_shapes::run_calibration(c);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "eval_shapes: %s\n", e.what());
+      return 1;
+    }
+  }
   if (occluded) {
     try {
       occ.model_path = clutterest_app::model_path(model_path, argv[0]);
@@ -182,6 +212,7 @@ int run(int argc, char** argv) {
       const ScaleEstimate ps = paper_scale.estimate(v.partial, frame, derive_seed(s, 2));
       const ShapeEstimate psh = paper_shape.estimate(v.partial, frame, ps, derive_seed(s, 3));
       r.paper_fallback = psh.fallback;
+      r.paper_accepted = static_cast<long long>(psh.accepted);
       r.paper_iterations = static_cast<double>(psh.proposal_iterations);
       r.cd[5] = cd(psh.points);
       const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;

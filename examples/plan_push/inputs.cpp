@@ -60,6 +60,8 @@ json object_summary(const ExplorationStep& rec) {
                     {"instance", e.instance},
                     {"partial_points", e.partial.cols()},
                     {"completed_points", e.shape.points.cols()},
+                    {"accepted_proposals", e.shape.accepted},
+                    {"estimator_fallback", e.shape.fallback},
                     {"centroid", to_json(e.frame.centroid)},
                     {"yaw", e.frame.yaw},
                     {"scale_factors", to_json(e.scale.factors)},

@@ -66,8 +66,8 @@ int run(int argc, char** argv) {
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
       ->required()->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement), prism (analytic prism field) or passthrough (observed points only)")
-      ->check(CLI::IsMember({"learned", "paper", "prism", "passthrough"}))->capture_default_str();
+  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement, every iterate; paper-final: the final one only), prism (analytic prism field) or passthrough (observed points only)")
+      ->check(CLI::IsMember(estimator_names()))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
                  "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
   app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
@@ -114,7 +114,7 @@ int run(int argc, char** argv) {
   ex.settings.seed = o.seed;
   ex.settings.threads = o.threads;
   ex.settings.budget.threshold = o.threshold;
-  const bool learned = o.estimator == "learned" || o.estimator == "paper";
+  const bool learned = estimator_needs_model(o.estimator);
   if (learned) {
     const DataLookup m = locate_model(o.model, argv[0]);
     CLUTTEREST_CHECK(m.found(), m.error() + " (train one with train_model, or use --estimator prism)");

@@ -24,6 +24,7 @@
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/default_model.hpp"
+#include "clutterest_app/estimators.hpp"
 #include "clutterest_experiment/confirm.hpp"
 #include "clutterest_app/policies.hpp"
 #include "clutterest/core/error.hpp"
@@ -85,8 +86,8 @@ int main(int argc, char** argv) {
     app.add_option("--objects", s.objects_dir, "directory of .obj objects instead of the YCB catalogue");
     app.add_option("--out", s.out, "output directory")->capture_default_str();
     CLI::Option* est_opt =
-        app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement) or prism (classical)")
-            ->check(CLI::IsMember({"learned", "paper", "prism"}))->capture_default_str();
+        app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement, every iterate; paper-final: the final one only) or prism (classical)")
+            ->check(CLI::IsMember(clutterest_app::estimator_names(false)))->capture_default_str();
     app.add_option("--model", s.model, "model file for --estimator learned (default: $CLUTTEREST_MODEL, else "
                  "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
     bool no_hidden = false;
@@ -144,7 +145,7 @@ int main(int argc, char** argv) {
       if (!report_only) {
         SweepSettings base = s;
         base.estimator = p.estimator;
-        if (base.estimator == "learned" || base.estimator == "paper") {
+        if (clutterest_app::estimator_needs_model(base.estimator)) {
           const clutterest_app::DataLookup m = clutterest_app::locate_model(base.model, argv[0]);
           CLUTTEREST_CHECK(m.found(), "confirm: " + m.error());
           base.model = m.path.string();
@@ -177,7 +178,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    if (s.estimator == "learned" || s.estimator == "paper") {
+    if (clutterest_app::estimator_needs_model(s.estimator)) {
       const clutterest_app::DataLookup m = clutterest_app::locate_model(s.model, argv[0]);
       if (m.found()) {
         s.model = m.path.string();

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,6 +57,11 @@ int run(int argc, char** argv) {
   app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper or varied")
       ->check(CLI::IsMember({"paper", "varied"}))->capture_default_str();
   app.add_option("--clip", o.clip, "scale each network's batch gradient down to this L2 norm when larger (0 = off)");
+  app.add_option("--shell", o.shell, "shape labels: 1 within this distance of the true surface (units: --shell-units)")
+      ->capture_default_str();
+  app.add_option("--shell-units", o.shell_units, "unit of --shell: normalised (the un-scaled normalised units the "
+                 "queries live in) or metres (on the object)")
+      ->check(CLI::IsMember({"normalised", "metres"}))->capture_default_str();
   app.add_option("--init", o.init, "start both networks from this model file (fine-tuning; fresh Adam moments)");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
@@ -79,6 +85,9 @@ int run(int argc, char** argv) {
     ds.seed = o.seed;
     ds.threads = o.threads;
     ds.view = ViewSettings::named(o.profile);
+    CLUTTEREST_CHECK(o.shell > 0.0f && std::isfinite(o.shell), "--shell must be a positive distance");
+    ds.examples.shape_queries.surface_threshold = o.shell;
+    ds.examples.shell_units = o.shell_units == "metres" ? ShellUnits::metres : ShellUnits::normalised;
     const bool tty = isatty(2);
     const auto t_start = std::chrono::steady_clock::now();
     auto elapsed = [&] {
@@ -150,6 +159,8 @@ int run(int argc, char** argv) {
           {"train_profile", o.profile},
           {"train_init", o.init},
           {"train_clip", std::to_string(o.clip)},
+          {"train_shell", std::to_string(o.shell)},
+          {"train_shell_units", o.shell_units},
           {"trainer", "examples/train_model"}};
     };
     auto save_all = [&] {

@@ -31,6 +31,8 @@ struct Options {
   std::string profile = "varied";
   std::string init;  // start both networks from this model file
   float clip = 0.0f;  // global gradient-norm clip (0 = off)
+  float shell = 0.005f;                 // shape label shell width
+  std::string shell_units = "normalised";  // normalised | metres
 };
 
 /// "h:mm:ss".

@@ -58,8 +58,8 @@ int run(int argc, char** argv) {
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement), prism (analytic prism field) or passthrough (observed points only)")
-      ->check(CLI::IsMember({"learned", "paper", "prism", "passthrough"}))->capture_default_str();
+  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement, every iterate; paper-final: the final one only), prism (analytic prism field) or passthrough (observed points only)")
+      ->check(CLI::IsMember(estimator_names()))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
                  "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
   app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
@@ -97,7 +97,7 @@ int run(int argc, char** argv) {
   ex.settings.budget.total = o.max_pushes;
   ex.settings.budget.per_object = o.per_object;
   ex.settings.budget.validate();  // before the scene is built: bad settings fail at once
-  if (o.estimator == "learned" || o.estimator == "paper") {
+  if (estimator_needs_model(o.estimator)) {
     const DataLookup m = locate_model(o.model, argv[0]);
     CLUTTEREST_CHECK(m.found(), m.error() + " (train one with train_model, or use --estimator prism)");
     o.model = std::filesystem::absolute(m.path).lexically_normal().string();

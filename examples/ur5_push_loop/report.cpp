@@ -11,6 +11,7 @@
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/pcl/io.hpp"
 #include "clutterest_app/atomic_file.hpp"
+#include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
 
 namespace ur5_push_loop {
@@ -148,6 +149,9 @@ void write_report(const LoopRun& run) {
       if (s.push->object >= 0) js["push_track"] = s.tracks[static_cast<std::size_t>(s.push->object)];
     }
     js["tracks"] = s.tracks;
+    int fallbacks = 0;  // estimates that were the shape estimator's fallback (the prism)
+    for (const ObjectEstimate& e : s.estimates) fallbacks += e.shape.fallback ? 1 : 0;
+    js["estimator_fallbacks"] = fallbacks;
     json refused = json::array();  // the candidates checked before the chosen one, and why they were refused
     for (const FeasibilityResult& c : s.checks)
       if (!c.feasible) refused.push_back({{"start", {c.push.start.x(), c.push.start.y()}}, {"reason", c.reason}});
@@ -162,7 +166,7 @@ void write_report(const LoopRun& run) {
       {"scene", {{"name", o.scene}, {"seed", o.seed}, {"objects", clutter.num_objects}, {"region", clutter.region},
                  {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
                  {"message", scene.message}}},
-      {"settings", {{"estimator", o.estimator}, {"model", o.estimator == "learned" || o.estimator == "paper" ? o.model : ""}, {"model_origin", o.model_origin},
+      {"settings", {{"estimator", o.estimator}, {"model", estimator_needs_model(o.estimator) ? o.model : ""}, {"model_origin", o.model_origin},
                     {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"depth_filter", o.depth_filter}, {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
       {"seed", o.seed},

@@ -129,3 +129,70 @@ TEST_CASE("the paper's configuration: Gaussian proposals, lr 0.1, kept when 1 - 
   CHECK((s.factors.array() >= 0.05f).all());
   CHECK((s.factors.array() <= 1.6f).all());
 }
+
+TEST_CASE("the paper's two readings: every iterate accepts at least what the final one does, "
+          "each counted, capped and on the true box", "[paper]") {
+  const View v = box_view(4);
+  const ObjectFrame frame = object_frame(v.partial);
+  const auto [box, alpha] = exact_box_field(v, frame, 0.05f);
+  ScaleEstimate scale;
+  scale.factors = alpha;
+  PaperRefinement final_reading;
+  final_reading.keep = Keep::final;
+  final_reading.max_points = 0;
+  PaperRefinement every_reading;
+  every_reading.max_points = 0;
+  const auto fin = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, final_reading);
+  const auto every = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, every_reading);
+  CHECK(every.refiner.settings.keep == Keep::every_iteration);
+  const ShapeEstimate a = fin.estimate(v.partial, frame, scale, 7);
+  const ShapeEstimate b = every.estimate(v.partial, frame, scale, 7);
+  // The final iterates are among every iterate: every accepted final point is also accepted there.
+  CHECK(a.accepted == a.points.cols());
+  CHECK(b.accepted == b.points.cols());
+  CHECK(b.accepted >= a.accepted);
+  CHECK(b.accepted <= 16384 * 21);
+  CHECK(b.uncertainty.maxCoeff() < 0.2f);
+  const MeshDistanceGrid grid(v.mesh, 0.05f);
+  double mean = 0.0;
+  for (Eigen::Index i = 0; i < b.points.cols(); ++i) mean += grid.distance(b.points.col(i));
+  CHECK(mean / static_cast<double>(b.points.cols()) < 0.004);
+  // The cap: a seeded subsample of the same accepted points.
+  PaperRefinement capped = every_reading;
+  capped.max_points = 1000;
+  const auto c = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, capped);
+  const ShapeEstimate e = c.estimate(v.partial, frame, scale, 7);
+  REQUIRE(b.accepted > 1000);
+  CHECK(e.accepted == b.accepted);
+  CHECK(e.points.cols() == 1000);
+  CHECK(e.uncertainty.size() == 1000);
+  CHECK(c.estimate(v.partial, frame, scale, 7).points == e.points);
+  // The paper's scale refinement runs at its lr.
+  CHECK(learning_rate(paper_scale_estimator(PrismSource{}).refiner.optimizer) == Approx(0.1f));
+  CHECK_THROWS_WITH(paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, PaperRefinement{Keep::final, 0.1f, -1}),
+                    Catch::Contains("max_points must be >= 0"));
+  // The relative acceptance ranks final proposals only.
+  auto bad = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4});
+  bad.settings.keep_fraction = 0.9f;
+  CHECK_THROWS_WITH(bad.estimate(v.partial, frame, scale, 7), Catch::Contains("Keep::every_iteration"));
+}
+
+TEST_CASE("the shape field's frame: world points map in and back exactly, and the true box "
+          "surface is where the exact field is confident", "[paper]") {
+  const View v = box_view(6);
+  const ObjectFrame frame = object_frame(v.partial);
+  const auto [box, alpha] = exact_box_field(v, frame, 0.02f);
+  PrismGuidedShapeEstimator<FixedSource<BoxImplicit>> est{FixedSource<BoxImplicit>{box, 4}};
+  ScaleEstimate scale;
+  scale.factors = alpha;
+  const auto f = est.field(v.partial, frame, scale, 3);
+  const Cloud t = sample_surface(v.mesh, 500, 9);
+  const Cloud q = f.to_field(t);
+  CHECK((f.field_to_world(q) - t).cwiseAbs().maxCoeff() < 1e-5f);
+  Scalars g;
+  f.implicit.evaluate(q, g);
+  CHECK(g.minCoeff() > 0.9f);  // the analytic field of the true box, on the true surface
+  // The field's prism is the estimator's un-scaled prism (the proposals' start).
+  CHECK(f.prism.cols() > 0);
+  CHECK((f.factors - alpha).norm() == 0.0f);
+}

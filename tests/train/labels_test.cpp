@@ -102,3 +102,35 @@ TEST_CASE("scale labels follow Eq. (2)") {
   CHECK(pos > 10);
   CHECK(pos < q.points.cols() - 10);
 }
+
+TEST_CASE("shape labels with a label scale measure the distance on the scaled mesh (the metres "
+          "reading)") {
+  const Vec3 lo(-0.4f, -0.2f, -0.3f), hi(0.4f, 0.2f, 0.3f);
+  const TriangleMesh box = test::box_mesh(lo, hi);
+  ShapeQuerySettings s;
+  s.uniform = 1500;
+  s.near_surface = 1500;
+  s.on_surface = 200;
+  s.near_sigma = 0.05f;
+  s.volume_min = Vec3::Constant(-0.5f);
+  s.volume_max = Vec3::Constant(0.5f);
+  s.label_scale = Vec3(0.1f, 0.2f, 0.05f);  // anisotropic: a box of 8 x 8 x 3 cm
+  s.surface_threshold = 0.002f;            // 2 mm on the scaled box
+  const LabeledQueries q = shape_queries(box, Cloud(3, 0), s, 5);
+  const Vec3 slo = s.label_scale.cwiseProduct(lo), shi = s.label_scale.cwiseProduct(hi);
+  int positives = 0, disagree = 0;
+  for (Eigen::Index i = 0; i < q.points.cols(); ++i) {
+    const Vec3 p = q.points.col(i);
+    const float d = box_surface_distance(s.label_scale.cwiseProduct(p), slo, shi);
+    if (std::abs(d - s.surface_threshold) < 1e-6f) continue;
+    REQUIRE(q.labels[i] == (d <= s.surface_threshold ? 1.0f : 0.0f));
+    positives += q.labels[i] > 0;
+    // The unscaled rule would label differently somewhere: the scale is not a no-op.
+    disagree += (box_surface_distance(p, lo, hi) <= s.surface_threshold) != (q.labels[i] > 0);
+  }
+  CHECK(positives > s.on_surface);
+  CHECK(disagree > 100);
+  ShapeQuerySettings bad = s;
+  bad.label_scale = Vec3(1.0f, 0.0f, 1.0f);
+  CHECK_THROWS_WITH(shape_queries(box, Cloud(3, 0), bad, 5), Catch::Contains("label_scale must be positive"));
+}

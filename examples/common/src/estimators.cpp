@@ -17,6 +17,16 @@ struct Estimators::Impl {
   std::shared_ptr<const clutterest::PrismGuidedShapeEstimator<>> learned_shape;
 };
 
+std::vector<std::string> estimator_names(bool with_passthrough) {
+  std::vector<std::string> v{"learned", "paper", "paper-final", "prism"};
+  if (with_passthrough) v.push_back("passthrough");
+  return v;
+}
+
+bool estimator_needs_model(const std::string& name) {
+  return name == "learned" || name == "paper" || name == "paper-final";
+}
+
 Estimators Estimators::make(const std::string& name, const std::string& model_path, float converged_step) {
   CLUTTEREST_CHECK(std::isfinite(converged_step) && converged_step >= 0.0f,
                    "estimators: converged_step must be >= 0 (0 = off)");
@@ -27,21 +37,26 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
     impl->prism_scale = std::make_shared<const clutterest::PrismScaleEstimator>();
     impl->prism_shape =
         std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
-  } else if (name == "learned" || name == "paper") {
+  } else if (estimator_needs_model(name)) {
     CLUTTEREST_CHECK(!model_path.empty(), "estimator '" + name + "' needs a model file (--model, or models/default.clt)");
     clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
     clutterest::HyperSource scale(std::move(m.scale)), shape(std::move(m.shape));
+    const bool paper = name != "learned";
+    clutterest::PaperRefinement reading;
+    if (name == "paper-final") reading.keep = clutterest::Keep::final;
     clutterest::PrismGuidedShapeEstimator<> shape_est =
-        name == "paper" ? clutterest::paper_shape_estimator(std::move(shape))
-                        : clutterest::PrismGuidedShapeEstimator<>(std::move(shape));
+        paper ? clutterest::paper_shape_estimator(std::move(shape), reading)
+              : clutterest::PrismGuidedShapeEstimator<>(std::move(shape));
     shape_est.refiner.settings.converged_step = converged_step;
     impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(std::move(shape_est));
     impl->learned_scale =
-        name == "paper" ? std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
-                              clutterest::paper_scale_estimator(std::move(scale)))
-                        : std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
+        paper ? std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
+                    clutterest::paper_scale_estimator(std::move(scale), reading))
+              : std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
   } else if (name != "passthrough") {
-    throw clutterest::Error("unknown estimator '" + name + "' (expected learned, paper, prism or passthrough)");
+    std::string list;
+    for (const std::string& n : estimator_names()) list += (list.empty() ? "" : ", ") + n;
+    throw clutterest::Error("unknown estimator '" + name + "' (expected one of " + list + ")");
   }
   e.impl = std::move(impl);
   return e;

@@ -49,6 +49,7 @@ void score_steps(const clutterest::ExplorationResult& result, const clutterest::
       est[static_cast<std::size_t>(k)] = oe.shape.points.cols() > 0 ? &oe.shape.points : &oe.partial;
       sr.objects[static_cast<std::size_t>(k)].visible = true;
       sr.objects[static_cast<std::size_t>(k)].uncertainty = st.object_uncertainty[e];
+      sr.fallbacks += oe.shape.fallback ? 1 : 0;
     }
     const clutterest::StepScore score = scorer.score(est, poses[s], off[s], s == 0 ? nullptr : &first);
     sr.scene_cd = score.scene_cd;

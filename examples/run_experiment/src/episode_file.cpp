@@ -63,6 +63,7 @@ json to_json(const EpisodeFile& f) {
     js["push"] = s.push ? clutterest_app::to_json(*s.push) : json(nullptr);
     js["status"] = s.status;
     js["pushed_off"] = s.pushed_off;
+    js["fallbacks"] = s.fallbacks;
     js["scene_cd"] = number_or_null(s.scene_cd);
     js["scene_cd_sq"] = number_or_null(s.scene_cd_sq);
     json cd = json::array(), cd_sq = json::array(), vis = json::array(), off = json::array(),
@@ -154,6 +155,7 @@ EpisodeFile episode_from_json(const json& j, const std::string& where) {
       if (!js.at("push").is_null()) s.push = clutterest_app::push_from_json(js.at("push"), where + ": push");
       s.status = js.at("status").get<std::string>();
       s.pushed_off = js.at("pushed_off").get<int>();
+      s.fallbacks = js.value("fallbacks", 0);  // absent in episodes written before 2026-12-22
       s.scene_cd = number_from(js.at("scene_cd"));
       s.scene_cd_sq = number_from(js.at("scene_cd_sq"));
       CLUTTEREST_CHECK(s.pushable.size() == s.means.size(), where + ": pushable/means sizes differ");

@@ -10,6 +10,7 @@
 
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
+#include "clutterest_app/estimators.hpp"
 #include "clutterest_experiment/policies.hpp"
 
 namespace clutterest_experiment {
@@ -34,8 +35,12 @@ void SweepSettings::validate() const {
                    "sweep: --memory-voxel must be a positive number of metres");
   CLUTTEREST_CHECK(checker == "heightmap" || checker == "workspace",
                    "unknown checker '" + checker + "' (expected heightmap or workspace)");
-  CLUTTEREST_CHECK(estimator == "prism" || estimator == "learned" || estimator == "paper",
-                   "unknown estimator '" + estimator + "' (expected learned, paper or prism)");
+  const std::vector<std::string> names = clutterest_app::estimator_names(false);
+  if (std::find(names.begin(), names.end(), estimator) == names.end()) {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw clutterest::Error("unknown estimator '" + estimator + "' (expected one of " + list + ")");
+  }
 }
 
 std::vector<float> SweepSettings::sorted_thresholds() const {

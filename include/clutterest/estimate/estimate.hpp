@@ -26,6 +26,9 @@ struct ShapeEstimate {
   /// The estimator accepted too few refined proposals and returned its fallback instead (the
   /// prism-guided estimators: the prism of the view, marked uncertain).
   bool fallback = false;
+  /// Refined proposals that passed the estimator's acceptance (before any fallback or cap);
+  /// with every iterate collected, one proposal can count once per iteration.
+  Eigen::Index accepted = 0;
   /// Gradient evaluations of the proposal refinement (proposals x iterations, fewer with
   /// convergence skipping); 0 for estimators that do not refine.
   Eigen::Index proposal_iterations = 0;

@@ -9,7 +9,9 @@
 //             scale field g(alpha) (Eq. 3-5); best proposal and U_scale = 1 - g (Eq. 4, 6);
 //   shape     proposals start on the prism surface (plus optional Gaussian ones), are refined on
 //             the shape field with Adam and clamped to the trained volume; accepted when
-//             1 - g < 0.2; if too few are accepted, the prism itself is returned.
+//             1 - g < 0.2 (over the final proposals or every iterate) or, relative, when among
+//             the most confident; if too few are accepted, the prism itself is returned
+//             (ShapeEstimate::fallback says so).
 // The same classes run with the analytic PrismImplicit (PrismSource): the classical estimator,
 // and the fallback when no model is given.
 
@@ -171,6 +173,9 @@ class PrismGuidedShapeEstimator {
     /// Also return the observed points themselves (U_shape 0): what the camera saw is kept as is.
     bool include_visible = true;
     Eigen::Index min_accepted = 64;        ///< fewer accepted: return the prism instead
+    /// > 0: at most this many accepted points are returned (a seeded subsample; collecting every
+    /// iterate can accept N x (iterations + 1) points).
+    Eigen::Index max_points = 0;
     float fallback_uncertainty = 0.5f;     ///< U_shape of the fallback prism points
   };
   Source source;
@@ -189,15 +194,33 @@ class PrismGuidedShapeEstimator {
     return r;
   }
 
-  ShapeEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame, const ScaleEstimate& scale,
-                         std::uint64_t seed) const {
+  /// The shape field of one view and the map between the world and its frame (un-scaled
+  /// normalised units, q = normalise(to_object(p)) / alpha): what estimate() refines on,
+  /// exposed so that the field can be measured against the truth (eval_shapes --calibration).
+  struct Field {
+    Implicit implicit;
+    Cloud prism;                ///< the view's prism points in the field's frame
+    Pose to_object = Pose::Identity();
+    Pose to_world = Pose::Identity();  ///< the exact frame.to_world() (not to_object's inverse)
+    nn::Normalization normalization;
+    Vec3 factors = Vec3::Ones();
+    Cloud to_field(const Cloud& world) const {
+      const Cloud p = normalization.normalize(transform(to_object, world));
+      return factors.cwiseInverse().asDiagonal() * p;
+    }
+    Cloud field_to_world(const Cloud& q) const {
+      const Cloud rescaled = factors.asDiagonal() * q;
+      return transform(to_world, normalization.denormalize(rescaled));
+    }
+  };
+
+  Field field(const Cloud& partial_world, const ObjectFrame& frame, const ScaleEstimate& scale,
+              std::uint64_t seed) const {
     CLUTTEREST_CHECK(scale.factors.allFinite() && (scale.factors.array() > 0.0f).all(),
                      "PrismGuidedShapeEstimator: scale factors must be positive and finite");
-    CLUTTEREST_CHECK(settings.prism_proposals + settings.gaussian_proposals > 0,
-                     "PrismGuidedShapeEstimator: needs at least one proposal");
     const NormalizedPrism np = normalized_prism(partial_world, frame, settings.input);
     const Vec3 inv = scale.factors.cwiseInverse();
-    const Cloud q = inv.asDiagonal() * np.points;
+    Cloud q = inv.asDiagonal() * np.points;
     std::vector<Eigen::Index> pick;
     if (settings.input_all_points) {
       pick.resize(static_cast<std::size_t>(q.cols()));
@@ -206,7 +229,22 @@ class PrismGuidedShapeEstimator {
       pick = draw_prism_points(np.visible, settings.input.top_points, settings.input.inferred_points,
                                derive_seed(seed, 1));
     }
-    const Implicit f = source.implicit_for(prism_network_input(q, np.visible, pick));
+    Implicit f = source.implicit_for(prism_network_input(q, np.visible, pick));
+    return Field{std::move(f), std::move(q), frame.to_object(), frame.to_world(), np.object.normalization,
+                 scale.factors};
+  }
+
+  ShapeEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame, const ScaleEstimate& scale,
+                         std::uint64_t seed) const {
+    CLUTTEREST_CHECK(settings.prism_proposals + settings.gaussian_proposals > 0,
+                     "PrismGuidedShapeEstimator: needs at least one proposal");
+    CLUTTEREST_CHECK(settings.max_points >= 0, "PrismGuidedShapeEstimator: max_points must be >= 0 (0 = no cap)");
+    CLUTTEREST_CHECK(settings.keep_fraction <= 0.0f || refiner.settings.keep == Keep::final,
+                     "PrismGuidedShapeEstimator: the relative acceptance (keep_fraction > 0) ranks the final "
+                     "proposals; use the absolute acceptance with Keep::every_iteration");
+    const Field field_ = field(partial_world, frame, scale, seed);
+    const Implicit& f = field_.implicit;
+    const Cloud& q = field_.prism;
     // Proposals: on the prism surface (jittered), then Gaussian ones.
     const Eigen::Index n = settings.prism_proposals + settings.gaussian_proposals;
     Cloud x(3, n);
@@ -217,37 +255,58 @@ class PrismGuidedShapeEstimator {
     }
     for (Eigen::Index i = settings.prism_proposals; i < n; ++i)
       for (int k = 0; k < 3; ++k) x(k, i) = static_cast<float>(rng.normal(0.0, 0.3));
-    const RefineResult r = refiner.refine_from(f, std::move(x));
-    // Acceptance: absolute (1 - g < max_uncertainty) or relative (top keep_fraction).
-    float threshold = 1.0f - settings.max_uncertainty;
-    if (settings.keep_fraction > 0.0f && r.confidence.size() > 0) {
-      std::vector<float> c(r.confidence.data(), r.confidence.data() + r.confidence.size());
-      const std::size_t k = std::min(c.size() - 1, static_cast<std::size_t>(
-                                                       (1.0f - std::min(settings.keep_fraction, 1.0f)) * c.size()));
-      std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(k), c.end());
-      threshold = c[k];
-    }
-    Eigen::Index kept = 0;
-    for (Eigen::Index i = 0; i < r.confidence.size(); ++i) kept += r.confidence[i] >= threshold;
     ShapeEstimate e;
-    e.proposal_iterations = r.proposal_iterations;
     Cloud local;
-    if (kept >= settings.min_accepted) {
-      local.resize(3, kept);
-      e.uncertainty.resize(kept);
+    if (settings.keep_fraction > 0.0f) {
+      // Relative acceptance: the final proposals within the top keep_fraction of confidence.
+      const RefineResult r = refiner.refine_from(f, std::move(x));
+      e.proposal_iterations = r.proposal_iterations;
+      float threshold = 1.0f;
+      if (r.confidence.size() > 0) {
+        std::vector<float> c(r.confidence.data(), r.confidence.data() + r.confidence.size());
+        const std::size_t k = std::min(c.size() - 1, static_cast<std::size_t>(
+                                                         (1.0f - std::min(settings.keep_fraction, 1.0f)) * c.size()));
+        std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(k), c.end());
+        threshold = c[k];
+      }
+      for (Eigen::Index i = 0; i < r.confidence.size(); ++i) e.accepted += r.confidence[i] >= threshold;
+      local.resize(3, e.accepted);
+      e.uncertainty.resize(e.accepted);
       Eigen::Index j = 0;
       for (Eigen::Index i = 0; i < r.confidence.size(); ++i) {
         if (r.confidence[i] < threshold) continue;
         local.col(j) = r.proposals.col(i);
         e.uncertainty[j++] = std::clamp(1.0f - r.confidence[i], 0.0f, 1.0f);
       }
+    } else {
+      // Absolute acceptance, 1 - g < max_uncertainty (Eq. 5's refinement, the paper's rule), over
+      // the final proposals or over every iterate (the refiner's Keep).
+      auto absolute = refiner;
+      absolute.settings.max_uncertainty = settings.max_uncertainty;
+      RefineResult r = absolute.refine_from(f, std::move(x));
+      e.proposal_iterations = r.proposal_iterations;
+      e.accepted = r.points.cols();
+      local = std::move(r.points);
+      e.uncertainty = std::move(r.uncertainty);
+    }
+    if (e.accepted >= settings.min_accepted) {
+      if (settings.max_points > 0 && local.cols() > settings.max_points) {  // a seeded subsample
+        Rng pick(derive_seed(seed, 4));
+        for (Eigen::Index i = 0; i < settings.max_points; ++i) {
+          const Eigen::Index j =
+              i + static_cast<Eigen::Index>(pick.below(static_cast<std::uint64_t>(local.cols() - i)));
+          local.col(i).swap(local.col(j));
+          std::swap(e.uncertainty[i], e.uncertainty[j]);
+        }
+        local.conservativeResize(3, settings.max_points);
+        e.uncertainty.conservativeResize(settings.max_points);
+      }
     } else {  // the field accepted (almost) nothing: the prism, marked uncertain
       local = q;
       e.uncertainty = Scalars::Constant(q.cols(), settings.fallback_uncertainty);
       e.fallback = true;
     }
-    const Cloud rescaled = scale.factors.asDiagonal() * local;
-    e.points = transform(frame.to_world(), np.object.normalization.denormalize(rescaled));
+    e.points = field_.field_to_world(local);
     if (settings.include_visible) {
       const Eigen::Index m = e.points.cols();
       e.points.conservativeResize(3, m + partial_world.cols());
@@ -271,25 +330,42 @@ inline PrismShapeEstimator make_prism_shape_estimator() {
   return e;
 }
 
+/// Where the paper's text leaves the refinement open, the two readings (docs/training.md,
+/// "The paper's refinement"): which iterates are candidates for acceptance.
+struct PaperRefinement {
+  /// every_iteration (default): a point is kept when 1 - g < 0.2 at any of the 21 iterates, the
+  /// way HyperPCR collects its surface; final: only the proposals after the last step.
+  Keep keep = Keep::every_iteration;
+  float scale_lr = 0.1f;            ///< the paper's lr (its scale refinement states no other)
+  Eigen::Index max_points = 16384;  ///< cap of the returned points (ours; 0 = none)
+};
+
 /// The paper's configuration of the same networks (its Sec. III): scale proposals ~ N(0.8, 0.3^2)
-/// per axis (no prism start; the refiner box [0.05, 1.6] as above), shape proposals
-/// N(0, 0.3^2) in the un-scaled frame, Adam lr 0.1 for 20 iterations, a proposal kept when
-/// 1 - g < 0.2, no observed points added. Where it departs from the paper: when fewer than
-/// min_accepted proposals pass, the prism is returned (marked U = 0.5) rather than nothing.
+/// per axis (no prism start; the refiner box [0.05, 1.6] as above) refined at lr 0.1, shape
+/// proposals N(0, 0.3^2) in the un-scaled frame, Adam lr 0.1 for 20 iterations, a point kept
+/// when 1 - g < 0.2, no observed points added. Where it departs from the paper: when fewer than
+/// min_accepted proposals pass, the prism is returned (marked U = 0.5, ShapeEstimate::fallback)
+/// rather than nothing; at most max_points accepted points are returned.
 template <ImplicitSource Source>
-PrismGuidedScaleEstimator<Source> paper_scale_estimator(Source s) {
+PrismGuidedScaleEstimator<Source> paper_scale_estimator(Source s, const PaperRefinement& reading = {}) {
+  CLUTTEREST_CHECK(reading.scale_lr > 0.0f && std::isfinite(reading.scale_lr),
+                   "paper_scale_estimator: scale_lr must be positive");
   PrismGuidedScaleEstimator<Source> e(std::move(s));
   e.settings.gaussian_start = true;
+  set_learning_rate(e.refiner.optimizer, reading.scale_lr);
   return e;
 }
 template <ImplicitSource Source, ProposalOptimizer Optimizer = AdamOptimizer>
-PrismGuidedShapeEstimator<Source, Optimizer> paper_shape_estimator(Source s) {
+PrismGuidedShapeEstimator<Source, Optimizer> paper_shape_estimator(Source s, const PaperRefinement& reading = {}) {
+  CLUTTEREST_CHECK(reading.max_points >= 0, "paper_shape_estimator: max_points must be >= 0 (0 = no cap)");
   PrismGuidedShapeEstimator<Source, Optimizer> e(std::move(s));
   e.settings.prism_proposals = 0;
   e.settings.gaussian_proposals = 16384;
   e.settings.keep_fraction = 0.0f;
   e.settings.max_uncertainty = 0.2f;
   e.settings.include_visible = false;
+  e.settings.max_points = reading.max_points;
+  e.refiner.settings.keep = reading.keep;
   set_learning_rate(e.refiner.optimizer, 0.1f);
   return e;
 }

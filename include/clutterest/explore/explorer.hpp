@@ -77,6 +77,8 @@ inline ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& 
   c.uncertainty.resize(a.uncertainty.size() + b.uncertainty.size());
   c.uncertainty << a.uncertainty, b.uncertainty;
   c.fallback = a.fallback || b.fallback;
+  c.accepted = a.accepted + b.accepted;
+  c.proposal_iterations = a.proposal_iterations + b.proposal_iterations;
   return c;
 }
 

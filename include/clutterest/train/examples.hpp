@@ -51,6 +51,11 @@ struct PreparedView {
   }
 };
 
+/// The unit of the shape labels' shell width (ShapeQuerySettings::surface_threshold): the
+/// un-scaled normalised units the queries live in, or metres on the object (docs/training.md,
+/// "Two readings of the shell").
+enum class ShellUnits { normalised, metres };
+
 struct ExampleSettings {
   PrismInputSettings input;
   int stored_top = 768;            ///< prism points kept per view (top / inferred)
@@ -58,6 +63,7 @@ struct ExampleSettings {
   ShapeQuerySettings shape_queries = default_shape_queries();
   ScaleQuerySettings scale_queries = default_scale_queries();
   float factor_noise = 0.05f;      ///< log-normal noise on the factors used to un-scale (robustness)
+  ShellUnits shell_units = ShellUnits::normalised;
 
   static ShapeQuerySettings default_shape_queries() {
     ShapeQuerySettings s;
@@ -118,7 +124,9 @@ inline TrainingExample shape_example(const PreparedView& v, const std::vector<Ob
   e.input = prism_network_input(q, v.visible, pick);
   TriangleMesh m = v.normalized_mesh(objects);
   m.vertices = inv.asDiagonal() * m.vertices;
-  const LabeledQueries lq = shape_queries(m, q, s.shape_queries, rng());
+  ShapeQuerySettings qs = s.shape_queries;
+  if (s.shell_units == ShellUnits::metres) qs.label_scale = alpha * v.normalization.scale;  // un-scaled -> metres
+  const LabeledQueries lq = shape_queries(m, q, qs, rng());
   e.queries = lq.points;
   e.labels = lq.labels;
   return e;

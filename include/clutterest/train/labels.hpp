@@ -1,7 +1,9 @@
 #pragma once
 // Training labels (docs/method.md step 3).
 //  - Shape: query points in the normalised object frame, label 1 when the point lies within
-//    `surface_threshold` (0.005 normalised units) of the true surface, else 0. Queries are
+//    `surface_threshold` of the true surface, else 0: 0.005 in the queries' own units (the
+//    normalised reading), or, with `label_scale`, in the units the axes are scaled to (the trainer's
+//    metres reading: label_scale = alpha x normalisation scale, threshold in metres). Queries are
 //    uniform in the normalised volume, near the true surface (surface + Gaussian offset), on the
 //    true surface, and (optionally) near given guide points (the prism the estimator starts from).
 //  - Scale: proposals of anisotropic scale factors, label 1 when
@@ -28,7 +30,10 @@ struct ShapeQuerySettings {
   int near_surface = 512;      ///< true surface sample + N(0, near_sigma^2) per axis
   int on_surface = 256;        ///< exactly on the true surface (label 1)
   int near_guide = 256;        ///< guide point + N(0, guide_sigma^2) per axis (if guides given)
-  float surface_threshold = 0.005f;  ///< label 1 within this distance (normalised units)
+  float surface_threshold = 0.005f;  ///< label 1 within this distance (units: see label_scale)
+  /// Per-axis factors applied to queries and mesh before the distance is measured (1 = the
+  /// queries' own units).
+  Vec3 label_scale = Vec3::Ones();
   float near_sigma = 0.02f;
   float guide_sigma = 0.03f;
   Vec3 volume_min = Vec3::Constant(-1.0f);
@@ -44,6 +49,8 @@ struct ShapeQuerySettings {
     CLUTTEREST_CHECK(near_sigma >= 0.0f && guide_sigma >= 0.0f, "shape queries: sigmas must be >= 0");
     CLUTTEREST_CHECK((volume_max.array() > volume_min.array()).all(),
                      "shape queries: volume_max must exceed volume_min on every axis");
+    CLUTTEREST_CHECK(label_scale.allFinite() && (label_scale.array() > 0.0f).all(),
+                     "shape queries: label_scale must be positive and finite");
   }
 };
 
@@ -87,14 +94,22 @@ inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guide
   }
   for (int i = 0; i < q; ++i)
     out.points.col(i) = out.points.col(i).cwiseMax(s.volume_min).cwiseMin(s.volume_max);
-  const MeshDistanceGrid grid(mesh, 2.0f * s.surface_threshold);
+  const bool rescale = (s.label_scale.array() != 1.0f).any();
+  TriangleMesh labelled;
+  if (rescale) {
+    labelled = mesh;
+    labelled.vertices = s.label_scale.asDiagonal() * mesh.vertices;
+  }
+  const MeshDistanceGrid grid(rescale ? labelled : mesh, 2.0f * s.surface_threshold);
   for (int i = 0; i < q; ++i) {
     // On-surface samples are labelled by construction (unless clamping moved them).
     out.labels[i] = (i >= on_begin && i < on_begin + s.on_surface &&
                      (out.points.col(i).array() > s.volume_min.array()).all() &&
                      (out.points.col(i).array() < s.volume_max.array()).all())
                         ? 1.0f
-                        : surface_label(grid, out.points.col(i), s.surface_threshold);
+                        : surface_label(grid, rescale ? Vec3(s.label_scale.cwiseProduct(out.points.col(i)))
+                                                              : Vec3(out.points.col(i)),
+                                        s.surface_threshold);
   }
   return out;
 }

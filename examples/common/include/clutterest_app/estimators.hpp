@@ -4,7 +4,9 @@
 //   learned      the prism-guided hyper-networks of a model file (models/default.clt; the
 //                shipped default of every program, docs/results.md)
 //   paper        the same networks with the paper's refinement (Gaussian proposals, Adam lr 0.1,
-//                20 iterations, keep 1 - g < 0.2; prism_guided.hpp, paper_shape_estimator)
+//                20 iterations, a point kept when 1 - g < 0.2 at any iterate; prism_guided.hpp,
+//                paper_shape_estimator)
+//   paper-final  the same, the other reading: only the final iterate is a candidate
 //   prism        the classical estimator: the analytic prism field (no network)
 //   passthrough  the observed points only (no completion), for debugging
 // With a cache (estimate_cache.hpp) an object whose partial cloud did not change keeps its
@@ -14,18 +16,26 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "clutterest/estimate/estimate.hpp"
 #include "clutterest_app/estimate_cache.hpp"
 
 namespace clutterest_app {
 
+/// Every estimator name above, in that order; without passthrough when `with_passthrough` is
+/// false (programs that score completions). One list for every program's flag.
+std::vector<std::string> estimator_names(bool with_passthrough = true);
+
+/// Whether the estimator `name` reads a model file (learned, paper, paper-final).
+bool estimator_needs_model(const std::string& name);
+
 struct Estimators {
   struct Impl;
   std::string name = "prism";
   std::shared_ptr<const Impl> impl;
 
-  /// `name` is learned, paper, prism or passthrough; `model_path` is needed for learned and paper.
+  /// `name` is one of estimator_names(); `model_path` is needed where estimator_needs_model.
   /// `converged_step` > 0 turns on the shape refinement's convergence skipping (learned, paper).
   static Estimators make(const std::string& name, const std::string& model_path, float converged_step = 0.0f);
 };

@@ -67,6 +67,7 @@ struct StepRecord {
   std::optional<clutterest::Push> push;  ///< the push sent (after the feasibility check)
   std::string status;               ///< the world's outcome ("" when no push)
   int pushed_off = 0;               ///< objects that left the table during this push
+  int fallbacks = 0;                ///< estimates that were the shape estimator's fallback (the prism)
   double scene_cd = std::numeric_limits<double>::quiet_NaN();  ///< m: all estimates vs all truth
   double scene_cd_sq = std::numeric_limits<double>::quiet_NaN();
 };
