@@ -95,6 +95,15 @@ foreach(dir IN LISTS test_dirs)
   endforeach()
 endforeach()
 
+# The episode viewer in a real browser (tests/browser/viewer_browser.cpp): headless Chromium with
+# software WebGL; skipped, with the reason printed, where no Chromium is installed (exit 77).
+if(TARGET clutterest_app)
+  add_executable(viewer_browser browser/viewer_browser.cpp)
+  target_link_libraries(viewer_browser PRIVATE clutterest_app clutterest_dev)
+  add_test(NAME browser/viewer COMMAND viewer_browser ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser_work)
+  set_tests_properties(browser/viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
 # Every public header compiles on its own. Its precompiled header is Eigen alone
 # (cmake/pch/eigen_only.hpp): every core header reaches Eigen through core/types.hpp anyway.
 if(CLUTTEREST_HEADER_CHECK)
