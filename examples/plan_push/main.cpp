@@ -18,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -34,6 +35,7 @@
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/policies.hpp"
 #include "clutterest_app/png.hpp"
+#include "clutterest_app/viewer.hpp"
 #include "inputs.hpp"
 // With the Bullet adapter on the include path (examples/plan_push/CMakeLists.txt): the UR5's reach.
 #if __has_include("clutterest_bullet/ur5_reach.hpp")
@@ -178,6 +180,26 @@ int run(int argc, char** argv) {
   if (!o.truth.empty()) plan["score"] = score_against(truth, rec, o, given_of);
   if (rec.push) plan["push"]["target_instance"] = rec.estimates[static_cast<std::size_t>(rec.push->object)].instance;
   write_text_atomic(dir + "plan.json", plan.dump(2) + "\n");
+  {  // viewer.html: the one step in 3D, with the truth when --truth gave it (docs/viewer.md)
+    ViewerEpisode view;
+    view.title = "plan_push: " + o.depth;
+    view.steps = std::span<const ExplorationStep>(&rec, 1);
+    std::vector<int> objects;
+    for (const ObjectEstimate& e : rec.estimates) {
+      const auto it = std::find(truth.instances.begin(), truth.instances.end(), given_id(given_of, e.instance));
+      objects.push_back(it == truth.instances.end() ? -1 : static_cast<int>(it - truth.instances.begin()));
+    }
+    view.object_of = {objects};
+    for (std::size_t k = 0; k < truth.meshes.size(); ++k) {
+      ViewerObject obj{truth.instances[k], "instance " + std::to_string(truth.instances[k]), truth.meshes[k]};
+      obj.cd_before = plan["score"]["objects"][k]["cd"].get<double>();
+      view.objects.push_back(obj);
+    }
+    if (!truth.meshes.empty()) view.poses = {truth.poses};
+    const ViewerFiles files = write_viewer(o.out, view);
+    if (!files.warning.empty()) std::fprintf(stderr, "%s\n", files.warning.c_str());
+    std::printf("viewer: %s (%.1f MB)\n", files.html.c_str(), static_cast<double>(files.bytes) / 1e6);
+  }
   if (rec.push) {
     std::printf("push object %d (instance %d) from (%.3f, %.3f, %.3f) along (%.3f, %.3f) for %.3f m\n",
                 rec.push->object, rec.estimates[static_cast<std::size_t>(rec.push->object)].instance,

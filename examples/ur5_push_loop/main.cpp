@@ -8,6 +8,7 @@
 //   truth_<k>.ply           points sampled on true object k's mesh where it finally lies
 //   summary.json            scene, every step (push, outcome, uncertainties), CD before/after
 //   report.md               the same, readable
+//   viewer.html             every step in 3D, offline (viewer_files/: three.js; docs/viewer.md)
 //
 //   ur5_push_loop [--scene easy|normal|hard|challenging|sparse] [--seed 1] [--out out/demo]
 //                 [--estimator learned|paper|prism|passthrough] [--model FILE] [--strategy guided|...]
@@ -144,7 +145,18 @@ int run(int argc, char** argv) {
     return dir + buf;
   };
   const double loop_cpu0 = cpu_now();
+  std::vector<std::vector<Vec3>> paths;  // per step: the simulated fingertip's path (viewer.html)
   auto on_step = [&](const ExplorationStep& s) {
+    std::vector<Vec3> path;  // the sweep: the tip's points within 3 cm of the push height
+    if (s.push && s.outcome) {
+      std::vector<Vec3> low;
+      for (const Vec3& p : world.last_push().tip_trajectory)
+        if (p.z() <= s.push->start.z() + 0.03f) low.push_back(p);
+      const std::size_t stride = std::max<std::size_t>(1, (low.size() + 63) / 64);
+      for (std::size_t i = 0; i < low.size(); i += stride) path.push_back(low[i]);
+      if (!low.empty() && (low.size() - 1) % stride != 0) path.push_back(low.back());
+    }
+    paths.push_back(std::move(path));
     write_png_rgb(step_name(s.index, "rgb"), rec.colors.back());
     write_png_rgb(step_name(s.index, "height"), render_height_map(s.heights));
     write_png_rgb(step_name(s.index, "uncertainty"), render_uncertainty_map(s.uncertainty, s.push ? &*s.push : nullptr));
@@ -178,7 +190,7 @@ int run(int argc, char** argv) {
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ur5_push_loop::write_report({o, clutter, scene, world, rec, result, wall, cpu_now() - cpu0, loop_cpu,
-                               segmenting ? &segmenting->object_of_segment : nullptr});
+                               segmenting ? &segmenting->object_of_segment : nullptr, &paths});
   return 0;
 }
 

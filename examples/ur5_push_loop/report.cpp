@@ -13,6 +13,7 @@
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
+#include "clutterest_app/viewer.hpp"
 
 namespace ur5_push_loop {
 
@@ -239,10 +240,38 @@ void write_report(const LoopRun& run) {
        << (jo["off_table"].get<bool>() ? " (off the table)" : "") << " |\n";
   }
   write_text_atomic(dir + "report.md", md.str());
+
+  // ---- viewer.html (docs/viewer.md) ----
+  ViewerEpisode view;
+  view.title = "ur5_push_loop: " + o.scene + " scene, seed " + std::to_string(o.seed) + ", " + o.estimator + ", " + o.strategy;
+  view.steps = result.steps;
+  const std::size_t ns = result.steps.size();
+  CLUTTEREST_CHECK(rec.poses.size() >= ns, "ur5_push_loop: fewer observations than steps");
+  for (int k = 0; k < n; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    ViewerObject obj{k, world.model(k).name, world.model(k).mesh};
+    if (!rec.off[0][ks]) obj.cd_before = score0.objects[ks].cd, obj.cd_after = score1.objects[ks].cd;
+    view.objects.push_back(std::move(obj));
+  }
+  for (std::size_t s = 0; s < ns; ++s) {
+    std::vector<int> of;
+    for (const ObjectEstimate& e : result.steps[s].estimates) {
+      const int k = object_of(run, s, e.instance);
+      of.push_back(k >= 0 && k < n ? k : -1);
+    }
+    view.object_of.push_back(std::move(of));
+    view.poses.push_back(rec.poses[s]);
+    view.off.push_back(rec.off[s]);
+    view.visible.push_back(rec.visible[s]);
+  }
+  if (run.paths && run.paths->size() == ns) view.paths = *run.paths;
+  const ViewerFiles viewer = write_viewer(o.out, view);
+  if (!viewer.warning.empty()) std::fprintf(stderr, "%s\n", viewer.warning.c_str());
   std::printf("%d pushes (%d executed), stop: %s; mean CD %.2f mm -> %.2f mm, better rate %.1f %%; %.1f s wall, %.1f s CPU; "
               "wrote %s\n",
               result.pushes, result.executed, to_string(result.stop), mean0 * 1000, mean1 * 1000, better_rate * 100,
               wall, cpu, o.out.c_str());
+  std::printf("viewer: %s (%.1f MB)\n", viewer.html.c_str(), static_cast<double>(viewer.bytes) / 1e6);
 }
 
 }  // namespace ur5_push_loop

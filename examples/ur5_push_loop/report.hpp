@@ -1,6 +1,6 @@
 #pragma once
 // ur5_push_loop's options and its evaluation (report.cpp): the scoring of docs/reproduction.md on
-// the recorded run, and the files summary.json, report.md, final_estimate_<k>.ply, truth_<k>.ply.
+// the recorded run, and the files summary.json, report.md, final_estimate_<k>.ply, truth_<k>.ply and viewer.html.
 
 #include <cstdint>
 #include <string>
@@ -47,6 +47,8 @@ struct LoopRun {
   /// With --segmentation auto: per step, segment id -> true object id + 1 (0 = none)
   /// (SegmentingWorld); null: the estimates carry the renderer's ids.
   const std::vector<std::vector<int>>* object_of_segment = nullptr;
+  /// Per step: the pusher's actual path (empty without a push); null: none recorded.
+  const std::vector<std::vector<clutterest::Vec3>>* paths = nullptr;
 };
 
 /// Scores the run (eval/scoring.hpp), writes the files into options.out and prints one line.

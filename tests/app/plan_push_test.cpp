@@ -74,7 +74,7 @@ TEST_CASE("plan_push end to end on a scripted scene", "[explorer]") {
   const Run ok = run(common + " --out " + out);
   INFO(ok.err);
   REQUIRE(ok.code == 0);
-  for (const char* f : {"uncertainty.png", "height.png", "instance.png", "plan.json",
+  for (const char* f : {"uncertainty.png", "height.png", "instance.png", "plan.json", "viewer.html",
                         "completed_1.ply", "completed_2.ply", "completed_3.ply"}) {
     CHECK(fs::exists(out + "/" + f));
   }
@@ -178,6 +178,21 @@ TEST_CASE("plan_push --truth scores every true object with the library's rule", 
   REQUIRE(ok.code == 0);
   const json score = read_json_file(kDir + "/truth_out/plan.json").at("score");
   REQUIRE(score.at("objects").size() == 3);
+  {  // viewer.html holds the truth and the estimates, matched by instance
+    std::ifstream in_html(kDir + "/truth_out/viewer.html");
+    std::stringstream ss;
+    ss << in_html.rdbuf();
+    const std::string html = ss.str(), open = "id=\"clutterest-data\">";
+    const std::size_t a = html.find(open), b = html.find("</script>", a);
+    REQUIRE(a != std::string::npos);
+    const json view = json::parse(html.substr(a + open.size(), b - a - open.size()));
+    REQUIRE(view.at("objects").size() == 3);
+    CHECK(view.at("objects")[2].at("id") == 7);
+    CHECK(view.at("objects")[0].at("cd_before").get<double>() == Approx(score.at("objects")[0].at("cd").get<double>()));
+    REQUIRE(view.at("steps").size() == 1);
+    CHECK(view.at("steps")[0].at("truth").size() == 3);
+    for (const json& e : view.at("steps")[0].at("estimates")) CHECK(e.at("object") == e.at("instance").get<int>() - 1);
+  }
   for (int k = 0; k < 2; ++k) {
     const json& o = score.at("objects")[static_cast<std::size_t>(k)];
     CHECK(o.at("instance") == k + 1);

@@ -153,15 +153,26 @@ TEST_CASE("the embedded data parses and holds what was given", "[viewer]") {
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("large clouds are thinned to max_points", "[viewer]") {
+TEST_CASE("large clouds are thinned to the settings' limits", "[viewer]") {
   const viewer_fixture::Episode ep = viewer_fixture::make_episode(1, 1, 1000);
   ViewerSettings settings;
-  settings.max_points = 300;
+  settings.max_shape_points = 300;
   const json d = viewer_data(ep.view(), settings);
   const json& je = d["steps"][0]["estimates"][0];
   CHECK(je["points"] == 1000);
   CHECK(blob_cloud(d, je["shape"].get<int>(), box_of(d)).cols() == 250);  // every 4th
   CHECK(base64_decode(d["blobs"][je["shape_u"].get<std::size_t>()].get<std::string>()).size() == 250);
+  // A page over max_bytes is written again with half the points per cloud, until it fits.
+  const viewer_fixture::Episode big = viewer_fixture::make_episode(3, 3, 1500);
+  const std::string dir = (std::filesystem::temp_directory_path() / "clutterest_viewer_small").string();
+  ViewerSettings small;
+  small.map_stride = 10;  // the maps do not shrink with the clouds
+  const std::size_t full = write_viewer(dir, big.view(), small).bytes;
+  small.max_bytes = full * 2 / 3;
+  const ViewerFiles f = write_viewer(dir, big.view(), small);
+  CHECK(f.bytes <= small.max_bytes);
+  CHECK(f.bytes > full / 4);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("bad episodes are refused with a clear error", "[viewer]") {

@@ -227,8 +227,8 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
       int object = ep.object_of.empty() ? x.instance - 1 : ep.object_of[s][e];
       if (object >= static_cast<int>(no)) object = -1;
       int stride = 1, hstride = 1;
-      const Cloud shape = thin(x.shape.points, settings.max_points, &stride);
-      const Cloud hidden = thin(x.hidden, settings.max_points, &hstride);
+      const Cloud shape = thin(x.shape.points, settings.max_shape_points, &stride);
+      const Cloud hidden = thin(x.hidden, settings.max_hidden_points, &hstride);
       json je = {{"instance", x.instance},
                  {"object", object},
                  {"track", e < st.tracks.size() ? st.tracks[e] : -1},
@@ -236,7 +236,7 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
                  {"scale_uncertainty", x.scale.uncertainty},
                  {"fallback", x.shape.fallback},
                  {"points", x.shape.points.cols()},
-                 {"partial", blobs.add(quantize_positions(thin(x.partial, settings.max_points), box))},
+                 {"partial", blobs.add(quantize_positions(thin(x.partial, settings.max_observed_points), box))},
                  {"shape", blobs.add(quantize_positions(shape, box))},
                  {"shape_u", blobs.add(quantize_unit(thin(x.fused, stride)))},
                  {"hidden", blobs.add(quantize_positions(hidden, box))},
@@ -292,8 +292,17 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
 
 ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, const ViewerSettings& settings) {
   namespace fs = std::filesystem;
-  std::string text = viewer_data(episode, settings).dump();
-  for (std::size_t p = text.find("</"); p != std::string::npos; p = text.find("</", p + 3)) text.replace(p, 2, "<\\/");
+  ViewerSettings s = settings;
+  auto page_of = [&] {
+    std::string text = viewer_data(episode, s).dump();
+    for (std::size_t p = text.find("</"); p != std::string::npos; p = text.find("</", p + 3)) text.replace(p, 2, "<\\/");
+    return viewer_page(text);
+  };
+  std::string page = page_of();
+  while (page.size() > s.max_bytes && s.max_shape_points > 64) {  // too large: fewer points per cloud
+    s.max_shape_points /= 2, s.max_observed_points /= 2, s.max_hidden_points /= 2;
+    page = page_of();
+  }
   ViewerFiles files;
   fs::create_directories(fs::path(dir) / "viewer_files");
   std::string three = settings.three_dir;
@@ -313,7 +322,6 @@ ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, c
     }
   }
   files.html = (fs::path(dir) / "viewer.html").string();
-  const std::string page = viewer_page(text);
   write_text_atomic(files.html, page);
   files.bytes = page.size();
   return files;

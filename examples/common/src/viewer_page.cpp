@@ -143,7 +143,7 @@ constexpr const char* kTail = R"HTML(</script>
     layers = {}; pickables = [];
     Object.keys(layerNames).forEach(function (k) { layers[k] = new THREE.Group(); group.add(layers[k]); });
     decoded.forEach(function (d, j) {
-      if (d.partial.length) layers.observed.add(pointsObject(d.partial, null, 0.0025, 1, 0xd8d8d8));
+      if (d.partial.length) layers.observed.add(pointsObject(d.partial, null, 0.002, 1, 0xb0b4ba));
       if (d.shape.length) { const p = pointsObject(d.shape, colors(d.e.shape_u), 0.004, 1); p.userData.estimate = j; layers.shape.add(p); pickables.push(p); }
       if (d.hidden.length) layers.hidden.add(pointsObject(d.hidden, colors(d.e.hidden_u), 0.003, 0.35));
     });
@@ -221,7 +221,7 @@ constexpr const char* kTail = R"HTML(</script>
     const c = new THREE.Vector3(0, 0, 0); let n = 0;
     data.steps[0].estimates.forEach(function (e) { const p = positions(e.partial); for (let k = 0; k < p.length; k += 3) { c.x += p[k]; c.y += p[k + 1]; c.z += p[k + 2]; ++n; } });
     if (n > 0) c.multiplyScalar(1 / n);
-    camera.position.set(c.x, c.y - 0.55, c.z + 0.5);
+    camera.position.set(c.x, c.y - 0.6, c.z + 0.65);
     controls.target.copy(c); controls.update();
     controls.addEventListener("change", render);
     window.addEventListener("resize", function () {

@@ -42,8 +42,13 @@ struct ViewerEpisode {
 
 struct ViewerSettings {
   std::string three_dir;  ///< "" = $CLUTTEREST_THREE_DIR, else /usr/share/javascript/three
-  int max_points = 6000;  ///< per cloud; larger clouds are thinned by a fixed stride
-  int map_stride = 2;     ///< map pixels per texel (the maximum of each block)
+  // Per cloud: larger clouds are thinned by a fixed stride (every k-th point); <= 0: all.
+  int max_shape_points = 1500;
+  int max_observed_points = 1000;
+  int max_hidden_points = 500;
+  int map_stride = 2;  ///< map pixels per texel (the maximum of each block)
+  /// write_viewer halves the three limits above until the page is below this size (bytes).
+  std::size_t max_bytes = 9'500'000;
 };
 
 /// The quantisation of positions: p = min + q * step, q in [0, 65535] per axis. Round trip
