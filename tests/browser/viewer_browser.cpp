@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "../app/viewer_fixture.hpp"
 #include "clutterest_app/draw.hpp"
 #include "clutterest_app/png.hpp"
+#include "viewer_fixture.hpp"  // tests/app
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -36,7 +36,7 @@ std::string read_text(const fs::path& p) {
 }
 
 std::string find_browser() {
-  if (const char* b = std::getenv("CLUTTEREST_CHROMIUM"); b && *b) return b;
+  if (const char* b = std::getenv("CLUTTEREST_CHROMIUM"); b && *b) return fs::exists(b) ? b : "";
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "/usr/bin");
   std::vector<std::string> ds;
@@ -109,7 +109,8 @@ bool colour_near(const clutterest::ColorImage& img, int x, int y, int radius, cl
 int main(int argc, char** argv) {
   const std::string browser = find_browser();
   if (browser.empty()) {
-    std::printf("SKIP: no Chromium found (install chromium-headless-shell: scripts/install-deps; or set CLUTTEREST_CHROMIUM)\n");
+    std::printf("SKIP: no Chromium found (install chromium-headless-shell: scripts/install-deps; or set CLUTTEREST_CHROMIUM "
+                "to an existing browser)\n");
     return 77;
   }
   const fs::path dir = argc > 1 ? fs::path(argv[1]) : fs::temp_directory_path() / "clutterest_viewer_browser";

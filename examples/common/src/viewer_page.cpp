@@ -113,6 +113,10 @@ constexpr const char* kTail = R"HTML(</script>
     else opts.color = fixedColor;
     return new THREE.Points(g, new THREE.PointsMaterial(opts));
   }
+  function onTop(o) {  // drawn over the heap: the push is the point of the step
+    o.traverse(function (x) { if (x.material) { x.material.depthTest = false; x.material.transparent = true; } x.renderOrder = 10; });
+    return o;
+  }
   function mapTexture(m) {
     const v = bytes(m.values), w = m.width, h = m.height, rgba = new Uint8Array(w * h * 4);
     for (let y = 0; y < h; ++y) for (let x = 0; x < w; ++x) {
@@ -151,16 +155,17 @@ constexpr const char* kTail = R"HTML(</script>
       const o = data.objects[t.object], g = new THREE.BufferGeometry();
       g.setAttribute("position", new THREE.BufferAttribute(positions(t.vertices), 3));
       g.setIndex(new THREE.BufferAttribute(faces(o.faces), 1));
-      const w = new THREE.LineSegments(new THREE.WireframeGeometry(g), new THREE.LineBasicMaterial({ color: 0x66ccff, transparent: true, opacity: 0.45 }));
+      const w = new THREE.LineSegments(new THREE.WireframeGeometry(g), new THREE.LineBasicMaterial({ color: 0x66ccff, transparent: true, opacity: 0.25 }));
       g.dispose(); layers.truth.add(w);
     });
     if (st.push) {
       const a = new THREE.Vector3().fromArray(st.push.start), b = new THREE.Vector3().fromArray(st.push.end);
       const dir = b.clone().sub(a), len = dir.length();
-      layers.push.add(new THREE.ArrowHelper(dir.normalize(), a, len, 0xff2020, 0.03, 0.018));
+      const arrow = new THREE.ArrowHelper(dir.normalize(), a, len, 0xff2020, 0.03, 0.018);
+      layers.push.add(onTop(arrow));
       if (st.push.path) {
         const pts = st.push.path.map(function (p) { return new THREE.Vector3().fromArray(p); });
-        layers.path.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color: 0xffa020 })));
+        layers.path.add(onTop(new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color: 0xffa020 }))));
       }
     }
     if (st.map) {
