@@ -2,8 +2,8 @@
 // loads it in headless Chromium with software WebGL and checks what the page built and drew:
 // the ready marker, no script or console errors, the decoded point count; with WebGL, that the
 // canvas is not blank, that each object's pixels have draw.hpp's colour of its uncertainty where
-// the page says the object lands, that the push arrow is there, and that changing the step changes
-// the picture. Exit 77 (ctest SKIP_RETURN_CODE) when no Chromium is installed.
+// the page says the object lands, that the push arrow is there, that changing the step changes
+// the picture, and that a click on an object names it (#pick=x,y). Exit 77 (ctest SKIP_RETURN_CODE) when no Chromium is installed.
 //   viewer_browser [work-dir]     $CLUTTEREST_CHROMIUM picks the browser
 #include <cstdio>
 #include <cstdlib>
@@ -178,6 +178,17 @@ int main(int argc, char** argv) {
       check(!probe.contains("push"), "no push at the last step");
     }
   }
+  // Picking: a click on object 1's probe point names it, with its visible fraction and CDs.
+  {
+    const json probe = json::parse(body_attr(read_text(dir / "dom0s.html"), "data-probe"));
+    const std::string at = std::to_string(probe["estimates"][1][0].get<int>()) + "," + std::to_string(probe["estimates"][1][1].get<int>());
+    r.run("pick", "#step=0" + layers + "&pick=" + at, "--dump-dom > '" + (dir / "pick.html").string() + "'", dir / "pick.log");
+    const std::string picked = body_attr(read_text(dir / "pick.html"), "data-picked");
+    check(picked.find("object 1 box_1") != std::string::npos && picked.find("visible fraction 0.50") != std::string::npos &&
+              picked.find("uncertainty 0.500") != std::string::npos && picked.find("CD before 5.00 mm, after 4.00 mm") != std::string::npos,
+          "a click at (" + at + ") picks object 1: '" + picked + "'");
+  }
+  std::printf("load time of the page: %s ms\n", body_attr(dom, "data-load-ms").c_str());
   std::printf("%s\n", failures == 0 ? "all passed" : (std::to_string(failures) + " failed").c_str());
   return failures == 0 ? 0 : 1;
 }

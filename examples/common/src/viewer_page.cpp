@@ -221,6 +221,7 @@ constexpr const char* kTail = R"HTML(</script>
   slider.max = String(nSteps - 1);
   slider.addEventListener("input", function () { setStep(Number(slider.value)); });
 
+  let pick = function () { return ""; };
   if (renderer) {
     // Look at the objects of step 0 from the front, above.
     const c = new THREE.Vector3(0, 0, 0); let n = 0;
@@ -237,12 +238,17 @@ constexpr const char* kTail = R"HTML(</script>
     ray.params.Points.threshold = 0.004;
     let down = null;
     renderer.domElement.addEventListener("pointerdown", function (ev) { down = [ev.clientX, ev.clientY]; });
-    renderer.domElement.addEventListener("pointerup", function (ev) {
-      if (!down || Math.abs(ev.clientX - down[0]) + Math.abs(ev.clientY - down[1]) > 4) return;  // a drag, not a click
-      mouse.set(ev.clientX / window.innerWidth * 2 - 1, -ev.clientY / window.innerHeight * 2 + 1);
+    pick = function (x, y) {
+      mouse.set(x / window.innerWidth * 2 - 1, -y / window.innerHeight * 2 + 1);
       ray.setFromCamera(mouse, camera);
       const hits = layerOn.shape ? ray.intersectObjects(pickables) : [];
-      document.getElementById("info").textContent = hits.length ? describe(hits[0].object.userData.estimate) : "click an object";
+      const text = hits.length ? describe(hits[0].object.userData.estimate) : "click an object";
+      document.getElementById("info").textContent = text;
+      return hits.length ? text : "";
+    };
+    renderer.domElement.addEventListener("pointerup", function (ev) {
+      if (!down || Math.abs(ev.clientX - down[0]) + Math.abs(ev.clientY - down[1]) > 4) return;  // a drag, not a click
+      pick(ev.clientX, ev.clientY);
     });
   }
   // viewer.html#step=2&layers=shape,push: the step and the layers shown at load (tests, links).
@@ -253,9 +259,11 @@ constexpr const char* kTail = R"HTML(</script>
     Object.keys(layerOn).forEach(function (k) { layerOn[k] = on.indexOf(k) >= 0; document.getElementById("layer-" + k).checked = layerOn[k]; });
   }
   setStep(opts.step !== undefined ? Number(opts.step) : 0);
+  if (opts.pick !== undefined) { const xy = opts.pick.split(",").map(Number); body.dataset.picked = pick(xy[0], xy[1]); }  // #pick=x,y: a click there
   // For tests and scripts: the decoded data and the controls.
   window.clutterestViewer = { data: data, setStep: setStep, stats: stats, describe: describe, color: color,
-                              screen: screen, probe: probe };
+                              screen: screen, probe: probe, pick: function (x, y) { return pick(x, y); } };
+  body.dataset.loadMs = String(Math.round(performance.now()));  // from navigation to the scene built
   body.dataset.ready = nObjects + " objects, " + nSteps + " steps";
 })();
 </script>
