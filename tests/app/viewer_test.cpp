@@ -77,7 +77,8 @@ TEST_CASE("positions round-trip within half a quantisation step", "[viewer]") {
 }
 
 TEST_CASE("the embedded data parses and holds what was given", "[viewer]") {
-  const viewer_fixture::Episode ep = viewer_fixture::make_episode(3, 3, 800);
+  viewer_fixture::Episode ep = viewer_fixture::make_episode(3, 3, 800);
+  ep.objects[2].name = "box_2 </script> & \"quoted\"";  // cannot end the data early
   const std::string dir = (std::filesystem::temp_directory_path() / "clutterest_viewer_test").string();
   std::filesystem::remove_all(dir);
   const ViewerFiles files = write_viewer(dir, ep.view());
@@ -98,6 +99,7 @@ TEST_CASE("the embedded data parses and holds what was given", "[viewer]") {
   REQUIRE(d["steps"].size() == 3);
   REQUIRE(d["objects"].size() == 3);
   CHECK(d["objects"][1]["name"] == "box_1");
+  CHECK(d["objects"][2]["name"] == ep.objects[2].name);
   CHECK(d["objects"][1]["cd_before"].get<double>() == Approx(0.005));
   const QuantBox box = box_of(d);
   const float tol = 0.5f * box.step.maxCoeff() + 1e-6f;
