@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <map>
+#include <utility>
 #include <vector>
 
 #include "clutterest/explore/object_memory.hpp"
@@ -159,6 +160,69 @@ void check_two_views_cover_more(ObjectMemory<Reg>& memory, double* figures = nul
   CHECK(both > std::max(c1, c2) + 0.05);
   CHECK(t.model.size() <= memory.settings.accumulation.max_points);
   if (figures) figures[0] = c1, figures[1] = c2, figures[2] = both;
+}
+
+// Runs the scripted tracking sequence through two memories and checks that every view gets the
+// same track and association kind in both; returns the registrations of each.
+template <class RegA, class RegB>
+std::pair<int, int> check_same_associations(ObjectMemory<RegA>& ma, ObjectMemory<RegB>& mb) {
+  MeshWorld a = tracking_scene(), b = tracking_scene();
+  MemoryUpdate ua, ub;
+  int regs_a = 0, regs_b = 0;
+  for (std::size_t step = 0; step <= tracking_script().size(); ++step) {
+    if (step > 0)
+      for (const Motion& m : tracking_script()[step - 1]) {
+        a.objects[m.object].move(m.dx, m.dy, m.dyaw);
+        b.objects[m.object].move(m.dx, m.dy, m.dyaw);
+      }
+    observe_into(ma, a, static_cast<int>(step), ua);
+    observe_into(mb, b, static_cast<int>(step), ub);
+    REQUIRE(ua.views.size() == ub.views.size());
+    for (std::size_t v = 0; v < ua.views.size(); ++v) {
+      INFO("step " << step << ", view " << v);
+      CHECK(ua.views[v].track == ub.views[v].track);
+      CHECK(ua.views[v].kind == ub.views[v].kind);
+    }
+    regs_a += ua.registrations;
+    regs_b += ub.registrations;
+  }
+  return {regs_a, regs_b};
+}
+
+/// The case a pre-screen must not get wrong (docs/memory.md, "What a memory episode costs"): a
+/// box symmetric under a half turn, pushed across the camera (it is then seen from its other
+/// side) and turned a little, next to a second box of another size. Whatever the yaw, pass 2
+/// must keep the pushed box's track and recover its motion, up to the box's half-turn symmetry
+/// (a half turn about its axis changes no point of its surface). Returns the pass-2 counts.
+template <class Reg>
+MemoryUpdate check_moved_symmetric_box(ObjectMemory<Reg>& memory, float dyaw, float max_translation,
+                                       float max_rotation) {
+  memory.clear();
+  MeshWorld w;
+  w.objects.push_back(Placed::at(make_box(Vec3(0.06f, 0.05f, 0.15f)), -0.14f, -0.02f, 0.2f));
+  w.objects.push_back(Placed::at(make_box(Vec3(0.09f, 0.06f, 0.05f)), 0.02f, 0.12f, -0.3f));
+  MemoryUpdate up;
+  const std::vector<PartialView> v0 = observe_into(memory, w, 0, up);
+  const int track = up.views[view_of(w, v0, 0)].track;
+  const int other = up.views[view_of(w, v0, 1)].track;
+  const Pose start = w.objects[0].pose;
+  const Vec3 before = start.translation();
+  const Pose truth = w.objects[0].move(0.26f, 0.04f, dyaw);
+  const std::vector<PartialView> v1 = observe_into(memory, w, 1, up);
+  const ViewAssociation& a = up.views[view_of(w, v1, 0)];
+  INFO("turn " << dyaw << ": " << to_string(a.kind) << " " << a.check.reason);
+  CHECK(a.track == track);
+  CHECK(a.kind == AssociationKind::moved);
+  CHECK(up.views[view_of(w, v1, 1)].track == other);
+  const Pose half = Pose(Eigen::AngleAxisf(3.14159265f, Vec3::UnitZ()));
+  const Pose truth_half = w.objects[0].pose * half * start.inverse(Eigen::Isometry);
+  PoseError e = pose_error(a.check.motion, truth, before);
+  const PoseError e_half = pose_error(a.check.motion, truth_half, before);
+  if (e_half.rotation < e.rotation) e = e_half;
+  INFO("motion error " << e.translation * 1000 << " mm, " << e.rotation / kDeg << " deg");
+  CHECK(e.translation <= max_translation);
+  CHECK(e.rotation <= max_rotation);
+  return up;
 }
 
 }  // namespace memory_test

@@ -63,33 +63,6 @@ TEST_CASE("object memory registers only what moved", "[memory]") {
   }
 }
 
-// Runs the scripted tracking sequence through two memories and checks that every view gets the
-// same track and association kind in both; returns the registrations of each.
-template <class RegA, class RegB>
-static std::pair<int, int> check_same_associations(ObjectMemory<RegA>& ma, ObjectMemory<RegB>& mb) {
-  MeshWorld a = tracking_scene(), b = tracking_scene();
-  MemoryUpdate ua, ub;
-  int regs_a = 0, regs_b = 0;
-  for (std::size_t step = 0; step <= tracking_script().size(); ++step) {
-    if (step > 0)
-      for (const Motion& m : tracking_script()[step - 1]) {
-        a.objects[m.object].move(m.dx, m.dy, m.dyaw);
-        b.objects[m.object].move(m.dx, m.dy, m.dyaw);
-      }
-    observe_into(ma, a, static_cast<int>(step), ua);
-    observe_into(mb, b, static_cast<int>(step), ub);
-    REQUIRE(ua.views.size() == ub.views.size());
-    for (std::size_t v = 0; v < ua.views.size(); ++v) {
-      INFO("step " << step << ", view " << v);
-      CHECK(ua.views[v].track == ub.views[v].track);
-      CHECK(ua.views[v].kind == ub.views[v].kind);
-    }
-    regs_a += ua.registrations;
-    regs_b += ub.registrations;
-  }
-  return {regs_a, regs_b};
-}
-
 // The shortcuts' motion accuracy against the truth is the scripted-sequence test above (default
 // settings); here: the same associations as registering every view from every guess, for fewer
 // registrations.
@@ -98,6 +71,48 @@ TEST_CASE("object memory: the tight-fit shortcuts keep the associations of regis
   full.settings.tight_rmse = -1.0f;
   const auto [regs_a, regs_b] = check_same_associations(fast, full);
   CHECK(regs_a < regs_b);
+}
+
+// Pass 2's screening (coarse alignment, loose check) registers fewer guesses at full resolution
+// and gives the associations of registering every guess.
+TEST_CASE("object memory: pass-2 screening keeps the associations of registering every guess", "[memory]") {
+  ObjectMemory<ReferenceRegistration> screened, full;
+  CHECK(full.settings.screening_voxel == 0.0f);  // the library default: off
+  screened.settings.screening_voxel = kScreeningVoxel;
+  const auto [regs_a, regs_b] = check_same_associations(screened, full);
+  CHECK(regs_a < regs_b);
+  screened.clear();
+  check_tracking_sequence(screened, 0.002f, 4.0f * kDeg);  // and the motions (screening is the default)
+}
+
+// With this plain ICP the coarse alignment from the best guess can land in another basin (the
+// loose check drops it, a later guess still finds the match, a little less accurately: measured
+// 4.8 degrees at the 0.3 rad turn against 0.1-2.8 elsewhere); the PCL test holds the real chain to
+// the alignments of registering every guess.
+TEST_CASE("object memory: the screening does not reject a moved symmetric box seen from its other side", "[memory]") {
+  for (const float dyaw : {0.0f, 0.3f, -0.45f, 0.9f, 2.8f}) {
+    ObjectMemory<ReferenceRegistration> screened, full;
+    screened.settings.screening_voxel = kScreeningVoxel;
+    check_moved_symmetric_box(full, dyaw, 0.003f, 4.0f * kDeg);
+    const MemoryUpdate a = check_moved_symmetric_box(screened, dyaw, 0.003f, 6.0f * kDeg);
+    INFO("turn " << dyaw);
+    CHECK(a.screenings > 0);  // the gate ran
+  }
+}
+
+TEST_CASE("object memory settings: bad screening settings are refused", "[memory]") {
+  ObjectMemorySettings s;
+  s.screening_voxel = -0.001f;
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("screening_voxel"));
+  s = ObjectMemorySettings();
+  s.screening_min_points = 2;
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("screening_min_points"));
+  s = ObjectMemorySettings();
+  s.screening.min_overlap = 1.5f;
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("fractions"));
+  s = ObjectMemorySettings();
+  s.screening_voxel = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("screening_voxel"));
 }
 
 // Records the largest target cloud it was asked to align to.

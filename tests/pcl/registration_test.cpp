@@ -65,10 +65,11 @@ static void check_pcl_tracking(float voxel, float max_translation, float max_rot
   WARN("skipped under AddressSanitizer: the motion bound is a release-build measurement");
   return;
 #endif
-  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration(), make_screening_registration(), {});
   if (voxel > 0.0f) {
     memory.settings.accumulation.voxel = voxel;
     memory.settings.accumulation.max_points = 16384;
+    memory.settings.screening_voxel = kScreeningVoxel;  // the programs screen pass 2's guesses
   }
   check_tracking_sequence(memory, max_translation, max_rotation);
 }
@@ -93,12 +94,12 @@ TEST_CASE("tracking with PCL as the programs run it (1 mm accumulation, 3 mm reg
 }
 
 TEST_CASE("tracking with PCL: a wrong association is rejected by the fitness check", "[memory][pcl]") {
-  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration(), make_screening_registration(), {});
   check_wrong_association_rejected(memory);
 }
 
 TEST_CASE("tracking with PCL: two complementary views cover more of the true surface", "[memory][pcl]") {
-  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration(), make_screening_registration(), {});
   check_two_views_cover_more(memory);
 }
 
@@ -107,7 +108,7 @@ TEST_CASE("tracking with PCL: a view too small for GICP is a failed alignment, n
   MeshWorld w;
   w.shuffle_ids = false;
   w.objects.push_back(Placed::at(make_box(Vec3(0.008f, 0.008f, 0.008f)), 0.02f, 0.03f, 0.0f));
-  ObjectMemory<TrackingRegistration> memory(make_tracking_registration());
+  ObjectMemory<TrackingRegistration> memory(make_tracking_registration(), make_screening_registration(), {});
   memory.settings.tight_rmse = -1.0f;  // register every view (a still view fits at the identity)
   std::vector<int> tracks;
   for (int step = 0; step < 3; ++step) {
@@ -125,6 +126,44 @@ TEST_CASE("tracking with PCL: a view too small for GICP is a failed alignment, n
   // Unmatched views start tracks; the memory stays usable and consistent.
   CHECK(tracks[0] != tracks[1]);
   CHECK(memory.tracks().size() >= 1);
+}
+
+// Pass 2's screening with the real registration: the associations of registering every guess on
+// the scripted sequence, at both accumulations, for fewer full registrations; and the moved
+// symmetric box seen from its other side keeps its track at every turn.
+TEST_CASE("tracking with PCL: pass-2 screening keeps the associations of registering every guess",
+          "[memory][pcl]") {
+  for (const float voxel : {0.003f, 0.001f}) {
+    INFO("accumulation voxel " << voxel);
+    ObjectMemory<TrackingRegistration> screened(make_tracking_registration(), make_screening_registration(), {}),
+        full(make_tracking_registration());
+    for (auto* m : {&screened, &full}) {
+      m->settings.accumulation.voxel = voxel;
+      m->settings.accumulation.max_points = 16384;
+    }
+    screened.settings.screening_voxel = kScreeningVoxel;
+    const auto [regs_a, regs_b] = check_same_associations(screened, full);
+    CHECK(regs_a < regs_b);
+  }
+}
+
+TEST_CASE("tracking with PCL: the screening does not reject a moved symmetric box seen from its other side",
+          "[memory][pcl]") {
+  // The bounds are those of the programs' 1 mm accumulation (the scripted-sequence test above).
+  for (const float dyaw : {0.0f, 0.3f, -0.45f, 0.9f, 2.8f}) {
+    INFO("turn " << dyaw);
+    ObjectMemory<TrackingRegistration> screened(make_tracking_registration(), make_screening_registration(), {}),
+        full(make_tracking_registration());
+    for (auto* m : {&screened, &full}) {
+      m->settings.accumulation.voxel = 0.001f;  // as the programs run it
+      m->settings.accumulation.max_points = 16384;
+    }
+    screened.settings.screening_voxel = kScreeningVoxel;
+    const MemoryUpdate a = check_moved_symmetric_box(screened, dyaw, 0.005f, 8.5f * kDeg);
+    const MemoryUpdate b = check_moved_symmetric_box(full, dyaw, 0.005f, 8.5f * kDeg);
+    CHECK(a.screenings > 0);
+    CHECK(b.screenings == 0);
+  }
 }
 
 TEST_CASE("GICP's covariance cache gives bit-identical alignments", "[pcl][registration]") {

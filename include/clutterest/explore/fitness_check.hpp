@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -68,6 +69,24 @@ struct FitnessCheckSettings {
                      "FitnessCheckSettings: max_tilt, max_lift and rotation_prior must be >= 0");
   }
 };
+
+/// The screening check of pass 2 (ObjectMemorySettings::screening): judges a coarse alignment,
+/// so it is looser than the acceptance check everywhere (a necessary condition, not a verdict):
+/// wider inliers, half the inlier fraction and overlap, no RMSE bound, three times the
+/// visibility shares, wider motion limits.
+inline FitnessCheckSettings loose_fitness() {
+  FitnessCheckSettings f;
+  f.inlier_distance = 0.008f;
+  f.min_inlier_fraction = 0.3f;
+  f.min_overlap = 0.12f;
+  f.max_inlier_rmse = 0.008f;
+  f.max_seen_before = 0.15f;
+  f.max_seen_now = 0.15f;
+  f.max_tilt = 0.6f;
+  f.max_lift = 0.025f;
+  f.max_translation = 0.4f;
+  return f;
+}
 
 /// One judged alignment of a view with a track.
 struct AlignmentCheck {

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,7 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
   using Base = InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy, Checker>;
   MemorySettings memory;
   Reg registration;
+  std::optional<Reg> screening;  ///< ObjectMemory::screening (unset: a copy of `registration`)
 
   MemoryExplorer() = default;
   explicit MemoryExplorer(Reg r) : registration(std::move(r)) {}
@@ -89,7 +91,7 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
   template <World W, class OnStep = NoStepCallback>
   ExplorationResult run(W& world, OnStep&& on_step = {}, std::vector<MemoryUpdate>* tracking = nullptr) const {
     if (!memory.enabled) return Base::run(world, std::forward<OnStep>(on_step));
-    ObjectMemory<Reg> mem(registration, memory.tracking);
+    ObjectMemory<Reg> mem(registration, screening ? *screening : registration, memory.tracking);
     return this->loop(world, [&](const Observation& obs, int step, const ExplorationStep*) {
       MemoryUpdate update;
       ExplorationStep rec = perceive_with_memory(obs, step, mem, update);

@@ -14,8 +14,10 @@
 //  2. Association, pass 2 (objects that moved): each remaining view is tried against the
 //     max_candidates nearest remaining tracks (x-y distance of the view's centroid to the
 //     track's last view centroid <= gate_distance), from the guesses "centroid onto centroid,
-//     then a yaw of theta about it", theta in yaw_hypotheses; per pair the best-scoring
-//     alignment is judged, and the accepted pairs are assigned greedily, highest score first.
+//     then a yaw of theta about it", theta in yaw_hypotheses; each guess is screened first (a
+//     coarse alignment at screening_voxel and a loose check), only the plausible ones are
+//     registered at full resolution; per pair the best-scoring alignment is judged, and the
+//     accepted pairs are assigned greedily, highest score first.
 //  3. Each matched track's pose becomes motion * pose and the view is merged into its
 //     accumulated cloud (object frame, bounded voxel filter: 3 mm, at most 4096 points). The
 //     views left start new tracks (frame: object_frame of the view). Tracks not seen are kept
@@ -59,9 +61,13 @@ class ObjectMemory {
   using Settings = ObjectMemorySettings;
   Settings settings;
   Reg registration;
+  Reg screening;  ///< pass 2's coarse alignments (a copy of `registration` unless given)
 
   ObjectMemory() = default;
-  explicit ObjectMemory(Reg r, Settings s = Settings()) : settings(std::move(s)), registration(std::move(r)) {}
+  explicit ObjectMemory(Reg r, Settings s = Settings())
+      : settings(std::move(s)), registration(r), screening(std::move(r)) {}
+  ObjectMemory(Reg r, Reg screen, Settings s)
+      : settings(std::move(s)), registration(std::move(r)), screening(std::move(screen)) {}
 
   /// Tracks alive (seen within max_lost_steps): older tracks first, new ones appended.
   const std::vector<Track>& tracks() const { return tracks_; }
@@ -90,9 +96,10 @@ class ObjectMemory {
     check_cloud(view, "ObjectMemory::judge: view");
     const DepthFrame now(obs.depth, obs.camera);
     const Prepared p = prepare(t);
-    int calls = 0;
-    return judge_prepared(p, t, voxel_downsample(view, settings.registration_voxel),
-                          view.rowwise().mean(), now, all_hypotheses, calls);
+    Counts counts;
+    const Cloud screen = settings.screening_voxel > 0.0f ? voxel_downsample(view, settings.screening_voxel) : Cloud();
+    return judge_prepared(p, t, voxel_downsample(view, settings.registration_voxel), screen,
+                          view.rowwise().mean(), now, all_hypotheses, counts);
   }
 
   /// One observation (file comment). views[k]: object k's partial cloud of `obs` (world frame).
@@ -127,16 +134,19 @@ class ObjectMemory {
     std::vector<AlignmentCheck> accepted(nv);
     const float prior = settings.fitness.rotation_prior;
 
+    std::vector<Cloud> screen(nv);  // pass 2's coarse views (screening_voxel)
     // Judges (track, view) pairs in parallel; results in list order.
     auto judge_all = [&](const std::vector<std::pair<std::size_t, std::size_t>>& pairs, bool all) {
       std::vector<AlignmentCheck> res(pairs.size());
-      std::vector<int> calls(pairs.size(), 0);
+      std::vector<Counts> counts(pairs.size());
       parallel_for(pairs.size(), settings.threads, [&](std::size_t i) {
         const auto [t, v] = pairs[i];
-        res[i] = judge_prepared(prepared[t], tracks_[t], source[v], centroid[v], *frame, all, calls[i]);
+        res[i] = judge_prepared(prepared[t], tracks_[t], source[v], screen[v], centroid[v], *frame, all, counts[i]);
       });
       for (std::size_t i = 0; i < pairs.size(); ++i) {
-        out.registrations += calls[i];
+        out.registrations += counts[i].registrations;
+        out.screenings += counts[i].screenings;
+        out.screened_out += counts[i].screened_out;
         ViewAssociation& a = out.views[pairs[i].second];
         ++a.candidates;
         if (!res[i].accepted) ++a.rejected;
@@ -180,6 +190,8 @@ class ObjectMemory {
         if (near.size() > static_cast<std::size_t>(settings.max_candidates))
           near.resize(static_cast<std::size_t>(settings.max_candidates));
         for (const auto& n : near) pairs.emplace_back(n.second, v);
+        if (!near.empty() && settings.screening_voxel > 0.0f)
+          screen[v] = voxel_downsample(views[v], settings.screening_voxel);
       }
       const std::vector<AlignmentCheck> res = judge_all(pairs, true);
       std::vector<std::tuple<float, std::size_t, std::size_t, std::size_t>> ranked;
@@ -243,6 +255,10 @@ class ObjectMemory {
     std::vector<int> footprint;  // predicted mask
   };
 
+  struct Counts {
+    int registrations = 0, screenings = 0, screened_out = 0;
+  };
+
   std::vector<Track> tracks_;
   int next_id_ = 0;
   int last_step_ = std::numeric_limits<int>::min();
@@ -297,10 +313,9 @@ class ObjectMemory {
     return out;
   }
 
-  /// The fitness check of one registration result (FitnessCheckSettings).
+  /// The fitness check `f` (settings.fitness, or settings.screening) of one registration result.
   AlignmentCheck check(const Prepared& p, const Track& t, const Cloud& source, const DepthFrame& now,
-                       const RegistrationResult& r) const {
-    const FitnessCheckSettings& f = settings.fitness;
+                       const RegistrationResult& r, const FitnessCheckSettings& f) const {
     AlignmentCheck c;
     c.converged = true;
     c.registration_fitness = r.fitness;
@@ -366,16 +381,41 @@ class ObjectMemory {
   /// The backend's align(); a backend's own input requirement (e.g. GICP's minimum number of
   /// neighbours, which a small or far-downsampled view can miss) makes that alignment fail
   /// (not converged) instead of ending the update.
-  RegistrationResult try_align(const Cloud& source, const Cloud& target, const Pose& guess) const {
+  RegistrationResult try_align(const Cloud& source, const Cloud& target, const Pose& guess,
+                               bool screen = false) const {
     try {
-      return registration.align(source, target, guess);
+      return screen ? screening.align(source, target, guess) : registration.align(source, target, guess);
     } catch (const Error&) {
       return RegistrationResult{};
     }
   }
 
-  AlignmentCheck judge_prepared(const Prepared& p, const Track& t, const Cloud& source, const Vec3& centroid,
-                                const DepthFrame& now, bool all, int& calls) const {
+  /// Screens a pass-2 guess (settings.screening_voxel): the coarse alignment from `guess`, or
+  /// nullopt when the guess is to be registered without screening (coarse clouds too small,
+  /// alignment failed); `plausible` says whether the loose check passed, `check` is its verdict.
+  struct Screened {
+    Pose transform = Pose::Identity();
+    bool plausible = false;
+    AlignmentCheck check;
+  };
+  std::optional<Screened> screen_guess(const Prepared& p, const Track& t, const Cloud& source, const Cloud& coarse,
+                                       const DepthFrame& now, const Pose& guess, Counts& counts) const {
+    const auto min_points = static_cast<Eigen::Index>(settings.screening_min_points);
+    if (settings.screening_voxel <= 0.0f || coarse.cols() < min_points) return std::nullopt;
+    const RegistrationResult r = try_align(coarse, p.target(), guess, true);  // the coarse view, the usual target
+    ++counts.screenings;
+    if (!r.converged || !r.transform.matrix().allFinite()) return std::nullopt;
+    Screened s;
+    s.transform = r.transform;
+    s.check = check(p, t, source, now, r, settings.screening);  // the full-resolution view, the whole track
+    s.plausible = s.check.accepted;
+    s.check.accepted = false;  // a coarse alignment is never accepted as such
+    s.check.reason = s.plausible ? "" : "screened out: " + s.check.reason;
+    return s;
+  }
+
+  AlignmentCheck judge_prepared(const Prepared& p, const Track& t, const Cloud& source, const Cloud& coarse,
+                                const Vec3& centroid, const DepthFrame& now, bool all, Counts& counts) const {
     const float prior = settings.fitness.rotation_prior;
     AlignmentCheck best;
     best.reason = "no registration converged";
@@ -388,35 +428,60 @@ class ObjectMemory {
     if (!all && settings.tight_rmse >= 0.0f) {  // register only what moved
       RegistrationResult id;
       id.converged = true;
-      AlignmentCheck c = check(p, t, source, now, id);
+      AlignmentCheck c = check(p, t, source, now, id, settings.fitness);
       if (tight(c)) {
         c.unmoved = true;
         return c;
       }
     }
+    std::vector<Pose> kept;  // pass 2: the coarse results of the guesses accepted so far
+    auto seen_basin = [&](const Pose& a) {
+      for (const Pose& b : kept) {
+        const PoseError e = pose_error(a, b, t.last_view_centroid);
+        if (e.translation <= settings.screening_same_translation && e.rotation <= settings.screening_same_rotation)
+          return true;
+      }
+      return false;
+    };
     for (int h = 0; h < n; ++h) {
       Pose guess = Pose::Identity();  // T: view -> track cloud
+      std::optional<Screened> s;
       if (all) {  // centroid onto the last view's centroid, then a yaw about it
         guess = Eigen::Translation3f(t.last_view_centroid) *
                 Eigen::AngleAxisf(-settings.yaw_hypotheses[static_cast<std::size_t>(h)], Vec3::UnitZ()) *
                 Eigen::Translation3f(-centroid);
+        s = screen_guess(p, t, source, coarse, now, guess, counts);
+        if (s && (!s->plausible || seen_basin(s->transform))) {
+          ++counts.screened_out;
+          if (!have) {
+            best = s->check;
+            best.hypothesis = h;
+            have = true;
+          }
+          continue;
+        }
+        // Registered from the guess itself, not from the coarse result: the same alignment as
+        // without the screening (a coarse result can sit in another basin).
       }
       RegistrationResult r = try_align(source, p.target(), guess);
-      ++calls;
+      ++counts.registrations;
       if (!r.converged || !r.transform.matrix().allFinite()) continue;
-      if (settings.refine_on_expected) {
+      // Pass 2 with screening: a first alignment that fails even the loose check is not refined.
+      const bool hopeless = s && !check(p, t, source, now, r, settings.screening).accepted;
+      if (settings.refine_on_expected && !hopeless) {
         // New surface (not seen by the track's last frame) has no counterpart in the track's
         // cloud and drags the fit; align again from here with the expected part of the view only.
         const Cloud expected = expected_points(p, t, source, r.transform);
         if (expected.cols() >= 3 && expected.cols() < source.cols()) {
           const RegistrationResult again = try_align(expected, p.target(), r.transform);
-          ++calls;
+          ++counts.registrations;
           if (again.converged && again.transform.matrix().allFinite()) r = again;
         }
       }
-      AlignmentCheck c = check(p, t, source, now, r);
+      AlignmentCheck c = check(p, t, source, now, r, settings.fitness);
       c.hypothesis = all ? h : -1;
       // Accepted beats rejected; then the higher score; ties keep the earlier hypothesis.
+      if (s && c.accepted) kept.push_back(s->transform);
       if (!have || (c.accepted && !best.accepted) ||
           (c.accepted == best.accepted && c.score(prior) > best.score(prior))) {
         best = std::move(c);

@@ -70,9 +70,14 @@ struct MemoryUpdate {
   std::vector<ViewAssociation> views;  ///< one per view, same order
   std::vector<int> lost;               ///< tracks not seen in this observation (kept)
   std::vector<int> forgotten;          ///< tracks dropped in this update
-  int registrations = 0;               ///< align() calls
+  int registrations = 0;               ///< align() calls at full resolution
+  int screenings = 0;                  ///< pass 2: coarse align() calls (screening_voxel)
+  int screened_out = 0;                ///< pass 2: guesses the screening check dropped
   int unmoved = 0;                     ///< views kept at the identity without a registration
 };
+
+/// The screening voxel the programs use with PCL's registration (ObjectMemorySettings).
+inline constexpr float kScreeningVoxel = 0.006f;
 
 struct ObjectMemorySettings {
   BoundedVoxelSettings accumulation;   ///< 3 mm voxels, at most 4096 points per object
@@ -93,6 +98,23 @@ struct ObjectMemorySettings {
   std::vector<float> yaw_hypotheses = {0.0f, 0.5235988f, -0.5235988f, 1.0471976f, -1.0471976f,
                                        1.5707964f, 3.1415927f};  ///< rad, pass 2
   FitnessCheckSettings fitness;
+  /// Pass 2 screening: each yaw guess is first aligned with the view downsampled to
+  /// screening_voxel (to the usual target) and the result judged by the loose `screening` check
+  /// (against the whole track); only a guess that passes is registered at full resolution (from
+  /// the guess, as without the screening). A guess whose coarse view has fewer than
+  /// screening_min_points points, or whose coarse alignment fails, is registered unscreened.
+  /// A guess whose coarse result lies within screening_same_translation / _rotation of that of
+  /// a guess already accepted for the pair is not registered again (the same basin), and a
+  /// full-resolution alignment that fails the loose check is not refined (refine_on_expected).
+  /// 0 = off, the library default: whether a coarse alignment lands in the basin of the full
+  /// one depends on the registration (the programs turn it on with PCL's chain and
+  /// make_screening_registration(), kScreeningVoxel; a plain point-to-point ICP on a 6 mm view
+  /// misses the best guess of tests/explore's symmetric box).
+  float screening_voxel = 0.0f;        ///< m
+  int screening_min_points = 60;
+  FitnessCheckSettings screening = loose_fitness();
+  float screening_same_translation = 0.003f;  ///< m, at the track's last view centroid
+  float screening_same_rotation = 0.035f;     ///< rad (2 degrees)
   int max_lost_steps = 5;              ///< unseen for more observations than this: forgotten
   int threads = 1;                     ///< registrations in parallel (0 = all cores)
   /// Align a second time with the view's expected part only (the new surface removed).
@@ -117,6 +139,11 @@ struct ObjectMemorySettings {
                      "ObjectMemorySettings: min_mask_iou must be in (0, 1]");
     CLUTTEREST_CHECK(gate_distance >= 0.0f && max_candidates >= 0 && max_lost_steps >= 0,
                      "ObjectMemorySettings: gate_distance, max_candidates, max_lost_steps must be >= 0");
+    screening.validate();
+    CLUTTEREST_CHECK(screening_voxel >= 0.0f && std::isfinite(screening_voxel) && screening_min_points >= 3 &&
+                         screening_same_translation >= 0.0f && screening_same_rotation >= 0.0f,
+                     "ObjectMemorySettings: screening_voxel and the screening tolerances must be >= 0 (0 = off), "
+                     "screening_min_points >= 3");
     for (float y : yaw_hypotheses)
       CLUTTEREST_CHECK(std::isfinite(y), "ObjectMemorySettings: yaw hypotheses must be finite");
   }

@@ -233,6 +233,19 @@ inline TrackingRegistration make_tracking_registration() {
   return r;
 }
 
+/// The tracking chain cut short for pass 2's screening of yaw guesses (ObjectMemory::screening,
+/// on a coarse view): one GICP stage at 2 cm, one ICP stage at 8 mm, 10 iterations each. Its
+/// result is only judged by the loose screening check; accepted alignments come from
+/// make_tracking_registration().
+inline TrackingRegistration make_screening_registration() {
+  TrackingRegistration r = make_tracking_registration();
+  r.first.settings.max_correspondence_distances = {0.02f};
+  r.first.settings.max_iterations = 10;
+  r.second.settings.max_correspondence_distances = {0.008f};
+  r.second.settings.max_iterations = 10;
+  return r;
+}
+
 static_assert(Registration<IcpRegistration>);
 static_assert(Registration<GicpRegistration>);
 static_assert(Registration<TrackingRegistration>);
