@@ -82,13 +82,13 @@ TEST_CASE("object memory: pass-2 screening keeps the associations of registering
   const auto [regs_a, regs_b] = check_same_associations(screened, full);
   CHECK(regs_a < regs_b);
   screened.clear();
-  check_tracking_sequence(screened, 0.002f, 4.0f * kDeg);  // and the motions (screening is the default)
+  check_tracking_sequence(screened, 0.002f, 4.0f * kDeg);  // and the motions, screened
 }
 
-// With this plain ICP the coarse alignment from the best guess can land in another basin (the
-// loose check drops it, a later guess still finds the match, a little less accurately: measured
-// 4.8 degrees at the 0.3 rad turn against 0.1-2.8 elsewhere); the PCL test holds the real chain to
-// the alignments of registering every guess.
+// The gate must not reject the true match. With this plain ICP the coarse alignment from the
+// best guess can land in another basin (the loose check drops it, a later guess still finds the
+// match, less accurately: measured 4.8 degrees at the 0.3 rad turn, hence the 6-degree bound);
+// the PCL test holds the real chain to the alignments of registering every guess.
 TEST_CASE("object memory: the screening does not reject a moved symmetric box seen from its other side", "[memory]") {
   for (const float dyaw : {0.0f, 0.3f, -0.45f, 0.9f, 2.8f}) {
     ObjectMemory<ReferenceRegistration> screened, full;
