@@ -51,7 +51,7 @@ const clutterest_app::Estimators& learned_skipping() {
 void run_perception(benchmark::State& state, const clutterest_app::Estimators& est) {
   const Observation& obs = hard_scene();
   Explorer ex;
-  ex.shape.est = ex.scale.est = &est;
+  ex.shape.est = ex.scale.est = est;
   ex.settings.threads = static_cast<int>(state.range(0));
   using clock = std::chrono::steady_clock;
   double t_segment = 0, t_estimate = 0, t_maps = 0, t_choose = 0;

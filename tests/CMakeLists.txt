@@ -103,6 +103,12 @@ if(TARGET clutterest_app)
   target_include_directories(viewer_browser PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
   add_test(NAME browser/viewer COMMAND viewer_browser ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser_work)
   set_tests_properties(browser/viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  if(TARGET ur5_push_loop)  # the main job's own page (a three-push run of the demo scene)
+    add_test(NAME browser/demo_viewer
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/demo_viewer_test.sh $<TARGET_FILE:ur5_push_loop>
+        $<TARGET_FILE:viewer_browser> ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/demo_viewer)
+    set_tests_properties(browser/demo_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
 endif()
 
 # Every public header compiles on its own. Its precompiled header is Eigen alone

@@ -3,7 +3,7 @@
 // poses before and after (a debugging aid). With --scenes K it only builds K scenes (seeds S ..
 // S + K - 1) and prints their occlusion statistics: how the bin sizes were chosen.
 //
-//   bullet_scene [--difficulty easy|normal|hard|challenging|sparse] [--num-objects N]
+//   bullet_scene [--difficulty easy|normal|hard|challenging|sparse|corner] [--num-objects N]
 //                [--region M] [--wall-speed V] [--seed S] [--scenes K] [--push x y z dx dy] [--objects DIR]
 //                [--sensor exact|realistic] [--depth-png FILE]
 #include <CLI/CLI.hpp>
@@ -73,8 +73,8 @@ int run(int argc, char** argv) {
   std::string objects_dir;
   std::string sensor = "exact";
   std::string depth_png;
-  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging (bin drops) or sparse (spread)")
-      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging", "sparse"}))->capture_default_str();
+  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging, corner (bin drops; corner keeps two walls) or sparse (spread)")
+      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))->capture_default_str();
   app.add_option("--num-objects", n, "number of objects (0: the difficulty's)")->check(CLI::NonNegativeNumber);
   app.add_option("--scenes", scenes, "only build this many scenes and print their occlusion statistics")
       ->check(CLI::NonNegativeNumber);

@@ -52,8 +52,8 @@ int run(int argc, char** argv) {
       model_path = m.path.string();
     }
     const clutterest_app::Estimators est = clutterest_app::Estimators::make(estimator, model_path);
-    const ScaleEstimate scale = clutterest_app::AnyScale{&est, nullptr}.estimate(partial, frame, seed);
-    const ShapeEstimate shape = clutterest_app::AnyShape{&est, nullptr}.estimate(partial, frame, scale, derive_seed(seed, 1));
+    const ScaleEstimate scale = clutterest_app::AnyScale{est, nullptr}.estimate(partial, frame, seed);
+    const ShapeEstimate shape = clutterest_app::AnyShape{est, nullptr}.estimate(partial, frame, scale, derive_seed(seed, 1));
     write_ply_with_scalars(output, shape.points, shape.uncertainty, "uncertainty");
     const Vec3 metres = metric_extents(scale, partial, frame);
     std::printf("estimator: %s\n", estimator.c_str());

@@ -69,8 +69,8 @@ int run(int argc, char** argv) {
   DepthSegmentationSettings settings;
   app.add_option("--scenes", scenes, "number of scenes (seeds S .. S + N - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first scene seed")->capture_default_str();
-  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging (bin drops) or sparse (spread)")
-      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging", "sparse"}))->capture_default_str();
+  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging, corner (bin drops; corner keeps two walls) or sparse (spread)")
+      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))->capture_default_str();
   app.add_option("--sensor", sensor, "exact (the renderer's depth), gaussian (BulletWorld's additive depth noise) or "
                  "realistic (a RealSense D435-like camera, docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "gaussian", "realistic"}))->capture_default_str();

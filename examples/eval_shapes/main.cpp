@@ -109,6 +109,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"max", "mean"}))->capture_default_str();
   app.add_option("--sensor", occ.sensor, "--occluded: depth sensor, exact or realistic (docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
+  bool no_support = false;
+  app.add_flag("--no-support", no_support, "--occluded: completions keep their bottoms at the table (sensing/support.hpp)");
   app.add_option("--seen-tolerance", occ.seen_tolerance, "--occluded: map pixels within which a point counts as seen")
       ->check(CLI::Range(0, 49))->capture_default_str();
   bool calibration = false;
@@ -146,6 +148,7 @@ int run(int argc, char** argv) {
       occ.json_path = json_path;
       occ.markdown_path = markdown_path;
       occ.threads = threads;
+      occ.support = !no_support;
       occ.truth_points = truth_points;
       if (seed_opt->count() > 0) occ.seed = seed;
       return eval_shapes::run_occluded(occ);

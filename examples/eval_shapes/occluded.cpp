@@ -70,7 +70,7 @@ int run_occluded(const OccludedOptions& o) {
   const clutterest_app::Estimators learned = clutterest_app::Estimators::make("learned", o.model_path);
   const clutterest_app::Estimators paper = clutterest_app::Estimators::make("paper", o.model_path);
   const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
-  const std::array<const clutterest_app::Estimators*, 4> est = {&learned, &paper, &prism, &learned};
+  const std::array<clutterest_app::Estimators, 4> est = {learned, paper, prism, learned};
   const ClutterSettings clutter = ClutterSettings::for_difficulty(o.difficulty);
 
   std::vector<Sample> samples;
@@ -98,6 +98,7 @@ int run_occluded(const OccludedOptions& o) {
       ex.settings.extend_hidden = m != 3;
       ex.settings.map.pixel = o.pixel_rule == "mean" ? PixelRule::mean : PixelRule::max;
       ex.settings.map.seen_tolerance = o.seen_tolerance;
+      ex.settings.support.enabled = o.support;
       steps[static_cast<std::size_t>(m)] = ex.perceive(obs, 0);
       auto& b = by_object[static_cast<std::size_t>(m)];
       b.assign(meshes.size(), nullptr);
@@ -177,6 +178,7 @@ int run_occluded(const OccludedOptions& o) {
   j["model"] = o.model_path;
   j["pixel_rule"] = o.pixel_rule;
   j["seen_tolerance"] = o.seen_tolerance;
+  j["support"] = o.support;
   for (int b = 0; b <= kBins; ++b) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
     for (int m = 0; m < kMethods; ++m)

@@ -25,6 +25,7 @@ struct OccludedOptions {
   std::string pixel_rule = "mean";  ///< the map's PixelRule: max or mean
   int seen_tolerance = 0;           ///< the map's MapBuilder::Settings::seen_tolerance
   std::string sensor = "exact";     ///< exact | realistic (docs/sensor.md)
+  bool support = true;              ///< completions rest on their support (sensing/support.hpp)
 };
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.

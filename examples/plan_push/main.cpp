@@ -123,7 +123,7 @@ int run(int argc, char** argv) {
     o.model = std::filesystem::absolute(m.path).lexically_normal().string();
   }
   const Estimators estimators = Estimators::make(o.estimator, o.model);
-  ex.shape.est = ex.scale.est = &estimators;
+  ex.shape.est = ex.scale.est = estimators;
   ex.strategy = make_strategy(o.strategy);
   set_push_geometry(ex.strategy, o.distance, o.push_height);
   ex.checker = make_checker(o.checker);

@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
     std::string thresholds = "0.15,0.2,0.25", shard;
     bool no_progress = false, no_plots = false;
     app.add_option("--scenes", s.scenes, "scenes per difficulty")->capture_default_str();
-    app.add_option("--difficulty", difficulty, "any of easy,normal,hard,challenging,sparse")->capture_default_str();
+    app.add_option("--difficulty", difficulty, "comma-separated, any of " + difficulty_list())->capture_default_str();
     app.add_option("--methods", methods, "comma-separated, any of " + method_list() +
                    " (X-memory: strategy X with memory across pushes, docs/memory.md)")->capture_default_str();
     app.add_option("--thresholds", thresholds, "stop-rule uncertainty thresholds")->capture_default_str();
@@ -92,6 +92,8 @@ int main(int argc, char** argv) {
                  "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
     bool no_hidden = false;
     app.add_flag("--no-hidden-extent", no_hidden, "do not extend shapes under their occluders (docs/uncertainty.md)");
+    bool no_support = false;
+    app.add_flag("--no-support", no_support, "completions keep their bottoms at the table, as before 2026-12-22 (sensing/support.hpp)");
     app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")
         ->check(CLI::IsMember({"heightmap", "workspace"}))->capture_default_str();
     app.add_option("--sensor", s.sensor, "depth sensor: exact or realistic (docs/sensor.md)")
@@ -108,6 +110,7 @@ int main(int argc, char** argv) {
     app.add_flag("--no-reuse", no_reuse, "re-estimate objects whose partial cloud did not change");
     app.add_flag("--no-progress", no_progress, "no progress bar");
     app.add_flag("--no-plots", no_plots, "skip gnuplot");
+    app.add_flag("--viewer", s.viewer, "also write every episode's viewer.html into <out>/viewer/ (docs/viewer.md)");
 
     CLI::App* merge = app.add_subcommand("merge", "join the episodes of shard runs and write the report");
     std::vector<std::string> from;
@@ -129,6 +132,7 @@ int main(int argc, char** argv) {
     s.progress = !no_progress;
     s.reuse_estimates = !no_reuse;
     s.hidden_extent = !no_hidden;
+    s.support = !no_support;
     if (!shard.empty()) parse_shard(shard, s);
 
     if (merge->parsed()) {

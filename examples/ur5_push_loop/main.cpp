@@ -10,7 +10,7 @@
 //   report.md               the same, readable
 //   viewer.html             every step in 3D, offline (viewer_files/: three.js; docs/viewer.md)
 //
-//   ur5_push_loop [--scene easy|normal|hard|challenging|sparse] [--seed 1] [--out out/demo]
+//   ur5_push_loop [--scene easy|normal|hard|challenging|sparse|corner] [--seed 1] [--out out/demo]
 //                 [--estimator learned|paper|prism|passthrough] [--model FILE] [--strategy guided|...]
 //                 [--objects DIR] [--threshold 0.15] [--max-pushes 10] [--per-object 2]
 //                 [--fusion radial-exp|linear|max] [--sensor exact|realistic] [--segmentation given|auto]
@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/timing.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/pcl/segmentation.hpp"
 #include "clutterest_app/cli.hpp"
@@ -37,6 +38,7 @@
 #include "clutterest_app/policies.hpp"
 #include "clutterest_app/png.hpp"
 #include "clutterest_app/segmenting_world.hpp"
+#include "clutterest_app/viewer.hpp"
 #include "clutterest_bullet/ur5_reach.hpp"
 #include "report.hpp"
 
@@ -48,14 +50,13 @@ using ur5_push_loop::Options;
 
 namespace {
 
-double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 int run(int argc, char** argv) {
   Options o;
   CLI::App app("ur5_push_loop: interactive shape estimation in a simulated clutter with a UR5 pusher");
-  app.add_option("--scene", o.scene, "bin drops: easy (10), normal (15), hard (20), challenging (20, narrower bin); "
-                 "sparse (20 spread over 0.5 m)")
-      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging", "sparse"}))->capture_default_str();
+  app.add_option("--scene", o.scene, "bin drops: easy (10), normal (15), hard (20), challenging (20, narrower bin), "
+                 "corner (hard with two walls kept); sparse (20 spread over 0.5 m)")
+      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))->capture_default_str();
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
@@ -67,6 +68,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember(strategy_flags()))->capture_default_str();
   app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
       ->check(CLI::IsMember(checker_flags()))->capture_default_str();
+  bool no_support = false;
+  app.add_flag("--no-support", no_support, "completions keep their bottoms at the table (sensing/support.hpp)");
   app.add_option("--fusion", o.fusion, "radial-exp (Eq. 7), linear or max")
       ->check(CLI::IsMember(fusion_flags()))->capture_default_str();
   app.add_option("--objects", o.mesh_dir, "directory of .obj meshes to use instead of the catalogue")
@@ -88,7 +91,7 @@ int run(int argc, char** argv) {
   CLUTTEREST_CHECK(o.objects >= 0, "--num-objects must be >= 0");
 
   const auto wall0 = std::chrono::steady_clock::now();
-  const double cpu0 = cpu_now();
+  const double cpu0 = clutterest::process_cpu_seconds();
   const std::vector<ObjectModel> models = o.mesh_dir.empty() ? ycb_catalogue() : load_object_directory(o.mesh_dir);
 
   Explorer ex;
@@ -97,6 +100,8 @@ int run(int argc, char** argv) {
   ex.settings.budget.threshold = o.threshold;
   ex.settings.budget.total = o.max_pushes;
   ex.settings.budget.per_object = o.per_object;
+  o.support = !no_support;
+  ex.settings.support.enabled = o.support;
   ex.settings.budget.validate();  // before the scene is built: bad settings fail at once
   if (estimator_needs_model(o.estimator)) {
     const DataLookup m = locate_model(o.model, argv[0]);
@@ -106,7 +111,7 @@ int run(int argc, char** argv) {
     std::printf("model: %s (%s)\n", o.model.c_str(), o.model_origin.c_str());
   }
   const Estimators estimators = Estimators::make(o.estimator, o.model);
-  ex.shape.est = ex.scale.est = &estimators;
+  ex.shape.est = ex.scale.est = estimators;
   ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();  // unchanged clouds keep their estimate
   ex.strategy = make_strategy(o.strategy);
   ex.checker = make_checker(o.checker);
@@ -144,19 +149,11 @@ int run(int argc, char** argv) {
     std::snprintf(buf, sizeof buf, "step_%02d_%s.png", i, what);
     return dir + buf;
   };
-  const double loop_cpu0 = cpu_now();
+  const double loop_cpu0 = clutterest::process_cpu_seconds();
   std::vector<std::vector<Vec3>> paths;  // per step: the simulated fingertip's path (viewer.html)
   auto on_step = [&](const ExplorationStep& s) {
-    std::vector<Vec3> path;  // the sweep: the tip's points within 3 cm of the push height
-    if (s.push && s.outcome) {
-      std::vector<Vec3> low;
-      for (const Vec3& p : world.last_push().tip_trajectory)
-        if (p.z() <= s.push->start.z() + 0.03f) low.push_back(p);
-      const std::size_t stride = std::max<std::size_t>(1, (low.size() + 63) / 64);
-      for (std::size_t i = 0; i < low.size(); i += stride) path.push_back(low[i]);
-      if (!low.empty() && (low.size() - 1) % stride != 0) path.push_back(low.back());
-    }
-    paths.push_back(std::move(path));
+    paths.push_back(s.push && s.outcome ? sweep_path(world.last_push().tip_trajectory, s.push->start.z())
+                                        : std::vector<Vec3>{});
     write_png_rgb(step_name(s.index, "rgb"), rec.colors.back());
     write_png_rgb(step_name(s.index, "height"), render_height_map(s.heights));
     write_png_rgb(step_name(s.index, "uncertainty"), render_uncertainty_map(s.uncertainty, s.push ? &*s.push : nullptr));
@@ -186,10 +183,10 @@ int run(int argc, char** argv) {
     }
   }
   const ExplorationResult result = segmenting ? ex.run(*segmenting, on_step) : ex.run(rec, on_step);
-  const double loop_cpu = cpu_now() - loop_cpu0;
+  const double loop_cpu = clutterest::process_cpu_seconds() - loop_cpu0;
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  ur5_push_loop::write_report({o, clutter, scene, world, rec, result, wall, cpu_now() - cpu0, loop_cpu,
+  ur5_push_loop::write_report({o, clutter, scene, world, rec, result, wall, clutterest::process_cpu_seconds() - cpu0, loop_cpu,
                                segmenting ? &segmenting->object_of_segment : nullptr, &paths});
   return 0;
 }

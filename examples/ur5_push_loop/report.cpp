@@ -168,21 +168,16 @@ void write_report(const LoopRun& run) {
                  {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
                  {"message", scene.message}}},
       {"settings", {{"estimator", o.estimator}, {"model", estimator_needs_model(o.estimator) ? o.model : ""}, {"model_origin", o.model_origin},
-                    {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"depth_filter", o.depth_filter}, {"threshold", o.threshold},
+                    {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"support", o.support}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"depth_filter", o.depth_filter}, {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
-      {"seed", o.seed},
-      {"strategy", o.strategy},
       {"motions", result.pushes},
+      {"executed", result.executed},
+      {"stop", to_string(result.stop)},
+      {"evaluated_objects", before.size()},
       {"cd_before", mean0},
       {"cd_after", mean1},
-      {"stop", to_string(result.stop)},
-      {"pushes", result.pushes},
-      {"executed", result.executed},
-      {"evaluated_objects", before.size()},
-      {"mean_cd_before", mean0},
-      {"mean_cd_after", mean1},
-      {"mean_cd_before_visible_at_start", mean_of(before_seen)},
-      {"mean_cd_after_visible_at_start", mean_of(after_seen)},
+      {"cd_before_visible_at_start", mean_of(before_seen)},
+      {"cd_after_visible_at_start", mean_of(after_seen)},
       {"scene_cd_before", score0.scene_cd},
       {"scene_cd_after", score1.scene_cd},
       {"cd_floor", mean_of(floors)},
@@ -211,8 +206,10 @@ void write_report(const LoopRun& run) {
      << " mm before, " << fixed(mean_of(after_seen) * 1000, 2) << " mm after; scene CD "
      << fixed(score0.scene_cd * 1000, 2) << " -> " << fixed(score1.scene_cd * 1000, 2) << " mm\n"
      << "- occlusion at the start: mean visible fraction " << fixed(vis0.mean, 2) << ", "
-     << fixed(vis0.share_below * 100, 0) << " % of the objects below 0.25 visible; first push on an object "
-     << fixed(first_push_visible, 2) << " visible\n"
+     << fixed(vis0.share_below * 100, 0) << " % of the objects below 0.25 visible; "
+     << (std::isfinite(first_push_visible) ? "first push on an object " + fixed(first_push_visible, 2) + " visible"
+                                           : std::string("no push made"))
+     << "\n"
      << "- time: " << fixed(wall, 1) << " s wall, " << fixed(cpu, 1) << " s CPU (scene " << fixed(scene.cpu_seconds, 1)
      << ", rendering " << fixed(rec.observe_seconds, 2) << ", pushing " << fixed(rec.execute_seconds, 1) << ", estimation "
      << fixed(loop_cpu - rec.observe_seconds - rec.execute_seconds, 1) << ")\n\n"

@@ -33,6 +33,7 @@ struct Options {
   int threads = 0;
   float depth_noise = 0.0f;
   int truth_points = 16384;
+  bool support = true;  // completions rest on what each object lies on (sensing/support.hpp)
 };
 
 /// What the run produced, for the report.

@@ -1,5 +1,7 @@
 #include "clutterest_app/policies.hpp"
 
+#include "clutterest_app/estimators.hpp"
+
 #include <catch2/catch.hpp>
 
 using namespace clutterest;
@@ -88,4 +90,25 @@ TEST_CASE("policies: the arm's reach is the last check, empty by default", "[app
   const FeasibilityResult kept_out = c.check(p, ctx);
   CHECK_FALSE(kept_out.feasible);
   CHECK_THAT(kept_out.reason, Catch::Contains("keep-out"));
+}
+
+TEST_CASE("estimators: a policy holds its estimators by value, so nothing dangles", "[app][policies]") {
+  Cloud partial(3, 40);
+  for (int i = 0; i < 40; ++i) partial.col(i) = Vec3(0.01f * (i % 8), 0.01f * (i / 8), 0.03f);
+  const ObjectFrame frame = object_frame(partial);
+  AnyScale scale;
+  AnyShape shape;
+  CHECK_THROWS_WITH(scale.estimate(partial, frame, 1), Catch::Contains("no estimators set"));
+  {
+    const Estimators prism = Estimators::make("prism", "");
+    scale.est = prism;
+    shape.est = prism;
+  }  // the handle it was set from is gone
+  const ScaleEstimate s = scale.estimate(partial, frame, 1);
+  const ShapeEstimate e = shape.estimate(partial, frame, s, 2);
+  CHECK(e.points.cols() > partial.cols());  // the prism completes the cloud
+  // The same as from a live handle.
+  const Estimators again = Estimators::make("prism", "");
+  const ShapeEstimate f = AnyShape{again, nullptr}.estimate(partial, frame, AnyScale{again, nullptr}.estimate(partial, frame, 1), 2);
+  CHECK(f.points == e.points);
 }

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "clutterest/core/random.hpp"
@@ -16,15 +17,6 @@ using namespace clutterest_app;
 using nlohmann::json;
 
 namespace {
-
-std::string embedded_json(const std::string& html) {
-  const std::string open = "<script type=\"application/json\" id=\"clutterest-data\">";
-  const std::size_t a = html.find(open);
-  REQUIRE(a != std::string::npos);
-  const std::size_t b = html.find("</script>", a);
-  REQUIRE(b != std::string::npos);
-  return html.substr(a + open.size(), b - a - open.size());
-}
 
 QuantBox box_of(const json& d) {
   QuantBox b;
@@ -93,7 +85,7 @@ TEST_CASE("the embedded data parses and holds what was given", "[viewer]") {
     CHECK(std::filesystem::exists(dir + "/viewer_files/three.min.js"));
     CHECK(std::filesystem::exists(dir + "/viewer_files/OrbitControls.js"));
   }
-  const json d = json::parse(embedded_json(html));
+  const json d = read_viewer_data(html);
   CHECK(d["format"] == "clutterest-viewer");
   CHECK(d["version"] == 1);
   REQUIRE(d["steps"].size() == 3);
@@ -201,4 +193,54 @@ TEST_CASE("bad episodes are refused with a clear error", "[viewer]") {
   ViewerSettings bad;
   bad.map_stride = 0;
   CHECK_THROWS_WITH(viewer_data(viewer_fixture::make_episode(1, 1, 50).view(), bad), Catch::Contains("map_stride"));
+}
+
+TEST_CASE("pages share a folder under their own names; a page's data reads back; bad pages are refused", "[viewer]") {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clutterest_viewer_names";
+  std::filesystem::remove_all(dir);
+  const viewer_fixture::Episode a = viewer_fixture::make_episode(2, 2, 100), b = viewer_fixture::make_episode(3, 1, 100);
+  ViewerSettings s;
+  s.file_name = "a.html";
+  const ViewerFiles fa = write_viewer(dir.string(), a.view(), s);
+  s.file_name = "b.html";
+  const ViewerFiles fb = write_viewer(dir.string(), b.view(), s);
+  CHECK(fa.html == (dir / "a.html").string());
+  CHECK(fb.html == (dir / "b.html").string());
+  std::ifstream ta(fa.html), tb(fb.html);
+  const std::string pa((std::istreambuf_iterator<char>(ta)), {}), pb((std::istreambuf_iterator<char>(tb)), {});
+  CHECK(read_viewer_data(pa)["steps"].size() == 2);
+  CHECK(read_viewer_data(pb)["steps"].size() == 1);
+  CHECK(read_viewer_data(pb)["objects"].size() == 3);
+  for (const char* name : {"", "../x.html", "sub/x.html", "x.txt", "."}) {
+    s.file_name = name;
+    CHECK_THROWS_WITH(write_viewer(dir.string(), a.view(), s), Catch::Contains("file_name"));
+  }
+  CHECK_THROWS_WITH(read_viewer_data("<html></html>"), Catch::Contains("no clutterest-data"));
+  CHECK_THROWS_WITH(read_viewer_data(pa.substr(0, pa.size() / 2)), Catch::Contains("not closed"));
+  const std::string open = "id=\"clutterest-data\">";
+  std::string broken = pa;
+  broken.insert(broken.find(open) + open.size(), "{");
+  CHECK_THROWS_WITH(read_viewer_data(broken), Catch::Contains("not a clutterest-viewer object"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the pusher's sweep keeps the low part of the trajectory, thinned, with its last point", "[viewer]") {
+  std::vector<clutterest::Vec3> tip;
+  for (int i = 0; i <= 10; ++i) tip.emplace_back(0.0f, 0.0f, 0.2f - 0.02f * static_cast<float>(i));  // descend to 0
+  for (int i = 1; i <= 200; ++i) tip.emplace_back(0.001f * static_cast<float>(i), 0.0f, 0.0f);           // the push
+  for (int i = 1; i <= 10; ++i) tip.emplace_back(0.2f, 0.0f, 0.02f * static_cast<float>(i));             // lift
+  // Low (z <= 0.03): the last two descent points (0.02, 0), the 200 push points, the first lift point.
+  const std::vector<clutterest::Vec3> all = sweep_path(tip, 0.0f, 0.03f, 1000);
+  REQUIRE(all.size() == 203);
+  CHECK(all.front().z() == Approx(0.02f));
+  CHECK(all.back().z() == Approx(0.02f));
+  const std::vector<clutterest::Vec3> thin = sweep_path(tip, 0.0f, 0.03f, 64);
+  CHECK(thin.size() <= 65);
+  CHECK(thin.size() >= 50);
+  CHECK(thin.front() == all.front());
+  CHECK(thin.back() == all.back());
+  for (const clutterest::Vec3& p : thin) CHECK(p.z() <= 0.03f + 1e-6f);
+  CHECK(sweep_path({}, 0.0f).empty());
+  CHECK_THROWS_WITH(sweep_path(tip, 0.0f, -1.0f), Catch::Contains("band"));
+  CHECK_THROWS_WITH(sweep_path(tip, 0.0f, 0.03f, 1), Catch::Contains("max_points"));
 }

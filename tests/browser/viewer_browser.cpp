@@ -4,7 +4,10 @@
 // canvas is not blank, that each object's pixels have draw.hpp's colour of its uncertainty where
 // the page says the object lands, that the push arrow is there, that changing the step changes
 // the picture, and that a click on an object names it (#pick=x,y). Exit 77 (ctest SKIP_RETURN_CODE) when no Chromium is installed.
-//   viewer_browser [work-dir]     $CLUTTEREST_CHROMIUM picks the browser
+// With --page it checks a page a program wrote (the demo's) against the data the page embeds.
+//   viewer_browser [work-dir]                  $CLUTTEREST_CHROMIUM picks the browser
+//   viewer_browser --page viewer.html [work-dir]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -104,6 +107,84 @@ bool colour_near(const clutterest::ColorImage& img, int x, int y, int radius, cl
   });
 }
 
+/// A colour of draw.hpp's colormap for some u in [lo, hi], within `tol` per channel.
+bool colormap_colour(clutterest::Rgb p, double lo, double hi, int tol) {
+  for (int i = 0; i <= 64; ++i) {
+    const clutterest::Rgb c = clutterest_app::colormap(static_cast<float>(lo + (hi - lo) * i / 64.0));
+    if (std::abs(p.r - c.r) <= tol && std::abs(p.g - c.g) <= tol && std::abs(p.b - c.b) <= tol) return true;
+  }
+  return false;
+}
+
+/// --page: a page a program wrote (the demo's), checked against its own embedded data: the
+/// ready marker, no errors, a drawn canvas that changes between the first and the last step, the
+/// push arrow where the first push lies, and near each estimate's centroid the colour of that
+/// estimate's fused uncertainties (the range of its points; a nearer object may cover a few).
+int check_page(const std::string& browser, const fs::path& page, const fs::path& dir) {
+  const json data = clutterest_app::read_viewer_data(read_text(page));
+  const std::size_t steps = data["steps"].size(), objects = data["objects"].size(), last = steps - 1;
+  const Run r{browser, "file://" + fs::absolute(page).string(), dir};
+  r.run("dom", "#step=0", "--dump-dom > '" + (dir / "page0.html").string() + "'", dir / "page0.log");
+  const std::string dom = read_text(dir / "page0.html");
+  const std::string ready = std::to_string(objects) + " objects, " + std::to_string(steps) + " steps";
+  check(body_attr(dom, "data-ready") == ready, "ready marker '" + body_attr(dom, "data-ready") + "', want '" + ready + "'");
+  check(body_attr(dom, "data-errors").empty(), "no script errors: '" + body_attr(dom, "data-errors") + "'");
+  const std::vector<std::string> bad = console_errors(dir / "page0.log");
+  check(bad.empty(), "no console errors" + (bad.empty() ? "" : ": " + bad.front()));
+  std::printf("load time of the page: %s ms\n", body_attr(dom, "data-load-ms").c_str());
+  if (body_attr(dom, "data-webgl") != "ok") {
+    std::printf("note: WebGL unavailable in this browser (%s): only the data part is checked\n", body_attr(dom, "data-webgl").c_str());
+    return failures == 0 ? 0 : 1;
+  }
+  const std::string at_last = "#step=" + std::to_string(last);
+  r.run("shot", "#step=0", "--screenshot='" + (dir / "page_first.png").string() + "'", dir / "shot_first.log");
+  r.run("shot", at_last, "--screenshot='" + (dir / "page_last.png").string() + "'", dir / "shot_last.log");
+  r.run("shot", "#step=0&layers=shape", "--screenshot='" + (dir / "page_shape.png").string() + "'", dir / "shot_shape.log");
+  r.run("dom", "#step=0&layers=shape", "--dump-dom > '" + (dir / "page_shape.html").string() + "'", dir / "page_shape.log");
+  r.run("shot", "#step=0&layers=push", "--screenshot='" + (dir / "page_push.png").string() + "'", dir / "shot_push.log");
+  for (const char* f : {"page_first.png", "page_last.png", "page_shape.png", "page_push.png"})
+    if (!fs::exists(dir / f)) {
+      check(false, std::string("screenshot ") + f + " written");
+      return 1;
+    }
+  const clutterest::ColorImage first = clutterest_app::read_png_rgb((dir / "page_first.png").string());
+  const clutterest::ColorImage end = clutterest_app::read_png_rgb((dir / "page_last.png").string());
+  const clutterest::Rgb background{0x20, 0x24, 0x2a};
+  std::size_t drawn = 0, changed = 0;
+  for (std::size_t i = 0; i < first.data.size() && i < end.data.size(); ++i) {
+    const clutterest::Rgb a = first.data[i], b = end.data[i];
+    drawn += a.r != background.r || a.g != background.g || a.b != background.b;
+    changed += a.r != b.r || a.g != b.g || a.b != b.b;
+  }
+  check(drawn > first.data.size() / 20, "canvas not blank: " + std::to_string(drawn) + " drawn pixels");
+  check(last == 0 || changed > 500, "the last step differs from step 0: " + std::to_string(changed) + " pixels");
+  const json probe = json::parse(body_attr(read_text(dir / "page_shape.html"), "data-probe"));
+  const json& st0 = data["steps"][0];
+  if (st0.contains("push")) {
+    const clutterest::ColorImage img = clutterest_app::read_png_rgb((dir / "page_push.png").string());
+    const int x = probe["push"][0], y = probe["push"][1];
+    const bool red = pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
+    check(red, "the first push's arrow at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+  }
+  const clutterest::ColorImage shapes = clutterest_app::read_png_rgb((dir / "page_shape.png").string());
+  std::size_t probed = 0, coloured = 0;
+  for (std::size_t e = 0; e < st0["estimates"].size(); ++e) {
+    const json& est = st0["estimates"][e];
+    if (probe["estimates"][e].is_null() || est["shape_u"].get<int>() < 0) continue;
+    const std::vector<std::uint8_t> u = clutterest_app::base64_decode(data["blobs"][est["shape_u"].get<int>()].get<std::string>());
+    if (u.empty()) continue;
+    const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
+    const int x = probe["estimates"][e][0], y = probe["estimates"][e][1];
+    if (x < 0 || y < 0 || x >= shapes.width || y >= shapes.height) continue;
+    ++probed;
+    coloured += pixel_near(shapes, x, y, 3, [&](clutterest::Rgb p) { return colormap_colour(p, *lo / 255.0, *hi / 255.0, 12); });
+  }
+  check(probed > 0 && coloured * 4 >= probed * 3, "estimates drawn in their uncertainties' colours at their centroids: " +
+                                                      std::to_string(coloured) + " of " + std::to_string(probed));
+  std::printf("%s\n", failures == 0 ? "all passed" : (std::to_string(failures) + " failed").c_str());
+  return failures == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,9 +194,12 @@ int main(int argc, char** argv) {
                 "to an existing browser)\n");
     return 77;
   }
-  const fs::path dir = argc > 1 ? fs::path(argv[1]) : fs::temp_directory_path() / "clutterest_viewer_browser";
+  const bool page_mode = argc > 2 && std::string(argv[1]) == "--page";
+  const fs::path dir = argc > (page_mode ? 3 : 1) ? fs::path(argv[page_mode ? 3 : 1])
+                                                   : fs::temp_directory_path() / "clutterest_viewer_browser";
   fs::remove_all(dir);
   fs::create_directories(dir);
+  if (page_mode) return check_page(browser, argv[2], dir);
   const viewer_fixture::Episode ep = viewer_fixture::make_episode(3, 3, 800);
   const clutterest_app::ViewerFiles files = clutterest_app::write_viewer((dir / "episode").string(), ep.view());
   check(files.warning.empty(), "three.js copied beside the page " + files.warning);

@@ -283,7 +283,63 @@ TEST_CASE("BulletWorld: bin drops stack the objects, then the walls are gone", "
   }(), 1), Error);
   CHECK(ClutterSettings::for_difficulty("hard").mode == DropMode::bin);
   CHECK(ClutterSettings::for_difficulty("sparse").mode == DropMode::spread);
-  CHECK_THROWS_AS(ClutterSettings::for_difficulty("dense"), Error);
+  CHECK_THROWS_WITH(ClutterSettings::for_difficulty("dense"), Catch::Contains("expected one of easy, normal"));
+  // Every listed name is known; the order is a seed contract (new names at the end).
+  const std::vector<std::string> seeded = {"easy", "normal", "hard", "challenging", "sparse", "corner"};
+  CHECK(ClutterSettings::difficulties() == seeded);
+  for (const auto& name : ClutterSettings::difficulties()) CHECK_NOTHROW(ClutterSettings::for_difficulty(name));
+  // The corner heap is the hard scene with its +x and +y walls kept.
+  const ClutterSettings corner = ClutterSettings::for_difficulty("corner");
+  CHECK(corner.kept_walls == 0x5u);
+  CHECK(corner.num_objects == 20);
+  CHECK(corner.region == ClutterSettings::hard().region);
+  CHECK(ClutterSettings::hard().kept_walls == 0u);
+}
+
+TEST_CASE("BulletWorld: kept walls stay, hold the heap and are seen as table", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  ClutterSettings bin = ClutterSettings::bin(6, 0.14);
+  bin.kept_walls = 0x5;  // +x and +y
+  bin.kept_wall_height = 0.08;
+  BulletWorld a(no_arm()), b(no_arm());
+  a.generate(models, bin, 5);
+  b.generate(models, bin, 5);
+  REQUIRE(a.num_objects() == 6);
+  for (int i = 0; i < 6; ++i) CHECK(same_bits(a.pose(i), b.pose(i)));  // deterministic
+  // No object crosses a kept wall's inner face (x, y <= 0.07 m, up to the object's extent).
+  for (int i : a.on_table()) {
+    const TriangleMesh m = a.world_mesh(i);
+    const float bottom = m.vertices.row(2).minCoeff();
+    if (bottom > bin.kept_wall_height) continue;  // wholly above the wall: it may lie over it
+    CHECK(m.vertices.row(0).maxCoeff() < 0.07f + 0.005f);
+    CHECK(m.vertices.row(1).maxCoeff() < 0.07f + 0.005f);
+  }
+  // The camera sees the kept +x wall's top (mask 0, 0.08 m above the table) and no wall at -x.
+  const Observation obs = a.observe();
+  const Camera& cam = obs.camera;
+  auto look = [&](const Vec3& world_point, float& depth, std::uint16_t& id) {
+    const Vec3 pc = cam.camera_to_world.inverse() * world_point;
+    const Vec3 px = cam.project(pc);
+    const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+    REQUIRE(u >= 0);
+    REQUIRE(v >= 0);
+    REQUIRE(u < obs.depth.width);
+    REQUIRE(v < obs.depth.height);
+    depth = obs.depth(u, v);
+    id = obs.mask(u, v);
+    return pc.z();
+  };
+  float d = 0.0f;
+  std::uint16_t id = 1;
+  const float expected = look(Vec3(0.08f, -0.03f, 0.08f), d, id);  // the wall's top, mid-thickness
+  CHECK(id == 0);
+  CHECK(d == Approx(expected).margin(0.004));
+  const float table = look(Vec3(-0.08f, -0.03f, 0.0f), d, id);  // where the -x wall stood
+  if (id == 0) CHECK(d == Approx(table).margin(0.004));
+  // Bad masks are refused.
+  ClutterSettings bad = bin;
+  bad.kept_walls = 16;
+  CHECK_THROWS_WITH(a.generate(models, bad, 1), Catch::Contains("kept_walls"));
 }
 
 TEST_CASE("BulletWorld: sunk bin walls leave a deterministic heap and no walls", "[bullet][world][clutter]") {

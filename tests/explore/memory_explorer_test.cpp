@@ -117,3 +117,14 @@ TEST_CASE("memory explorer with the memory-guided strategy stops when nothing un
     CHECK(v[static_cast<std::size_t>(s.push->object)] > 0.0f);
   }
 }
+
+TEST_CASE("memory explorer validates its settings as the base loop does", "[memory_explorer]") {
+  for (const bool memory : {false, true}) {
+    INFO("memory " << memory);
+    auto ex = make_explorer<UncertaintyGuidedPush>(memory);
+    ex.settings.hidden_uncertainty = 2.0f;  // out of [0, 1]; only Settings::validate() reads it
+    ScriptedWorld w = cluster();
+    CHECK_THROWS_WITH(ex.run(w), Catch::Contains("hidden_uncertainty"));
+    CHECK(w.pushes.empty());  // refused before any push
+  }
+}

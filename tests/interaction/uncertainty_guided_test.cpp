@@ -2,6 +2,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <map>
+#include <set>
+#include <vector>
+
 #include "test_scene.hpp"
 
 using namespace clutterest;
@@ -72,4 +77,82 @@ TEST_CASE("guided push respects budgets and the stop rule", "[strategy]") {
   const Push p = strat.candidates(u.context())[0];
   const Vec2 centre = test_scene::footprint_centroid(u.uncertainty.grid, u.uncertainty.objects[0]);
   CHECK((p.direction.head<2>() - (centre - p.start.head<2>()).normalized()).norm() < 1e-5f);
+}
+
+namespace {
+// Five uncertain objects with distinct means (0.30 .. 0.70) and one certain one.
+Scene five_objects() {
+  Scene s;
+  for (int k = 0; k < 5; ++k)
+    s.estimates.push_back(square(60 + 80 * k, 100 + 60 * k, 8, [k](int i, int) { return 0.3f + 0.1f * static_cast<float>(k) + 0.001f * i; }));
+  s.estimates.push_back(square(400, 400, 8, [](int, int) { return 0.05f; }));
+  s.build();
+  return s;
+}
+std::vector<int> objects_of(const std::vector<Push>& c) {
+  std::vector<int> out;
+  for (const Push& p : c) out.push_back(p.object);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("guided push controls: a random order of the same targets, Eq. (9) kept", "[strategy]") {
+  const Scene s = five_objects();
+  UncertaintyGuidedPush eq8;
+  const std::vector<Push> ranked = eq8.candidates(s.context());
+  REQUIRE(objects_of(ranked) == std::vector<int>{4, 3, 2, 1, 0});  // Eq. (8); object 5 is certain
+  UncertaintyGuidedPush shuffled;
+  shuffled.settings.target = UncertaintyGuidedPush::Target::random;
+  std::set<std::vector<int>> orders;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const std::vector<Push> c = shuffled.candidates(s.context(0, {}, seed));
+    std::vector<int> order = objects_of(c);
+    orders.insert(order);
+    std::sort(order.begin(), order.end());
+    REQUIRE(order == std::vector<int>{0, 1, 2, 3, 4});  // the same targets
+    for (const Push& p : c) {  // each with its Eq. (9) push
+      const Push& same = ranked[static_cast<std::size_t>(4 - p.object)];
+      CHECK(p.start == same.start);
+      CHECK(p.direction == same.direction);
+    }
+    CHECK(objects_of(shuffled.candidates(s.context(0, {}, seed))) == objects_of(c));  // same seed, same order
+  }
+  CHECK(orders.size() >= 10);  // 120 orders possible: 20 seeds give many
+  std::map<int, int> first;    // each target leads in some seeds
+  for (const auto& o : orders) ++first[o.front()];
+  CHECK(first.size() == 5);
+  shuffled.settings.max_candidates = 2;
+  CHECK(shuffled.candidates(s.context(0, {}, 3)).size() == 2);
+}
+
+TEST_CASE("guided push controls: a random aim starts on the target's footprint, any direction", "[strategy]") {
+  const Scene s = five_objects();
+  const MapGrid& g = s.uncertainty.grid;
+  UncertaintyGuidedPush aim;
+  aim.settings.reading = UncertaintyGuidedPush::Reading::random;
+  double sx = 0.0, sy = 0.0;
+  std::set<int> starts;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const std::vector<Push> c = aim.candidates(s.context(0, {}, seed));
+    REQUIRE(objects_of(c) == std::vector<int>{4, 3, 2, 1, 0});  // Eq. (8) kept
+    for (const Push& p : c) {
+      check_push(p);
+      const ObjectFootprint& fp = s.uncertainty.objects[static_cast<std::size_t>(p.object)];
+      bool on = false;
+      for (int px : fp.pixels) on = on || (g.centre(px) - p.start.head<2>()).norm() < 1e-6f;
+      REQUIRE(on);
+      REQUIRE(g.contains(p.end().x(), p.end().y()));
+      CHECK(p.distance == Approx(0.15f));
+      CHECK(p.start.z() == Approx(0.02f));
+    }
+    const Push& p = c.front();
+    sx += p.direction.x(), sy += p.direction.y();
+    for (int px : s.uncertainty.objects[4].pixels)
+      if ((g.centre(px) - p.start.head<2>()).norm() < 1e-6f) starts.insert(px);
+    CHECK(c.front().start == aim.candidates(s.context(0, {}, seed)).front().start);  // reproducible
+  }
+  CHECK(std::abs(sx / 200) < 0.15);  // directions spread round the circle (mean of 200 unit vectors)
+  CHECK(std::abs(sy / 200) < 0.15);
+  CHECK(starts.size() >= 40);        // of the footprint's 64 pixels, not only the arg-max
+  CHECK_THROWS_WITH(aim.push_for(s.uncertainty, 0), Catch::Contains("draws"));
 }

@@ -1,7 +1,9 @@
 // run_experiment: the episode's prefix rule (exact, against real reruns), the scoring, and tiny
 // Bullet sweeps (valid results.json, resume skips finished episodes, shard + merge == unsharded).
 #include "clutterest_experiment/episode.hpp"  // first: the estimators (policies.hpp)
+#include "clutterest_experiment/advantage.hpp"
 #include "clutterest_experiment/confirm.hpp"
+#include "clutterest_experiment/dose.hpp"
 #include "clutterest_experiment/plots.hpp"
 #include "clutterest_experiment/report.hpp"
 #include "clutterest_experiment/sweep.hpp"
@@ -13,10 +15,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "clutterest/estimate/passthrough.hpp"
@@ -134,6 +138,81 @@ TEST_CASE("episode: a scored run has one record per step and exact step-0 scores
   REQUIRE(fin.motions == static_cast<int>(rec.steps.size()) - 1);
 }
 
+TEST_CASE("episode: each push's record names its target, the objects it moved, the checker's shift and the ties") {
+  // The clearance checker moves a start on the object back to free table, so the pushes move things.
+  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush, HeightMapClearance> ex;
+  ex.settings.budget.threshold = 0.0f;
+  ex.settings.budget.total = 3;
+  ex.settings.seed = 7;
+  ex.settings.keep_maps = false;
+  TruthWorld w(cluster()), again(cluster());
+  EpisodeSettings es;
+  es.truth_points = 256;
+  es.rule = ThresholdRule::sorted_prefix;
+  const EpisodeRecord rec = run_episode(ex, w, es, "test");
+  // The same run, recorded independently (the explorer is deterministic).
+  clutterest_app::RecordingWorld<TruthWorld> rw{again};
+  const ExplorationResult result = ex.run(rw);
+  REQUIRE(result.steps.size() == rec.steps.size());
+  int pushes = 0, moved_any = 0;
+  for (std::size_t s = 0; s < rec.steps.size(); ++s) {
+    const StepRecord& sr = rec.steps[s];
+    const ExplorationStep& st = result.steps[s];
+    REQUIRE(sr.push.has_value() == st.push.has_value());
+    if (!st.push) {
+      CHECK(sr.target == -1);
+      CHECK(sr.moved == -1);
+      continue;
+    }
+    ++pushes;
+    const std::size_t e = static_cast<std::size_t>(st.push->object);
+    CHECK(sr.target == st.estimates[e].instance - 1);
+    CHECK(sr.shift == st.checks.back().shifted);
+    int moved = 0;  // brute force: translation or rotation between the two snapshots
+    for (std::size_t k = 0; k < rw.poses[s].size(); ++k) {
+      const Eigen::Quaternionf qa(rw.poses[s][k].linear()), qb(rw.poses[s + 1][k].linear());
+      moved += (rw.poses[s][k].translation() - rw.poses[s + 1][k].translation()).norm() > 0.005f ||
+               qa.angularDistance(qb) > 5.0f * 3.14159265f / 180.0f;
+    }
+    CHECK(sr.moved == moved);
+    moved_any += moved > 0;
+    const ObjectFootprint& fp = st.uncertainty.objects[e];
+    CHECK(sr.max_ties == std::count(fp.uncertainty.begin(), fp.uncertainty.end(), fp.max));
+    CHECK(sr.min_ties == std::count(fp.uncertainty.begin(), fp.uncertainty.end(), fp.min));
+    CHECK(sr.max_ties >= 1);
+    int tied = 0;
+    for (std::size_t j = 0; j < st.object_uncertainty.size(); ++j)
+      tied += j != e && sr.pushable[j] && st.object_uncertainty[j] == st.object_uncertainty[e];
+    CHECK(sr.mean_ties == tied);
+  }
+  REQUIRE(pushes >= 1);
+  CHECK(moved_any >= 1);  // the scripted world moves what it pushes
+  CHECK(std::any_of(rec.steps.begin(), rec.steps.end(), [](const StepRecord& r) { return r.shift > 0.0f; }));
+  // Through the episode file and back; out-of-range values are refused.
+  EpisodeFile f;
+  f.record = rec;
+  const json j = to_json(f);
+  const EpisodeRecord back = episode_from_json(j, "test").record;
+  for (std::size_t s = 0; s < rec.steps.size(); ++s) {
+    CHECK(back.steps[s].target == rec.steps[s].target);
+    CHECK(back.steps[s].moved == rec.steps[s].moved);
+    CHECK(back.steps[s].shift == rec.steps[s].shift);
+    CHECK(back.steps[s].max_ties == rec.steps[s].max_ties);
+    CHECK(back.steps[s].min_ties == rec.steps[s].min_ties);
+    CHECK(back.steps[s].mean_ties == rec.steps[s].mean_ties);
+  }
+  json bad = j;
+  bad["steps"][0]["target"] = 99;
+  CHECK_THROWS_WITH(episode_from_json(bad, "test"), Catch::Contains("push record"));
+  bad = j;
+  bad["steps"][0]["shift"] = -0.01;
+  CHECK_THROWS_WITH(episode_from_json(bad, "test"), Catch::Contains("push record"));
+  json old = j;  // an episode written before the push records: defaults
+  for (json& st : old["steps"])
+    for (const char* k : {"target", "moved", "shift", "mean_ties", "max_ties", "min_ties"}) st.erase(k);
+  CHECK(episode_from_json(old, "test").record.steps[0].target == -1);
+}
+
 TEST_CASE("episode: every object on the table is scored; one without an estimate pays the penalty") {
   const EpisodeRecord rec = run(RandomPush{}, ThresholdRule::independent, 0.0f, 2);
   REQUIRE(rec.num_evaluated() == rec.num_objects());
@@ -233,16 +312,35 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
       CHECK(a.get<RandomPush>().settings.start == b.get<RandomPush>().settings.start);
       CHECK(a.get<RandomPush>().settings.num_candidates == b.get<RandomPush>().settings.num_candidates);
     }
-    if (a.holds<UncertaintyGuidedPush>())
+    if (a.holds<UncertaintyGuidedPush>()) {
       CHECK(a.get<UncertaintyGuidedPush>().settings.reading == b.get<UncertaintyGuidedPush>().settings.reading);
+      CHECK(a.get<UncertaintyGuidedPush>().settings.target == b.get<UncertaintyGuidedPush>().settings.target);
+    }
   }
-  for (const char* m : {"random", "random-region", "guided", "guided-fig4", "exposure"}) {
+  for (const char* m : {"random", "random-region", "guided", "guided-fig4", "exposure", "guided-random-aim", "random-target",
+                        "random-target-fig4", "random-target-random-aim"}) {
     CHECK(names.count(m) == 1);
     CHECK(names.count(std::string(m) + "-memory") == 1);
   }
   CHECK(make_strategy("random-region-memory").get<RandomPush>().settings.start == RandomPush::Start::region);
   CHECK(make_strategy("guided-fig4-memory").get<UncertaintyGuidedPush>().settings.reading ==
         UncertaintyGuidedPush::Reading::figure4);
+  using G = UncertaintyGuidedPush;
+  // The controls: {method, target, reading, threshold rule}.
+  const std::tuple<const char*, G::Target, G::Reading, ThresholdRule> cells[] = {
+      {"guided", G::Target::uncertainty, G::Reading::equations, ThresholdRule::sorted_prefix},
+      {"guided-fig4", G::Target::uncertainty, G::Reading::figure4, ThresholdRule::sorted_prefix},
+      {"guided-random-aim", G::Target::uncertainty, G::Reading::random, ThresholdRule::sorted_prefix},
+      {"random-target", G::Target::random, G::Reading::equations, ThresholdRule::dependent},
+      {"random-target-fig4", G::Target::random, G::Reading::figure4, ThresholdRule::dependent},
+      {"random-target-random-aim-memory", G::Target::random, G::Reading::random, ThresholdRule::dependent}};
+  for (const auto& [m, target, reading, rule] : cells) {
+    const Strategy st = make_strategy(m);
+    REQUIRE(st.holds<G>());
+    CHECK(st.get<G>().settings.target == target);
+    CHECK(st.get<G>().settings.reading == reading);
+    CHECK(threshold_rule(st) == rule);
+  }
   CHECK(make_strategy("baseline").holds<NoPush>());
   CHECK_THROWS_WITH(find_method("guided-memroy"), Catch::Contains("unknown method 'guided-memroy'") &&
                                                         Catch::Contains("random-region-memory"));
@@ -352,6 +450,81 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
   SweepSettings other = s;
   other.total = 2;
   REQUIRE_THROWS_AS(run_sweep(other), Error);
+}
+
+TEST_CASE("sweep: --viewer writes one page per episode and leaves every record as it was") {
+  const fs::path plain = scratch("viewer_off"), with = scratch("viewer_on");
+  SweepSettings s = tiny(plain.string());
+  s.methods = {"random"};
+  s.isolated = false;
+  run_sweep(s);
+  s.out = with.string();
+  s.viewer = true;
+  run_sweep(s);
+  const std::string rel = "episodes/easy/scene_000/random.json";
+  json a = clutterest_app::read_json_file((plain / rel).string()), b = clutterest_app::read_json_file((with / rel).string());
+  REQUIRE(a["key"] == b["key"]);  // output only: the same run key
+  // Everything but the clocks is the same.
+  std::function<void(json&)> drop_clocks = [&](json& j) {
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end();) {
+        if (it.key().find("seconds") != std::string::npos) it = j.erase(it);
+        else drop_clocks(*it++);
+      }
+    } else if (j.is_array()) {
+      for (json& e : j) drop_clocks(e);
+    }
+  };
+  drop_clocks(a);
+  drop_clocks(b);
+  CHECK(a == b);
+  REQUIRE_FALSE(fs::exists(plain / "viewer"));
+  const fs::path page = with / "viewer" / "easy_scene_000_random.html";
+  REQUIRE(fs::is_regular_file(page));
+  std::ifstream t(page.string());
+  const json d = clutterest_app::read_viewer_data(std::string((std::istreambuf_iterator<char>(t)), {}));
+  const EpisodeRecord rec = episode_from_json(clutterest_app::read_json_file((with / rel).string()), rel).record;
+  REQUIRE(d["steps"].size() == rec.steps.size());
+  REQUIRE(d["objects"].size() == rec.names.size());
+  for (std::size_t k = 0; k < rec.names.size(); ++k) CHECK(d["objects"][k]["name"] == rec.names[k]);
+  for (std::size_t st = 0; st < rec.steps.size(); ++st) {
+    const json& js = d["steps"][st];
+    REQUIRE(js.contains("map"));  // the explorer kept its maps for the page
+    REQUIRE(js.contains("push") == rec.steps[st].push.has_value());
+    if (rec.steps[st].push) {
+      for (int i = 0; i < 3; ++i) CHECK(js["push"]["start"][i].get<float>() == Approx(rec.steps[st].push->start[i]).margin(1e-6));
+      if (rec.steps[st].status == "executed") CHECK(!js["push"]["path"].empty());  // the arm's simulated sweep
+    }
+  }
+}
+
+TEST_CASE("sweep: the guided push's controls give the advantage table and what their pushes did") {
+  const fs::path out = scratch("advantage");
+  SweepSettings s = tiny(out.string());
+  s.methods = {"guided", "guided-random-aim", "random-target", "random-target-random-aim"};
+  s.thresholds = {0.0f};
+  s.total = 2;
+  s.isolated = false;
+  run_sweep(s);
+  const SweepData d = load_sweep({out.string()});
+  REQUIRE(d.warnings.empty());
+  for (const auto& m : s.methods) {
+    const PushEffects e = push_effects(d, m, "easy", 0.0f, 2);
+    const EpisodeRecord* rec = record_of(d.episodes.at("easy").at(0), m, 0.0f);
+    REQUIRE(rec);
+    int pushes = 0;
+    for (std::size_t j = 0; j + 1 < rec->steps.size(); ++j) pushes += rec->steps[j].push.has_value();
+    CHECK(e.pushes == pushes);
+    CHECK(e.targeted <= e.pushes);
+    CHECK(e.max_ties >= e.pushes);  // at least the arg-max pixel itself
+  }
+  const std::string md = advantage_markdown(d, s.methods, 2);
+  CHECK_THAT(md, Catch::Contains("Where the advantage comes from"));
+  CHECK_THAT(md, Catch::Contains("| guided-random-aim | Eq. (8) | random aim |"));
+  CHECK_THAT(md, Catch::Contains("guided - random-target |"));
+  CHECK_THAT(md, Catch::Contains("guided - guided-random-aim |"));
+  CHECK_FALSE(Catch::contains(md, "(with memory)"));
+  CHECK(advantage_markdown(d, {"guided"}, 2).empty());  // one cell is no design
 }
 
 TEST_CASE("sweep: shards merged equal the unsharded run") {
@@ -485,6 +658,22 @@ TEST_CASE("confirm: the committed protocol reads; broken ones are refused with t
   bad = ok;
   refused("part.json", bad.replace(bad.find("\"easy\""), 6, "\"medium\""), "unknown difficulty");
   refused("missing.json", R"({"name": "t"})", "missing.json");
+
+  // The next registered confirmation: the Eq. (8) target with a random aim, against memory twins.
+  const Protocol next = read_protocol(std::string(CLUTTEREST_SOURCE_DIR) + "/docs/confirmation/2026-12-23/protocol.json");
+  CHECK(next.seed == 20261223u);
+  CHECK(next.primary.a == "guided-random-aim-memory");
+  CHECK(next.primary.b == "random-memory");
+  CHECK(next.best == "guided-random-aim-memory");
+
+  // The dose-response's registered protocol: no best strategy, a dose over three levels.
+  const Protocol dose = read_protocol(std::string(CLUTTEREST_SOURCE_DIR) + "/docs/dose/2026-12-22/protocol.json");
+  CHECK(dose.seed == 20261222u);
+  CHECK(dose.best.empty());
+  REQUIRE(dose.dose.has_value());
+  CHECK(dose.dose->levels == std::vector<std::string>{"sparse", "hard", "corner"});
+  CHECK(dose.dose->k == 6);
+  CHECK(dose.budgets == std::vector<int>{2, 4, 6});
 }
 
 TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orders the budgets") {
@@ -532,4 +721,64 @@ TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orde
   CHECK_THAT(c.markdown, Catch::Contains("primary: guided - random at k = 2"));
   CHECK(c.report["all_met"].get<bool>() == c.all_met);
   CHECK(c.report["tests"].size() == 2);
+}
+
+TEST_CASE("confirm: the dose-response pairs each level as the sweep does and fits the scenes' points") {
+  const fs::path out = scratch("dose");
+  SweepSettings s = tiny(out.string());
+  s.difficulties = {"easy", "corner"};  // 3 objects each; corner keeps two walls
+  s.scenes = 2;
+  s.methods = {"baseline", "random", "guided"};
+  s.thresholds = {0.0f};
+  s.total = 2;
+  s.isolated = false;
+  run_sweep(s);
+  const SweepData d = load_sweep({out.string()});
+  const DoseResponse r = dose_response(d, "guided", "random", 2, {"easy", "corner"}, 3, 500);
+  REQUIRE(r.levels.size() == 2);
+  REQUIRE(r.occlusion.size() == 4);
+  for (std::size_t i = 0; i < r.levels.size(); ++i) {
+    const auto& lv = r.levels[i];
+    CHECK(lv.scenes == 2);
+    const clutterest::Interval iv = paired_cd(d, lv.difficulty, "guided", "random", 0.0f, 2);
+    CHECK(lv.diff.mean == Approx(iv.mean).margin(1e-12));
+    CHECK(lv.occlusion >= 0.0);
+    CHECK(lv.occlusion <= 1.0);
+  }
+  // The fit is the least-squares line through the scenes' points (eval/statistics.hpp), and the
+  // level means are the means of their scenes' points.
+  const clutterest::LinearFit f = clutterest::least_squares_line(r.occlusion, r.diff_mm);
+  CHECK((std::isnan(f.slope) ? std::isnan(r.slope.mean) : r.slope.mean == Approx(f.slope)));
+  for (int l = 0; l < 2; ++l) {
+    double occ = 0.0;
+    for (std::size_t i = 0; i < r.occlusion.size(); ++i)
+      if (r.level_of[i] == l) occ += r.occlusion[i];
+    CHECK(r.levels[static_cast<std::size_t>(l)].occlusion == Approx(occ / 2.0));
+  }
+  CHECK_THAT(dose_markdown(r), Catch::Contains("| corner | 2 |"));
+
+  Protocol p;
+  p.name = "dose";
+  p.seed = s.seed;
+  p.parts = {{"easy", 2}, {"corner", 2}};
+  p.methods = {"baseline", "random", "guided"};
+  p.budgets = {2};
+  p.primary = {"guided", "random", {"pooled"}};
+  p.primary_k = 2;
+  p.dose = Protocol::Dose{"guided", "random", 2, {"easy", "corner"}};
+  p.validate();
+  const Confirmation c = confirmation_report(d, p);
+  CHECK_THAT(c.markdown, Catch::Contains("dose-response: the slope of guided - random at k = 2"));
+  CHECK_THAT(c.markdown, Catch::Contains("### Dose-response"));
+  CHECK_FALSE(c.markdown.find("on hard scenes at") != std::string::npos);  // no best: no best targets
+  CHECK(c.report["dose"]["diff_mm"].size() == 4);
+  Protocol bad = p;
+  bad.dose->levels = {"easy", "hard"};
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("dose level 'hard' is not a part"));
+  bad = p;
+  bad.dose->k = 3;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("dose k"));
+  bad = p;
+  bad.best = "guided";
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("best and reference go together"));
 }

@@ -71,20 +71,26 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
   REQUIRE(r.code == 0);
 
   const json s = json::parse(slurp(out + "/summary.json"));
-  for (const char* key : {"scene", "seed", "strategy", "motions", "cd_before", "cd_after", "better_rate",
-                          "objects", "steps", "stop", "pushes"}) {
+  for (const char* key : {"scene", "settings", "motions", "executed", "cd_before", "cd_after", "better_rate",
+                          "objects", "steps", "stop"}) {
     INFO(key);
     CHECK(s.contains(key));
   }
-  CHECK(s["seed"].get<int>() == 3);
-  CHECK(s["strategy"].get<std::string>() == "guided");
+  // Each fact once: the seed under "scene", the strategy under "settings", the motions and the
+  // mean CD under one name each.
+  for (const char* key : {"seed", "strategy", "pushes", "mean_cd_before", "mean_cd_after"}) {
+    INFO(key);
+    CHECK_FALSE(s.contains(key));
+  }
+  CHECK(s["scene"]["seed"].get<int>() == 3);
+  CHECK(s["settings"]["strategy"].get<std::string>() == "guided");
   CHECK(s["settings"]["estimator"].get<std::string>() == "learned");
   CHECK(s["scene"]["objects"].get<int>() == 5);
 
   const int motions = s["motions"].get<int>();
   CHECK(motions >= 1);
   CHECK(motions <= 3);
-  CHECK(motions == s["pushes"].get<int>());
+  CHECK(motions >= s["executed"].get<int>());
   const json& steps = s["steps"];
   REQUIRE(steps.size() == static_cast<std::size_t>(motions) + 1);  // one observation after each push
   CHECK(s["stop"].get<std::string>() != "none");
@@ -141,6 +147,19 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
     CHECK(s2["steps"] == s["steps"]);
     CHECK(s2["objects"] == s["objects"]);
   }
+}
+
+TEST_CASE("ur5_push_loop without pushes says so in report.md; the support rule is recorded", "[programs][bullet]") {
+  const std::string out = kDir + "/no_push";
+  fs::remove_all(out);
+  const Run r = run(" --scene easy --num-objects 4 --max-pushes 0 --seed 3 --threads 1 --model " + kModel + " --out " + out);
+  REQUIRE(r.code == 0);
+  const std::string md = slurp(out + "/report.md");
+  CHECK(md.find("no push made") != std::string::npos);
+  CHECK(md.find("nan") == std::string::npos);
+  const json s = json::parse(slurp(out + "/summary.json"));
+  CHECK(s["motions"] == 0);
+  CHECK(s.dump().find("\"support\":true") != std::string::npos);
 }
 
 TEST_CASE("ur5_push_loop turns bad input into one line on stderr", "[programs][bullet]") {

@@ -143,7 +143,7 @@ bool BulletWorld::Impl::move_home() {
 
 PushOutcome BulletWorld::Impl::execute(const Push& push) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::clock_t c0 = std::clock();
+  const double c0 = thread_cpu_seconds();
   check_push(push);
   last = PushRecord{};
   last.requested = push;
@@ -152,7 +152,7 @@ PushOutcome BulletWorld::Impl::execute(const Push& push) {
     out.status = status;
     out.message = std::move(message);
     last.wall_seconds = seconds_since(t0);
-    last.cpu_seconds = cpu_seconds_since(c0);
+    last.cpu_seconds = thread_cpu_seconds() - c0;
     if (status == PushStatus::executed) ++executed;
     return out;
   };

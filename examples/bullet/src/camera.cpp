@@ -22,6 +22,11 @@ Observation BulletWorld::Impl::observe() {
     colors.push_back(instance_color(i));  // by object index: stable across frames
     ids.push_back(static_cast<std::uint16_t>(i + 1));
   }
+  for (const TriangleMesh& w : wall_meshes) {  // kept bin walls: seen, but no object (id 0)
+    meshes.push_back(w);
+    colors.push_back(Rgb{150, 150, 150});
+    ids.push_back(0);
+  }
   RenderSettings rs;
   rs.render_table = true;  // the table top (id 0, depth = camera height)
   rs.table_half_extent = settings.workspace_half;

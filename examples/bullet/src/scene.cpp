@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "clutterest/core/random.hpp"
+#include "clutterest/objects/primitives.hpp"
 #include "world_impl.hpp"
 
 namespace clutterest::bullet {
@@ -64,14 +65,18 @@ void BulletWorld::Impl::build() {
   executed = 0;
 }
 
-/// Four static walls around the square |x|, |y| <= side / 2 (inner faces there).
-void BulletWorld::Impl::add_walls(double side, double height, double thickness) {
+/// Static walls around the square |x|, |y| <= side / 2 (inner faces there); bit k of `sides`
+/// keeps wall k (+x, -x, +y, -y).
+void BulletWorld::Impl::add_walls(double side, double height, double thickness, unsigned sides) {
   remove_walls();
   const auto& ph = settings.physics;
   const double h = 0.5 * side, t = 0.5 * thickness;
   const double cx[4] = {h + t, -(h + t), 0.0, 0.0}, cy[4] = {0.0, 0.0, h + t, -(h + t)};
   for (int k = 0; k < 4; ++k) {
+    if (!(sides & (1u << k))) continue;
     const double ex = k < 2 ? t : h + 2 * t, ey = k < 2 ? h + 2 * t : t;
+    wall_meshes.push_back(make_box(Vec3(static_cast<float>(2 * ex), static_cast<float>(2 * ey), static_cast<float>(height))));
+    wall_meshes.back().vertices.colwise() += Vec3(static_cast<float>(cx[k]), static_cast<float>(cy[k]), static_cast<float>(0.5 * height));
     wall_shapes.push_back(std::make_unique<btBoxShape>(btVector3(btScalar(ex), btScalar(ey), btScalar(0.5 * height))));
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, wall_shapes.back().get());
     info.m_startWorldTransform.setIdentity();
@@ -89,6 +94,7 @@ void BulletWorld::Impl::remove_walls() {
   for (auto& w : walls) world->removeRigidBody(w.get());
   walls.clear();
   wall_shapes.clear();
+  wall_meshes.clear();
   for (Object& o : objects) {
     if (!o.off_table) o.body->activate(true);
   }
@@ -130,6 +136,7 @@ void BulletWorld::Impl::destroy() {
   for (auto& w : walls) world->removeRigidBody(w.get());
   walls.clear();
   wall_shapes.clear();
+  wall_meshes.clear();
   for (Object& o : objects) {
     if (o.body && !o.off_table) world->removeRigidBody(o.body.get());
   }
@@ -215,13 +222,34 @@ SettleReport BulletWorld::settle(int max_steps) {
   return r;
 }
 
+namespace {
+struct NamedDifficulty {
+  const char* name;
+  ClutterSettings (*make)();
+};
+// The order is part of every seed (difficulties()).
+constexpr NamedDifficulty kDifficulties[] = {
+    {"easy", &ClutterSettings::easy},   {"normal", &ClutterSettings::normal},
+    {"hard", &ClutterSettings::hard},   {"challenging", &ClutterSettings::challenging},
+    {"sparse", &ClutterSettings::sparse}, {"corner", &ClutterSettings::corner},
+};
+}  // namespace
+
+const std::vector<std::string>& ClutterSettings::difficulties() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& d : kDifficulties) v.emplace_back(d.name);
+    return v;
+  }();
+  return names;
+}
+
 ClutterSettings ClutterSettings::for_difficulty(const std::string& name) {
-  if (name == "easy") return easy();
-  if (name == "normal") return normal();
-  if (name == "hard") return hard();
-  if (name == "challenging") return challenging();
-  if (name == "sparse") return sparse();
-  throw Error("unknown difficulty '" + name + "' (expected easy, normal, hard, challenging or sparse)");
+  for (const auto& d : kDifficulties)
+    if (name == d.name) return d.make();
+  std::string known;
+  for (const auto& d : kDifficulties) known += (known.empty() ? "" : ", ") + std::string(d.name);
+  throw Error("unknown difficulty '" + name + "' (expected one of " + known + ")");
 }
 
 SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const ClutterSettings& clutter,
@@ -236,11 +264,13 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
   CLUTTEREST_CHECK(clutter.mode != DropMode::bin ||
                        (clutter.drop_height > 0 && clutter.drop_height < 2.0 && clutter.wall_height > 0 &&
                         clutter.wall_thickness > 0 && clutter.wall_lowering_speed >= 0 &&
-                        std::isfinite(clutter.wall_lowering_speed)),
-                   "ClutterSettings: bin drops need drop_height in (0, 2) m, positive wall sizes and a "
-                   "wall_lowering_speed >= 0");
+                        std::isfinite(clutter.wall_lowering_speed) && clutter.kept_walls <= 0xF &&
+                        (clutter.kept_walls == 0 || (clutter.kept_wall_height > 0 && clutter.kept_wall_height < 2.0))),
+                   "ClutterSettings: bin drops need drop_height in (0, 2) m, positive wall sizes, a "
+                   "wall_lowering_speed >= 0, kept_walls a mask of the four sides (0-15) and, with kept walls, "
+                   "kept_wall_height in (0, 2) m");
   const auto t0 = std::chrono::steady_clock::now();
-  const std::clock_t c0 = std::clock();
+  const double c0 = thread_cpu_seconds();
   clear();
   impl_->scene_seed = seed;
   SceneReport rep;
@@ -294,6 +324,9 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
       rep.steps += impl_->lower_walls(clutter.wall_lowering_speed, clutter.wall_height);
     else
       impl_->remove_walls();
+    // A corner heap: the kept walls come back at their lower height before the heap moves again.
+    if (clutter.kept_walls != 0)
+      impl_->add_walls(clutter.region, clutter.kept_wall_height, clutter.wall_thickness, clutter.kept_walls);
   }
   const SettleReport fin = impl_->settle(clutter.max_final_steps);
   rep.steps += fin.steps;
@@ -304,7 +337,7 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
     rep.message = "the heap did not come to rest within " + std::to_string(clutter.max_final_steps) + " steps";
   }
   rep.wall_seconds = seconds_since(t0);
-  rep.cpu_seconds = cpu_seconds_since(c0);
+  rep.cpu_seconds = thread_cpu_seconds() - c0;
   return rep;
 }
 

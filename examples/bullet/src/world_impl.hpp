@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/timing.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 #include "clutterest_bullet/ur5_reach.hpp"
 #include "ur5_arm.hpp"
@@ -30,11 +31,8 @@ inline constexpr int kTableGroup = 1 << 6;
 inline constexpr int kObjectGroup = 1 << 7;
 inline constexpr int kArmGroup = 1 << 8;
 
-inline double cpu_seconds_since(std::clock_t c0) { return static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC; }
-
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using clutterest::seconds_since;       // core/timing.hpp
+using clutterest::thread_cpu_seconds;  // a world runs on one thread
 
 inline std::string metres(double v) {
   std::ostringstream s;
@@ -86,8 +84,9 @@ struct BulletWorld::Impl {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btBoxShape> table_shape;
   std::unique_ptr<btRigidBody> table;
-  std::vector<std::unique_ptr<btBoxShape>> wall_shapes;  // temporary bin walls (generate)
+  std::vector<std::unique_ptr<btBoxShape>> wall_shapes;  // bin walls (generate)
   std::vector<std::unique_ptr<btRigidBody>> walls;
+  std::vector<TriangleMesh> wall_meshes;  // the walls in world coordinates, rendered as table (id 0)
   std::unique_ptr<Ur5Arm> arm;
   std::vector<Object> objects;
 
@@ -107,7 +106,8 @@ struct BulletWorld::Impl {
 
   // scene.cpp
   void build();
-  void add_walls(double side, double height, double thickness);
+  /// Static walls around the square |x|, |y| <= side / 2; `sides` bit k: +x, -x, +y, -y.
+  void add_walls(double side, double height, double thickness, unsigned sides = 0xF);
   void remove_walls();
   int lower_walls(double speed, double height);
   void destroy();

@@ -64,11 +64,11 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
 
 clutterest::ScaleEstimate AnyScale::estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
                                              std::uint64_t seed) const {
-  CLUTTEREST_CHECK(est != nullptr && est->impl, "AnyScale: no estimators set");
+  CLUTTEREST_CHECK(est.impl != nullptr, "AnyScale: no estimators set");
   if (cache) {
     if (auto hit = cache->scale(p)) return *hit;
   }
-  const Estimators::Impl& x = *est->impl;
+  const Estimators::Impl& x = *est.impl;
   clutterest::ScaleEstimate e = x.prism_scale     ? x.prism_scale->estimate(p, f, seed)
                                 : x.learned_scale ? x.learned_scale->estimate(p, f, seed)
                                                   : clutterest::PassthroughScale{}.estimate(p, f, seed);
@@ -78,11 +78,11 @@ clutterest::ScaleEstimate AnyScale::estimate(const clutterest::Cloud& p, const c
 
 clutterest::ShapeEstimate AnyShape::estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
                                              const clutterest::ScaleEstimate& s, std::uint64_t seed) const {
-  CLUTTEREST_CHECK(est != nullptr && est->impl, "AnyShape: no estimators set");
+  CLUTTEREST_CHECK(est.impl != nullptr, "AnyShape: no estimators set");
   if (cache) {
     if (auto hit = cache->shape(p, s)) return *hit;
   }
-  const Estimators::Impl& x = *est->impl;
+  const Estimators::Impl& x = *est.impl;
   clutterest::ShapeEstimate e = x.prism_shape     ? x.prism_shape->estimate(p, f, s, seed)
                                 : x.learned_shape ? x.learned_shape->estimate(p, f, s, seed)
                                                   : clutterest::PassthroughShape{}.estimate(p, f, s, seed);

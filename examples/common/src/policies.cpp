@@ -5,16 +5,36 @@
 namespace clutterest_app {
 
 std::vector<std::string> strategy_flags() {
-  return {"none", "guided", "guided-fig4", "random", "exposure", "memory-guided"};
+  return {"none", "guided", "guided-fig4", "random", "exposure", "memory-guided",
+          "guided-random-aim", "random-target", "random-target-fig4", "random-target-random-aim"};
 }
 std::vector<std::string> checker_flags() { return {"fcl", "fcl-shapes", "heightmap", "workspace"}; }
 std::vector<std::string> fusion_flags() { return {"radial-exp", "linear", "max"}; }
 
 Strategy make_strategy(const std::string& flag) {
-  if (flag != "guided-fig4") return Strategy(flag);
-  Strategy s("guided");
-  s.get<clutterest::UncertaintyGuidedPush>().settings.reading = clutterest::UncertaintyGuidedPush::Reading::figure4;
-  return s;
+  using G = clutterest::UncertaintyGuidedPush;
+  // The guided push and its controls (docs/reproduction.md, "Where the advantage comes from"):
+  // {flag, target, reading}.
+  struct Variant {
+    const char* flag;
+    G::Target target;
+    G::Reading reading;
+  };
+  static constexpr Variant variants[] = {
+      {"guided-fig4", G::Target::uncertainty, G::Reading::figure4},
+      {"guided-random-aim", G::Target::uncertainty, G::Reading::random},
+      {"random-target", G::Target::random, G::Reading::equations},
+      {"random-target-fig4", G::Target::random, G::Reading::figure4},
+      {"random-target-random-aim", G::Target::random, G::Reading::random},
+  };
+  for (const Variant& v : variants) {
+    if (flag != v.flag) continue;
+    Strategy s("guided");
+    s.get<G>().settings.target = v.target;
+    s.get<G>().settings.reading = v.reading;
+    return s;
+  }
+  return Strategy(flag);
 }
 
 Checker make_checker(const std::string& flag) {

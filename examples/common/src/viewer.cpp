@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <thread>
 
 #include "clutterest/core/error.hpp"
 #include "clutterest_app/atomic_file.hpp"
@@ -290,9 +292,39 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
           {"blobs", blobs.list}};
 }
 
+nlohmann::json read_viewer_data(const std::string& page) {
+  const std::string open = "<script type=\"application/json\" id=\"clutterest-data\">";
+  const std::size_t a = page.find(open);
+  CLUTTEREST_CHECK(a != std::string::npos, "viewer: the page holds no clutterest-data script");
+  const std::size_t b = page.find("</script>", a);
+  CLUTTEREST_CHECK(b != std::string::npos, "viewer: the clutterest-data script is not closed");
+  // "</" was written "<\\/", which JSON reads back as "</".
+  nlohmann::json j = nlohmann::json::parse(page.substr(a + open.size(), b - a - open.size()), nullptr, false);
+  CLUTTEREST_CHECK(!j.is_discarded() && j.is_object() && j.value("format", "") == "clutterest-viewer",
+                   "viewer: the embedded data is not a clutterest-viewer object");
+  return j;
+}
+
+std::vector<clutterest::Vec3> sweep_path(std::span<const clutterest::Vec3> tip_trajectory, float push_z, float band,
+                                         std::size_t max_points) {
+  CLUTTEREST_CHECK(band >= 0.0f && max_points >= 2, "sweep_path: band must be >= 0 and max_points >= 2");
+  std::vector<clutterest::Vec3> low;
+  for (const clutterest::Vec3& p : tip_trajectory)
+    if (p.z() <= push_z + band) low.push_back(p);
+  std::vector<clutterest::Vec3> path;
+  const std::size_t stride = std::max<std::size_t>(1, (low.size() + max_points - 1) / max_points);
+  for (std::size_t i = 0; i < low.size(); i += stride) path.push_back(low[i]);
+  if (!low.empty() && (low.size() - 1) % stride != 0) path.push_back(low.back());
+  return path;
+}
+
 ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, const ViewerSettings& settings) {
   namespace fs = std::filesystem;
   ViewerSettings s = settings;
+  const fs::path name(s.file_name);
+  CLUTTEREST_CHECK(!s.file_name.empty() && name.filename() == name && name != "." && name != ".." &&
+                       name.extension() == ".html",
+                   "viewer: file_name must be a plain file name ending in .html, got '" + s.file_name + "'");
   auto page_of = [&] {
     std::string text = viewer_data(episode, s).dump();
     for (std::size_t p = text.find("</"); p != std::string::npos; p = text.find("</", p + 3)) text.replace(p, 2, "<\\/");
@@ -315,13 +347,18 @@ ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, c
   for (const fs::path& src : sources) {
     std::error_code ec;
     if (fs::is_regular_file(src, ec)) {
-      fs::copy_file(src, fs::path(dir) / "viewer_files" / src.filename(), fs::copy_options::overwrite_existing, ec);
-      CLUTTEREST_CHECK(!ec, "viewer: cannot copy " + src.string() + ": " + ec.message());
+      // Through a temporary and a rename, so that pages written in parallel into one folder
+      // never see (or leave) a half-copied file.
+      const fs::path to = fs::path(dir) / "viewer_files" / src.filename();
+      const fs::path tmp = to.string() + ".tmp" + std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
+      fs::copy_file(src, tmp, fs::copy_options::overwrite_existing, ec);
+      if (!ec) fs::rename(tmp, to, ec);
+      CLUTTEREST_CHECK(!ec, "viewer: cannot copy " + src.string() + " to " + to.string() + ": " + ec.message());
     } else if (files.warning.empty()) {
       files.warning = "viewer: " + src.string() + " not found (install libjs-three or set CLUTTEREST_THREE_DIR); the page cannot draw";
     }
   }
-  files.html = (fs::path(dir) / "viewer.html").string();
+  files.html = (fs::path(dir) / s.file_name).string();
   write_text_atomic(files.html, page);
   files.bytes = page.size();
   return files;

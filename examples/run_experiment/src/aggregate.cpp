@@ -180,4 +180,21 @@ UncertaintyDiagnostics uncertainty_diagnostics(const SweepData& d, const std::st
   return out;
 }
 
+std::optional<PairedScene> paired_scene(const std::map<std::string, EpisodeFile>& eps, const std::string& a,
+                                        const std::string& b, float threshold, int k) {
+  const EpisodeRecord* ra = record_of(eps, a, threshold);
+  const EpisodeRecord* rb = record_of(eps, b, threshold);
+  if (!ra || !rb) return std::nullopt;
+  PairedScene p;
+  p.ra = ra;
+  p.oa = scene_outcome(*ra, a, threshold, k);
+  p.ob = scene_outcome(*rb, b, threshold, k);
+  Stats x, y;
+  x.add(p.oa);
+  y.add(p.ob);
+  p.sa = x.per_scene.front();
+  p.sb = y.per_scene.front();
+  return p;
+}
+
 }  // namespace clutterest_experiment

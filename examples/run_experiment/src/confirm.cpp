@@ -9,6 +9,7 @@
 #include "clutterest/core/error.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_experiment/aggregate.hpp"
+#include "clutterest_experiment/dose.hpp"
 #include "clutterest_experiment/names.hpp"
 #include "clutterest_experiment/tables.hpp"
 
@@ -69,7 +70,16 @@ void Protocol::validate() const {
                          return p.difficulty == col;
                        }), "protocol: column '" + col + "' is neither pooled nor a part");
   }
-  CLUTTEREST_CHECK(known(best) && known(reference), "protocol: best and reference must be methods it runs");
+  CLUTTEREST_CHECK(best.empty() == reference.empty(), "protocol: best and reference go together");
+  CLUTTEREST_CHECK(best.empty() || (known(best) && known(reference)), "protocol: best and reference must be methods it runs");
+  if (dose) {
+    CLUTTEREST_CHECK(known(dose->a) && known(dose->b), "protocol: dose " + dose->a + " - " + dose->b + " uses a method not run");
+    CLUTTEREST_CHECK(std::find(budgets.begin(), budgets.end(), dose->k) != budgets.end(), "protocol: dose k must be one of the budgets");
+    CLUTTEREST_CHECK(dose->levels.size() >= 2, "protocol: dose needs at least two levels");
+    for (const auto& l : dose->levels)
+      CLUTTEREST_CHECK(std::any_of(parts.begin(), parts.end(), [&](const Part& q) { return q.difficulty == l; }),
+                       "protocol: dose level '" + l + "' is not a part");
+  }
 }
 
 SweepSettings Protocol::sweep(const Part& part, const SweepSettings& base) const {
@@ -102,12 +112,17 @@ Protocol read_protocol(const std::string& path) {
     p.primary = comparison_of(j.at("primary"), "primary");
     p.primary.columns = {"pooled"};
     p.primary_k = j.at("primary_k").get<int>();
-    p.best = j.at("best").get<std::string>();
-    p.reference = j.at("reference").get<std::string>();
+    p.best = j.value("best", std::string());
+    p.reference = j.value("reference", std::string());
     p.best_reduction = j.value("best_reduction", 0.25);
     p.hard_reduction = j.value("hard_reduction", 0.55);
     p.hard_motions = j.value("hard_motions", 6.3);
     for (const auto& c : j.value("secondary", json::array())) p.secondary.push_back(comparison_of(c, "secondary"));
+    if (j.contains("dose")) {
+      const json& dj = j.at("dose");
+      const Protocol::Comparison c = comparison_of(dj, "dose");
+      p.dose = Protocol::Dose{c.a, c.b, dj.at("k").get<int>(), dj.at("levels").get<std::vector<std::string>>()};
+    }
   } catch (const json::exception& e) {
     throw clutterest::Error("protocol '" + path + "': " + e.what());
   }
@@ -133,16 +148,11 @@ std::vector<PairedTest> paired_tests(const SweepData& d, const std::string& colu
     for (const auto& diff : diffs) {
       if (!d.episodes.count(diff)) continue;
       for (const auto& [scene, eps] : d.episodes.at(diff)) {
-        const EpisodeRecord* ra = record_of(eps, a, t0);
-        const EpisodeRecord* rb = record_of(eps, b, t0);
-        if (!ra || !rb) continue;
-        const Outcome oa = scene_outcome(*ra, a, t0, k), ob = scene_outcome(*rb, b, t0, k);
-        Stats x, y;
-        x.add(oa);
-        y.add(ob);
-        sa.push_back(x.per_scene.front());
-        sb.push_back(y.per_scene.front());
-        ma += oa.motions, mb += ob.motions;
+        const std::optional<PairedScene> p = paired_scene(eps, a, b, t0, k);
+        if (!p) continue;
+        sa.push_back(p->sa);
+        sb.push_back(p->sb);
+        ma += p->oa.motions, mb += p->ob.motions;
         if (sa.back().count > 0.0 && sb.back().count > 0.0)
           per_scene.push_back(sa.back().sum / sa.back().count - sb.back().sum / sb.back().count);
       }
@@ -189,7 +199,9 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
   };
   const std::vector<PairedTest> primary = paired_tests(d, "pooled", p.primary.a, p.primary.b, ks, p.alpha);
   const PairedTest& prim = at_k(primary, p.primary_k);
-  const bool has_ch = d.episodes.count("challenging") > 0, has_hard = d.episodes.count("hard") > 0;
+  const bool has_best = !p.best.empty();
+  const bool has_ch = has_best && d.episodes.count("challenging") > 0;
+  const bool has_hard = has_best && d.episodes.count("hard") > 0;
   const std::vector<PairedTest> best =
       has_ch ? paired_tests(d, "challenging", p.best, p.reference, ks, p.alpha) : std::vector<PairedTest>{};
   const std::vector<PairedTest> hard =
@@ -224,6 +236,15 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
                        h ? pct(h->reduction(), 1) + " lower at k = " + std::to_string(h->k) + " (" +
                                fmt(h->motions_a, 2) + " motions)"
                          : std::string("no budget within the motions")});
+  }
+  std::optional<DoseResponse> dose;
+  if (p.dose) {
+    dose = dose_response(d, p.dose->a, p.dose->b, p.dose->k, p.dose->levels, kBootstrapSeed, kResamples);
+    targets.push_back({"dose-response: the slope of " + p.dose->a + " - " + p.dose->b + " at k = " +
+                           std::to_string(p.dose->k) + " on occlusion is below zero, its 95 % interval too",
+                       dose->slope.hi < 0.0,
+                       fmt(dose->slope.mean, 2) + " [" + fmt(dose->slope.lo, 2) + ", " + fmt(dose->slope.hi, 2) +
+                           "] mm per unit occlusion, " + std::to_string(dose->occlusion.size()) + " scenes"});
   }
   c.all_met = std::all_of(targets.begin(), targets.end(), [](const Target& t) { return t.met; });
 
@@ -267,11 +288,25 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
   if (!hard.empty()) table(p.best + " - baseline (no interaction), hard", hard);
   for (const Protocol::Comparison& s : p.secondary)
     for (const auto& col : s.columns) table("Secondary: " + s.a + " - " + s.b + ", " + col, paired_tests(d, col, s.a, s.b, ks, p.alpha));
+  json dj = nullptr;
+  if (dose) {
+    o << dose_markdown(*dose);
+    json levels = json::array();
+    for (const auto& lv : dose->levels)
+      levels.push_back({{"difficulty", lv.difficulty}, {"scenes", lv.scenes}, {"occlusion", number_or_null(lv.occlusion)},
+                        {"cd_b", number_or_null(lv.cd_b)}, {"diff", {{"mean", number_or_null(lv.diff.mean)},
+                        {"lo", number_or_null(lv.diff.lo)}, {"hi", number_or_null(lv.diff.hi)}}}});
+    dj = {{"a", dose->a}, {"b", dose->b}, {"k", dose->k}, {"levels", levels},
+          {"slope_mm", {{"mean", number_or_null(dose->slope.mean)}, {"lo", number_or_null(dose->slope.lo)},
+                        {"hi", number_or_null(dose->slope.hi)}}},
+          {"intercept_mm", number_or_null(dose->fit.intercept)}, {"occlusion", dose->occlusion}, {"diff_mm", dose->diff_mm}};
+  }
   for (const auto& w : d.warnings) o << "warning: " << w << "\n";
 
   json tj = json::array();
   for (const Target& t : targets) tj.push_back({{"target", t.what}, {"met", t.met}, {"measured", t.measured}});
   c.report = {{"name", p.name}, {"seed", p.seed}, {"all_met", c.all_met}, {"targets", tj}, {"tests", tests}};
+  if (dose) c.report["dose"] = dj;
   c.markdown = o.str();
   return c;
 }

@@ -14,15 +14,6 @@ const char* to_string(ThresholdRule r) {
   return "unknown";
 }
 
-namespace detail {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-
-}  // namespace detail
-
 void score_steps(const clutterest::ExplorationResult& result, const clutterest::SceneScorer& scorer,
                  const std::vector<std::vector<Pose>>& poses, const std::vector<std::vector<std::uint8_t>>& off,
                  const std::vector<std::vector<double>>& visible, EpisodeRecord& rec) {

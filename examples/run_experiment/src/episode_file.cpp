@@ -64,6 +64,14 @@ json to_json(const EpisodeFile& f) {
     js["status"] = s.status;
     js["pushed_off"] = s.pushed_off;
     js["fallbacks"] = s.fallbacks;
+    if (s.push) {
+      js["target"] = s.target;
+      js["shift"] = s.shift;
+      js["moved"] = s.moved;
+      js["mean_ties"] = s.mean_ties;
+      js["max_ties"] = s.max_ties;
+      js["min_ties"] = s.min_ties;
+    }
     js["scene_cd"] = number_or_null(s.scene_cd);
     js["scene_cd_sq"] = number_or_null(s.scene_cd_sq);
     json cd = json::array(), cd_sq = json::array(), vis = json::array(), off = json::array(),
@@ -156,6 +164,16 @@ EpisodeFile episode_from_json(const json& j, const std::string& where) {
       s.status = js.at("status").get<std::string>();
       s.pushed_off = js.at("pushed_off").get<int>();
       s.fallbacks = js.value("fallbacks", 0);  // absent in episodes written before 2026-12-22
+      // The push's effects: absent in episodes written before 2026-12-22 (and on steps without a push).
+      s.target = js.value("target", -1);
+      s.shift = js.value("shift", 0.0f);
+      s.moved = js.value("moved", -1);
+      s.mean_ties = js.value("mean_ties", 0);
+      s.max_ties = js.value("max_ties", 0);
+      s.min_ties = js.value("min_ties", 0);
+      CLUTTEREST_CHECK(s.target >= -1 && s.target < static_cast<int>(n) && s.moved >= -1 && s.moved <= static_cast<int>(n) &&
+                           s.mean_ties >= 0 && s.max_ties >= 0 && s.min_ties >= 0 && std::isfinite(s.shift) && s.shift >= 0.0f,
+                       where + ": a step's push record (target, moved, ties, shift) is out of range");
       s.scene_cd = number_from(js.at("scene_cd"));
       s.scene_cd_sq = number_from(js.at("scene_cd_sq"));
       CLUTTEREST_CHECK(s.pushable.size() == s.means.size(), where + ": pushable/means sizes differ");

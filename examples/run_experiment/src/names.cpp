@@ -4,13 +4,11 @@
 #include <sstream>
 
 #include "clutterest/core/error.hpp"
+#include "clutterest_bullet/bullet_world.hpp"
 
 namespace clutterest_experiment {
 
-const std::vector<std::string>& all_difficulties() {
-  static const std::vector<std::string> d = {"easy", "normal", "hard", "challenging", "sparse"};
-  return d;
-}
+const std::vector<std::string>& all_difficulties() { return clutterest::bullet::ClutterSettings::difficulties(); }
 const std::vector<std::string>& dense_difficulties() {
   static const std::vector<std::string> d = {"easy", "normal", "hard", "challenging"};
   return d;
@@ -30,8 +28,26 @@ const std::vector<Method>& method_table() {
       {"random-memory", "RandomPush + memory", "random", false, true, "random"},
       {"guided-fig4-memory", "UncertaintyGuidedPush, Fig. 4 reading + memory", "guided-fig4", false, true, "guided-fig4"},
       {"random-region-memory", "RandomPush, start anywhere in the heap + memory", "random", true, true, "random-region"},
+      // The 2 x 2 (x 3 aims) of "Where the advantage comes from": Eq. (8) or a random order of the
+      // same targets, crossed with Eq. (9), its Fig. 4 reading or a random aim on the target.
+      {"guided-random-aim", "Eq. (8) target, random aim", "guided-random-aim", false, false, "guided-random-aim-memory"},
+      {"random-target", "random target, Eq. (9) aim", "random-target", false, false, "random-target-memory"},
+      {"random-target-fig4", "random target, Fig. 4 aim", "random-target-fig4", false, false, "random-target-fig4-memory"},
+      {"random-target-random-aim", "random target, random aim (guided's eligibility)", "random-target-random-aim", false,
+       false, "random-target-random-aim-memory"},
+      {"guided-random-aim-memory", "Eq. (8) target, random aim + memory", "guided-random-aim", false, true, "guided-random-aim"},
+      {"random-target-memory", "random target, Eq. (9) aim + memory", "random-target", false, true, "random-target"},
+      {"random-target-fig4-memory", "random target, Fig. 4 aim + memory", "random-target-fig4", false, true, "random-target-fig4"},
+      {"random-target-random-aim-memory", "random target, random aim (guided's eligibility) + memory",
+       "random-target-random-aim", false, true, "random-target-random-aim"},
   };
   return t;
+}
+
+std::string difficulty_list() {
+  std::string out;
+  for (const auto& d : all_difficulties()) out += (out.empty() ? "" : ", ") + d;
+  return out;
 }
 
 std::string method_list() {
@@ -65,7 +81,7 @@ std::string memory_twin(const std::string& m) { return find_method(m).twin; }
 int difficulty_index(const std::string& d) {
   const auto& all = all_difficulties();
   const auto it = std::find(all.begin(), all.end(), d);
-  CLUTTEREST_CHECK(it != all.end(), "unknown difficulty '" + d + "'");
+  CLUTTEREST_CHECK(it != all.end(), "unknown difficulty '" + d + "' (expected one of " + difficulty_list() + ")");
   return static_cast<int>(it - all.begin());
 }
 

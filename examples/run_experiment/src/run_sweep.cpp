@@ -125,8 +125,8 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   // the first view's edge points inward and cost the estimator about 1 mm of CD at step 0.
   ex.memory.tracking.accumulation.voxel = s.memory_voxel;
   ex.memory.tracking.accumulation.max_points = 16384;
-  ex.shape.est = &est;
-  ex.scale.est = &est;
+  ex.shape.est = est;
+  ex.scale.est = est;
   if (s.reuse_estimates) ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();
   ex.strategy = make_strategy(item.method);
   ex.checker = make_checker(s.checker, world.settings().arm.base.translation().head<2>().cast<float>(), s.dead_radius);
@@ -139,10 +139,21 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   ex.settings.seed = clutterest::derive_seed(f.scene_seed, 1);  // the same for every method
   ex.settings.keep_maps = false;
   ex.settings.extend_hidden = s.hidden_extent;
+  ex.settings.support.enabled = s.support;
   EpisodeSettings es;
   es.truth_points = s.truth_points;
   es.truth_seed = clutterest::derive_seed(f.scene_seed, 2);
   es.rule = threshold_rule(ex.strategy);
+  if (s.viewer) {
+    ex.settings.keep_maps = true;  // the map plane; nothing else reads them
+    char name[160];
+    std::snprintf(name, sizeof name, "%s_scene_%03d_%s.html", item.difficulty.c_str(), item.scene,
+                  fs::path(item.path(s.out)).stem().string().c_str());
+    es.viewer_dir = (fs::path(s.out) / "viewer").string();
+    es.viewer_name = name;
+    es.viewer_title = "run_experiment: " + item.difficulty + " scene " + std::to_string(item.scene) + ", " +
+                      fs::path(item.path(s.out)).stem().string() + ", " + s.estimator;
+  }
   // The separation bound: every object alone at its starting pose (a cache-free copy, so that
   // step 0 does not depend on it).
   std::vector<double> iso, iso_sq;

@@ -1,6 +1,8 @@
 // The markdown tables of a sweep (tables.hpp).
 #include "clutterest_experiment/tables.hpp"
 
+#include "clutterest_experiment/advantage.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -324,6 +326,7 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
       }
   }
   o << '\n';
+  o << advantage_markdown(d, methods, total);  // the 2 x 3 of the guided push's controls, when they ran
   // Cost of the episodes (CPU time of their threads: robust on a shared machine).
   o << "### Cost of the episodes\n\n| Difficulty | Method | Episodes | Scene CPU (s) | Episode CPU (s) | of which "
        "physics | Pushes | Estimates computed | reused |\n|---|---|---|---|---|---|---|---|---|\n";

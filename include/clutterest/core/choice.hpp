@@ -7,8 +7,10 @@
 //   StrategyChoice<UncertaintyGuidedPush, RandomPush> s("random");
 //   s.get<RandomPush>().settings.only_uncertain = true;
 
+#include <concepts>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <variant>
 

@@ -26,6 +26,7 @@
 #include "clutterest/interaction/strategy.hpp"
 #include "clutterest/sensing/free_space.hpp"
 #include "clutterest/sensing/hidden_extent.hpp"
+#include "clutterest/sensing/support.hpp"
 #include "clutterest/uncertainty/fusion.hpp"
 #include "clutterest/uncertainty/map.hpp"
 
@@ -129,9 +130,14 @@ struct InteractiveExplorer {
     /// Negative: never refused.
     float avoid_distance = 0.01f;
     float avoid_cos = 0.985f;
+    /// The completion's bottom on what the object rests on (sensing/support.hpp): points below the
+    /// support seen around the object are lifted onto it, before the free-space rule. On by
+    /// default (docs/results.md, "Objects that rest on others": 18 of 187 objects better, none worse).
+    SupportSettings support;
 
     void validate() const {
       free_space.validate();
+      support.validate();
       hidden.validate();
       CLUTTEREST_CHECK(hidden_uncertainty >= 0.0f && hidden_uncertainty <= 1.0f,
                        "explorer: hidden_uncertainty must be in [0, 1]");
@@ -179,8 +185,13 @@ struct InteractiveExplorer {
     });
   }
 
-  /// After estimation, per object: the free-space rule, the hidden extent, fusion (Eq. 7).
+  /// After estimation, per object: the support (when enabled), the free-space rule, the hidden
+  /// extent, fusion (Eq. 7).
   void finish(ObjectEstimate& e, const Observation& obs) const {
+    if (settings.support.enabled && e.shape.points.cols() > 0) {
+      const SupportEstimate sup = support_height(obs, e.instance, settings.support);
+      if (sup.on_object) rest_on_support(e.shape.points, sup.z);
+    }
     if (settings.carve_free_space) carve_free_space(e.shape, obs, settings.free_space);
     e.hidden.resize(3, 0);
     e.hidden_fused.resize(0);

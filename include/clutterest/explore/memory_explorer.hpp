@@ -52,6 +52,7 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
   ExplorationStep perceive_with_memory(const Observation& obs, int index, ObjectMemory<Reg>& mem,
                                        MemoryUpdate& update) const {
     const auto& s = this->settings;
+    s.validate();  // as the base perception (Base::complete) does
     const std::vector<PartialView> views = partial_views(obs, s.min_object_points);
     update = mem.update(view_clouds(views), obs, index);
     ExplorationStep rec;

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -16,6 +17,25 @@
 #include "clutterest/interaction/strategy.hpp"
 
 namespace clutterest {
+
+/// A push of `distance` from `start` (x-y) at `push_height`, counted against object `k`, along a
+/// uniformly random planar direction whose end stays on `grid`; none when `tries` draws all leave it.
+inline std::optional<Push> random_direction_push(const MapGrid& grid, const Vec2& start, std::size_t k, Rng& rng,
+                                                 float distance, float push_height, int tries) {
+  for (int t = 0; t < tries; ++t) {
+    const double a = rng.uniform(0.0, 6.283185307179586);
+    const Vec3 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), 0.0f);
+    const Vec2 e = start + distance * d.head<2>();
+    if (!grid.contains(e.x(), e.y())) continue;
+    Push p;
+    p.start = Vec3(start.x(), start.y(), push_height);
+    p.direction = d;
+    p.distance = distance;
+    p.object = static_cast<int>(k);
+    return p;
+  }
+  return std::nullopt;
+}
 
 struct RandomPush {
   static constexpr std::string_view name = "random";  ///< its name in a Choice (core/choice.hpp)
@@ -69,19 +89,8 @@ struct RandomPush {
             }
           }
       }
-      for (int t = 0; t < settings.direction_tries; ++t) {
-        const double a = rng.uniform(0.0, 6.283185307179586);
-        const Vec3 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)), 0.0f);
-        const Vec2 e = s + settings.distance * d.head<2>();
-        if (!g.contains(e.x(), e.y())) continue;
-        Push p;
-        p.start = Vec3(s.x(), s.y(), settings.push_height);
-        p.direction = d;
-        p.distance = settings.distance;
-        p.object = static_cast<int>(k);
-        out.push_back(p);
-        break;
-      }
+      if (auto p = random_direction_push(g, s, k, rng, settings.distance, settings.push_height, settings.direction_tries))
+        out.push_back(*p);
     }
     return out;
   }

@@ -6,12 +6,18 @@
 //            the table.
 // The paper's Fig. 4 caption reads start and direction the other way round (start at the minimum,
 // push towards the maximum); `Reading::figure4` selects that reading.
+// The controls of the 2 x 2 that separates the two uses of the uncertainty (docs/reproduction.md):
+// `Target::random` replaces Eq. (8) by a random order of the same targets, `Reading::random`
+// replaces Eq. (9) by a random start on the target's footprint and a random direction
+// (RandomPush's draw); both draw from PushContext::seed.
 
 #include <algorithm>
 #include <numeric>
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/random.hpp"
+#include "clutterest/interaction/random_push.hpp"
 #include "clutterest/interaction/strategy.hpp"
 
 namespace clutterest {
@@ -21,12 +27,19 @@ struct UncertaintyGuidedPush {
   enum class Reading {
     equations,  ///< Eq. (9): start at the maximum, towards the minimum (default)
     figure4,    ///< Fig. 4 caption: start at the minimum, towards the maximum
+    random,     ///< control: a random start on the target's footprint, a random direction
+  };
+  enum class Target {
+    uncertainty,  ///< Eq. (8): by decreasing mean uncertainty (default)
+    random,       ///< control: the same targets in a random order
   };
   struct Settings {
     float distance = 0.15f;     ///< push length, metres
     float push_height = 0.02f;  ///< height of the pusher tip above the table, metres
     Reading reading = Reading::equations;
     int max_candidates = 0;     ///< 0 = one candidate per eligible object
+    Target target = Target::uncertainty;
+    int direction_tries = 64;   ///< Reading::random: redraws of a direction whose end leaves the grid
   };
   Settings settings;
 
@@ -42,20 +55,37 @@ struct UncertaintyGuidedPush {
       if (uncertain_target(ctx, k)) order.push_back(k);
     }
     const auto& objects = ctx.uncertainty.objects;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return objects[a].mean > objects[b].mean;
-    });
+    Rng rng(ctx.seed);
+    if (settings.target == Target::uncertainty) {
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return objects[a].mean > objects[b].mean;
+      });
+    } else {
+      for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);  // Fisher-Yates
+    }
     if (settings.max_candidates > 0 && order.size() > static_cast<std::size_t>(settings.max_candidates)) {
       order.resize(static_cast<std::size_t>(settings.max_candidates));
     }
     std::vector<Push> out;
     out.reserve(order.size());
-    for (std::size_t k : order) out.push_back(push_for(ctx.uncertainty, k));
+    for (std::size_t k : order) {
+      if (settings.reading != Reading::random) {
+        out.push_back(push_for(ctx.uncertainty, k));
+        continue;
+      }
+      CLUTTEREST_CHECK(settings.direction_tries >= 1, "UncertaintyGuidedPush: direction_tries must be >= 1");
+      const ObjectFootprint& fp = objects[k];
+      const Vec2 s = ctx.uncertainty.grid.centre(fp.pixels[rng.below(fp.pixels.size())]);
+      if (auto p = random_direction_push(ctx.uncertainty.grid, s, k, rng, settings.distance, settings.push_height,
+                                         settings.direction_tries))
+        out.push_back(*p);
+    }
     return out;
   }
 
-  /// Eq. (9) for object k of the map.
+  /// Eq. (9) for object k of the map (either reading; not Reading::random, which draws).
   Push push_for(const UncertaintyMap& map, std::size_t k) const {
+    CLUTTEREST_CHECK(settings.reading != Reading::random, "UncertaintyGuidedPush::push_for: Reading::random draws; use candidates()");
     const ObjectFootprint& fp = map.objects.at(k);
     CLUTTEREST_CHECK(!fp.empty(), "UncertaintyGuidedPush: object " + std::to_string(k) +
                                       " has an empty footprint");

@@ -2,7 +2,8 @@
 // Top-down maps over the workspace (the paper's Sec. III-C; docs/method.md step 5):
 //  - HeightMap: the observed height map (highest observed point per pixel) and the observed
 //    instance map (which object the camera saw there);
-//  - UncertaintyMap: fused per-point uncertainties projected top-down (per pixel, the highest),
+//  - UncertaintyMap: fused per-point uncertainties projected top-down (per object and pixel the mean
+//    of the points there by default, PixelRule::max for the highest; over objects, the highest),
 //    raised where the camera did not see the object, with per-object footprints and means.
 //
 // Pixel convention (MapGrid): u (column) grows along +x, v (row) grows along -y, so a PNG of the
@@ -88,7 +89,7 @@ struct HeightMap {
 /// One object's part of the uncertainty map: the pixels its completed shape projects to.
 struct ObjectFootprint {
   std::vector<int> pixels;         ///< linear indices v * width + u, ascending
-  std::vector<float> uncertainty;  ///< per pixel: highest fused value there, raised where unseen
+  std::vector<float> uncertainty;  ///< per pixel: the fused values there combined (PixelRule), raised where unseen
   std::vector<std::uint8_t> seen;  ///< per pixel: 1 when the camera saw this object there
   float mean = 1.0f;  ///< mean over the pixels; 1 (unknown) when the footprint is empty
   float max = 1.0f;
@@ -128,8 +129,8 @@ inline bool seen_near(const Image<std::uint16_t>& instance, int u0, int v0, std:
   return false;
 }
 
-/// An object's splatted pixels made into its footprint and written into the map (the highest
-/// value owns a pixel): `touched` (ascending) are the pixels hit, `scratch` / `hits` their sums or
+/// An object's splatted pixels made into its footprint and written into the map (the object of the
+/// highest value owns a pixel): `touched` (ascending) are the pixels hit, `scratch` / `hits` their sums or
 /// maxima and counts (reset to 0 here), `seen(idx)` whether the camera saw the object there.
 template <class Seen>
 void finish_footprint(UncertaintyMap& m, ObjectFootprint& fp, std::uint16_t label, const std::vector<int>& touched,
@@ -236,7 +237,7 @@ struct MapBuilder {
   }
 
   /// Projects each estimate's completed points (and its hidden extent, ObjectEstimate::hidden)
-  /// with their fused uncertainties (per pixel, the highest), applies the unseen-pixel rule
+  /// with their fused uncertainties (per pixel combined by Settings::pixel), applies the unseen-pixel rule
   /// against `observed`, and summarises each object.
   UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates,
                              const HeightMap& observed) const {

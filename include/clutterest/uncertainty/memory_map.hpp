@@ -12,7 +12,8 @@
 //   seen_i  = now_i or v_i >= 1                                     (seen in any view)
 //   u_i     = f_i * (1 - view_decay)^(min(max(v_i, 1), max_views) - 1)    if seen_i
 //   u_i     = 1 - (1 - f_i) * (1 - unseen_raise)                    otherwise (MapBuilder's rule)
-// then u_i is splatted and each pixel keeps the highest value, as in MapBuilder. A footprint
+// then u_i is splatted and each pixel combines the values there by MapBuilder's PixelRule (the
+// mean by default), as in MapBuilder. A footprint
 // pixel is marked seen when the current view shows k there or a remembered point lands there.
 // A region seen once keeps the estimator's value, each further distinct view multiplies it by
 // (1 - view_decay), and a region seen in an earlier view is no longer raised as unseen even when

@@ -6,7 +6,8 @@
 //   collision shapes: one btConvexHullShape per convex part, a btCompoundShape for several parts.
 // - Clutter as in the paper (Sec. IV): N random objects dropped one by one at random
 //   orientations into temporary walls (a bin) that are then removed, so objects stack and lean;
-//   "challenging" scenes use a narrower bin. Spread-out drops remain as `sparse`.
+//   "challenging" scenes use a narrower bin. Spread-out drops remain as `sparse`; `corner` keeps two
+//   of the walls (lowered), so the heap stays piled against them: the dose-response's high level.
 // - observe() renders the top-down RGB-D frame with the core rasteriser at the simulated poses.
 // - execute(push) drives a simulated UR5 (btMultiBody with joint motors) through the push.
 //
@@ -125,6 +126,11 @@ struct ClutterSettings {
   /// level with the heap's top, so the heap spreads gradually instead of collapsing.
   double wall_lowering_speed = 0.0;
   double drop_gap = 0.02;       ///< m: at least this gap above what lies below at release
+  /// Bin drops: the walls that stay once the heap has settled in the bin (bit k: +x, -x, +y, -y;
+  /// 0 = none, the default), lowered to `kept_wall_height`. They are static, collide with the
+  /// objects (not the arm) and are seen by the camera as table (mask 0).
+  unsigned kept_walls = 0;
+  double kept_wall_height = 0.10;  ///< m
   int max_steps_per_drop = 480;   ///< steps to wait for a dropped object to come to rest
   int max_final_steps = 960;      ///< steps for the whole heap to settle at the end
 
@@ -136,7 +142,18 @@ struct ClutterSettings {
   /// The spread-out scenes of earlier versions: 20 objects over 0.5 m x 0.5 m, side by side.
   static ClutterSettings sparse() { return spread(20, 0.5); }
 
-  /// easy | normal | hard | challenging | sparse; throws clutterest::Error otherwise.
+  /// hard() whose +x and +y walls stay, lowered to kept_wall_height: a heap piled into a corner
+  /// (the dose-response's most occluded level).
+  static ClutterSettings corner() {
+    ClutterSettings s = hard();
+    s.kept_walls = 0x5;
+    return s;
+  }
+
+  /// Every difficulty name for_difficulty() knows. The order is part of every seed: a sweep's
+  /// scenes of difficulty i are drawn from derive_seed(seed, i), so new names go at the end.
+  static const std::vector<std::string>& difficulties();
+  /// A name of difficulties(); throws clutterest::Error naming the known ones otherwise.
   static ClutterSettings for_difficulty(const std::string& name);
 
   static ClutterSettings bin(int n, double side) {
@@ -172,7 +189,7 @@ struct SceneReport {
   int steps = 0;                     ///< simulation steps used
   int drops_unsettled = 0;           ///< drops whose wait ran out before the heap was at rest
   double wall_seconds = 0.0;
-  double cpu_seconds = 0.0;          ///< process CPU time (robust on a loaded machine)
+  double cpu_seconds = 0.0;          ///< CPU time of the generating thread (robust on a loaded machine)
   int objects_off_table = 0;         ///< objects that left the workspace while dropping
   std::vector<int> model_indices;    ///< object i is models[model_indices[i]]
   std::string message;               ///< what did not go as planned, empty otherwise
@@ -187,7 +204,7 @@ struct PushRecord {
   int backoffs = 0;            ///< times the descent hit an object and moved back
   int steps = 0;               ///< simulation steps of the whole motion
   double wall_seconds = 0.0;
-  double cpu_seconds = 0.0;    ///< process CPU time
+  double cpu_seconds = 0.0;    ///< CPU time of the pushing thread
   std::vector<Vec3> tip_trajectory;  ///< simulated tool tip, every 4th step
 };
 

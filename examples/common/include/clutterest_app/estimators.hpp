@@ -30,6 +30,7 @@ std::vector<std::string> estimator_names(bool with_passthrough = true);
 /// Whether the estimator `name` reads a model file (learned, paper, paper-final).
 bool estimator_needs_model(const std::string& name);
 
+/// A shared handle: copies share the loaded networks, so a policy holds one by value.
 struct Estimators {
   struct Impl;
   std::string name = "prism";
@@ -42,7 +43,7 @@ struct Estimators {
 
 /// The chosen scale estimator; with `cache`, an unchanged partial cloud keeps its estimate.
 struct AnyScale {
-  const Estimators* est = nullptr;
+  Estimators est;  ///< a copy of the handle (no estimator set until assigned)
   std::shared_ptr<EstimateCache> cache;
   clutterest::ScaleEstimate estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
                                      std::uint64_t seed) const;
@@ -50,7 +51,7 @@ struct AnyScale {
 
 /// The chosen shape estimator; with `cache`, an unchanged partial cloud keeps its estimate.
 struct AnyShape {
-  const Estimators* est = nullptr;
+  Estimators est;  ///< a copy of the handle (no estimator set until assigned)
   std::shared_ptr<EstimateCache> cache;
   clutterest::ShapeEstimate estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
                                      const clutterest::ScaleEstimate& s, std::uint64_t seed) const;

@@ -10,19 +10,14 @@
 #include <utility>
 #include <vector>
 
+#include "clutterest/core/timing.hpp"
 #include "clutterest/eval/occlusion.hpp"
 #include "clutterest/explore/world.hpp"
 #include "clutterest/geometry/mesh.hpp"
 
 namespace clutterest_app {
 
-/// CPU time of the calling thread, seconds (an episode runs on one thread: robust on a loaded
-/// machine).
-inline double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using clutterest::thread_cpu_seconds;  // core/timing.hpp: an episode runs on one thread
 
 template <clutterest::GroundTruthWorld W>
 struct RecordingWorld {

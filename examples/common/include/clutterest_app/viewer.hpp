@@ -49,6 +49,8 @@ struct ViewerSettings {
   int map_stride = 2;  ///< map pixels per texel (the maximum of each block)
   /// write_viewer halves the three limits above until the page is below this size (bytes).
   std::size_t max_bytes = 9'500'000;
+  /// The page's name in its folder: several pages may share one folder and its viewer_files/.
+  std::string file_name = "viewer.html";
 };
 
 /// The quantisation of positions: p = min + q * step, q in [0, 65535] per axis. Round trip
@@ -72,6 +74,16 @@ std::vector<std::uint8_t> quantize_unit(const clutterest::Scalars& values);
 /// inconsistent episode.
 nlohmann::json viewer_data(const ViewerEpisode& episode, const ViewerSettings& settings = {});
 
+/// The pusher's sweep for ViewerEpisode::paths: the points of a simulated fingertip trajectory
+/// within `band` (m) above the push height `push_z`, thinned by a fixed stride to at most about
+/// `max_points` (the last point always kept).
+std::vector<clutterest::Vec3> sweep_path(std::span<const clutterest::Vec3> tip_trajectory, float push_z,
+                                         float band = 0.03f, std::size_t max_points = 64);
+
+/// The data embedded in a page written by write_viewer (the text of viewer.html); throws
+/// clutterest::Error when the page holds none or it does not parse.
+nlohmann::json read_viewer_data(const std::string& page);
+
 /// What write_viewer wrote.
 struct ViewerFiles {
   std::string html;     ///< path of viewer.html
@@ -79,7 +91,7 @@ struct ViewerFiles {
   std::string warning;  ///< "" or why the page cannot draw (three.js not found)
 };
 
-/// Writes <dir>/viewer.html and copies three.min.js and OrbitControls.js into <dir>/viewer_files/.
+/// Writes <dir>/<settings.file_name> and copies three.min.js and OrbitControls.js into <dir>/viewer_files/.
 ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, const ViewerSettings& settings = {});
 
 }  // namespace clutterest_app

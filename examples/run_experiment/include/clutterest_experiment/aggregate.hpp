@@ -17,6 +17,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,17 @@ struct Stats {
   double motions_mean() const { return scenes ? motions / scenes : std::nan(""); }
   double executed_mean() const { return scenes ? executed / scenes : std::nan(""); }
 };
+
+/// One scene's pair: A's and B's records cut at `threshold` and budget k, and their per-object CD
+/// sums (the paired tests and the dose-response read scenes through it).
+struct PairedScene {
+  const EpisodeRecord* ra = nullptr;
+  Outcome oa, ob;
+  clutterest::SceneSum sa, sb;
+};
+/// The pair of a scene, or nothing when A or B did not run there.
+std::optional<PairedScene> paired_scene(const std::map<std::string, EpisodeFile>& eps, const std::string& a,
+                                        const std::string& b, float threshold, int k);
 
 /// Per evaluated object of `o`: its visible fraction at step 0.
 std::vector<double> start_visibility(const EpisodeRecord& rec, const Outcome& o);

@@ -9,6 +9,7 @@
 // per-scene differences, and Holm's correction over the budgets of the same comparison (the
 // interval at the level Holm's step-down tests that budget at).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,12 +40,19 @@ struct Protocol {
   double alpha = 0.05;
   Comparison primary;                  ///< at primary_k, column "pooled"
   int primary_k = 6;
-  std::string best;                    ///< our best strategy with memory (target: vs random-memory)
+  std::string best;                    ///< our best strategy with memory (target: vs random-memory); "" none
   std::string reference;               ///< its memory twin's baseline, e.g. random-memory
   double best_reduction = 0.25;        ///< target: best >= 25 % lower CD than reference (challenging)
   double hard_reduction = 0.55;        ///< target: best >= 55 % lower than no interaction (hard)
   double hard_motions = 6.3;           ///< ... at <= this many motions
   std::vector<Comparison> secondary;   ///< reported at every k, Holm over k
+  /// The dose-response (dose.hpp): target "A - B's slope on occlusion is below zero, its interval too".
+  struct Dose {
+    std::string a, b;
+    int k = 0;
+    std::vector<std::string> levels;   ///< parts' difficulties, least to most occluded
+  };
+  std::optional<Dose> dose;
 
   /// Throws clutterest::Error naming the first problem.
   void validate() const;

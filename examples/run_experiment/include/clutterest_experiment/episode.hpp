@@ -12,6 +12,7 @@
 //     the step at which the same run would have stopped with a higher uncertainty threshold or a
 //     smaller total push budget (exact, see "Prefix rule" below), so one run at the lowest
 //     threshold gives every threshold and every push budget.
+//     With EpisodeSettings::viewer_dir set it also writes the episode's viewer page.
 //   outcome_at(record, threshold, total)
 //     per-object CD before (step 0 = the first observation's estimate, i.e. Baseline) and after
 //     (the step where that run stops), and the number of motions.
@@ -26,6 +27,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -41,8 +43,22 @@
 #include "clutterest/sensing/camera.hpp"
 #include "clutterest/sensing/rasterizer.hpp"
 #include "clutterest_experiment/records.hpp"
+#include "clutterest_app/viewer.hpp"
 
 namespace clutterest_experiment {
+
+namespace detail {
+/// Objects whose pose changed by more than 5 mm or 5 degrees between two snapshots.
+inline int moved_objects(const std::vector<Pose>& a, const std::vector<Pose>& b) {
+  int moved = 0;
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    const float dt = (a[k].translation() - b[k].translation()).norm();
+    const float da = Eigen::AngleAxisf(a[k].linear().transpose() * b[k].linear()).angle();
+    moved += dt > 0.005f || da > 5.0f * 3.14159265f / 180.0f;
+  }
+  return moved;
+}
+}  // namespace detail
 
 /// Scores a recorded exploration against the truth snapshots (one per step) with `scorer`
 /// (eval/scoring.hpp); `poses[s][k]` is object k's pose at step s, `off[s][k]` whether it has left
@@ -121,7 +137,14 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
 
   clutterest_app::RecordingWorld<W> rw{world};
   rw.measure_visibility = settings.visibility;
-  const clutterest::ExplorationResult result = explorer.run(rw);
+  std::vector<std::vector<clutterest::Vec3>> paths;  // per step, for the viewer: the pusher's sweep
+  const clutterest::ExplorationResult result =
+      settings.viewer_dir.empty() ? explorer.run(rw) : explorer.run(rw, [&](const clutterest::ExplorationStep& st) {
+        std::vector<clutterest::Vec3> path;
+        if constexpr (requires { world.last_push().tip_trajectory; })
+          if (st.push && st.outcome) path = clutterest_app::sweep_path(world.last_push().tip_trajectory, st.push->start.z());
+        paths.push_back(std::move(path));
+      });
   rec.physics_seconds = rw.execute_seconds;
   rec.render_seconds = rw.observe_seconds;
 
@@ -145,9 +168,40 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
       sr.accepted = static_cast<int>(st.checks.size()) - 1;
       sr.status = st.outcome ? clutterest::to_string(st.outcome->status) : "";
       sr.pushed_off = rw.pushed_off.at(static_cast<std::size_t>(push_index++));
+      if (!st.checks.empty() && st.checks.back().feasible) sr.shift = st.checks.back().shifted;
+      const int e = st.push->object;
+      if (e >= 0 && static_cast<std::size_t>(e) < st.estimates.size()) {
+        const std::size_t es = static_cast<std::size_t>(e);
+        const int k = st.estimates[es].instance - 1;
+        sr.target = k >= 0 && k < n ? k : -1;
+        for (std::size_t j = 0; j < st.object_uncertainty.size(); ++j)
+          sr.mean_ties += j != es && sr.pushable[j] && st.object_uncertainty[j] == st.object_uncertainty[es];
+        const clutterest::ObjectFootprint& fp = st.uncertainty.objects.at(es);
+        for (float u : fp.uncertainty) sr.max_ties += u == fp.max, sr.min_ties += u == fp.min;
+      }
+      if (s + 1 < rw.poses.size()) sr.moved = detail::moved_objects(rw.poses[s], rw.poses[s + 1]);
     }
   }
   score_steps(result, scorer, rw.poses, rw.off, rw.visible, rec);
+  if (!settings.viewer_dir.empty()) {  // docs/viewer.md; estimate e covers object instance - 1
+    clutterest_app::ViewerEpisode view;
+    view.title = settings.viewer_title;
+    view.steps = result.steps;
+    for (int k = 0; k < n; ++k) {
+      const std::size_t ks = static_cast<std::size_t>(k);
+      clutterest_app::ViewerObject obj{k, rec.names[ks], meshes[ks]};
+      if (rec.evaluated[ks]) obj.cd_before = rec.steps.front().objects[ks].cd, obj.cd_after = rec.steps.back().objects[ks].cd;
+      view.objects.push_back(std::move(obj));
+    }
+    view.poses = rw.poses;
+    view.off = rw.off;
+    view.visible = rw.visible;
+    if (paths.size() == result.steps.size()) view.paths = std::move(paths);
+    clutterest_app::ViewerSettings vs;
+    vs.file_name = settings.viewer_name;
+    const clutterest_app::ViewerFiles files = clutterest_app::write_viewer(settings.viewer_dir, view, vs);
+    if (!files.warning.empty()) std::fprintf(stderr, "%s\n", files.warning.c_str());
+  }
   rec.wall_seconds = detail::seconds_since(t0);
   rec.cpu_seconds = clutterest_app::thread_cpu_seconds() - c0;
   return rec;

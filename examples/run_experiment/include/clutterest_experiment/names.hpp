@@ -6,7 +6,10 @@
 
 namespace clutterest_experiment {
 
+/// Every scene difficulty, in the order that seeds their scenes (ClutterSettings::difficulties()).
 const std::vector<std::string>& all_difficulties();
+/// "easy, normal, ...": every difficulty, for help texts and errors.
+std::string difficulty_list();
 /// The dense protocol's difficulties (the default sweep); "sparse" is the spread-out protocol.
 const std::vector<std::string>& dense_difficulties();
 

@@ -57,7 +57,10 @@ inline Strategy make_strategy(const std::string& method) {
 /// How a strategy's candidates depend on the threshold (checked against the code of the
 /// strategies: RandomPush filters by the threshold only with only_uncertain).
 inline ThresholdRule threshold_rule(const Strategy& s) {
-  if (s.holds<clutterest::UncertaintyGuidedPush>()) return ThresholdRule::sorted_prefix;
+  if (s.holds<clutterest::UncertaintyGuidedPush>())  // a random order of the targets changes with the threshold's set
+    return s.get<clutterest::UncertaintyGuidedPush>().settings.target == clutterest::UncertaintyGuidedPush::Target::random
+               ? ThresholdRule::dependent
+               : ThresholdRule::sorted_prefix;
   if (s.holds<clutterest::MemoryGuidedPush>()) return ThresholdRule::dependent;  // ordered by unseen value, not by mean
   if (s.holds<clutterest::RandomPush>())
     return s.get<clutterest::RandomPush>().settings.only_uncertain ? ThresholdRule::dependent : ThresholdRule::independent;
@@ -76,8 +79,8 @@ inline Checker make_checker(const std::string& name, const clutterest::Vec2& bas
   return c;
 }
 
-// Prefix rule. The estimators are seeded by step and object index, and the world is deterministic,
-// so two runs that make the same decisions up to step s are identical up to step s. With a higher
+// Prefix rule. The estimators are seeded per track (an unchanged view keeps its estimate), and the
+// world is deterministic, so two runs that make the same decisions up to step s are identical up to step s. With a higher
 // threshold t (or a smaller total budget) a run makes the same decision as the recorded one at
 // every step until it stops, where it stops if
 //   - every object's mean uncertainty is below t (all_certain), or the step index reaches the total

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/timing.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/eval/scoring.hpp"
-#include "clutterest/explore/world.hpp"
 #include "clutterest/explore/world.hpp"
 #include "clutterest/interaction/strategy.hpp"
 #include "clutterest/objects/object_model.hpp"
@@ -43,6 +43,12 @@ struct EpisodeSettings {
   bool visibility = true;            ///< measure every object's visible fraction at every step
   ThresholdRule rule = ThresholdRule::independent;
   int chamfer_threads = 1;
+  /// Non-empty: run_episode also writes the episode's viewer page <viewer_dir>/<viewer_name>
+  /// (docs/viewer.md); the explorer must keep its maps (Explorer::Settings::keep_maps) for the
+  /// map plane. Output only: the episode's record is the same either way.
+  std::string viewer_dir;
+  std::string viewer_name = "viewer.html";
+  std::string viewer_title;
 };
 
 /// One true object at one step.
@@ -68,6 +74,13 @@ struct StepRecord {
   std::string status;               ///< the world's outcome ("" when no push)
   int pushed_off = 0;               ///< objects that left the table during this push
   int fallbacks = 0;                ///< estimates that were the shape estimator's fallback (the prism)
+  // What the push did (docs/reproduction.md, "Where the advantage comes from"); defaults when no push.
+  int target = -1;         ///< the true object the push was aimed at (its estimate's mask id - 1), -1 unknown
+  float shift = 0.0f;      ///< m: how far the checker moved the sent push's start back
+  int moved = -1;          ///< objects that moved (> 5 mm or > 5 degrees) before the next observation; -1 no push
+  int mean_ties = 0;       ///< other pushable estimates whose mean uncertainty equals the target's (Eq. (8) ties)
+  int max_ties = 0;        ///< pixels of the target's footprint at its maximum uncertainty (Eq. (9) start), 0 no push
+  int min_ties = 0;        ///< ... at its minimum (Eq. (9) direction)
   double scene_cd = std::numeric_limits<double>::quiet_NaN();  ///< m: all estimates vs all truth
   double scene_cd_sq = std::numeric_limits<double>::quiet_NaN();
 };
@@ -115,7 +128,7 @@ Outcome outcome_at(const EpisodeRecord& rec, float threshold, int total);
 
 namespace detail {
 
-double seconds_since(std::chrono::steady_clock::time_point t0);
+using clutterest::seconds_since;  // core/timing.hpp
 
 }  // namespace detail
 

@@ -47,12 +47,16 @@ struct SweepSettings {
   Eigen::Index truth_points = 16384;
   bool reuse_estimates = true;     ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
   bool hidden_extent = true;       ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
+  bool support = true;             ///< completions rest on their support (sensing/support.hpp)
   float dead_radius = 0.15f;       ///< the arm's unreachable disk under its base (make_checker), metres
   std::string fusion = "radial-exp";  ///< radial-exp (Eq. 7) | linear | max
   std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
   float memory_voxel = 0.001f;     ///< accumulation voxel of the -memory methods, metres
   bool isolated = true;            ///< also score every object estimated alone (the separation bound)
   bool progress = true;
+  /// Also write every episode's viewer page, <out>/viewer/<difficulty>_scene_NNN_<method>.html
+  /// (one viewer_files/ beside them all; docs/viewer.md). Output only: not part of the run key.
+  bool viewer = false;
 
   /// Throws clutterest::Error naming the first setting that is out of range.
   void validate() const;
