@@ -318,7 +318,7 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
     }
   }
   for (const char* m : {"random", "random-region", "guided", "guided-fig4", "exposure", "guided-random-aim", "random-target",
-                        "random-target-fig4", "random-target-random-aim"}) {
+                        "random-target-fig4", "random-target-random-aim", "guided-exposure-aim"}) {
     CHECK(names.count(m) == 1);
     CHECK(names.count(std::string(m) + "-memory") == 1);
   }
@@ -333,7 +333,8 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
       {"guided-random-aim", G::Target::uncertainty, G::Reading::random, ThresholdRule::sorted_prefix},
       {"random-target", G::Target::random, G::Reading::equations, ThresholdRule::dependent},
       {"random-target-fig4", G::Target::random, G::Reading::figure4, ThresholdRule::dependent},
-      {"random-target-random-aim-memory", G::Target::random, G::Reading::random, ThresholdRule::dependent}};
+      {"random-target-random-aim-memory", G::Target::random, G::Reading::random, ThresholdRule::dependent},
+      {"guided-exposure-aim-memory", G::Target::uncertainty, G::Reading::exposure, ThresholdRule::sorted_prefix}};
   for (const auto& [m, target, reading, rule] : cells) {
     const Strategy st = make_strategy(m);
     REQUIRE(st.holds<G>());

@@ -6,7 +6,8 @@ namespace clutterest_app {
 
 std::vector<std::string> strategy_flags() {
   return {"none", "guided", "guided-fig4", "random", "exposure", "memory-guided",
-          "guided-random-aim", "random-target", "random-target-fig4", "random-target-random-aim"};
+          "guided-random-aim", "random-target", "random-target-fig4", "random-target-random-aim",
+          "guided-exposure-aim"};
 }
 std::vector<std::string> checker_flags() { return {"fcl", "fcl-shapes", "heightmap", "workspace"}; }
 std::vector<std::string> fusion_flags() { return {"radial-exp", "linear", "max"}; }
@@ -26,6 +27,7 @@ Strategy make_strategy(const std::string& flag) {
       {"random-target", G::Target::random, G::Reading::equations},
       {"random-target-fig4", G::Target::random, G::Reading::figure4},
       {"random-target-random-aim", G::Target::random, G::Reading::random},
+      {"guided-exposure-aim", G::Target::uncertainty, G::Reading::exposure},  // ours (docs/strategies.md)
   };
   for (const Variant& v : variants) {
     if (flag != v.flag) continue;

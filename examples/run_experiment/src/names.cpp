@@ -40,6 +40,11 @@ const std::vector<Method>& method_table() {
       {"random-target-fig4-memory", "random target, Fig. 4 aim + memory", "random-target-fig4", false, true, "random-target-fig4"},
       {"random-target-random-aim-memory", "random target, random aim (guided's eligibility) + memory",
        "random-target-random-aim", false, true, "random-target-random-aim"},
+      // Ours: the Eq. (8) target, pushed where ExposurePush predicts the most is revealed.
+      {"guided-exposure-aim", "Eq. (8) target, exposure aim (ours)", "guided-exposure-aim", false, false,
+       "guided-exposure-aim-memory"},
+      {"guided-exposure-aim-memory", "Eq. (8) target, exposure aim (ours) + memory", "guided-exposure-aim", false, true,
+       "guided-exposure-aim"},
   };
   return t;
 }

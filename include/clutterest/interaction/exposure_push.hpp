@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -77,6 +78,36 @@ struct ExposurePush {
 
   /// All candidates with their scores, best first (at most max_candidates).
   std::vector<Scored> scored(const PushContext& ctx) const {
+    const Layers layers = prepare(ctx);
+    std::vector<Scored> all;
+    for (std::size_t k = 0; k < ctx.estimates.size(); ++k) score_object(ctx, layers, k, all);
+    rank(all, static_cast<std::size_t>(settings.max_candidates));
+    return all;
+  }
+
+  /// The candidates of object k alone, best first (empty when it is not pushable, has no visible
+  /// pixel, or no direction's start is free for the descent).
+  std::vector<Scored> scored_for(const PushContext& ctx, std::size_t k) const {
+    const Layers layers = prepare(ctx);
+    CLUTTEREST_CHECK(k < ctx.estimates.size(), "ExposurePush::scored_for: object " + std::to_string(k) +
+                                                   " out of range (" + std::to_string(ctx.estimates.size()) +
+                                                   " objects)");
+    std::vector<Scored> all;
+    score_object(ctx, layers, k, all);
+    rank(all, all.size());
+    return all;
+  }
+
+ private:
+  /// What every object's scoring shares: the highest unseen uncertainty per pixel and whose it
+  /// is, and each object's visible pixels.
+  struct Layers {
+    Image<float> hidden;
+    Image<std::uint16_t> hidden_owner;
+    std::vector<std::vector<int>> visible;
+  };
+
+  Layers prepare(const PushContext& ctx) const {
     ctx.validate();
     const Settings& st = settings;
     CLUTTEREST_CHECK(st.distance > st.standoff && st.standoff >= 0.0f,
@@ -88,125 +119,128 @@ struct ExposurePush {
     CLUTTEREST_CHECK(hm.instance.width == g.width && hm.instance.height == g.height,
                      "ExposurePush: height map and uncertainty map sizes differ");
     const std::size_t n = ctx.estimates.size();
-
-    // Highest unseen uncertainty per pixel and whose it is.
-    Image<float> hidden(g.width, g.height, 0.0f);
-    Image<std::uint16_t> hidden_owner(g.width, g.height, 0);
+    Layers L{Image<float>(g.width, g.height, 0.0f), Image<std::uint16_t>(g.width, g.height, 0),
+             std::vector<std::vector<int>>(n)};
     for (std::size_t k = 0; k < n; ++k) {
       const ObjectFootprint& fp = ctx.uncertainty.objects[k];
       for (std::size_t j = 0; j < fp.pixels.size(); ++j) {
         if (fp.seen[j]) continue;
         const std::size_t idx = static_cast<std::size_t>(fp.pixels[j]);
-        if (fp.uncertainty[j] > hidden.data[idx]) {
-          hidden.data[idx] = fp.uncertainty[j];
-          hidden_owner.data[idx] = static_cast<std::uint16_t>(k + 1);
+        if (fp.uncertainty[j] > L.hidden.data[idx]) {
+          L.hidden.data[idx] = fp.uncertainty[j];
+          L.hidden_owner.data[idx] = static_cast<std::uint16_t>(k + 1);
         }
       }
     }
-    // Visible pixels per object.
-    std::vector<std::vector<int>> visible(n);
     for (int idx = 0; idx < g.size(); ++idx) {
       const std::uint16_t l = hm.instance.data[static_cast<std::size_t>(idx)];
-      if (l >= 1 && l <= n) visible[l - 1].push_back(idx);
+      if (l >= 1 && l <= n) L.visible[l - 1].push_back(idx);
     }
+    return L;
+  }
 
+  static void rank(std::vector<Scored>& all, std::size_t keep) {
+    std::stable_sort(all.begin(), all.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    if (all.size() > keep) all.resize(keep);
+  }
+
+  /// Appends object k's candidates, one per direction whose start is free (file comment).
+  void score_object(const PushContext& ctx, const Layers& L, std::size_t k, std::vector<Scored>& all) const {
+    const Settings& st = settings;
+    const MapGrid& g = ctx.uncertainty.grid;
+    const HeightMap& hm = ctx.heights;
+    const std::vector<int>& vis = L.visible[k];
+    if (!pushable(ctx, k) || vis.empty()) return;
     const float travel = st.distance - st.standoff;
     const int max_steps = std::max(1, static_cast<int>(std::floor(travel / st.step + 1e-4f)));
-    std::vector<Scored> all;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (!pushable(ctx, k) || visible[k].empty()) continue;
-      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
-      const ObjectFootprint& fp = ctx.uncertainty.objects[k];
-      double mass = 0.0;
-      for (float u : fp.uncertainty) mass += u;
-      Eigen::Vector2d c = Eigen::Vector2d::Zero();
-      for (int idx : visible[k]) c += g.centre(idx).cast<double>();
-      const Vec2 centroid = (c / static_cast<double>(visible[k].size())).cast<float>();
+    const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+    const ObjectFootprint& fp = ctx.uncertainty.objects[k];
+    double mass = 0.0;
+    for (float u : fp.uncertainty) mass += u;
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (int idx : vis) c += g.centre(idx).cast<double>();
+    const Vec2 centroid = (c / static_cast<double>(vis.size())).cast<float>();
 
-      for (int j = 0; j < st.directions; ++j) {
-        const double a = 6.283185307179586 * j / st.directions;
-        const Vec2 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
-        const Vec2 lat(-d.y(), d.x());
-        // Back edge: the smallest projection on d within the strip around the centre line.
-        float back = 0.0f, back_all = 0.0f;
-        bool in_band = false;
-        for (std::size_t i = 0; i < visible[k].size(); ++i) {
-          const Vec2 q = g.centre(visible[k][i]) - centroid;
-          const float s = q.dot(d);
-          back_all = i == 0 ? s : std::min(back_all, s);
-          if (std::abs(q.dot(lat)) <= st.band) {
-            back = in_band ? std::min(back, s) : s;
-            in_band = true;
-          }
+    for (int j = 0; j < st.directions; ++j) {
+      const double a = 6.283185307179586 * j / st.directions;
+      const Vec2 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
+      const Vec2 lat(-d.y(), d.x());
+      // Back edge: the smallest projection on d within the strip around the centre line.
+      float back = 0.0f, back_all = 0.0f;
+      bool in_band = false;
+      for (std::size_t i = 0; i < vis.size(); ++i) {
+        const Vec2 q = g.centre(vis[i]) - centroid;
+        const float s = q.dot(d);
+        back_all = i == 0 ? s : std::min(back_all, s);
+        if (std::abs(q.dot(lat)) <= st.band) {
+          back = in_band ? std::min(back, s) : s;
+          in_band = true;
         }
-        if (!in_band) back = back_all;
-        const Vec2 start = centroid + (back - st.standoff) * d;
-        // Access: the fingertip must be able to descend there (no object above its bottom).
-        if (st.require_access && !descent_free(hm, start, st.push_height - st.pusher_radius)) continue;
-
-        // Clearance: slide V_o along d until it overlaps another object or leaves the grid.
-        int free_steps = 0;
-        for (int s = 1; s <= max_steps; ++s) {
-          const Vec2 t = (static_cast<float>(s) * st.step) * d;
-          bool blocked = false;
-          for (int idx : visible[k]) {
-            const Vec2 q = g.centre(idx) + t;
-            int u = 0, v = 0;
-            if (!g.pixel(q.x(), q.y(), u, v)) { blocked = true; break; }
-            const std::uint16_t l = hm.instance(u, v);
-            if (l == label) continue;
-            if (l != 0 || (hm.observed(u, v) && hm.height(u, v) > st.table_height)) {
-              blocked = true;
-              break;
-            }
-          }
-          if (blocked) break;
-          free_steps = s;
-        }
-        const float clearance = static_cast<float>(free_steps) * st.step;
-        const Vec2 t = clearance * d;
-
-        // Revealed uncertainty after moving o by t.
-        double revealed = 0.0;
-        if (free_steps > 0) {
-          for (int idx : visible[k]) {
-            const std::size_t i = static_cast<std::size_t>(idx);
-            if (hidden_owner.data[i] == 0 || hidden_owner.data[i] == label) continue;
-            const Vec2 q = g.centre(idx) - t;  // which pixel of o ends up here
-            int u = 0, v = 0;
-            const bool still = g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == label;
-            if (!still) revealed += hidden.data[i];
-          }
-          for (std::size_t i = 0; i < fp.pixels.size(); ++i) {
-            if (fp.seen[i]) continue;
-            const std::size_t idx = static_cast<std::size_t>(fp.pixels[i]);
-            const std::uint16_t now = hm.instance.data[idx];
-            if (now == 0 || now == label) continue;  // not hidden by a neighbour
-            const Vec2 q = g.centre(fp.pixels[i]) + t;
-            int u = 0, v = 0;
-            if (g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == 0 && hm.observed(u, v) &&
-                hm.height(u, v) <= st.table_height) {
-              revealed += fp.uncertainty[i];
-            }
-          }
-        }
-        Scored sc;
-        sc.push.start = Vec3(start.x(), start.y(), st.push_height);
-        sc.push.direction = Vec3(d.x(), d.y(), 0.0f);
-        sc.push.distance = st.distance;
-        sc.push.object = static_cast<int>(k);
-        sc.clearance = clearance;
-        sc.revealed = static_cast<float>(revealed);
-        sc.score = static_cast<float>(revealed + st.separation_weight * (clearance / travel) * mass);
-        all.push_back(sc);
       }
+      if (!in_band) back = back_all;
+      const Vec2 start = centroid + (back - st.standoff) * d;
+      // Access: the fingertip must be able to descend there (no object above its bottom).
+      if (st.require_access && !descent_free(hm, start, st.push_height - st.pusher_radius)) continue;
+
+      // Clearance: slide V_o along d until it overlaps another object or leaves the grid.
+      int free_steps = 0;
+      for (int s = 1; s <= max_steps; ++s) {
+        const Vec2 t = (static_cast<float>(s) * st.step) * d;
+        bool blocked = false;
+        for (int idx : vis) {
+          const Vec2 q = g.centre(idx) + t;
+          int u = 0, v = 0;
+          if (!g.pixel(q.x(), q.y(), u, v)) {
+            blocked = true;
+            break;
+          }
+          const std::uint16_t l = hm.instance(u, v);
+          if (l == label) continue;
+          if (l != 0 || (hm.observed(u, v) && hm.height(u, v) > st.table_height)) {
+            blocked = true;
+            break;
+          }
+        }
+        if (blocked) break;
+        free_steps = s;
+      }
+      const float clearance = static_cast<float>(free_steps) * st.step;
+      const Vec2 t = clearance * d;
+
+      // Revealed uncertainty after moving o by t.
+      double revealed = 0.0;
+      if (free_steps > 0) {
+        for (int idx : vis) {
+          const std::size_t i = static_cast<std::size_t>(idx);
+          if (L.hidden_owner.data[i] == 0 || L.hidden_owner.data[i] == label) continue;
+          const Vec2 q = g.centre(idx) - t;  // which pixel of o ends up here
+          int u = 0, v = 0;
+          const bool still = g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == label;
+          if (!still) revealed += L.hidden.data[i];
+        }
+        for (std::size_t i = 0; i < fp.pixels.size(); ++i) {
+          if (fp.seen[i]) continue;
+          const std::size_t idx = static_cast<std::size_t>(fp.pixels[i]);
+          const std::uint16_t now = hm.instance.data[idx];
+          if (now == 0 || now == label) continue;  // not hidden by a neighbour
+          const Vec2 q = g.centre(fp.pixels[i]) + t;
+          int u = 0, v = 0;
+          if (g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == 0 && hm.observed(u, v) &&
+              hm.height(u, v) <= st.table_height) {
+            revealed += fp.uncertainty[i];
+          }
+        }
+      }
+      Scored sc;
+      sc.push.start = Vec3(start.x(), start.y(), st.push_height);
+      sc.push.direction = Vec3(d.x(), d.y(), 0.0f);
+      sc.push.distance = st.distance;
+      sc.push.object = static_cast<int>(k);
+      sc.clearance = clearance;
+      sc.revealed = static_cast<float>(revealed);
+      sc.score = static_cast<float>(revealed + st.separation_weight * (clearance / travel) * mass);
+      all.push_back(sc);
     }
-    std::stable_sort(all.begin(), all.end(),
-                     [](const Scored& a, const Scored& b) { return a.score > b.score; });
-    if (all.size() > static_cast<std::size_t>(st.max_candidates)) {
-      all.resize(static_cast<std::size_t>(st.max_candidates));
-    }
-    return all;
   }
 };
 

@@ -10,6 +10,10 @@
 // `Target::random` replaces Eq. (8) by a random order of the same targets, `Reading::random`
 // replaces Eq. (9) by a random start on the target's footprint and a random direction
 // (RandomPush's draw); both draw from PushContext::seed.
+// `Reading::exposure` is ours, not the paper's: the Eq. (8) target, pushed along the direction
+// ExposurePush predicts to reveal the most of it and of what it hides (its start behind the
+// target, where the fingertip can descend: never over the occluder); Eq. (9) when no direction's
+// start is free.
 
 #include <algorithm>
 #include <numeric>
@@ -17,6 +21,7 @@
 #include <vector>
 
 #include "clutterest/core/random.hpp"
+#include "clutterest/interaction/exposure_push.hpp"
 #include "clutterest/interaction/random_push.hpp"
 #include "clutterest/interaction/strategy.hpp"
 
@@ -28,6 +33,7 @@ struct UncertaintyGuidedPush {
     equations,  ///< Eq. (9): start at the maximum, towards the minimum (default)
     figure4,    ///< Fig. 4 caption: start at the minimum, towards the maximum
     random,     ///< control: a random start on the target's footprint, a random direction
+    exposure,   ///< ours: ExposurePush's best direction on the target (file comment)
   };
   enum class Target {
     uncertainty,  ///< Eq. (8): by decreasing mean uncertainty (default)
@@ -40,6 +46,7 @@ struct UncertaintyGuidedPush {
     int max_candidates = 0;     ///< 0 = one candidate per eligible object
     Target target = Target::uncertainty;
     int direction_tries = 64;   ///< Reading::random: redraws of a direction whose end leaves the grid
+    ExposurePush::Settings exposure;  ///< Reading::exposure (distance and push_height are this one's)
   };
   Settings settings;
 
@@ -68,7 +75,16 @@ struct UncertaintyGuidedPush {
     }
     std::vector<Push> out;
     out.reserve(order.size());
+    ExposurePush aim;
+    aim.settings = settings.exposure;
+    aim.settings.distance = settings.distance;
+    aim.settings.push_height = settings.push_height;
     for (std::size_t k : order) {
+      if (settings.reading == Reading::exposure) {
+        const std::vector<ExposurePush::Scored> s = aim.scored_for(ctx, k);
+        out.push_back(s.empty() ? eq9(ctx.uncertainty, k, true) : s.front().push);
+        continue;
+      }
       if (settings.reading != Reading::random) {
         out.push_back(push_for(ctx.uncertainty, k));
         continue;
@@ -83,13 +99,21 @@ struct UncertaintyGuidedPush {
     return out;
   }
 
-  /// Eq. (9) for object k of the map (either reading; not Reading::random, which draws).
+  /// Eq. (9) for object k of the map (either reading; not Reading::random, which draws, nor
+  /// Reading::exposure, which needs the height map).
   Push push_for(const UncertaintyMap& map, std::size_t k) const {
-    CLUTTEREST_CHECK(settings.reading != Reading::random, "UncertaintyGuidedPush::push_for: Reading::random draws; use candidates()");
+    CLUTTEREST_CHECK(settings.reading != Reading::random && settings.reading != Reading::exposure,
+                     "UncertaintyGuidedPush::push_for: Reading::random draws and Reading::exposure needs the height map; "
+                     "use candidates()");
+    return eq9(map, k, settings.reading == Reading::equations);
+  }
+
+ private:
+  /// Eq. (9) (equations = true) or its Fig. 4 reading for object k.
+  Push eq9(const UncertaintyMap& map, std::size_t k, bool eq) const {
     const ObjectFootprint& fp = map.objects.at(k);
     CLUTTEREST_CHECK(!fp.empty(), "UncertaintyGuidedPush: object " + std::to_string(k) +
                                       " has an empty footprint");
-    const bool eq = settings.reading == Reading::equations;
     const Vec2 from = map.grid.centre(eq ? fp.argmax : fp.argmin);
     const Vec2 to = map.grid.centre(eq ? fp.argmin : fp.argmax);
     // A uniform footprint has no gradient: push from the start through the object's centre.
