@@ -1,5 +1,5 @@
 #pragma once
-// Intervals for the experiment tables (docs/reproduction.md, "Statistics"): a percentile
+// Intervals for the experiment tables (docs/reproduction.md, "How a run is scored"): a percentile
 // bootstrap over scenes of a pooled per-object mean, and of a paired difference between two
 // methods run on the same scenes, and of a least-squares slope (the dose-response of
 // docs/reproduction.md). Seeded: the same input gives the same interval.

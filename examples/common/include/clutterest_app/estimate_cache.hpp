@@ -2,7 +2,7 @@
 // EstimateCache: an object whose partial cloud is bit-identical to one already estimated in this
 // episode keeps that estimate instead of being re-estimated with a new seed.
 //
-// Why (docs/reproduction.md, "Estimate reuse"): the estimators draw random proposals, so
+// Why: the estimators draw random proposals, so
 // re-estimating an object that nothing touched changes its Chamfer distance by sampling noise
 // alone; about half of the untouched objects would then count as "better" (Eq. (10)) for every
 // method, pushes or not. Reusing the estimate makes untouched objects score exactly the same, and

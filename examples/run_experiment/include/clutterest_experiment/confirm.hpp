@@ -1,5 +1,5 @@
 #pragma once
-// A pre-registered confirmation (docs/reproduction.md, "Confirmation"): a protocol file written
+// A pre-registered confirmation (docs/reproduction.md, "Pre-registered confirmation"): a protocol file written
 // and committed before the run fixes the seed, the scenes per difficulty, the methods, the push
 // budgets (stop rule off) and the endpoints; `run_experiment confirm --protocol P` runs it once and
 // writes confirmation.md / confirmation.json, whose first lines say which targets were met.

@@ -32,7 +32,7 @@ struct SweepSettings {
   std::vector<std::string> difficulties = dense_difficulties();
   std::vector<std::string> methods = all_methods();
   std::vector<float> thresholds = {0.15f, 0.2f, 0.25f};  ///< stop-rule thresholds (Table I)
-  int scenes = 20;                 ///< per difficulty (the default sweep: 41.8 min on 2 cores, docs/reproduction.md)
+  int scenes = 20;                 ///< per difficulty (the default sweep: 41.8 min on 2 cores, docs/reproduction/history.md)
   std::uint64_t seed = 1;
   int threads = 2;                 ///< episodes in parallel
   std::string objects_dir;         ///< "" = the procedural YCB catalogue
