@@ -109,6 +109,7 @@ std::string advantage_markdown(const SweepData& d, const std::vector<std::string
     std::vector<std::string> rows;
     for (int r = 0; r < 2; ++r)
       for (int a = 0; a < 3; ++a) rows.push_back(kCells[r][a] + suffix);
+    rows.push_back("guided-exposure-aim" + suffix);  // ours: the Eq. (8) target, ExposurePush's aim
     rows.push_back("random" + suffix);
     for (const std::string& m : rows) {
       if (!ran(all, m)) continue;
@@ -125,6 +126,7 @@ std::string advantage_markdown(const SweepData& d, const std::vector<std::string
       for (int r = 0; r < 2; ++r)
         for (int a = 0; a < 3; ++a)
           if (m == kCells[r][a] + suffix) target = r == 0 ? "Eq. (8)" : "random", aim = kAims[a];
+      if (m == "guided-exposure-aim" + suffix) target = "Eq. (8)", aim = "exposure (ours)";
       o << "| " << m << " | " << target << " | " << aim << " | " << e.pushes << " | " << pct(e.executed / n, 0) << " | "
         << fmt(e.visible_before / nt, 2) << " -> " << fmt(e.visible_after / nt, 2) << " | " << fmt(1e3 * e.cd_before / nt, 2)
         << " -> " << fmt(1e3 * e.cd_after / nt, 2) << " | " << fmt(e.moved / n, 1) << " | " << pct(e.shifted / n, 0)
