@@ -68,7 +68,7 @@ TEST_CASE("load_obj: a cube gives the known counts, volume, mass, centring and h
   CHECK(bounds(o.convex_parts[0]).center().norm() < 1e-6f);
 }
 
-TEST_CASE("load_obj: inward faces are flipped; open meshes take the hull volume") {
+TEST_CASE("load_obj: inward faces are flipped, open meshes take the hull volume") {
   const fs::path dir = temp_dir("flip");
   write(dir / "inward.obj", cube_obj(Eigen::Vector3f::Zero(), 0.1f, true));
   const ObjectModel in = load_obj((dir / "inward.obj").string());
@@ -83,7 +83,7 @@ TEST_CASE("load_obj: inward faces are flipped; open meshes take the hull volume"
   CHECK(o.mass == Approx(0.5f).epsilon(1e-4));  // hull volume
 }
 
-TEST_CASE("load_obj: part files become the convex parts; load_object_directory skips them") {
+TEST_CASE("load_obj: part files become the convex parts, load_object_directory skips them") {
   const fs::path dir = temp_dir("parts");
   // Two cubes side by side (two closed shells in one file), with one part file per cube.
   write(dir / "ell.obj", cube_obj(Eigen::Vector3f::Zero(), 0.1f) + cube_obj(Eigen::Vector3f(0.1f, 0, 0), 0.1f, false, 9));

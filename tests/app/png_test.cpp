@@ -41,7 +41,7 @@ TEST_CASE("16-bit grey PNG round trip keeps every value", "[map]") {
   }
 }
 
-TEST_CASE("RGB PNG round trip; 8-bit grey is read as raw values", "[map]") {
+TEST_CASE("RGB PNG round trip, 8-bit grey is read as raw values", "[map]") {
   ColorImage c(5, 3);
   for (std::size_t i = 0; i < c.data.size(); ++i) {
     c.data[i] = Rgb{static_cast<std::uint8_t>(i * 10), static_cast<std::uint8_t>(255 - i), 7};

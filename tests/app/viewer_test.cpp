@@ -195,7 +195,7 @@ TEST_CASE("bad episodes are refused with a clear error", "[viewer]") {
   CHECK_THROWS_WITH(viewer_data(viewer_fixture::make_episode(1, 1, 50).view(), bad), Catch::Contains("map_stride"));
 }
 
-TEST_CASE("pages share a folder under their own names; a page's data reads back; bad pages are refused", "[viewer]") {
+TEST_CASE("pages share a folder under their own names, a page's data reads back, bad pages are refused", "[viewer]") {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clutterest_viewer_names";
   std::filesystem::remove_all(dir);
   const viewer_fixture::Episode a = viewer_fixture::make_episode(2, 2, 100), b = viewer_fixture::make_episode(3, 1, 100);

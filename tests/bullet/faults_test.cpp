@@ -92,7 +92,7 @@ TEST_CASE("faults: a push asked below the table is executed at the lowest push h
   CHECK(after.translation().z() == Approx(0.025f).margin(0.003f));
 }
 
-TEST_CASE("faults: an object hidden in one frame is not estimated there; the loop goes on", "[bullet][faults]") {
+TEST_CASE("faults: an object hidden in one frame is not estimated there, the loop goes on", "[bullet][faults]") {
   BulletWorld world;
   // A small box on the table with a wide flat board resting on top of it: from above, only the
   // board is visible.
@@ -126,7 +126,7 @@ TEST_CASE("faults: an object hidden in one frame is not estimated there; the loo
   CHECK(world.num_objects() == 2);  // nothing dropped from the world's records
 }
 
-TEST_CASE("faults: an unreachable push inside the loop is an outcome; the next step goes on", "[bullet][faults]") {
+TEST_CASE("faults: an unreachable push inside the loop is an outcome, the next step goes on", "[bullet][faults]") {
   BulletWorld world;
   // One box right under the arm's base, where the wrist cannot reach (the dead zone).
   const Vec3 base = world.settings().arm.base.translation().cast<float>();
@@ -134,7 +134,11 @@ TEST_CASE("faults: an unreachable push inside the loop is an outcome; the next s
                    Pose(Eigen::Translation3f(base.x(), base.y(), 0.03f)));
   world.settle(480);
   const ExplorationResult res = make_explorer(2).run(world);
-  REQUIRE(res.steps.size() == 3);
+  // The loop goes on after the failed push (step 1 is observed and estimated); the guided push's
+  // only candidate is that failed push, which is never tried twice, so the run ends there.
+  REQUIRE(res.steps.size() == 2);
+  CHECK(res.steps[1].estimates.size() == 1);
+  CHECK_FALSE(res.steps[1].push.has_value());
   int unreachable = 0;
   for (const ExplorationStep& s : res.steps) {
     if (!s.outcome) continue;

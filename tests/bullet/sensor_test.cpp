@@ -23,7 +23,7 @@ BulletWorld box_world(const SensorModel& sensor, std::uint64_t noise_seed = 0) {
 
 }  // namespace
 
-TEST_CASE("BulletWorld sensor: exact by default; realistic = apply_sensor with the frame's seed", "[bullet][sensor]") {
+TEST_CASE("BulletWorld sensor: exact by default, realistic = apply_sensor with the frame's seed", "[bullet][sensor]") {
   CHECK(BulletWorld::Settings{}.sensor.is_exact());
   BulletWorld exact = box_world(SensorModel::exact());
   const Observation truth = exact.observe();

@@ -39,7 +39,7 @@ TEST_CASE("UR5 in Bullet: simulated link frames equal the DH forward kinematics"
   }
 }
 
-TEST_CASE("UR5 in Bullet: home is out of the camera's view; motors hold it", "[bullet][ur5]") {
+TEST_CASE("UR5 in Bullet: home is out of the camera's view, motors hold it", "[bullet][ur5]") {
   BulletWorld world;
   CHECK_FALSE(world.arm_in_view());
   const Joints home = world.home_joints();

@@ -80,7 +80,7 @@ TEST_CASE("UR5 reach: the check refuses exactly what the simulated arm cannot re
   }
 }
 
-TEST_CASE("UR5 reach: the travel height follows the heap; no reach passes every push", "[bullet][ur5][reach]") {
+TEST_CASE("UR5 reach: the travel height follows the heap, no reach passes every push", "[bullet][ur5][reach]") {
   BulletWorld world;
   const Ur5ReachCheck reach = world.reach_check();
   EmptyContext scene;

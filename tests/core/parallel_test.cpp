@@ -21,7 +21,7 @@ std::vector<double> work(int threads) {
 }
 }  // namespace
 
-TEST_CASE("parallel_for visits every item once; results do not depend on threads", "[core]") {
+TEST_CASE("parallel_for visits every item once, results do not depend on threads", "[core]") {
   std::vector<int> visits(1000, 0);
   clutterest::parallel_for(visits.size(), 2, [&](std::size_t i) { visits[i]++; });
   CHECK(std::accumulate(visits.begin(), visits.end(), 0) == 1000);

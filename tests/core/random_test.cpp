@@ -8,7 +8,7 @@
 
 using clutterest::Rng;
 
-TEST_CASE("Rng: same seed, same stream; different seeds differ", "[core][random]") {
+TEST_CASE("Rng: same seed, same stream, different seeds differ", "[core][random]") {
   Rng a(42), b(42), c(43);
   int differ = 0;
   for (int i = 0; i < 1000; ++i) {

@@ -48,7 +48,7 @@ TEST_CASE("calibration: exact ECE, MCE and Brier on hand-made cases", "[calibrat
   }
 }
 
-TEST_CASE("calibration: labels drawn with the stated probability give a small ECE; a biased "
+TEST_CASE("calibration: labels drawn with the stated probability give a small ECE, a biased "
           "confidence a known one", "[calibration]") {
   Rng rng(7);
   ReliabilityAccumulator fair(10), biased(10);

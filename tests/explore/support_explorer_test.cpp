@@ -17,7 +17,7 @@ namespace {
 using PrismExplorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion, UncertaintyGuidedPush>;
 }  // namespace
 
-TEST_CASE("explorer: with the support on, a box on a box ends on that box; off, its walls reach the table", "[support]") {
+TEST_CASE("explorer: with the support on, a box on a box ends on that box, off, its walls reach the table", "[support]") {
   const TriangleMesh big = transformed(make_box(Vec3(0.20f, 0.20f, 0.10f)), pose_from_xyz_yaw(Vec3(0.0f, 0.0f, 0.05f), 0.0f));
   const TriangleMesh top = transformed(make_box(Vec3(0.08f, 0.06f, 0.05f)), pose_from_xyz_yaw(Vec3(0.02f, -0.01f, 0.125f), 0.0f));
   Observation obs;

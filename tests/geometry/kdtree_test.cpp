@@ -83,7 +83,7 @@ TEST_CASE("KdTree: exact hand cases, inclusive radius, k above size", "[geometry
   CHECK(all[3].squared_distance == 9.0f);
 }
 
-TEST_CASE("KdTree: survives moves; batch queries do not depend on threads",
+TEST_CASE("KdTree: survives moves, batch queries do not depend on threads",
           "[geometry][kdtree]") {
   const Cloud pts = random_cloud(5000, 3);
   KdTree a(pts);

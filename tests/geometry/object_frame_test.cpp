@@ -62,7 +62,7 @@ TEST_CASE("object_frame: recovers the centroid and the yaw of an elongated recta
   }
 }
 
-TEST_CASE("object_frame: yaw ignores heights; far from the origin still exact",
+TEST_CASE("object_frame: yaw ignores heights, far from the origin still exact",
           "[geometry][object_frame]") {
   Cloud cloud = rectangle_cloud(0.9f, Vec3(0.5f, 0.5f, 0.0f), 3);
   const ObjectFrame a = object_frame(cloud);

@@ -86,7 +86,7 @@ TEST_CASE("voxelize_solid: rays through edges and vertices never leak", "[geomet
   CHECK(gs.open_columns == 0);
 }
 
-TEST_CASE("voxelize_solid: overlapping parts count as their union; cavities are empty",
+TEST_CASE("voxelize_solid: overlapping parts count as their union, cavities are empty",
           "[geometry][voxel_iou]") {
   const TriangleMesh a = box_mesh(Vec3(0, 0, 0), Vec3(0.1f, 0.1f, 0.1f));
   const TriangleMesh b = box_mesh(Vec3(0.05f, 0.05f, 0.05f), Vec3(0.15f, 0.15f, 0.15f));

@@ -119,7 +119,7 @@ TEMPLATE_TEST_CASE("implicit contract: the gradient is the central difference wh
   CHECK(smooth >= 160);  // most of the box is smooth
 }
 
-TEMPLATE_TEST_CASE("implicit contract: a batch gives its points one by one; empty in, empty out", "[implicit][conformance]",
+TEMPLATE_TEST_CASE("implicit contract: a batch gives its points one by one, empty in, empty out", "[implicit][conformance]",
                    CLUTTEREST_IMPLICITS) {
   using namespace implicit_conformance;
   const Fixture<TestType> x = fixture<TestType>();

@@ -46,7 +46,7 @@ TEST_CASE("workspace clip: inside unchanged, end clipped, start outside rejected
   CHECK_FALSE(r.feasible);
 }
 
-TEST_CASE("height-map clearance: a descent onto an object is shifted back; a clear one passes",
+TEST_CASE("height-map clearance: a descent onto an object is shifted back, a clear one passes",
           "[feasibility]") {
   // A 5 cm tall 2 cm square at pixels u 250-259, v 250-259: x in [0, 0.02), y in (-0.02, 0].
   Scene s;

@@ -77,7 +77,7 @@ TEST_CASE("make_loft: superellipse sections and poles") {
   CHECK_THROWS_AS(make_loft({{0.0f, 0.05f, 0.05f}, {0.1f, 0.0f, 0.0f}, {0.2f, 0.05f, 0.05f}}, 8), Error);
 }
 
-TEST_CASE("make_swept_tube: straight tube = prism; curved tube closed; pointed ends") {
+TEST_CASE("make_swept_tube: straight tube = prism, curved tube closed, pointed ends") {
   const TriangleMesh straight =
       make_swept_tube({Vec3(0, 0, 0), Vec3(0.05f, 0, 0), Vec3(0.1f, 0, 0)}, {0.01f, 0.01f, 0.01f}, 16);
   check_closed_outward(straight);

@@ -213,7 +213,7 @@ TEST_CASE("episode: each push's record names its target, the objects it moved, t
   CHECK(episode_from_json(old, "test").record.steps[0].target == -1);
 }
 
-TEST_CASE("episode: every object on the table is scored; one without an estimate pays the penalty") {
+TEST_CASE("episode: every object on the table is scored, one without an estimate pays the penalty") {
   const EpisodeRecord rec = run(RandomPush{}, ThresholdRule::independent, 0.0f, 2);
   REQUIRE(rec.num_evaluated() == rec.num_objects());
   REQUIRE(rec.floor_cd.size() == static_cast<std::size_t>(rec.num_objects()));
@@ -622,7 +622,7 @@ fs::path write_file(const fs::path& p, const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("confirm: the committed protocol reads; broken ones are refused with the reason") {
+TEST_CASE("confirm: the committed protocol reads, broken ones are refused with the reason") {
   const Protocol p = read_protocol(std::string(CLUTTEREST_SOURCE_DIR) + "/docs/confirmation/2026-12-21/protocol.json");
   CHECK(p.seed == 20261221u);
   REQUIRE(p.parts.size() == 2);
@@ -677,7 +677,7 @@ TEST_CASE("confirm: the committed protocol reads; broken ones are refused with t
   CHECK(dose.budgets == std::vector<int>{2, 4, 6});
 }
 
-TEST_CASE("confirm: paired tests equal the sweep's paired differences; Holm orders the budgets") {
+TEST_CASE("confirm: paired tests equal the sweep's paired differences, Holm orders the budgets") {
   const fs::path out = scratch("confirm");
   SweepSettings s = tiny(out.string());
   s.scenes = 2;

@@ -149,7 +149,7 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
   }
 }
 
-TEST_CASE("ur5_push_loop without pushes says so in report.md; the support rule is recorded", "[programs][bullet]") {
+TEST_CASE("ur5_push_loop without pushes says so in report.md, the support rule is recorded", "[programs][bullet]") {
   const std::string out = kDir + "/no_push";
   fs::remove_all(out);
   const Run r = run(" --scene easy --num-objects 4 --max-pushes 0 --seed 3 --threads 1 --model " + kModel + " --out " + out);

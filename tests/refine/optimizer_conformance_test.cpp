@@ -37,7 +37,7 @@ Cloud random_cloud(Eigen::Index n, std::uint64_t seed) {
 
 #define CLUTTEREST_OPTIMIZERS AdamOptimizer, GradientDescent, MomentumDescent
 
-TEMPLATE_TEST_CASE("optimizer contract: the first step on a quadratic; a zero gradient stays", "[refine][conformance]",
+TEMPLATE_TEST_CASE("optimizer contract: the first step on a quadratic, a zero gradient stays", "[refine][conformance]",
                    CLUTTEREST_OPTIMIZERS) {
   STATIC_REQUIRE(CompactableOptimizer<TestType>);
   using namespace optimizer_conformance;

@@ -18,7 +18,7 @@ TEST_CASE("Camera: project and unproject are inverse") {
   }
 }
 
-TEST_CASE("Camera::top_down: the principal point looks at the table centre; image y is world -y") {
+TEST_CASE("Camera::top_down: the principal point looks at the table centre, image y is world -y") {
   const Camera cam = Camera::top_down(1.0f);
   const Pose world_to_camera = cam.camera_to_world.inverse(Eigen::Isometry);
   const Vec3 centre = cam.project(world_to_camera * Vec3(0, 0, 0));

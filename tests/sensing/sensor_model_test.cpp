@@ -186,7 +186,7 @@ TEST_CASE("SensorModel: a plane tilted beyond the incidence limit loses its pixe
   }
 }
 
-TEST_CASE("SensorModel: same seed, same image; another seed, another image") {
+TEST_CASE("SensorModel: same seed, same image, another seed, another image") {
   const Camera cam = Camera::top_down();
   const DepthImage d = box_on_plane(cam);
   const SensorModel m = SensorModel::realsense_d435();
@@ -197,7 +197,7 @@ TEST_CASE("SensorModel: same seed, same image; another seed, another image") {
   CHECK(differ > static_cast<int>(a.data.size() / 2));
 }
 
-TEST_CASE("SensorModel: bad settings and sizes throw; hostile depth does not crash") {
+TEST_CASE("SensorModel: bad settings and sizes throw, hostile depth does not crash") {
   const Camera cam = Camera::top_down();
   const DepthImage d(cam.intrinsics.width, cam.intrinsics.height, 1.0f);
   SensorModel m = SensorModel::realsense_d435();

@@ -63,7 +63,7 @@ TEST_CASE("linear and max fusion", "[fusion]") {
   CHECK(m[3] == Approx(0.4f));
 }
 
-TEST_CASE("fusion output stays in [0, 1]; a single point is its own rim", "[fusion]") {
+TEST_CASE("fusion output stays in [0, 1], a single point is its own rim", "[fusion]") {
   ShapeEstimate s;
   s.points = Cloud::Zero(3, 1);
   s.uncertainty = Scalars::Constant(1, 1.0f);
