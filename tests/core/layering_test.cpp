@@ -245,3 +245,19 @@ TEST_CASE("layering: the check fails on an edge outside the table, a cycle and a
     if (u.name == "core") u.allowed.insert("explore");
   CHECK_FALSE(find_cycle(cyclic).empty());
 }
+
+// ctest (catch_discover_tests) cuts a test name at a ';' into entries that match no test case and
+// pass without running anything: 30 cases were lost that way until 2026-12-23.
+TEST_CASE("test names: none holds a semicolon, which would make ctest run nothing for it", "[layering]") {
+  const std::regex name(R"re((TEST_CASE|TEMPLATE_TEST_CASE|SCENARIO)\s*\(\s*"([^"\\]|\\.)*;)re");
+  const std::vector<SourceFile> files = sources_under(kRoot, "tests");
+  REQUIRE(files.size() > 50);
+  std::vector<std::string> bad;
+  for (const SourceFile& f : files) {
+    if (f.path == "tests/core/layering_test.cpp") continue;  // this file names the rule
+    if (std::regex_search(f.text, name)) bad.push_back(f.path);
+  }
+  CHECK(joined(bad).empty());
+  CHECK(std::regex_search(std::string("TEST_CASE(\"a; b\")"), name));  // the rule can fail
+  CHECK_FALSE(std::regex_search(std::string("TEST_CASE(\"a, b\")"), name));
+}
