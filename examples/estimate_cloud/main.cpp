@@ -29,7 +29,7 @@ int run(int argc, char** argv) {
   app.add_option("--out", output, "output PLY: completed shape with per-point 'uncertainty'")->required();
   app.add_option("--model", model_path, "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
                  "default.clt, else the source tree's models/default.clt)");
-  app.add_option("--estimator", estimator, "learned (the model), paper (the model with the paper's refinement, every iterate; paper-final: the final one only) or prism (the analytic prism field)")
+  app.add_option("--estimator", estimator, clutterest_app::estimator_help(false))
       ->check(CLI::IsMember(clutterest_app::estimator_names(false)));
   app.add_option("--seed", seed, "seed of the proposal sampling");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;

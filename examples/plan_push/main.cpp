@@ -68,7 +68,7 @@ int run(int argc, char** argv) {
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
       ->required()->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement, every iterate; paper-final: the final one only), prism (analytic prism field) or passthrough (observed points only)")
+  app.add_option("--estimator", o.estimator, clutterest_app::estimator_help())
       ->check(CLI::IsMember(estimator_names()))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
                  "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");

@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
     app.add_option("--objects", s.objects_dir, "directory of .obj objects instead of the YCB catalogue");
     app.add_option("--out", s.out, "output directory")->capture_default_str();
     CLI::Option* est_opt =
-        app.add_option("--estimator", s.estimator, "learned (the model file), paper (the model with the paper's refinement, every iterate; paper-final: the final one only) or prism (classical)")
+        app.add_option("--estimator", s.estimator, clutterest_app::estimator_help(false))
             ->check(CLI::IsMember(clutterest_app::estimator_names(false)))->capture_default_str();
     app.add_option("--model", s.model, "model file for --estimator learned (default: $CLUTTEREST_MODEL, else "
                  "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");

@@ -60,7 +60,7 @@ int run(int argc, char** argv) {
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, "learned (the model), paper (the model with the paper's refinement, every iterate; paper-final: the final one only), prism (analytic prism field) or passthrough (observed points only)")
+  app.add_option("--estimator", o.estimator, clutterest_app::estimator_help())
       ->check(CLI::IsMember(estimator_names()))->capture_default_str();
   app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
                  "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
@@ -110,7 +110,9 @@ int run(int argc, char** argv) {
     o.model_origin = m.origin;
     std::printf("model: %s (%s)\n", o.model.c_str(), o.model_origin.c_str());
   }
-  const Estimators estimators = Estimators::make(o.estimator, o.model);
+  std::vector<TriangleMesh> catalogue;  // what "known" fits: the scene's own objects
+  for (const ObjectModel& m : models) catalogue.push_back(m.mesh);
+  const Estimators estimators = Estimators::make(o.estimator, o.model, 0.0f, std::move(catalogue));
   ex.shape.est = ex.scale.est = estimators;
   ex.shape.cache = ex.scale.cache = std::make_shared<EstimateCache>();  // unchanged clouds keep their estimate
   ex.strategy = make_strategy(o.strategy);

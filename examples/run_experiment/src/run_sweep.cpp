@@ -231,8 +231,10 @@ RunSummary run_sweep(const SweepSettings& s) {
   const json cfg = run_config(s);
   const std::string key = fnv1a_hex(cfg.dump());
   write_config(s, cfg);
-  const Estimators est = Estimators::make(s.estimator, s.model);
   const std::vector<clutterest::ObjectModel> models = load_models(s);
+  std::vector<clutterest::TriangleMesh> catalogue;  // what "known" fits: the scenes' own objects
+  for (const clutterest::ObjectModel& m : models) catalogue.push_back(m.mesh);
+  const Estimators est = Estimators::make(s.estimator, s.model, 0.0f, std::move(catalogue));
 
   const std::vector<WorkItem> all = work_items(s);
   std::vector<WorkItem> todo;

@@ -96,6 +96,24 @@ inline Eigen::Index extend_hidden(ShapeEstimate& shape, const Observation& obs, 
 }
 
 /// The default per-step callback of InteractiveExplorer::run: does nothing.
+/// A shape estimator that also reads the view its partial cloud came from (the known-objects
+/// estimator judges its fits by the free-space rule); the explorers hand it the observation.
+template <class E>
+concept ViewShapeEstimatorLike = ShapeEstimatorLike<E> && requires(const E e, const Cloud& partial, const ObjectFrame& frame,
+                                                                   const ScaleEstimate& scale, std::uint64_t seed,
+                                                                   const Observation& view) {
+  { e.estimate(partial, frame, scale, seed, view) } -> std::convertible_to<ShapeEstimate>;
+};
+
+/// Step 3 for one object: its shape, from the view as well where the estimator reads it.
+template <ShapeEstimatorLike E>
+ShapeEstimate estimate_shape(const E& shape, const ObjectEstimate& e, std::uint64_t seed, const Observation& obs) {
+  if constexpr (ViewShapeEstimatorLike<E>)
+    return shape.estimate(e.partial, e.frame, e.scale, seed, obs);
+  else
+    return shape.estimate(e.partial, e.frame, e.scale, seed);
+}
+
 struct NoStepCallback {
   void operator()(const ExplorationStep&) const {}
 };
@@ -180,7 +198,7 @@ struct InteractiveExplorer {
       ObjectEstimate& e = objects[i];
       const std::uint64_t s = derive_seed(settings.seed, keys[i]);
       e.scale = scale.estimate(e.partial, e.frame, derive_seed(s, 0));
-      e.shape = shape.estimate(e.partial, e.frame, e.scale, derive_seed(s, 1));
+      e.shape = estimate_shape(shape, e, derive_seed(s, 1), obs);
       finish(e, obs);
     });
   }

@@ -72,7 +72,7 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
       const std::uint64_t seed = derive_seed(s.seed, static_cast<std::uint64_t>(rec.tracks[i]));
       e.frame = object_frame(e.partial);
       e.scale = this->scale.estimate(e.partial, e.frame, derive_seed(seed, 0));
-      e.shape = this->shape.estimate(e.partial, e.frame, e.scale, derive_seed(seed, 1));
+      e.shape = estimate_shape(this->shape, e, derive_seed(seed, 1), obs);
       this->finish(e, obs);
     });
     MemoryMapBuilder builder;

@@ -18,7 +18,10 @@
 namespace clutterest {
 
 struct RegistrationResult {
-  Pose transform = Pose::Identity();  ///< T with T * source ~ target
+  Pose transform = Pose::Identity();  ///< T with T * (scale * source) ~ target
+  /// Similarity policies (pcl/registration.hpp's ScaledIcpRegistration): the source's scale;
+  /// rigid policies leave 1.
+  float scale = 1.0f;
   /// The backend's own score (PCL: mean squared distance of the source points to their nearest
   /// target point within the last correspondence distance, m^2); informative only: the memory's
   /// fitness check recomputes its own measures.

@@ -14,6 +14,7 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
+#include <pcl/registration/transformation_estimation_svd_scale.h>
 
 #include <Eigen/SVD>
 
@@ -51,7 +52,8 @@ struct NoInputHook {
 /// the clouds are set (GICP: hand it the target's cached covariances).
 template <class PclReg, class Hook = NoInputHook>
 RegistrationResult run_stages(PclReg& reg, const Cloud& source, const Cloud& target, const Pose& guess,
-                              const std::vector<float>& stages, Hook&& after_inputs = {}) {
+                              const std::vector<float>& stages, Hook&& after_inputs = {},
+                              bool similarity = false) {
   // Our kd-tree instead of FLANN's (pcl/search.hpp): same neighbours, no OpenMP region per query.
   reg.setSearchMethodSource(std::make_shared<PclNanoflannSearch>());
   reg.setSearchMethodTarget(std::make_shared<PclNanoflannSearch>());
@@ -76,6 +78,7 @@ RegistrationResult run_stages(PclReg& reg, const Cloud& source, const Cloud& tar
   Pose p = Pose::Identity();
   const Eigen::JacobiSVD<Mat3> svd(t.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 rot = svd.matrixU() * svd.matrixV().transpose();
+  if (similarity) r.scale = svd.singularValues().mean();  // s R: three equal singular values s
   if (rot.determinant() < 0.0f) {
     Mat3 u = svd.matrixU();
     u.col(2) *= -1.0f;
@@ -161,6 +164,30 @@ struct IcpRegistration {
     icp.setEuclideanFitnessEpsilon(settings.euclidean_fitness_epsilon);
     icp.setUseReciprocalCorrespondences(settings.reciprocal);
     return detail::run_stages(icp, source, target, guess, settings.max_correspondence_distances);
+  }
+};
+
+/// Point-to-point ICP that also fits one scale of the source (pcl::IterativeClosestPoint with
+/// pcl::registration::TransformationEstimationSVDScale, Umeyama's similarity): T * (scale *
+/// source) ~ target. For clouds that cover the same surface: a partial view against a whole mesh
+/// lets the scale drift (a patch fits inside any larger face), which is why the known-objects
+/// estimator registers rigidly and judges the scale itself.
+struct ScaledIcpRegistration {
+  IcpRegistration::Settings settings;
+
+  RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
+    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances,
+                                     "ScaledIcpRegistration");
+    CLUTTEREST_CHECK(settings.max_iterations >= 1, "ScaledIcpRegistration: max_iterations must be >= 1");
+    ::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> icp;
+    icp.setTransformationEstimation(
+        std::make_shared<::pcl::registration::TransformationEstimationSVDScale<::pcl::PointXYZ, ::pcl::PointXYZ>>());
+    icp.setMaximumIterations(settings.max_iterations);
+    icp.setTransformationEpsilon(settings.transformation_epsilon);
+    icp.setEuclideanFitnessEpsilon(settings.euclidean_fitness_epsilon);
+    icp.setUseReciprocalCorrespondences(settings.reciprocal);
+    return detail::run_stages(icp, source, target, guess, settings.max_correspondence_distances, detail::NoInputHook{},
+                              true);
   }
 };
 

@@ -8,6 +8,9 @@
 //                paper_shape_estimator)
 //   paper-final  the same, the other reading: only the final iterate is a candidate
 //   prism        the classical estimator: the analytic prism field (no network)
+//   known        the known-objects reference (estimate/known_objects.hpp): each catalogue mesh
+//                fitted to the view (PCL's scaled ICP, the free-space rule), the best fit
+//                returned; the learned estimator where no fit is good (marked `fallback`)
 //   passthrough  the observed points only (no completion), for debugging
 // With a cache (estimate_cache.hpp) an object whose partial cloud did not change keeps its
 // estimate. The estimators are compiled once, in clutterest_app's estimators.cpp: a program that
@@ -19,6 +22,8 @@
 #include <vector>
 
 #include "clutterest/estimate/estimate.hpp"
+#include "clutterest/geometry/mesh.hpp"
+#include "clutterest/sensing/observation.hpp"
 #include "clutterest_app/estimate_cache.hpp"
 
 namespace clutterest_app {
@@ -27,7 +32,10 @@ namespace clutterest_app {
 /// false (programs that score completions). One list for every program's flag.
 std::vector<std::string> estimator_names(bool with_passthrough = true);
 
-/// Whether the estimator `name` reads a model file (learned, paper, paper-final).
+/// One line per estimator of estimator_names(with_passthrough): the help text of every --estimator.
+std::string estimator_help(bool with_passthrough = true);
+
+/// Whether the estimator `name` reads a model file (learned, paper, paper-final, known).
 bool estimator_needs_model(const std::string& name);
 
 /// A shared handle: copies share the loaded networks, so a policy holds one by value.
@@ -38,7 +46,9 @@ struct Estimators {
 
   /// `name` is one of estimator_names(); `model_path` is needed where estimator_needs_model.
   /// `converged_step` > 0 turns on the shape refinement's convergence skipping (learned, paper).
-  static Estimators make(const std::string& name, const std::string& model_path, float converged_step = 0.0f);
+  /// `catalogue`: the meshes "known" fits (object frames; empty = the YCB-like catalogue).
+  static Estimators make(const std::string& name, const std::string& model_path, float converged_step = 0.0f,
+                         std::vector<clutterest::TriangleMesh> catalogue = {});
 };
 
 /// The chosen scale estimator; with `cache`, an unchanged partial cloud keeps its estimate.
@@ -55,6 +65,17 @@ struct AnyShape {
   std::shared_ptr<EstimateCache> cache;
   clutterest::ShapeEstimate estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
                                      const clutterest::ScaleEstimate& s, std::uint64_t seed) const;
+  /// With the view the partial cloud came from ("known" judges its fits by the free-space rule;
+  /// the others ignore it). A cached estimate is returned for an unchanged partial cloud even
+  /// when the rest of the view changed.
+  clutterest::ShapeEstimate estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                     const clutterest::ScaleEstimate& s, std::uint64_t seed,
+                                     const clutterest::Observation& view) const;
+
+ private:
+  clutterest::ShapeEstimate estimate(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                     const clutterest::ScaleEstimate& s, std::uint64_t seed,
+                                     const clutterest::Observation* view) const;
 };
 
 }  // namespace clutterest_app
