@@ -24,8 +24,9 @@
 //     for max_lost_steps observations (they may reappear), then forgotten.
 //
 // The registration (source = the view, voxel-downsampled; target = the track's accumulated cloud
-// at its last pose, downsampled to target_voxel when it is accumulated finer) comes from a `Registration` policy; the fitness check is ours and does not
-// trust the backend's score (FitnessCheckSettings).
+// at its last pose, downsampled to target_voxel when it is accumulated finer) comes from a
+// `Registration` policy; the fitness check is ours and does not trust the backend's score
+// (FitnessCheckSettings).
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,8 @@
 // backends, its packed weights (scale folded into W) and its register-blocked dense_block.
 //
 // train_forward keeps every hidden layer's output of every 48-query block (structure of arrays;
-// the 16-lane backends Portable, Avx2Pair, Avx512) in caller-owned buffers. train_backward then runs layer by layer over all blocks:
+// the 16-lane backends Portable, Avx2Pair, Avx512) in caller-owned buffers. train_backward then
+// runs layer by layer over all blocks:
 //   1. G_l = sum_q x_{l-1,q} (outer) dz_{l,q} (in x out), accumulated lane-wise (the queries are
 //      the lanes) in a register tile of 16-float vectors over all blocks, then summed across the
 //      lanes once per example;

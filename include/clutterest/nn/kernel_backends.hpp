@@ -256,6 +256,6 @@ using Best = Portable;
 
 /// Proposals per block of backend B.
 template <class B>
-inline constexpr int block_size = B::lanes * B::groups;
+inline constexpr int block_size = int{B::lanes} * int{B::groups};
 
 }  // namespace clutterest::nn::kernel

@@ -165,7 +165,8 @@ void finish_footprint(UncertaintyMap& m, ObjectFootprint& fp, std::uint16_t labe
 /// the table although the completion claims the object) has its fused value u raised to
 ///   u' = 1 - (1 - u) * (1 - unseen_raise)          (unseen_raise = 0.5 by default),
 /// i.e. halfway to 1, before it is splatted (so the splat ring around a seen object does not
-/// count as unseen). ObjectFootprint::seen marks the pixels where the camera saw the object. Why this rule: it keeps u' in [0, 1] without clamping (an additive bonus
+/// count as unseen). ObjectFootprint::seen marks the pixels where the camera saw the object.
+/// Why this rule: it keeps u' in [0, 1] without clamping (an additive bonus
 /// would saturate and flatten the map), it is monotone (the estimator's ordering inside the unseen
 /// region survives, so Eq. (9)'s max -> min direction still means something there), and it makes
 /// an unseen pixel never less uncertain than a seen one of the same fused value.
