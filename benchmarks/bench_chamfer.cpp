@@ -31,8 +31,12 @@ void BM_Chamfer(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(chamfer_distance(c.a, c.b, threads));
   state.SetItemsProcessed(state.iterations() * 2 * state.range(0));  // queries
 }
-BENCHMARK(BM_Chamfer)->Args({10000, 1})->Args({100000, 1})->Args({100000, 2})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Chamfer)
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_ChamferPrebuiltTrees(benchmark::State& state) {
   const Clouds c(state.range(0));

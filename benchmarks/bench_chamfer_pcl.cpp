@@ -21,8 +21,7 @@ TriangleMesh box(const Vec3& lo, const Vec3& hi) {
 void BM_ChamferPcl(benchmark::State& state) {
   const Eigen::Index n = state.range(0);
   const auto a = to_pcl(sample_surface(box(Vec3(0, 0, 0), Vec3(0.06f, 0.158f, 0.21f)), n, 1));
-  const auto b =
-      to_pcl(sample_surface(box(Vec3(0.004f, -0.003f, 0), Vec3(0.066f, 0.16f, 0.2f)), n, 2));
+  const auto b = to_pcl(sample_surface(box(Vec3(0.004f, -0.003f, 0), Vec3(0.066f, 0.16f, 0.2f)), n, 2));
   for (auto _ : state) benchmark::DoNotOptimize(chamfer_distance_pcl(a, b));
   state.SetItemsProcessed(state.iterations() * 2 * n);
 }

@@ -36,8 +36,7 @@ const Observation& hard_scene() {
 }
 
 const clutterest_app::Estimators& learned() {
-  static const clutterest_app::Estimators e =
-      clutterest_app::Estimators::make("learned", CLUTTEREST_DEFAULT_MODEL);
+  static const clutterest_app::Estimators e = clutterest_app::Estimators::make("learned", CLUTTEREST_DEFAULT_MODEL);
   return e;
 }
 

@@ -9,7 +9,6 @@
 // Adam update not counted). The final forward-only evaluation after the last step is not
 // counted either, so gflops and peak_fraction are lower bounds.
 
-
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -19,7 +18,6 @@
 #include <fstream>
 #include <string>
 #include <vector>
-
 
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/implicit/hyper_implicit.hpp"
@@ -185,9 +183,8 @@ void refine_hyperpcr_20_objects(benchmark::State& state) {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
   for (auto _ : state) {
     std::vector<Eigen::Index> accepted(20);
-    parallel_for(20, threads, [&](std::size_t i) {
-      accepted[i] = refiner.refine(objects[i], derive_seed(1, i)).points.cols();
-    });
+    parallel_for(20, threads,
+                 [&](std::size_t i) { accepted[i] = refiner.refine(objects[i], derive_seed(1, i)).points.cols(); });
     benchmark::DoNotOptimize(accepted.data());
   }
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
@@ -240,7 +237,8 @@ void export_case(const std::string& dir) {
   write_matrix(dir + "/params.f32", bench_implicit(bench_network(), 0).parameters());
   const auto t0 = std::chrono::steady_clock::now();
   const int reps = 5;
-  for (int k = 0; k < reps; ++k) benchmark::DoNotOptimize(refiner.refine_from(bench_implicit(bench_network(), 0), initial));
+  for (int k = 0; k < reps; ++k)
+    benchmark::DoNotOptimize(refiner.refine_from(bench_implicit(bench_network(), 0), initial));
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
   std::printf("exported to %s; ours: %.2f ms per object (incl. hyper-network), %.3g proposal-iterations/s\n",
               dir.c_str(), s * 1e3, kProposals * kIterations / s);

@@ -37,7 +37,7 @@ double forward_flop(const nn::HyperNetworkArchitecture& a, Eigen::Index points, 
   }
   f += 2.0 * in * static_cast<double>(a.implicit.parameter_count());
   double per_query = 0.0;
-  for (int l = 0; l < a.implicit.layers(); ++l) per_query += 2.0 * a.implicit.in(l) * a.implicit.out(l);
+  for (int l = 0; l < a.implicit.layers(); ++l) per_query += 2.0 * a.implicit.in(l)*a.implicit.out(l);
   return f + per_query * static_cast<double>(queries);
 }
 
@@ -83,12 +83,8 @@ void run_step(benchmark::State& state, const nn::HyperNetworkArchitecture& arch,
 
 void train_step_shape(benchmark::State& state) { run_step(state, shape_architecture(), batches().shape); }
 void train_step_scale(benchmark::State& state) { run_step(state, scale_architecture(), batches().scale); }
-void train_step_shape_eigen(benchmark::State& state) {
-  run_step(state, shape_architecture(), batches().shape, false);
-}
-void train_step_scale_eigen(benchmark::State& state) {
-  run_step(state, scale_architecture(), batches().scale, false);
-}
+void train_step_shape_eigen(benchmark::State& state) { run_step(state, shape_architecture(), batches().shape, false); }
+void train_step_scale_eigen(benchmark::State& state) { run_step(state, scale_architecture(), batches().scale, false); }
 
 }  // namespace
 

@@ -18,8 +18,7 @@ TriangleMesh ellipsoid(const Vec3& axes, int rings, int segments) {
   for (int i = 1; i < rings; ++i) {
     for (int j = 0; j < segments; ++j) {
       const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
-      pts.emplace_back(float(std::sin(th) * std::cos(ph)), float(std::sin(th) * std::sin(ph)),
-                       float(std::cos(th)));
+      pts.emplace_back(float(std::sin(th) * std::cos(ph)), float(std::sin(th) * std::sin(ph)), float(std::cos(th)));
     }
   }
   pts.emplace_back(0, 0, -1);

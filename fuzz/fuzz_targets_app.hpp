@@ -28,8 +28,7 @@ inline int obj_reader(const std::uint8_t* data, std::size_t size) {
     const ObjectModel m = load_obj(path);
     check_mesh(m.mesh, "fuzzed mesh");
     if (!(m.mass > 0.0f)) __builtin_trap();
-  } catch (const Error&) {
-  }
+  } catch (const Error&) {}
   std::remove(path.c_str());
   return 0;
 }

@@ -36,11 +36,9 @@ inline int model_reader(const std::uint8_t* data, std::size_t size) {
     for (const auto& rec : m.networks) {
       try {
         (void)nn::network_from_record(rec);
-      } catch (const Error&) {
-      }
+      } catch (const Error&) {}
     }
-  } catch (const Error&) {
-  }
+  } catch (const Error&) {}
   return 0;
 }
 
@@ -86,8 +84,7 @@ inline int shape_estimation(const std::uint8_t* data, std::size_t size) {
     if (!e.points.allFinite() || e.uncertainty.size() != e.points.cols()) __builtin_trap();
     for (Eigen::Index i = 0; i < e.uncertainty.size(); ++i)
       if (!(e.uncertainty[i] >= 0.0f && e.uncertainty[i] <= 1.0f)) __builtin_trap();
-  } catch (const Error&) {
-  }
+  } catch (const Error&) {}
   return 0;
 }
 

@@ -29,8 +29,7 @@ inline int cloud_readers(const std::uint8_t* data, std::size_t size) {
     try {
       const Cloud c = read_cloud(path);
       if (!c.allFinite()) __builtin_trap();  // the reader promised finite points
-    } catch (const Error&) {
-    }
+    } catch (const Error&) {}
     std::remove(path.c_str());
   }
   return 0;

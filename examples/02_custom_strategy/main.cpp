@@ -61,17 +61,19 @@ int main() {
                        ScriptedObject::box({0.04f, 0.0f}, {0.04f, 0.04f, 0.05f})});
   // Shape, scale, fusion, strategy, feasibility check. The passthrough estimators need no model
   // (example 01 shows the learned ones); HeightMapClearance moves a push start off any object.
-  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, AwayFromNeighbourPush, HeightMapClearance> ex;
+  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, AwayFromNeighbourPush, HeightMapClearance>
+      ex;
   ex.settings.budget.per_object = 1;  // push every object once at most
   ex.settings.seed = 1;
   const ExplorationResult r = ex.run(world);
   for (const ExplorationStep& s : r.steps) {
     if (!s.push) continue;
     const Push& p = *s.push;
-    std::printf("push %d: object %d (track %d, mean uncertainty %.3f) from (%.3f, %.3f) along (%.3f, %.3f) for %.3f m: %s\n",
-                s.index, p.object, s.tracks[static_cast<std::size_t>(p.object)],
-                s.object_uncertainty[static_cast<std::size_t>(p.object)], p.start.x(), p.start.y(),
-                p.direction.x(), p.direction.y(), p.distance, to_string(s.outcome->status));
+    std::printf(
+        "push %d: object %d (track %d, mean uncertainty %.3f) from (%.3f, %.3f) along (%.3f, %.3f) for %.3f m: %s\n",
+        s.index, p.object, s.tracks[static_cast<std::size_t>(p.object)],
+        s.object_uncertainty[static_cast<std::size_t>(p.object)], p.start.x(), p.start.y(), p.direction.x(),
+        p.direction.y(), p.distance, to_string(s.outcome->status));
   }
   std::printf("stop: %s after %d pushes (%d executed)\n", to_string(r.stop), r.pushes, r.executed);
   for (const ScriptedObject& o : world.objects) std::printf("box now at (%.3f, %.3f)\n", o.centre.x(), o.centre.y());

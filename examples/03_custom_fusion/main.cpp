@@ -67,7 +67,7 @@ int main() {
     std::printf("object %zu: %zu map pixels; mean radial-exp %.4f, independent %.4f; max %.4f, %.4f\n", k,
                 p.pixels.size(), p.mean, o.mean, p.max, o.max);
   }
-  std::printf("first push target: radial-exp object %d, independent object %d\n",
-              paper.push ? paper.push->object : -1, ours.push ? ours.push->object : -1);
+  std::printf("first push target: radial-exp object %d, independent object %d\n", paper.push ? paper.push->object : -1,
+              ours.push ? ours.push->object : -1);
   return 0;
 }

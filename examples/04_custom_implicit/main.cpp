@@ -51,7 +51,8 @@ static_assert(ImplicitFunction<TorusImplicit>);
 void print_distances(const char* what, const TorusImplicit& torus, const Cloud& points) {
   std::vector<float> d(static_cast<std::size_t>(points.cols()));
   Vec3 grad;
-  for (Eigen::Index i = 0; i < points.cols(); ++i) d[static_cast<std::size_t>(i)] = std::abs(torus.distance(points.col(i), grad));
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    d[static_cast<std::size_t>(i)] = std::abs(torus.distance(points.col(i), grad));
   std::sort(d.begin(), d.end());
   std::printf("%s: %ld points, |d| median %.6f m, max %.6f m\n", what, static_cast<long>(points.cols()),
               d.empty() ? 0.0f : d[d.size() / 2], d.empty() ? 0.0f : d.back());

@@ -35,8 +35,8 @@ void print_poses(const BulletWorld& world, const std::vector<ObjectModel>& model
     const Vec3 t = p.translation();
     const float yaw = std::atan2(p.linear()(1, 0), p.linear()(0, 0));
     std::printf("  %2d %-16s  x %+.3f  y %+.3f  z %.3f  yaw %+.2f  up.z %+.2f%s\n", i,
-                models[static_cast<std::size_t>(scene.model_indices[static_cast<std::size_t>(i)])].name.c_str(),
-                t.x(), t.y(), t.z(), yaw, p.linear()(2, 2), world.off_table(i) ? "  OFF TABLE" : "");
+                models[static_cast<std::size_t>(scene.model_indices[static_cast<std::size_t>(i)])].name.c_str(), t.x(),
+                t.y(), t.z(), yaw, p.linear()(2, 2), world.off_table(i) ? "  OFF TABLE" : "");
   }
 }
 
@@ -73,8 +73,10 @@ int run(int argc, char** argv) {
   std::string objects_dir;
   std::string sensor = "exact";
   std::string depth_png;
-  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging, corner (bin drops; corner keeps two walls) or sparse (spread)")
-      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))->capture_default_str();
+  app.add_option("--difficulty", difficulty,
+                 "easy, normal, hard, challenging, corner (bin drops; corner keeps two walls) or sparse (spread)")
+      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))
+      ->capture_default_str();
   app.add_option("--num-objects", n, "number of objects (0: the difficulty's)")->check(CLI::NonNegativeNumber);
   app.add_option("--scenes", scenes, "only build this many scenes and print their occlusion statistics")
       ->check(CLI::NonNegativeNumber);
@@ -82,11 +84,13 @@ int run(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--region", region, "side of the bin or of the spread region, metres (0: the difficulty's)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--wall-speed", wall_speed, "m/s: sink the bin walls at this speed (0: remove at once; default: the difficulty's)");
+  app.add_option("--wall-speed", wall_speed,
+                 "m/s: sink the bin walls at this speed (0: remove at once; default: the difficulty's)");
   app.add_option("--seed", seed, "scene seed");
   app.add_option("--push", push_args, "push: x y z dx dy (world, metres); default: at the heap centre")->expected(5);
   app.add_option("--sensor", sensor, "depth sensor: exact or realistic (D435-like, docs/sensor.md)")
-      ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
+      ->check(CLI::IsMember({"exact", "realistic"}))
+      ->capture_default_str();
   app.add_option("--depth-png", depth_png, "write the first frame's depth (0.75 - 1 m, colormap) to this PNG");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
@@ -112,17 +116,19 @@ int run(int argc, char** argv) {
                     r.objects_off_table, r.settled ? "settled" : "NOT settled", s.mean, 100.0 * s.share_below);
       }
       const OcclusionSummary s = summarize_visibility(all, 0.25);
-      std::printf("%s, %d objects, region %.3f m, %d scenes: mean visible fraction %.3f, %.1f %% of %zu objects below 0.25\n",
-                  difficulty.c_str(), clutter.num_objects, clutter.region, scenes, s.mean, 100.0 * s.share_below, s.objects);
+      std::printf(
+          "%s, %d objects, region %.3f m, %d scenes: mean visible fraction %.3f, %.1f %% of %zu objects below 0.25\n",
+          difficulty.c_str(), clutter.num_objects, clutter.region, scenes, s.mean, 100.0 * s.share_below, s.objects);
       return 0;
     }
     const SceneReport scene = world.generate(models, clutter, seed);
-    std::printf("scene: %d objects, region %.2f m, seed %llu: %s in %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), "
-                "%d drops unsettled, %d off the table%s%s\n",
-                clutter.num_objects, clutter.region, static_cast<unsigned long long>(seed),
-                scene.settled ? "settled" : "NOT settled", scene.steps,
-                scene.steps * world.settings().physics.time_step, scene.wall_seconds, scene.cpu_seconds, scene.drops_unsettled, scene.objects_off_table,
-                scene.message.empty() ? "" : ": ", scene.message.c_str());
+    std::printf(
+        "scene: %d objects, region %.2f m, seed %llu: %s in %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), "
+        "%d drops unsettled, %d off the table%s%s\n",
+        clutter.num_objects, clutter.region, static_cast<unsigned long long>(seed),
+        scene.settled ? "settled" : "NOT settled", scene.steps, scene.steps * world.settings().physics.time_step,
+        scene.wall_seconds, scene.cpu_seconds, scene.drops_unsettled, scene.objects_off_table,
+        scene.message.empty() ? "" : ": ", scene.message.c_str());
     print_poses(world, models, scene);
 
     auto t0 = std::chrono::steady_clock::now();
@@ -146,12 +152,13 @@ int run(int argc, char** argv) {
     }
     const PushOutcome out = world.execute(push);
     const PushRecord& rec = world.last_push();
-    std::printf("push from (%.3f, %.3f, %.3f) along (%.2f, %.2f): %s%s%s; swept from (%.3f, %.3f) to (%.3f, %.3f), "
-                "%d backoffs, %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), %d off the table\n",
-                push.start.x(), push.start.y(), push.start.z(), push.direction.x(), push.direction.y(),
-                to_string(out.status), out.message.empty() ? "" : ": ", out.message.c_str(), rec.start.x(),
-                rec.start.y(), rec.end.x(), rec.end.y(), rec.backoffs, rec.steps,
-                rec.steps * world.settings().physics.time_step, rec.wall_seconds, rec.cpu_seconds, out.objects_off_table);
+    std::printf(
+        "push from (%.3f, %.3f, %.3f) along (%.2f, %.2f): %s%s%s; swept from (%.3f, %.3f) to (%.3f, %.3f), "
+        "%d backoffs, %d steps (%.2f s simulated), %.2f s wall (%.2f s CPU), %d off the table\n",
+        push.start.x(), push.start.y(), push.start.z(), push.direction.x(), push.direction.y(), to_string(out.status),
+        out.message.empty() ? "" : ": ", out.message.c_str(), rec.start.x(), rec.start.y(), rec.end.x(), rec.end.y(),
+        rec.backoffs, rec.steps, rec.steps * world.settings().physics.time_step, rec.wall_seconds, rec.cpu_seconds,
+        out.objects_off_table);
     print_poses(world, models, scene);
     t0 = std::chrono::steady_clock::now();
     world.observe();

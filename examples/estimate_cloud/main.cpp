@@ -27,7 +27,8 @@ int run(int argc, char** argv) {
   CLI::App app{"Estimate the scale and the full shape of one object from its partial cloud"};
   app.add_option("input", input, "partial cloud (.ply or .pcd), world frame, z up, table at z = 0")->required();
   app.add_option("--out", output, "output PLY: completed shape with per-point 'uncertainty'")->required();
-  app.add_option("--model", model_path, "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
+  app.add_option("--model", model_path,
+                 "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
                  "default.clt, else the source tree's models/default.clt)");
   app.add_option("--estimator", estimator, clutterest_app::estimator_help(false))
       ->check(CLI::IsMember(clutterest_app::estimator_names(false)));
@@ -38,13 +39,13 @@ int run(int argc, char** argv) {
                      "--out must name a .ply file, got '" + output + "'");
     const Cloud partial = read_cloud(input);
     check_cloud(partial, "input cloud '" + input + "'", 10);
-    CLUTTEREST_CHECK(partial.row(2).maxCoeff() > 0.0f,
-                     "input cloud '" + input + "' lies entirely at or below the table (z <= 0); "
-                     "expected world frame, metres, z up");
+    CLUTTEREST_CHECK(partial.row(2).maxCoeff() > 0.0f, "input cloud '" + input +
+                                                           "' lies entirely at or below the table (z <= 0); "
+                                                           "expected world frame, metres, z up");
     const Vec3 extent = partial.rowwise().maxCoeff() - partial.rowwise().minCoeff();
-    CLUTTEREST_CHECK(extent.maxCoeff() < 2.0f,
-                     "input cloud '" + input + "' spans " + std::to_string(extent.maxCoeff()) +
-                         " m; expected one object, in metres");
+    CLUTTEREST_CHECK(extent.maxCoeff() < 2.0f, "input cloud '" + input + "' spans " +
+                                                   std::to_string(extent.maxCoeff()) +
+                                                   " m; expected one object, in metres");
     const ObjectFrame frame = object_frame(partial);
     if (estimator != "prism") {
       const clutterest_app::DataLookup m = clutterest_app::locate_model(model_path, argv[0]);
@@ -53,7 +54,8 @@ int run(int argc, char** argv) {
     }
     const clutterest_app::Estimators est = clutterest_app::Estimators::make(estimator, model_path);
     const ScaleEstimate scale = clutterest_app::AnyScale{est, nullptr}.estimate(partial, frame, seed);
-    const ShapeEstimate shape = clutterest_app::AnyShape{est, nullptr}.estimate(partial, frame, scale, derive_seed(seed, 1));
+    const ShapeEstimate shape =
+        clutterest_app::AnyShape{est, nullptr}.estimate(partial, frame, scale, derive_seed(seed, 1));
     write_ply_with_scalars(output, shape.points, shape.uncertainty, "uncertainty");
     const Vec3 metres = metric_extents(scale, partial, frame);
     std::printf("estimator: %s\n", estimator.c_str());
@@ -66,8 +68,7 @@ int run(int argc, char** argv) {
                 scale.factors.z());
     std::printf("extents (m, object frame x y z): %.4f %.4f %.4f\n", metres.x(), metres.y(), metres.z());
     std::printf("scale uncertainty: %.4f\n", scale.uncertainty);
-    std::printf("shape uncertainty: mean %.4f, max %.4f\n",
-                shape.uncertainty.size() ? shape.uncertainty.mean() : 0.0f,
+    std::printf("shape uncertainty: mean %.4f, max %.4f\n", shape.uncertainty.size() ? shape.uncertainty.mean() : 0.0f,
                 shape.uncertainty.size() ? shape.uncertainty.maxCoeff() : 0.0f);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "estimate_cloud: %s\n", e.what());

@@ -29,35 +29,41 @@ using clutterest_app::json;
 namespace {
 
 json to_json(const SegmentationScore& s) {
-  return {{"objects", s.objects},
-          {"predictions", s.predictions},
-          {"true_positives", s.true_positives},
-          {"precision50", s.precision50()},
-          {"recall50", s.recall50()},
-          {"ap50", s.ap50()},
-          {"mean_iou", s.mean_iou()},
-          {"over_segmented", s.over_segmented},
-          {"under_segmented", s.under_segmented}};
+  return {
+      {"objects", s.objects},           {"predictions", s.predictions},       {"true_positives", s.true_positives},
+      {"precision50", s.precision50()}, {"recall50", s.recall50()},           {"ap50", s.ap50()},
+      {"mean_iou", s.mean_iou()},       {"over_segmented", s.over_segmented}, {"under_segmented", s.under_segmented}};
 }
 
 json to_json(const DepthSegmentationSettings& s) {
-  return {{"plane_stride", s.plane_stride},         {"plane_distance", s.plane_distance},
-          {"plane_max_tilt", s.plane_max_tilt},     {"plane_iterations", s.plane_iterations},
-          {"min_height", s.min_height},             {"median_window", s.median_window},
-          {"median_max_move", s.median_max_move},   {"bilateral_sigma_s", s.bilateral_sigma_s},
-          {"bilateral_sigma_r", s.bilateral_sigma_r}, {"normal_smoothing", s.normal_smoothing},
-          {"max_depth_change", s.max_depth_change}, {"neighbours", s.neighbours},
-          {"smoothness_angle", s.smoothness_angle}, {"curvature", s.curvature},
-          {"min_region_points", s.min_region_points}, {"fill_distance", s.fill_distance},
-          {"min_patch_pixels", s.min_patch_pixels}, {"min_contact", s.min_contact},
-          {"concavity_tolerance", s.concavity_tolerance}, {"min_segment_pixels", s.min_segment_pixels}};
+  return {{"plane_stride", s.plane_stride},
+          {"plane_distance", s.plane_distance},
+          {"plane_max_tilt", s.plane_max_tilt},
+          {"plane_iterations", s.plane_iterations},
+          {"min_height", s.min_height},
+          {"median_window", s.median_window},
+          {"median_max_move", s.median_max_move},
+          {"bilateral_sigma_s", s.bilateral_sigma_s},
+          {"bilateral_sigma_r", s.bilateral_sigma_r},
+          {"normal_smoothing", s.normal_smoothing},
+          {"max_depth_change", s.max_depth_change},
+          {"neighbours", s.neighbours},
+          {"smoothness_angle", s.smoothness_angle},
+          {"curvature", s.curvature},
+          {"min_region_points", s.min_region_points},
+          {"fill_distance", s.fill_distance},
+          {"min_patch_pixels", s.min_patch_pixels},
+          {"min_contact", s.min_contact},
+          {"concavity_tolerance", s.concavity_tolerance},
+          {"min_segment_pixels", s.min_segment_pixels}};
 }
 
 void print_row(const char* name, const SegmentationScore& s) {
-  std::printf("  %-12s objects %4d  predictions %4d  AP50 %.3f  precision50 %.3f  recall50 %.3f  mean IoU %.3f  "
-              "over %3d  under %3d\n",
-              name, s.objects, s.predictions, s.ap50(), s.precision50(), s.recall50(), s.mean_iou(), s.over_segmented,
-              s.under_segmented);
+  std::printf(
+      "  %-12s objects %4d  predictions %4d  AP50 %.3f  precision50 %.3f  recall50 %.3f  mean IoU %.3f  "
+      "over %3d  under %3d\n",
+      name, s.objects, s.predictions, s.ap50(), s.precision50(), s.recall50(), s.mean_iou(), s.over_segmented,
+      s.under_segmented);
 }
 
 int run(int argc, char** argv) {
@@ -69,19 +75,29 @@ int run(int argc, char** argv) {
   DepthSegmentationSettings settings;
   app.add_option("--scenes", scenes, "number of scenes (seeds S .. S + N - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first scene seed")->capture_default_str();
-  app.add_option("--difficulty", difficulty, "easy, normal, hard, challenging, corner (bin drops; corner keeps two walls) or sparse (spread)")
-      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))->capture_default_str();
-  app.add_option("--sensor", sensor, "exact (the renderer's depth), gaussian (BulletWorld's additive depth noise) or "
+  app.add_option("--difficulty", difficulty,
+                 "easy, normal, hard, challenging, corner (bin drops; corner keeps two walls) or sparse (spread)")
+      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))
+      ->capture_default_str();
+  app.add_option("--sensor", sensor,
+                 "exact (the renderer's depth), gaussian (BulletWorld's additive depth noise) or "
                  "realistic (a RealSense D435-like camera, docs/sensor.md)")
-      ->check(CLI::IsMember({"exact", "gaussian", "realistic"}))->capture_default_str();
-  app.add_option("--depth-noise", depth_noise, "m: sigma of the gaussian sensor")->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::IsMember({"exact", "gaussian", "realistic"}))
+      ->capture_default_str();
+  app.add_option("--depth-noise", depth_noise, "m: sigma of the gaussian sensor")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--json", json_path, "write the metrics as JSON");
-  app.add_option("--smoothness", settings.smoothness_angle, "rad: region growing's smoothness angle")->capture_default_str();
+  app.add_option("--smoothness", settings.smoothness_angle, "rad: region growing's smoothness angle")
+      ->capture_default_str();
   app.add_option("--curvature", settings.curvature, "region growing's curvature threshold")->capture_default_str();
   app.add_option("--concavity", settings.concavity_tolerance, "rad: LCCP's concavity tolerance")->capture_default_str();
-  app.add_option("--min-height", settings.min_height, "m: height above the table plane of an object point")->capture_default_str();
-  app.add_option("--median", settings.median_window, "px: median filter window on the depth, 0 = off")->capture_default_str();
-  app.add_option("--bilateral", settings.bilateral_sigma_s, "px: bilateral filter sigma on the depth, 0 = off")->capture_default_str();
+  app.add_option("--min-height", settings.min_height, "m: height above the table plane of an object point")
+      ->capture_default_str();
+  app.add_option("--median", settings.median_window, "px: median filter window on the depth, 0 = off")
+      ->capture_default_str();
+  app.add_option("--bilateral", settings.bilateral_sigma_s, "px: bilateral filter sigma on the depth, 0 = off")
+      ->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
   const PclDepthSegmenter segmenter(settings);  // validates the settings
@@ -119,8 +135,12 @@ int run(int argc, char** argv) {
     const SegmentationScore v = score_segmentation(seg.mask, obs.mask, counted);
     all += a;
     visible += v;
-    per_scene.push_back({{"seed", s}, {"segments", seg.objects}, {"table_found", seg.table_found}, {"ms", ms},
-                         {"all", to_json(a)}, {"visible50", to_json(v)}});
+    per_scene.push_back({{"seed", s},
+                         {"segments", seg.objects},
+                         {"table_found", seg.table_found},
+                         {"ms", ms},
+                         {"all", to_json(a)},
+                         {"visible50", to_json(v)}});
     std::printf("scene %llu: %d segments for %d objects (%d >= 50 %% visible), AP50 %.3f / %.3f, %.0f ms\n",
                 static_cast<unsigned long long>(s), seg.objects, a.objects, v.objects, a.ap50(), v.ap50(), ms);
   }

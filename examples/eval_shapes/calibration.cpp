@@ -52,10 +52,18 @@ struct ViewCalibration {
 json reliability_json(const Reliability& r) {
   json bins = json::array();
   for (const ReliabilityBin& b : r.bins)
-    bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"count", b.count}, {"mean_confidence", b.mean_confidence},
+    bins.push_back({{"lo", b.lo},
+                    {"hi", b.hi},
+                    {"count", b.count},
+                    {"mean_confidence", b.mean_confidence},
                     {"positive_rate", b.positive_rate}});
-  return {{"count", r.count}, {"ece", r.ece}, {"mce", r.mce}, {"brier", r.brier},
-          {"mean_confidence", r.mean_confidence}, {"positive_rate", r.positive_rate}, {"bins", bins}};
+  return {{"count", r.count},
+          {"ece", r.ece},
+          {"mce", r.mce},
+          {"brier", r.brier},
+          {"mean_confidence", r.mean_confidence},
+          {"positive_rate", r.positive_rate},
+          {"bins", bins}};
 }
 
 /// The reliability diagram: one curve per set, the diagonal, through gnuplot (pngcairo).
@@ -89,8 +97,8 @@ void write_diagram(const std::string& png, const std::array<Reliability, kSets>&
   clutterest_app::write_text_atomic(script, gp.str());
   const std::string cmd = "gnuplot '" + script + "'";
   const int rc = std::system(cmd.c_str());
-  CLUTTEREST_CHECK(rc == 0, "gnuplot failed (exit " + std::to_string(rc) + ") drawing " + png +
-                                "; the data are in " + dat + " (install gnuplot-nox, scripts/install-deps)");
+  CLUTTEREST_CHECK(rc == 0, "gnuplot failed (exit " + std::to_string(rc) + ") drawing " + png + "; the data are in " +
+                                dat + " (install gnuplot-nox, scripts/install-deps)");
 }
 
 std::string fmt(const char* f, double x) {
@@ -183,8 +191,8 @@ int run_calibration(const CalibrationOptions& o) {
       }
     }
     // The trainer's queries on this view (held out: never trained on).
-    const PreparedView pv = prepare_view(v.partial, v.mesh, v.object, v.category, v.deformation, v.pose, ex,
-                                         derive_seed(s, 6));
+    const PreparedView pv =
+        prepare_view(v.partial, v.mesh, v.object, v.category, v.deformation, v.pose, ex, derive_seed(s, 6));
     {
       const TrainingExample e = shape_example(pv, objects, ex, derive_seed(s, 7));
       shape_src.implicit_for(e.input).evaluate(e.queries, g);
@@ -235,7 +243,8 @@ int run_calibration(const CalibrationOptions& o) {
   json per_view = json::array();
   for (const ViewCalibration& r : res) {
     for (int k = 0; k < kSets; ++k) acc[static_cast<std::size_t>(k)].merge(r.sets[static_cast<std::size_t>(k)]);
-    for (std::size_t k = 0; k < kOffsetsMm.size(); ++k) conf[k] += r.conf_sum[k], above[k] += r.above_sum[k], cnt[k] += r.count[k];
+    for (std::size_t k = 0; k < kOffsetsMm.size(); ++k)
+      conf[k] += r.conf_sum[k], above[k] += r.above_sum[k], cnt[k] += r.count[k];
     every.push_back(r.accepted_every);
     fin.push_back(r.accepted_final);
     cd_ours += r.cd_ours, cd_every += r.cd_every, cd_final += r.cd_final;
@@ -270,15 +279,22 @@ int run_calibration(const CalibrationOptions& o) {
   for (int k = 0; k < kSets; ++k) j["reliability"][kSetNames[k]] = reliability_json(rel[static_cast<std::size_t>(k)]);
   json prof = json::array();
   for (std::size_t k = 0; k < kOffsetsMm.size(); ++k)
-    prof.push_back({{"offset_mm", kOffsetsMm[k]}, {"points", cnt[k]},
+    prof.push_back({{"offset_mm", kOffsetsMm[k]},
+                    {"points", cnt[k]},
                     {"mean_confidence", cnt[k] ? conf[k] / static_cast<double>(cnt[k]) : 0.0},
                     {"share_above_0.8", cnt[k] ? above[k] / static_cast<double>(cnt[k]) : 0.0}});
   j["surface_profile"] = prof;
   j["passing"] = {{"min_accepted", min_pass},
-                  {"paper", {{"median", median(every)}, {"views_passing", pass_every}, {"fallback_views", fb_every},
-                             {"cd_mean", cd_every / n}}},
-                  {"paper_final", {{"median", median(fin)}, {"views_passing", pass_final}, {"fallback_views", fb_final},
-                                   {"cd_mean", cd_final / n}}},
+                  {"paper",
+                   {{"median", median(every)},
+                    {"views_passing", pass_every},
+                    {"fallback_views", fb_every},
+                    {"cd_mean", cd_every / n}}},
+                  {"paper_final",
+                   {{"median", median(fin)},
+                    {"views_passing", pass_final},
+                    {"fallback_views", fb_final},
+                    {"cd_mean", cd_final / n}}},
                   {"ours_cd_mean", cd_ours / n}};
   j["per_view"] = per_view;
   j["seconds"] = seconds;
@@ -306,8 +322,8 @@ int run_calibration(const CalibrationOptions& o) {
   md << "\nThe paper's refinement (16384 Gaussian proposals, Adam lr 0.1, 20 iterations, kept when 1 - g < 0.2):\n\n"
         "| reading | median passing | views with >= "
      << min_pass << " | fallback views | CD (mm) |\n|---|---:|---:|---:|---:|\n"
-     << "| every iterate (`paper`) | " << median(every) << " | " << pass_every << " of " << o.views << " | "
-     << fb_every << " | " << fmt("%.2f", 1000.0 * cd_every / n) << " |\n"
+     << "| every iterate (`paper`) | " << median(every) << " | " << pass_every << " of " << o.views << " | " << fb_every
+     << " | " << fmt("%.2f", 1000.0 * cd_every / n) << " |\n"
      << "| final iterate (`paper-final`) | " << median(fin) << " | " << pass_final << " of " << o.views << " | "
      << fb_final << " | " << fmt("%.2f", 1000.0 * cd_final / n) << " |\n"
      << "\nOurs (the prism-guided estimator) on the same views: " << fmt("%.2f", 1000.0 * cd_ours / n) << " mm. "

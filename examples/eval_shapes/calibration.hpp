@@ -28,7 +28,7 @@ struct CalibrationOptions {
   int threads = 2;
   int truth_points = 4096;
   int bins = 10;
-  int surface_samples = 512;   ///< per view and offset
+  int surface_samples = 512;     ///< per view and offset
   int refined_proposals = 4096;  ///< per view, for the refined-proposal reliability
 };
 

@@ -114,8 +114,8 @@ void report_held_out(const std::vector<ViewResult>& results, const HeldOutRun& r
                 stats[3].all.mean() / stats[2].all.mean(), 100 * se_ours, 100 * se_prism);
   md << buf;
   md << "Views where the estimator accepted too few proposals and returned its prism fallback: ours "
-     << fallbacks(&ViewResult::ours_fallback) << ", paper " << fallbacks(&ViewResult::paper_fallback) << " of "
-     << views << ".\n";
+     << fallbacks(&ViewResult::ours_fallback) << ", paper " << fallbacks(&ViewResult::paper_fallback) << " of " << views
+     << ".\n";
   std::snprintf(buf, sizeof(buf), "Proposal-iterations per view (gradient evaluations): ours %.0f, paper %.0f%s.\n",
                 it_ours / views, it_paper / views, converged_step > 0.0f ? " (convergence skipping on)" : "");
   md << buf;

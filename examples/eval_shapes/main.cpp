@@ -72,7 +72,8 @@ int run(int argc, char** argv) {
   CLI::App app{"Held-out evaluation of shape completion on partial top-down views"};
   app.add_option("--views", views, "number of held-out views");
   CLI::Option* seed_opt = app.add_option("--seed", seed, "seed of the held-out views (training uses --seed 1 streams)");
-  app.add_option("--model", model_path, "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
+  app.add_option("--model", model_path,
+                 "model file (default: $CLUTTEREST_MODEL, else <prefix>/share/clutterest/models/"
                  "default.clt, else the source tree's models/default.clt)");
   app.add_option("--objects", objects_dir, "directory of .obj objects instead of the catalogue");
   app.add_option("--json", json_path, "write the results as JSON");
@@ -81,20 +82,24 @@ int run(int argc, char** argv) {
   app.add_option("--truth-points", truth_points, "surface samples of the true shape");
   std::string profile = "paper";
   app.add_option("--profile", profile, "held-out view distribution (train/views.hpp): paper, varied or shifted")
-      ->check(CLI::IsMember({"paper", "varied", "shifted"}))->capture_default_str();
+      ->check(CLI::IsMember({"paper", "varied", "shifted"}))
+      ->capture_default_str();
   float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1, converged_step = 0;
   int iterations = -1, proposals = -1, gaussian = -1;
   std::string optimizer = "adam";
-  app.add_option("--optimizer", optimizer, "optimiser of the shape refinement (ours and paper; refine/optimizers.hpp), "
+  app.add_option("--optimizer", optimizer,
+                 "optimiser of the shape refinement (ours and paper; refine/optimizers.hpp), "
                  "at the estimators' learning rates")
-      ->check(CLI::IsMember({"adam", "gd", "momentum"}))->capture_default_str();
+      ->check(CLI::IsMember({"adam", "gd", "momentum"}))
+      ->capture_default_str();
   app.add_option("--shape-lr", shape_lr, "override: learning rate of the shape refinement");
   app.add_option("--jitter", jitter, "override: jitter of the prism proposals");
   app.add_option("--keep-fraction", keep_fraction, "override: relative acceptance (0 = absolute)");
   app.add_option("--max-uncertainty", max_uncertainty, "override: absolute acceptance threshold");
   app.add_option("--iterations", iterations, "override: refinement iterations");
   app.add_option("--converged-step", converged_step,
-                 "convergence skipping of ours and the paper's refinement: freeze proposals after 2 steps shorter than this (0 = off)");
+                 "convergence skipping of ours and the paper's refinement: freeze proposals after 2 steps shorter than "
+                 "this (0 = off)");
   app.add_option("--proposals", proposals, "override: prism proposals");
   app.add_option("--gaussian", gaussian, "override: Gaussian proposals");
   bool include_visible = false;
@@ -104,19 +109,25 @@ int run(int argc, char** argv) {
   app.add_flag("--occluded", occluded, "evaluate on Bullet bin scenes by visible fraction instead (occluded.hpp)");
   app.add_option("--scenes", occ.scenes, "--occluded: number of scenes")->capture_default_str();
   app.add_option("--difficulty", occ.difficulty, "--occluded: bin difficulty")
-      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging"}))->capture_default_str();
+      ->check(CLI::IsMember({"easy", "normal", "hard", "challenging"}))
+      ->capture_default_str();
   app.add_option("--pixel-rule", occ.pixel_rule, "--occluded: how the map combines the points of one pixel")
-      ->check(CLI::IsMember({"max", "mean"}))->capture_default_str();
+      ->check(CLI::IsMember({"max", "mean"}))
+      ->capture_default_str();
   app.add_option("--sensor", occ.sensor, "--occluded: depth sensor, exact or realistic (docs/sensor.md)")
-      ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
+      ->check(CLI::IsMember({"exact", "realistic"}))
+      ->capture_default_str();
   bool no_support = false;
-  app.add_flag("--no-support", no_support, "--occluded: completions keep their bottoms at the table (sensing/support.hpp)");
+  app.add_flag("--no-support", no_support,
+               "--occluded: completions keep their bottoms at the table (sensing/support.hpp)");
   app.add_option("--seen-tolerance", occ.seen_tolerance, "--occluded: map pixels within which a point counts as seen")
-      ->check(CLI::Range(0, 49))->capture_default_str();
+      ->check(CLI::Range(0, 49))
+      ->capture_default_str();
   bool calibration = false;
   std::string png_path;
   int bins = 10;
-  app.add_flag("--calibration", calibration, "measure the fields' calibration on the held-out views instead (calibration.hpp)");
+  app.add_flag("--calibration", calibration,
+               "measure the fields' calibration on the held-out views instead (calibration.hpp)");
   app.add_option("--png", png_path, "--calibration: write the reliability diagram here (PNG, through gnuplot)");
   app.add_option("--bins", bins, "--calibration: confidence bins of the reliability diagram")->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
@@ -163,8 +174,7 @@ int run(int argc, char** argv) {
     CLUTTEREST_CHECK(truth_points > 0, "--truth-points must be positive");
     model_path = clutterest_app::model_path(model_path, argv[0]);
     const PrismGuidedModel model = load_prism_guided_model(model_path);
-    const std::vector<ObjectModel> objects =
-        objects_dir.empty() ? ycb_catalogue() : load_object_directory(objects_dir);
+    const std::vector<ObjectModel> objects = objects_dir.empty() ? ycb_catalogue() : load_object_directory(objects_dir);
     PrismGuidedScaleEstimator<> scale_est{HyperSource(model.scale)};
     PrismGuidedShapeEstimator<HyperSource, Optimizer> shape_est{HyperSource(model.shape)};
     use_optimizer(shape_est.refiner.optimizer, optimizer);

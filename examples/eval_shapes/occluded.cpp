@@ -32,7 +32,7 @@ using clutterest_app::json;
 using Explorer = InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, RadialExpFusion, RandomPush>;
 
 constexpr int kMethods = 7;
-const std::array<const char*, kMethods> kNames = {"ours", "paper", "prism_implicit", "ours_no_hidden",
+const std::array<const char*, kMethods> kNames = {"ours",     "paper",   "prism_implicit", "ours_no_hidden",
                                                   "extruded", "visible", "oracle"};
 constexpr int kBins = 3;
 const std::array<const char*, kBins> kBinNames = {">= 0.9", "0.5-0.9", "< 0.5"};
@@ -66,7 +66,8 @@ int run_occluded(const OccludedOptions& o) {
   CLUTTEREST_CHECK(o.scenes > 0, "--scenes must be positive");
   CLUTTEREST_CHECK(o.truth_points > 0, "--truth-points must be positive");
   CLUTTEREST_CHECK(!o.model_path.empty(), "no model given and no default model found (models/default.clt)");
-  const std::vector<ObjectModel> models = o.objects_dir.empty() ? ycb_catalogue() : load_object_directory(o.objects_dir);
+  const std::vector<ObjectModel> models =
+      o.objects_dir.empty() ? ycb_catalogue() : load_object_directory(o.objects_dir);
   const clutterest_app::Estimators learned = clutterest_app::Estimators::make("learned", o.model_path);
   const clutterest_app::Estimators paper = clutterest_app::Estimators::make("paper", o.model_path);
   const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
@@ -183,7 +184,8 @@ int run_occluded(const OccludedOptions& o) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
     for (int m = 0; m < kMethods; ++m)
       j["by_visibility"][name][kNames[static_cast<std::size_t>(m)]] = {
-          {"cd_mean", clutterest_app::number_or_null(mean(b, m))}, {"objects", n[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)]}};
+          {"cd_mean", clutterest_app::number_or_null(mean(b, m))},
+          {"objects", n[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)]}};
   }
   j["uncertainty"] = {{"spearman_cd", clutterest_app::number_or_null(rho)},
                       {"auroc_occluded", clutterest_app::number_or_null(roc)},
@@ -227,8 +229,8 @@ int run_occluded(const OccludedOptions& o) {
   md << "\nUncertainty (ours, per object, the map's mean): Spearman's rho against CD " << f2(rho)
      << ", AUROC for visible < 0.5 " << f2(roc) << ", median of objects >= 0.9 visible " << f2(med) << ".\n"
      << "Objects where the estimator accepted too few proposals and returned its prism fallback: ours "
-     << fallbacks(&Sample::ours_fallback) << ", paper " << fallbacks(&Sample::paper_fallback) << " of " << samples.size()
-     << ".\n";
+     << fallbacks(&Sample::ours_fallback) << ", paper " << fallbacks(&Sample::paper_fallback) << " of "
+     << samples.size() << ".\n";
   std::printf("%s", md.str().c_str());
   if (!o.markdown_path.empty()) write_markdown_section(o.markdown_path, md.str(), "eval_shapes_occluded");
   return 0;

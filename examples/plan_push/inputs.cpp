@@ -23,13 +23,12 @@ Observation read_observation(const Options& o) {
   const GrayPng depth = read_png_gray(o.depth);
   CLUTTEREST_CHECK(depth.bits == 16 && depth.channels == 1,
                    "depth image '" + o.depth + "' must be a 16-bit greyscale PNG (millimetres), got " +
-                       std::to_string(depth.bits) + "-bit with " + std::to_string(depth.channels) +
-                       " channel(s)");
+                       std::to_string(depth.bits) + "-bit with " + std::to_string(depth.channels) + " channel(s)");
   const auto& k = obs.camera.intrinsics;
   CLUTTEREST_CHECK(depth.image.width == k.width && depth.image.height == k.height,
                    "depth image '" + o.depth + "' is " + std::to_string(depth.image.width) + " x " +
-                       std::to_string(depth.image.height) + " but the camera is " +
-                       std::to_string(k.width) + " x " + std::to_string(k.height));
+                       std::to_string(depth.image.height) + " but the camera is " + std::to_string(k.width) + " x " +
+                       std::to_string(k.height));
   obs.depth = DepthImage(k.width, k.height, 0.0f);
   std::size_t valid = 0;
   for (std::size_t i = 0; i < obs.depth.data.size(); ++i) {
@@ -73,7 +72,6 @@ json object_summary(const ExplorationStep& rec) {
   return objs;
 }
 
-
 Truth read_truth(const std::string& path) {
   const json j = read_json_file(path);
   const std::string where = "truth file '" + path + "'";
@@ -108,7 +106,8 @@ json score_against(const Truth& t, const ExplorationStep& rec, const Options& o,
   std::vector<const Cloud*> est(t.meshes.size(), nullptr);
   for (std::size_t k = 0; k < t.meshes.size(); ++k)
     for (const ObjectEstimate& e : rec.estimates)
-      if (given_id(given_of, e.instance) == t.instances[k]) est[k] = e.shape.points.cols() > 0 ? &e.shape.points : &e.partial;
+      if (given_id(given_of, e.instance) == t.instances[k])
+        est[k] = e.shape.points.cols() > 0 ? &e.shape.points : &e.partial;
   std::vector<const Cloud*> unmatched;  // estimates of no listed object: still part of the scene
   for (const ObjectEstimate& e : rec.estimates)
     if (std::find(t.instances.begin(), t.instances.end(), given_id(given_of, e.instance)) == t.instances.end())

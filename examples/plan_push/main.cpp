@@ -50,45 +50,57 @@ using namespace plan_push;
 
 namespace {
 
-
 int run(int argc, char** argv) {
   Options o;
   CLI::App app("plan_push: estimate shapes, map uncertainty and choose a collision-checked push");
   app.add_option("--depth", o.depth, "depth image, 16-bit PNG (millimetres, 0 = no return)")
-      ->required()->check(CLI::ExistingFile);
-  app.add_option("--mask", o.mask, "instance mask PNG, 8 or 16 bit (0 = background); with --masks auto, "
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--mask", o.mask,
+                 "instance mask PNG, 8 or 16 bit (0 = background); with --masks auto, "
                  "optional: relates the segments to --truth's instance ids")
       ->check(CLI::ExistingFile);
-  app.add_option("--masks", o.masks, "given (--mask) or auto (segmented from the depth image alone by PCL, "
+  app.add_option("--masks", o.masks,
+                 "given (--mask) or auto (segmented from the depth image alone by PCL, "
                  "docs/segmentation.md)")
-      ->check(CLI::IsMember({"given", "auto"}))->capture_default_str();
-  app.add_option("--depth-filter", o.depth_filter, "px radius of the depth smoothing inside each instance mask before "
+      ->check(CLI::IsMember({"given", "auto"}))
+      ->capture_default_str();
+  app.add_option("--depth-filter", o.depth_filter,
+                 "px radius of the depth smoothing inside each instance mask before "
                  "estimation (sensing/depth_filter.hpp; 4 suits an active-stereo camera such as the D435), 0 = off")
-      ->check(CLI::Range(0, 32))->capture_default_str();
+      ->check(CLI::Range(0, 32))
+      ->capture_default_str();
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
   app.add_option("--estimator", o.estimator, clutterest_app::estimator_help())
-      ->check(CLI::IsMember(estimator_names()))->capture_default_str();
-  app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
+      ->check(CLI::IsMember(estimator_names()))
+      ->capture_default_str();
+  app.add_option("--model", o.model,
+                 "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
                  "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
   app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
-      ->check(CLI::IsMember(strategy_flags()))->capture_default_str();
+      ->check(CLI::IsMember(strategy_flags()))
+      ->capture_default_str();
   app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
-      ->check(CLI::IsMember(checker_flags()))->capture_default_str();
-  app.add_option("--arm", o.arm, "ur5: refuse pushes out of the reach of the simulated UR5's mount "
+      ->check(CLI::IsMember(checker_flags()))
+      ->capture_default_str();
+  app.add_option("--arm", o.arm,
+                 "ur5: refuse pushes out of the reach of the simulated UR5's mount "
                  "(docs/bullet.md; needs the Bullet adapter), none: no reach check")
-      ->check(CLI::IsMember({"ur5", "none"}))->capture_default_str();
+      ->check(CLI::IsMember({"ur5", "none"}))
+      ->capture_default_str();
   app.add_option("--fusion", o.fusion, "radial-exp (Eq. 7), linear or max")
-      ->check(CLI::IsMember(fusion_flags()))->capture_default_str();
+      ->check(CLI::IsMember(fusion_flags()))
+      ->capture_default_str();
   app.add_option("--depth-scale", o.depth_scale, "metres per depth unit")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();
   app.add_option("--threads", o.threads, "estimation threads (0 = all cores)")->capture_default_str();
   app.add_option("--pushes-done", o.pushes_done, "pushes already made (total budget)")->capture_default_str();
   app.add_option("--threshold", o.threshold, "stop when every object is below this")->capture_default_str();
   app.add_option("--distance", o.distance, "push distance, metres")->capture_default_str();
-  app.add_option("--push-height", o.push_height, "push height above the table, metres")
-      ->capture_default_str();
+  app.add_option("--push-height", o.push_height, "push height above the table, metres")->capture_default_str();
   app.add_option("--truth", o.truth, "true objects (JSON: instance, .obj mesh, pose) to score the estimates against")
       ->check(CLI::ExistingFile);
   app.add_option("--truth-points", o.truth_points, "samples per true surface when scoring")->capture_default_str();
@@ -143,18 +155,19 @@ int run(int argc, char** argv) {
   const std::string dir = o.out + "/";
   write_png_rgb(dir + "height.png", render_height_map(rec.heights));
   write_png_rgb(dir + "instance.png", render_instance_map(rec.heights.instance));
-  write_png_rgb(dir + "uncertainty.png",
-                render_uncertainty_map(rec.uncertainty, rec.push ? &*rec.push : nullptr));
+  write_png_rgb(dir + "uncertainty.png", render_uncertainty_map(rec.uncertainty, rec.push ? &*rec.push : nullptr));
   for (const ObjectEstimate& e : rec.estimates) {
     if (e.shape.points.cols() == 0) continue;
-    write_atomic(dir + "completed_" + std::to_string(e.instance) + ".ply", [&](const std::string& tmp) {
-      write_ply_with_scalars(tmp, e.shape.points, e.fused, "uncertainty");
-    });
+    write_atomic(dir + "completed_" + std::to_string(e.instance) + ".ply",
+                 [&](const std::string& tmp) { write_ply_with_scalars(tmp, e.shape.points, e.fused, "uncertainty"); });
   }
   json checks = json::array();
   for (const FeasibilityResult& r : rec.checks) {
-    checks.push_back({{"feasible", r.feasible}, {"shifted", r.shifted}, {"clipped", r.clipped},
-                      {"reason", r.reason}, {"push", to_json(r.push)}});
+    checks.push_back({{"feasible", r.feasible},
+                      {"shifted", r.shifted},
+                      {"clipped", r.clipped},
+                      {"reason", r.reason},
+                      {"push", to_json(r.push)}});
   }
   json candidates = json::array();
   for (const Push& p : rec.candidates) candidates.push_back(to_json(p));
@@ -164,19 +177,21 @@ int run(int argc, char** argv) {
                {"checker", o.checker},
                {"arm", o.arm},
                {"fusion", o.fusion},
-               {"masks", o.masks}, {"depth_filter", o.depth_filter},
+               {"masks", o.masks},
+               {"depth_filter", o.depth_filter},
                {"estimator", o.estimator},
                {"model", learned ? o.model : ""},
                {"threshold", o.threshold},
                {"objects", object_summary(rec)},
                {"candidates", candidates},
                {"checks", checks},
-               {"map", {{"width", rec.heights.grid.width},
-                        {"height", rec.heights.grid.height},
-                        {"resolution", rec.heights.grid.resolution},
-                        {"x_min", rec.heights.grid.x_min},
-                        {"y_max", rec.heights.grid.y_max},
-                        {"convention", "u along +x, v along -y"}}}};
+               {"map",
+                {{"width", rec.heights.grid.width},
+                 {"height", rec.heights.grid.height},
+                 {"resolution", rec.heights.grid.resolution},
+                 {"x_min", rec.heights.grid.x_min},
+                 {"y_max", rec.heights.grid.y_max},
+                 {"convention", "u along +x, v along -y"}}}};
   if (!o.truth.empty()) plan["score"] = score_against(truth, rec, o, given_of);
   if (rec.push) plan["push"]["target_instance"] = rec.estimates[static_cast<std::size_t>(rec.push->object)].instance;
   write_text_atomic(dir + "plan.json", plan.dump(2) + "\n");

@@ -78,28 +78,35 @@ int main(int argc, char** argv) {
     bool no_progress = false, no_plots = false;
     app.add_option("--scenes", s.scenes, "scenes per difficulty")->capture_default_str();
     app.add_option("--difficulty", difficulty, "comma-separated, any of " + difficulty_list())->capture_default_str();
-    app.add_option("--methods", methods, "comma-separated, any of " + method_list() +
-                   " (X-memory: strategy X with memory across pushes, docs/memory.md)")->capture_default_str();
+    app.add_option("--methods", methods,
+                   "comma-separated, any of " + method_list() +
+                       " (X-memory: strategy X with memory across pushes, docs/memory.md)")
+        ->capture_default_str();
     app.add_option("--thresholds", thresholds, "stop-rule uncertainty thresholds")->capture_default_str();
     app.add_option("--seed", s.seed, "sweep seed (scene seeds derive from it)")->capture_default_str();
     app.add_option("--threads", s.threads, "episodes in parallel (0 = all cores)")->capture_default_str();
     app.add_option("--objects", s.objects_dir, "directory of .obj objects instead of the YCB catalogue");
     app.add_option("--out", s.out, "output directory")->capture_default_str();
-    CLI::Option* est_opt =
-        app.add_option("--estimator", s.estimator, clutterest_app::estimator_help(false))
-            ->check(CLI::IsMember(clutterest_app::estimator_names(false)))->capture_default_str();
-    app.add_option("--model", s.model, "model file for --estimator learned (default: $CLUTTEREST_MODEL, else "
-                 "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
+    CLI::Option* est_opt = app.add_option("--estimator", s.estimator, clutterest_app::estimator_help(false))
+                               ->check(CLI::IsMember(clutterest_app::estimator_names(false)))
+                               ->capture_default_str();
+    app.add_option("--model", s.model,
+                   "model file for --estimator learned (default: $CLUTTEREST_MODEL, else "
+                   "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
     bool no_hidden = false;
     app.add_flag("--no-hidden-extent", no_hidden, "do not extend shapes under their occluders (docs/uncertainty.md)");
     bool no_support = false;
-    app.add_flag("--no-support", no_support, "completions keep their bottoms at the table, as before 2026-12-22 (sensing/support.hpp)");
+    app.add_flag("--no-support", no_support,
+                 "completions keep their bottoms at the table, as before 2026-12-22 (sensing/support.hpp)");
     app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")
-        ->check(CLI::IsMember({"heightmap", "workspace"}))->capture_default_str();
+        ->check(CLI::IsMember({"heightmap", "workspace"}))
+        ->capture_default_str();
     app.add_option("--sensor", s.sensor, "depth sensor: exact or realistic (docs/sensor.md)")
-        ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
+        ->check(CLI::IsMember({"exact", "realistic"}))
+        ->capture_default_str();
     app.add_option("--fusion", s.fusion, "uncertainty fusion: radial-exp (Eq. 7), linear or max")
-        ->check(CLI::IsMember(clutterest_app::fusion_flags()))->capture_default_str();
+        ->check(CLI::IsMember(clutterest_app::fusion_flags()))
+        ->capture_default_str();
     app.add_option("--shard", shard, "run shard i of n (0-based), e.g. 0/4; join with `merge`");
     app.add_option("--total", s.total, "total push budget per scene")->capture_default_str();
     app.add_option("--per-object", s.per_object, "push budget per object")->capture_default_str();
@@ -115,13 +122,15 @@ int main(int argc, char** argv) {
     CLI::App* merge = app.add_subcommand("merge", "join the episodes of shard runs and write the report");
     std::vector<std::string> from;
     merge->add_option("--from", from, "sweep output directories to join (default: --out itself)");
-    CLI::App* confirm = app.add_subcommand(
-        "confirm", "run a pre-registered confirmation once (its protocol file, docs/reproduction.md) and write "
-                   "confirmation.md / confirmation.json, targets first");
+    CLI::App* confirm =
+        app.add_subcommand("confirm",
+                           "run a pre-registered confirmation once (its protocol file, docs/reproduction.md) and write "
+                           "confirmation.md / confirmation.json, targets first");
     std::string protocol_path;
     bool report_only = false;
     confirm->add_option("--protocol", protocol_path, "the protocol JSON, committed before the run")
-        ->required()->check(CLI::ExistingFile);
+        ->required()
+        ->check(CLI::ExistingFile);
     confirm->add_flag("--report-only", report_only, "write the report from the episodes already in --out");
     if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
@@ -166,8 +175,10 @@ int main(int argc, char** argv) {
                        sum.items, sum.skipped, sum.ran, sum.wall_seconds);
         }
         if (s.shard_count > 1) {
-          std::fprintf(stderr, "shard %d/%d done; when every shard is done: run_experiment --out %s confirm "
-                       "--protocol %s --report-only\n", s.shard_index, s.shard_count, s.out.c_str(), protocol_path.c_str());
+          std::fprintf(stderr,
+                       "shard %d/%d done; when every shard is done: run_experiment --out %s confirm "
+                       "--protocol %s --report-only\n",
+                       s.shard_index, s.shard_count, s.out.c_str(), protocol_path.c_str());
           return 0;
         }
       }
@@ -198,8 +209,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%zu episodes in this %s: %zu already done, %zu run in %.1f s\n", sum.items,
                  s.shard_count > 1 ? "shard" : "sweep", sum.skipped, sum.ran, sum.wall_seconds);
     if (s.shard_count > 1) {
-      std::fprintf(stderr, "shard %d/%d done; when every shard is done: run_experiment merge --out %s\n",
-                   s.shard_index, s.shard_count, s.out.c_str());
+      std::fprintf(stderr, "shard %d/%d done; when every shard is done: run_experiment merge --out %s\n", s.shard_index,
+                   s.shard_count, s.out.c_str());
       return 0;
     }
     const SweepData d = load_sweep({s.out});

@@ -29,11 +29,7 @@ using namespace clutterest;
 using namespace train_model;
 namespace fs = std::filesystem;
 
-namespace {
-
-
-
-}  // namespace
+namespace {}  // namespace
 
 namespace {
 int run(int argc, char** argv) {
@@ -55,13 +51,16 @@ int run(int argc, char** argv) {
   app.add_flag("--overwrite", o.overwrite, "replace an existing --out model file");
   app.add_flag("!--no-scale", o.scale, "train the shape network only");
   app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper or varied")
-      ->check(CLI::IsMember({"paper", "varied"}))->capture_default_str();
+      ->check(CLI::IsMember({"paper", "varied"}))
+      ->capture_default_str();
   app.add_option("--clip", o.clip, "scale each network's batch gradient down to this L2 norm when larger (0 = off)");
   app.add_option("--shell", o.shell, "shape labels: 1 within this distance of the true surface (units: --shell-units)")
       ->capture_default_str();
-  app.add_option("--shell-units", o.shell_units, "unit of --shell: normalised (the un-scaled normalised units the "
+  app.add_option("--shell-units", o.shell_units,
+                 "unit of --shell: normalised (the un-scaled normalised units the "
                  "queries live in) or metres (on the object)")
-      ->check(CLI::IsMember({"normalised", "metres"}))->capture_default_str();
+      ->check(CLI::IsMember({"normalised", "metres"}))
+      ->capture_default_str();
   app.add_option("--init", o.init, "start both networks from this model file (fine-tuning; fresh Adam moments)");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
@@ -90,9 +89,7 @@ int run(int argc, char** argv) {
     ds.examples.shell_units = o.shell_units == "metres" ? ShellUnits::metres : ShellUnits::normalised;
     const bool tty = isatty(2);
     const auto t_start = std::chrono::steady_clock::now();
-    auto elapsed = [&] {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    };
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
 
     // ---- views: rendered once, cached; validation views from another seed ----------------------
     std::vector<PreparedView> views, val_views;
@@ -137,7 +134,9 @@ int run(int argc, char** argv) {
     // ---- training loop ----------------------------------------------------------------------
     const std::size_t per_epoch = views.size() / static_cast<std::size_t>(o.batch);
     std::ofstream log(o.work + "/loss.csv", o.resume ? std::ios::app : std::ios::trunc);
-    if (!o.resume) log << "step,epoch,seconds,shape_loss,shape_acc,scale_loss,scale_acc,val_shape_loss,val_shape_acc,val_scale_loss,val_scale_acc\n";
+    if (!o.resume)
+      log << "step,epoch,seconds,shape_loss,shape_acc,scale_loss,scale_acc,val_shape_loss,val_shape_acc,val_scale_loss,"
+             "val_scale_acc\n";
     const double budget = o.minutes * 60.0;
     const auto t_train = std::chrono::steady_clock::now();
     auto train_elapsed = [&] {
@@ -150,18 +149,17 @@ int run(int argc, char** argv) {
     std::vector<std::size_t> order;
     long epoch_of_order = -1;
     auto metadata = [&] {
-      return std::vector<std::pair<std::string, std::string>>{
-          {"train_steps", std::to_string(shape.steps())},
-          {"train_views", std::to_string(views.size())},
-          {"train_seed", std::to_string(o.seed)},
-          {"train_batch", std::to_string(o.batch)},
-          {"train_lr", std::to_string(o.lr)},
-          {"train_profile", o.profile},
-          {"train_init", o.init},
-          {"train_clip", std::to_string(o.clip)},
-          {"train_shell", std::to_string(o.shell)},
-          {"train_shell_units", o.shell_units},
-          {"trainer", "examples/train_model"}};
+      return std::vector<std::pair<std::string, std::string>>{{"train_steps", std::to_string(shape.steps())},
+                                                              {"train_views", std::to_string(views.size())},
+                                                              {"train_seed", std::to_string(o.seed)},
+                                                              {"train_batch", std::to_string(o.batch)},
+                                                              {"train_lr", std::to_string(o.lr)},
+                                                              {"train_profile", o.profile},
+                                                              {"train_init", o.init},
+                                                              {"train_clip", std::to_string(o.clip)},
+                                                              {"train_shell", std::to_string(o.shell)},
+                                                              {"train_shell_units", o.shell_units},
+                                                              {"trainer", "examples/train_model"}};
     };
     auto save_all = [&] {
       shape.save_checkpoint(shape_ckpt + ".tmp");
@@ -184,7 +182,8 @@ int run(int argc, char** argv) {
         for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
         epoch_of_order = epoch;
       }
-      const std::size_t base = static_cast<std::size_t>(step % static_cast<long>(per_epoch)) * static_cast<std::size_t>(o.batch);
+      const std::size_t base =
+          static_cast<std::size_t>(step % static_cast<long>(per_epoch)) * static_cast<std::size_t>(o.batch);
       parallel_for(static_cast<std::size_t>(o.batch), o.threads, [&](std::size_t i) {
         const PreparedView& v = views[order[base + i]];
         const std::uint64_t sd = derive_seed(derive_seed(o.seed, 7000 + static_cast<std::uint64_t>(step)), i);
@@ -209,17 +208,20 @@ int run(int argc, char** argv) {
       if (validate) {
         const BatchLoss a = shape.evaluate(vsp);
         const BatchLoss b = o.scale ? scale.evaluate(vcp) : BatchLoss{};
-        log << shape.steps() << "," << epoch << "," << t2 << "," << ls.loss << "," << ls.accuracy << ","
-            << lc.loss << "," << lc.accuracy << "," << a.loss << "," << a.accuracy << "," << b.loss << ","
-            << b.accuracy << "\n";
+        log << shape.steps() << "," << epoch << "," << t2 << "," << ls.loss << "," << ls.accuracy << "," << lc.loss
+            << "," << lc.accuracy << "," << a.loss << "," << a.accuracy << "," << b.loss << "," << b.accuracy << "\n";
         log.flush();
-        std::fprintf(stderr, "%sstep %ld  validation: shape %.4f (acc %.3f)  scale %.4f (acc %.3f)  largest gradient norm: shape %.3g scale %.3g\n",
-                     tty ? "\n" : "", shape.steps(), a.loss, a.accuracy, b.loss, b.accuracy, max_norm_shape, max_norm_scale);
+        std::fprintf(stderr,
+                     "%sstep %ld  validation: shape %.4f (acc %.3f)  scale %.4f (acc %.3f)  largest gradient norm: "
+                     "shape %.3g scale %.3g\n",
+                     tty ? "\n" : "", shape.steps(), a.loss, a.accuracy, b.loss, b.accuracy, max_norm_shape,
+                     max_norm_scale);
         max_norm_shape = max_norm_scale = 0.0;
       }
       if (t2 - last_print >= (tty ? 1.0 : 30.0)) {
         last_print = t2;
-        print_progress(o, tty, t2, shape.steps(), epoch, ema_shape, ema_scale, double(done) * o.batch / std::max(1e-9, t2));
+        print_progress(o, tty, t2, shape.steps(), epoch, ema_shape, ema_scale,
+                       double(done) * o.batch / std::max(1e-9, t2));
       }
       if (t2 - last_ckpt >= o.checkpoint_seconds) {
         last_ckpt = t2;

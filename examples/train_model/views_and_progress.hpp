@@ -29,9 +29,9 @@ struct Options {
   bool scale = true;
   bool overwrite = false;
   std::string profile = "varied";
-  std::string init;  // start both networks from this model file
-  float clip = 0.0f;  // global gradient-norm clip (0 = off)
-  float shell = 0.005f;                 // shape label shell width
+  std::string init;                        // start both networks from this model file
+  float clip = 0.0f;                       // global gradient-norm clip (0 = off)
+  float shell = 0.005f;                    // shape label shell width
   std::string shell_units = "normalised";  // normalised | metres
 };
 

@@ -50,42 +50,57 @@ using ur5_push_loop::Options;
 
 namespace {
 
-
 int run(int argc, char** argv) {
   Options o;
   CLI::App app("ur5_push_loop: interactive shape estimation in a simulated clutter with a UR5 pusher");
-  app.add_option("--scene", o.scene, "bin drops: easy (10), normal (15), hard (20), challenging (20, narrower bin), "
+  app.add_option("--scene", o.scene,
+                 "bin drops: easy (10), normal (15), hard (20), challenging (20, narrower bin), "
                  "corner (hard with two walls kept); sparse (20 spread over 0.5 m)")
-      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))->capture_default_str();
+      ->check(CLI::IsMember(clutterest::bullet::ClutterSettings::difficulties()))
+      ->capture_default_str();
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
   app.add_option("--estimator", o.estimator, clutterest_app::estimator_help())
-      ->check(CLI::IsMember(estimator_names()))->capture_default_str();
-  app.add_option("--model", o.model, "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
+      ->check(CLI::IsMember(estimator_names()))
+      ->capture_default_str();
+  app.add_option("--model", o.model,
+                 "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
                  "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
   app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
-      ->check(CLI::IsMember(strategy_flags()))->capture_default_str();
+      ->check(CLI::IsMember(strategy_flags()))
+      ->capture_default_str();
   app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
-      ->check(CLI::IsMember(checker_flags()))->capture_default_str();
+      ->check(CLI::IsMember(checker_flags()))
+      ->capture_default_str();
   bool no_support = false;
   app.add_flag("--no-support", no_support, "completions keep their bottoms at the table (sensing/support.hpp)");
   app.add_option("--fusion", o.fusion, "radial-exp (Eq. 7), linear or max")
-      ->check(CLI::IsMember(fusion_flags()))->capture_default_str();
+      ->check(CLI::IsMember(fusion_flags()))
+      ->capture_default_str();
   app.add_option("--objects", o.mesh_dir, "directory of .obj meshes to use instead of the catalogue")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--threshold", o.threshold, "stop when every object's uncertainty is below this")->capture_default_str();
+  app.add_option("--threshold", o.threshold, "stop when every object's uncertainty is below this")
+      ->capture_default_str();
   app.add_option("--max-pushes", o.max_pushes, "pushes in all")->capture_default_str();
   app.add_option("--per-object", o.per_object, "pushes per object")->capture_default_str();
   app.add_option("--threads", o.threads, "estimation threads (0 = all cores)")->capture_default_str();
-  app.add_option("--segmentation", o.segmentation, "instance masks: given (the renderer's) or auto (PCL, from depth "
+  app.add_option("--segmentation", o.segmentation,
+                 "instance masks: given (the renderer's) or auto (PCL, from depth "
                  "alone; docs/segmentation.md)")
-      ->check(CLI::IsMember({"given", "auto"}))->capture_default_str();
-  app.add_option("--depth-filter", o.depth_filter, "with --segmentation auto: px radius of the depth smoothing inside "
-                 "each segment before estimation (sensing/depth_filter.hpp), 0 = off, -1 = 4 px with a noisy sensor, off with exact "
-                 "depth")->check(CLI::Range(-1, 32))->capture_default_str();
-  app.add_option("--sensor", o.sensor, "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
-      ->check(CLI::IsMember({"exact", "realistic"}))->capture_default_str();
+      ->check(CLI::IsMember({"given", "auto"}))
+      ->capture_default_str();
+  app.add_option("--depth-filter", o.depth_filter,
+                 "with --segmentation auto: px radius of the depth smoothing inside "
+                 "each segment before estimation (sensing/depth_filter.hpp), 0 = off, -1 = 4 px with a noisy sensor, "
+                 "off with exact "
+                 "depth")
+      ->check(CLI::Range(-1, 32))
+      ->capture_default_str();
+  app.add_option("--sensor", o.sensor,
+                 "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
+      ->check(CLI::IsMember({"exact", "realistic"}))
+      ->capture_default_str();
   app.add_option("--depth-noise", o.depth_noise, "sigma of Gaussian depth noise, metres")->capture_default_str();
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   CLUTTEREST_CHECK(o.objects >= 0, "--num-objects must be >= 0");
@@ -137,10 +152,11 @@ int run(int argc, char** argv) {
   ClutterSettings clutter = ClutterSettings::for_difficulty(o.scene);
   if (o.objects > 0) clutter.num_objects = o.objects;
   const bullet::SceneReport scene = world.generate(models, clutter, o.seed);
-  std::printf("scene %s, seed %llu: %d objects dropped over %.2f m, %s in %.1f s simulated (%.2f s CPU), %d off the table\n",
-              o.scene.c_str(), static_cast<unsigned long long>(o.seed), clutter.num_objects, clutter.region,
-              scene.settled ? "settled" : "NOT settled", scene.steps * ws.physics.time_step, scene.cpu_seconds,
-              scene.objects_off_table);
+  std::printf(
+      "scene %s, seed %llu: %d objects dropped over %.2f m, %s in %.1f s simulated (%.2f s CPU), %d off the table\n",
+      o.scene.c_str(), static_cast<unsigned long long>(o.seed), clutter.num_objects, clutter.region,
+      scene.settled ? "settled" : "NOT settled", scene.steps * ws.physics.time_step, scene.cpu_seconds,
+      scene.objects_off_table);
 
   std::filesystem::create_directories(o.out);
   const std::string dir = o.out + "/";
@@ -158,7 +174,8 @@ int run(int argc, char** argv) {
                                         : std::vector<Vec3>{});
     write_png_rgb(step_name(s.index, "rgb"), rec.colors.back());
     write_png_rgb(step_name(s.index, "height"), render_height_map(s.heights));
-    write_png_rgb(step_name(s.index, "uncertainty"), render_uncertainty_map(s.uncertainty, s.push ? &*s.push : nullptr));
+    write_png_rgb(step_name(s.index, "uncertainty"),
+                  render_uncertainty_map(s.uncertainty, s.push ? &*s.push : nullptr));
     float umax = 0.0f;
     for (float u : s.object_uncertainty) umax = std::max(umax, u);
     std::printf("step %d: %zu objects, max uncertainty %.3f", s.index, s.estimates.size(), umax);
@@ -188,8 +205,8 @@ int run(int argc, char** argv) {
   const double loop_cpu = clutterest::process_cpu_seconds() - loop_cpu0;
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  ur5_push_loop::write_report({o, clutter, scene, world, rec, result, wall, clutterest::process_cpu_seconds() - cpu0, loop_cpu,
-                               segmenting ? &segmenting->object_of_segment : nullptr, &paths});
+  ur5_push_loop::write_report({o, clutter, scene, world, rec, result, wall, clutterest::process_cpu_seconds() - cpu0,
+                               loop_cpu, segmenting ? &segmenting->object_of_segment : nullptr, &paths});
   return 0;
 }
 

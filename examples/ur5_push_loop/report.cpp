@@ -92,8 +92,11 @@ void write_report(const LoopRun& run) {
   std::vector<double> before, after, before_seen, after_seen, floors;
   for (int k = 0; k < n; ++k) {
     const std::size_t ks = static_cast<std::size_t>(k);
-    json jo = {{"object", k}, {"name", world.model(k).name}, {"off_table", world.off_table(k)},
-               {"visible_fraction_before", rec.visible[0][ks]}, {"visible_fraction_after", rec.visible[last_obs][ks]}};
+    json jo = {{"object", k},
+               {"name", world.model(k).name},
+               {"off_table", world.off_table(k)},
+               {"visible_fraction_before", rec.visible[0][ks]},
+               {"visible_fraction_after", rec.visible[last_obs][ks]}};
     if (rec.off[0][ks]) {
       jo["evaluated"] = false;  // off the table before the first view
       objects.push_back(jo);
@@ -135,7 +138,8 @@ void write_report(const LoopRun& run) {
   // The first push's object: its visible fraction at step 0.
   double first_push_visible = std::nan("");
   if (result.steps.front().push && result.steps.front().push->object >= 0) {
-    const int k = object_of(run, 0, result.steps.front().estimates[static_cast<std::size_t>(result.steps.front().push->object)].instance);
+    const int k = object_of(
+        run, 0, result.steps.front().estimates[static_cast<std::size_t>(result.steps.front().push->object)].instance);
     if (k >= 0 && k < n) first_push_visible = rec.visible[0][static_cast<std::size_t>(k)];
   }
   const double wall = run.wall_seconds, cpu = run.cpu_seconds, loop_cpu = run.loop_cpu_seconds;
@@ -143,7 +147,9 @@ void write_report(const LoopRun& run) {
   // ---- summary.json and report.md ----
   json steps = json::array();
   for (const ExplorationStep& s : result.steps) {
-    json js = {{"index", s.index}, {"objects", s.estimates.size()}, {"object_uncertainty", s.object_uncertainty},
+    json js = {{"index", s.index},
+               {"objects", s.estimates.size()},
+               {"object_uncertainty", s.object_uncertainty},
                {"stop", to_string(s.stop)}};
     if (s.push) {
       js["push"] = to_json(*s.push);
@@ -158,50 +164,73 @@ void write_report(const LoopRun& run) {
       if (!c.feasible) refused.push_back({{"start", {c.push.start.x(), c.push.start.y()}}, {"reason", c.reason}});
     js["refused"] = refused;
     if (s.outcome) {
-      js["outcome"] = {{"status", to_string(s.outcome->status)}, {"message", s.outcome->message},
+      js["outcome"] = {{"status", to_string(s.outcome->status)},
+                       {"message", s.outcome->message},
                        {"objects_off_table", s.outcome->objects_off_table}};
     }
     steps.push_back(js);
   }
-  json summary = {
-      {"scene", {{"name", o.scene}, {"seed", o.seed}, {"objects", clutter.num_objects}, {"region", clutter.region},
-                 {"settled", scene.settled}, {"objects_off_table", scene.objects_off_table},
-                 {"message", scene.message}}},
-      {"settings", {{"estimator", o.estimator}, {"model", estimator_needs_model(o.estimator) ? o.model : ""}, {"model_origin", o.model_origin},
-                    {"strategy", o.strategy}, {"checker", o.checker}, {"fusion", o.fusion}, {"support", o.support}, {"sensor", o.sensor}, {"segmentation", o.segmentation}, {"depth_filter", o.depth_filter}, {"threshold", o.threshold},
-                    {"max_pushes", o.max_pushes}, {"per_object", o.per_object}, {"depth_noise", o.depth_noise}}},
-      {"motions", result.pushes},
-      {"executed", result.executed},
-      {"stop", to_string(result.stop)},
-      {"evaluated_objects", before.size()},
-      {"cd_before", mean0},
-      {"cd_after", mean1},
-      {"cd_before_visible_at_start", mean_of(before_seen)},
-      {"cd_after_visible_at_start", mean_of(after_seen)},
-      {"scene_cd_before", score0.scene_cd},
-      {"scene_cd_after", score1.scene_cd},
-      {"cd_floor", mean_of(floors)},
-      {"better_rate", better_rate},
-      {"better_tolerance", scoring.better_tolerance},
-      {"visible_fraction", {{"mean", vis0.mean}, {"share_below_0.25", vis0.share_below}}},
-      {"first_push_visible_fraction", first_push_visible},
-      {"objects", objects},
-      {"steps", steps},
-      {"timing", {{"wall_seconds", wall}, {"cpu_seconds", cpu}, {"scene_cpu_seconds", scene.cpu_seconds},
-                  {"observe_cpu_seconds", rec.observe_seconds}, {"push_cpu_seconds", rec.execute_seconds},
-                  {"estimation_cpu_seconds", loop_cpu - rec.observe_seconds - rec.execute_seconds}}}};
+  json summary = {{"scene",
+                   {{"name", o.scene},
+                    {"seed", o.seed},
+                    {"objects", clutter.num_objects},
+                    {"region", clutter.region},
+                    {"settled", scene.settled},
+                    {"objects_off_table", scene.objects_off_table},
+                    {"message", scene.message}}},
+                  {"settings",
+                   {{"estimator", o.estimator},
+                    {"model", estimator_needs_model(o.estimator) ? o.model : ""},
+                    {"model_origin", o.model_origin},
+                    {"strategy", o.strategy},
+                    {"checker", o.checker},
+                    {"fusion", o.fusion},
+                    {"support", o.support},
+                    {"sensor", o.sensor},
+                    {"segmentation", o.segmentation},
+                    {"depth_filter", o.depth_filter},
+                    {"threshold", o.threshold},
+                    {"max_pushes", o.max_pushes},
+                    {"per_object", o.per_object},
+                    {"depth_noise", o.depth_noise}}},
+                  {"motions", result.pushes},
+                  {"executed", result.executed},
+                  {"stop", to_string(result.stop)},
+                  {"evaluated_objects", before.size()},
+                  {"cd_before", mean0},
+                  {"cd_after", mean1},
+                  {"cd_before_visible_at_start", mean_of(before_seen)},
+                  {"cd_after_visible_at_start", mean_of(after_seen)},
+                  {"scene_cd_before", score0.scene_cd},
+                  {"scene_cd_after", score1.scene_cd},
+                  {"cd_floor", mean_of(floors)},
+                  {"better_rate", better_rate},
+                  {"better_tolerance", scoring.better_tolerance},
+                  {"visible_fraction", {{"mean", vis0.mean}, {"share_below_0.25", vis0.share_below}}},
+                  {"first_push_visible_fraction", first_push_visible},
+                  {"objects", objects},
+                  {"steps", steps},
+                  {"timing",
+                   {{"wall_seconds", wall},
+                    {"cpu_seconds", cpu},
+                    {"scene_cpu_seconds", scene.cpu_seconds},
+                    {"observe_cpu_seconds", rec.observe_seconds},
+                    {"push_cpu_seconds", rec.execute_seconds},
+                    {"estimation_cpu_seconds", loop_cpu - rec.observe_seconds - rec.execute_seconds}}}};
   write_text_atomic(dir + "summary.json", summary.dump(2) + "\n");
 
   std::ostringstream md;
   md << "# ur5_push_loop: " << o.scene << " scene, seed " << o.seed << "\n\n"
      << "- " << clutter.num_objects << " objects over " << clutter.region << " m x " << clutter.region << " m; "
      << (scene.settled ? "settled" : "not settled") << "; " << scene.objects_off_table << " off the table\n"
-     << "- estimator " << o.estimator << (o.model_origin.empty() ? "" : " (model " + o.model + ")") << ", strategy " << o.strategy << ", checker " << o.checker << ", threshold "
-     << o.threshold << "\n"
-     << "- " << result.pushes << " pushes (" << result.executed << " executed), stop: " << to_string(result.stop) << "\n"
-     << "- mean Chamfer distance of all " << before.size() << " objects (hidden ones pay the missing-object penalty): "
-     << fixed(mean0 * 1000, 2) << " mm before, " << fixed(mean1 * 1000, 2) << " mm after (floor "
-     << fixed(mean_of(floors) * 1000, 2) << " mm); better rate " << fixed(better_rate * 100, 1) << " %\n"
+     << "- estimator " << o.estimator << (o.model_origin.empty() ? "" : " (model " + o.model + ")") << ", strategy "
+     << o.strategy << ", checker " << o.checker << ", threshold " << o.threshold << "\n"
+     << "- " << result.pushes << " pushes (" << result.executed << " executed), stop: " << to_string(result.stop)
+     << "\n"
+     << "- mean Chamfer distance of all " << before.size()
+     << " objects (hidden ones pay the missing-object penalty): " << fixed(mean0 * 1000, 2) << " mm before, "
+     << fixed(mean1 * 1000, 2) << " mm after (floor " << fixed(mean_of(floors) * 1000, 2) << " mm); better rate "
+     << fixed(better_rate * 100, 1) << " %\n"
      << "- the " << before_seen.size() << " objects visible at the start: " << fixed(mean_of(before_seen) * 1000, 2)
      << " mm before, " << fixed(mean_of(after_seen) * 1000, 2) << " mm after; scene CD "
      << fixed(score0.scene_cd * 1000, 2) << " -> " << fixed(score1.scene_cd * 1000, 2) << " mm\n"
@@ -211,36 +240,43 @@ void write_report(const LoopRun& run) {
                                            : std::string("no push made"))
      << "\n"
      << "- time: " << fixed(wall, 1) << " s wall, " << fixed(cpu, 1) << " s CPU (scene " << fixed(scene.cpu_seconds, 1)
-     << ", rendering " << fixed(rec.observe_seconds, 2) << ", pushing " << fixed(rec.execute_seconds, 1) << ", estimation "
-     << fixed(loop_cpu - rec.observe_seconds - rec.execute_seconds, 1) << ")\n\n"
+     << ", rendering " << fixed(rec.observe_seconds, 2) << ", pushing " << fixed(rec.execute_seconds, 1)
+     << ", estimation " << fixed(loop_cpu - rec.observe_seconds - rec.execute_seconds, 1) << ")\n\n"
      << "| step | objects | max uncertainty | push | outcome |\n|---|---|---|---|---|\n";
   for (const ExplorationStep& s : result.steps) {
     float umax = 0.0f;
     for (float u : s.object_uncertainty) umax = std::max(umax, u);
     md << "| " << s.index << " | " << s.estimates.size() << " | " << fixed(umax, 3) << " | ";
     if (s.push) {
-      md << "track " << (s.push->object >= 0 ? s.tracks[static_cast<std::size_t>(s.push->object)] : -1) << " from (" << fixed(s.push->start.x(), 3) << ", " << fixed(s.push->start.y(), 3)
-         << ") along (" << fixed(s.push->direction.x(), 2) << ", " << fixed(s.push->direction.y(), 2) << ")";
+      md << "track " << (s.push->object >= 0 ? s.tracks[static_cast<std::size_t>(s.push->object)] : -1) << " from ("
+         << fixed(s.push->start.x(), 3) << ", " << fixed(s.push->start.y(), 3) << ") along ("
+         << fixed(s.push->direction.x(), 2) << ", " << fixed(s.push->direction.y(), 2) << ")";
     } else {
       md << "stop: " << to_string(s.stop);
     }
-    md << " | " << (s.outcome ? std::string(to_string(s.outcome->status)) + (s.outcome->message.empty() ? "" : ": " + s.outcome->message) : "")
+    md << " | "
+       << (s.outcome ? std::string(to_string(s.outcome->status)) +
+                           (s.outcome->message.empty() ? "" : ": " + s.outcome->message)
+                     : "")
        << " |\n";
   }
-  md << "\n| object | name | visible before | visible after | CD before (mm) | CD after (mm) |\n|---|---|---|---|---|---|\n";
+  md << "\n| object | name | visible before | visible after | CD before (mm) | CD after (mm) "
+        "|\n|---|---|---|---|---|---|\n";
   for (const json& jo : objects) {
     if (!jo["evaluated"].get<bool>()) continue;
     md << "| " << jo["object"].get<int>() << " | " << jo["name"].get<std::string>() << " | "
-       << fixed(jo["visible_fraction_before"].get<double>(), 2) << " | " << fixed(jo["visible_fraction_after"].get<double>(), 2) << " | "
-       << fixed(jo["cd_before"].get<double>() * 1000, 2) << (jo["state_before"] == "missing" ? " (hidden)" : "") << " | "
-       << fixed(jo["cd_after"].get<double>() * 1000, 2) << (jo["state_after"] == "missing" ? " (hidden)" : "")
+       << fixed(jo["visible_fraction_before"].get<double>(), 2) << " | "
+       << fixed(jo["visible_fraction_after"].get<double>(), 2) << " | "
+       << fixed(jo["cd_before"].get<double>() * 1000, 2) << (jo["state_before"] == "missing" ? " (hidden)" : "")
+       << " | " << fixed(jo["cd_after"].get<double>() * 1000, 2) << (jo["state_after"] == "missing" ? " (hidden)" : "")
        << (jo["off_table"].get<bool>() ? " (off the table)" : "") << " |\n";
   }
   write_text_atomic(dir + "report.md", md.str());
 
   // ---- viewer.html (docs/viewer.md) ----
   ViewerEpisode view;
-  view.title = "ur5_push_loop: " + o.scene + " scene, seed " + std::to_string(o.seed) + ", " + o.estimator + ", " + o.strategy;
+  view.title =
+      "ur5_push_loop: " + o.scene + " scene, seed " + std::to_string(o.seed) + ", " + o.estimator + ", " + o.strategy;
   view.steps = result.steps;
   const std::size_t ns = result.steps.size();
   CLUTTEREST_CHECK(rec.poses.size() >= ns, "ur5_push_loop: fewer observations than steps");
@@ -264,10 +300,11 @@ void write_report(const LoopRun& run) {
   if (run.paths && run.paths->size() == ns) view.paths = *run.paths;
   const ViewerFiles viewer = write_viewer(o.out, view);
   if (!viewer.warning.empty()) std::fprintf(stderr, "%s\n", viewer.warning.c_str());
-  std::printf("%d pushes (%d executed), stop: %s; mean CD %.2f mm -> %.2f mm, better rate %.1f %%; %.1f s wall, %.1f s CPU; "
-              "wrote %s\n",
-              result.pushes, result.executed, to_string(result.stop), mean0 * 1000, mean1 * 1000, better_rate * 100,
-              wall, cpu, o.out.c_str());
+  std::printf(
+      "%d pushes (%d executed), stop: %s; mean CD %.2f mm -> %.2f mm, better rate %.1f %%; %.1f s wall, %.1f s CPU; "
+      "wrote %s\n",
+      result.pushes, result.executed, to_string(result.stop), mean0 * 1000, mean1 * 1000, better_rate * 100, wall, cpu,
+      o.out.c_str());
   std::printf("viewer: %s (%.1f MB)\n", viewer.html.c_str(), static_cast<double>(viewer.bytes) / 1e6);
 }
 

@@ -17,16 +17,16 @@ struct Options {
   int objects = 0;             // 0 = the scene's count
   std::uint64_t seed = 1;
   std::string out = "out/demo";
-  std::string estimator = "learned";  // learned | paper | prism | passthrough
-  std::string model;                  // "" = the lookup of clutterest_app/default_model.hpp
-  std::string model_origin;           // where the lookup found it ("--model", "install prefix", ...)
-  std::string strategy = "guided";  // guided | guided-fig4 | random | exposure
-  std::string checker = "fcl";      // fcl | fcl-shapes | heightmap | workspace
-  std::string fusion = "radial-exp";  // radial-exp (Eq. 7) | linear | max
-  std::string sensor = "exact";       // exact | realistic (docs/sensor.md)
-  std::string segmentation = "given"; // given (the renderer's masks) | auto (PCL, from depth)
-  int depth_filter = -1;              // auto: px radius of the smoothing inside each segment (-1: 4 if noisy)
-  std::string mesh_dir;             // external .obj objects instead of the catalogue
+  std::string estimator = "learned";   // learned | paper | prism | passthrough
+  std::string model;                   // "" = the lookup of clutterest_app/default_model.hpp
+  std::string model_origin;            // where the lookup found it ("--model", "install prefix", ...)
+  std::string strategy = "guided";     // guided | guided-fig4 | random | exposure
+  std::string checker = "fcl";         // fcl | fcl-shapes | heightmap | workspace
+  std::string fusion = "radial-exp";   // radial-exp (Eq. 7) | linear | max
+  std::string sensor = "exact";        // exact | realistic (docs/sensor.md)
+  std::string segmentation = "given";  // given (the renderer's masks) | auto (PCL, from depth)
+  int depth_filter = -1;               // auto: px radius of the smoothing inside each segment (-1: 4 if noisy)
+  std::string mesh_dir;                // external .obj objects instead of the catalogue
   float threshold = 0.15f;
   int max_pushes = 10;
   int per_object = 2;

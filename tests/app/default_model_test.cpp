@@ -23,8 +23,8 @@ namespace {
 
 // Test cases run as parallel ctest processes: one folder per process.
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::path(CLUTTEREST_BINARY_DIR) / "test_scratch" /
-                     ("default_model_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::path(CLUTTEREST_BINARY_DIR) / "test_scratch" / ("default_model_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -69,12 +69,16 @@ struct ScopedEnv {
   std::string name;
   std::optional<std::string> old;
   ScopedEnv(const char* n, const char* value) : name(n), old(env_value(n)) {
-    if (value) ::setenv(n, value, 1);
-    else ::unsetenv(n);
+    if (value)
+      ::setenv(n, value, 1);
+    else
+      ::unsetenv(n);
   }
   ~ScopedEnv() {
-    if (old) ::setenv(name.c_str(), old->c_str(), 1);
-    else ::unsetenv(name.c_str());
+    if (old)
+      ::setenv(name.c_str(), old->c_str(), 1);
+    else
+      ::unsetenv(name.c_str());
   }
 };
 

@@ -45,8 +45,7 @@ TEST_CASE("map figures of a scripted scene", "[map]") {
                        ScriptedObject::box({0.03f, 0.0f}, {0.06f, 0.06f, 0.05f}),
                        ScriptedObject::cylinder({0.0f, 0.09f}, 0.07f, 0.1f),
                        ScriptedObject::cylinder({0.1f, -0.08f}, 0.06f, 0.15f)});
-  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush,
-                      HeightMapClearance>
+  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush, HeightMapClearance>
       ex;
   const Observation obs = world.observe();
   const auto est = ex.estimate(obs, 0);

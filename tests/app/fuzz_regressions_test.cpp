@@ -21,16 +21,14 @@ TEST_CASE("OBJ loader: seed corpus loads to the known meshes", "[reliability][fu
   CHECK(cube.mesh.num_faces() == 12);  // six quads, triangulated
 }
 
-TEST_CASE("OBJ loader: recorded fuzz inputs and truncations are accepted or rejected cleanly",
-          "[reliability][fuzz]") {
+TEST_CASE("OBJ loader: recorded fuzz inputs and truncations are accepted or rejected cleanly", "[reliability][fuzz]") {
   int replayed = 0;
   for (const char* sub : {"fuzz/corpus/obj", "fuzz/regressions/obj"}) {
     const fs::path dir = fs::path(CLUTTEREST_SOURCE_DIR) / sub;
     if (!fs::exists(dir)) continue;
     for (const auto& entry : fs::directory_iterator(dir)) {
       std::ifstream in(entry.path(), std::ios::binary);
-      const std::vector<std::uint8_t> data{std::istreambuf_iterator<char>(in),
-                                           std::istreambuf_iterator<char>()};
+      const std::vector<std::uint8_t> data{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
       INFO(entry.path().string());
       for (std::size_t n = 0; n <= data.size(); n += 5) {
         CHECK(clutterest::fuzz::obj_reader(data.data(), n) == 0);

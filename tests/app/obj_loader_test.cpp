@@ -86,7 +86,8 @@ TEST_CASE("load_obj: inward faces are flipped, open meshes take the hull volume"
 TEST_CASE("load_obj: part files become the convex parts, load_object_directory skips them") {
   const fs::path dir = temp_dir("parts");
   // Two cubes side by side (two closed shells in one file), with one part file per cube.
-  write(dir / "ell.obj", cube_obj(Eigen::Vector3f::Zero(), 0.1f) + cube_obj(Eigen::Vector3f(0.1f, 0, 0), 0.1f, false, 9));
+  write(dir / "ell.obj",
+        cube_obj(Eigen::Vector3f::Zero(), 0.1f) + cube_obj(Eigen::Vector3f(0.1f, 0, 0), 0.1f, false, 9));
   write(dir / "ell_part0.obj", cube_obj(Eigen::Vector3f::Zero(), 0.1f));
   write(dir / "ell_part1.obj", cube_obj(Eigen::Vector3f(0.1f, 0, 0), 0.1f));
   write(dir / "box.obj", cube_obj(Eigen::Vector3f::Zero(), 0.05f));
@@ -104,11 +105,14 @@ TEST_CASE("load_obj: part files become the convex parts, load_object_directory s
 
 TEST_CASE("load_obj: missing, empty and malformed files throw naming the file") {
   const fs::path dir = temp_dir("bad");
-  CHECK_THROWS_WITH(load_obj((dir / "nothing.obj").string()), Catch::Contains("nothing.obj") && Catch::Contains("no such file"));
+  CHECK_THROWS_WITH(load_obj((dir / "nothing.obj").string()),
+                    Catch::Contains("nothing.obj") && Catch::Contains("no such file"));
   write(dir / "empty.obj", "");
-  CHECK_THROWS_WITH(load_obj((dir / "empty.obj").string()), Catch::Contains("empty.obj") && Catch::Contains("no faces"));
+  CHECK_THROWS_WITH(load_obj((dir / "empty.obj").string()),
+                    Catch::Contains("empty.obj") && Catch::Contains("no faces"));
   write(dir / "points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
-  CHECK_THROWS_WITH(load_obj((dir / "points.obj").string()), Catch::Contains("points.obj") && Catch::Contains("no faces"));
+  CHECK_THROWS_WITH(load_obj((dir / "points.obj").string()),
+                    Catch::Contains("points.obj") && Catch::Contains("no faces"));
   write(dir / "index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
   CHECK_THROWS_WITH(load_obj((dir / "index.obj").string()), Catch::Contains("index.obj"));
   write(dir / "flat.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4\nf 1 4 3\n");

@@ -69,13 +69,13 @@ TEST_CASE("plan_push end to end on a scripted scene", "[explorer]") {
   write_inputs(in, world.observe());
   const std::string out = kDir + "/out";
   fs::remove_all(out);
-  const std::string common = "--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " +
-                             in + "/camera.json --estimator passthrough --threads 1";
+  const std::string common = "--depth " + in + "/depth.png --mask " + in + "/mask.png --camera " + in +
+                             "/camera.json --estimator passthrough --threads 1";
   const Run ok = run(common + " --out " + out);
   INFO(ok.err);
   REQUIRE(ok.code == 0);
-  for (const char* f : {"uncertainty.png", "height.png", "instance.png", "plan.json", "viewer.html",
-                        "completed_1.ply", "completed_2.ply", "completed_3.ply"}) {
+  for (const char* f : {"uncertainty.png", "height.png", "instance.png", "plan.json", "viewer.html", "completed_1.ply",
+                        "completed_2.ply", "completed_3.ply"}) {
     CHECK(fs::exists(out + "/" + f));
   }
   const json plan = read_json_file(out + "/plan.json");
@@ -205,12 +205,14 @@ TEST_CASE("plan_push --truth scores every true object with the library's rule", 
   CHECK(far.at("state") == "missing");
   CHECK(far.at("cd").get<double>() == Approx(0.1).epsilon(1e-9));
   CHECK(far.at("cd_sq").get<double>() == Approx(0.01).epsilon(1e-9));
-  const double mean = (score.at("objects")[0].at("cd").get<double>() + score.at("objects")[1].at("cd").get<double>() + 0.1) / 3.0;
+  const double mean =
+      (score.at("objects")[0].at("cd").get<double>() + score.at("objects")[1].at("cd").get<double>() + 0.1) / 3.0;
   CHECK(score.at("cd_mean").get<double>() == Approx(mean).epsilon(1e-9));
   CHECK(score.at("points") == 4096);
 
   // A listed instance twice, a missing mesh: one clear line, exit 1.
-  write_text_atomic(in + "/twice.json", R"({"objects": [{"instance": 1, "mesh": "a.obj"}, {"instance": 1, "mesh": "b.obj"}]})");
+  write_text_atomic(in + "/twice.json",
+                    R"({"objects": [{"instance": 1, "mesh": "a.obj"}, {"instance": 1, "mesh": "b.obj"}]})");
   Run r = run(common + " --out " + kDir + "/truth_bad --truth " + in + "/twice.json");
   CHECK(r.code == 1);
   CHECK_THAT(r.err, Catch::Contains("instance 1 is listed twice"));

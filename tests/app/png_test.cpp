@@ -73,8 +73,7 @@ TEST_CASE("RGB PNG round trip, 8-bit grey is read as raw values", "[map]") {
 TEST_CASE("PNG errors name the file", "[map]") {
   CHECK_THROWS_WITH(read_png_gray("/nonexistent/x.png"), Catch::Contains("/nonexistent/x.png"));
   CHECK_THROWS_AS(write_png_rgb(out_dir() + "/e.png", ColorImage()), Error);
-  CHECK_THROWS_WITH(write_png_rgb("/nonexistent/dir/e.png", ColorImage(2, 2)),
-                    Catch::Contains("does not exist"));
+  CHECK_THROWS_WITH(write_png_rgb("/nonexistent/dir/e.png", ColorImage(2, 2)), Catch::Contains("does not exist"));
   const std::string txt = out_dir() + "/not_a_png.png";
   write_text_atomic(txt, "hello");
   CHECK_THROWS_AS(read_png_gray(txt), Error);

@@ -109,6 +109,7 @@ TEST_CASE("estimators: a policy holds its estimators by value, so nothing dangle
   CHECK(e.points.cols() > partial.cols());  // the prism completes the cloud
   // The same as from a live handle.
   const Estimators again = Estimators::make("prism", "");
-  const ShapeEstimate f = AnyShape{again, nullptr}.estimate(partial, frame, AnyScale{again, nullptr}.estimate(partial, frame, 1), 2);
+  const ShapeEstimate f =
+      AnyShape{again, nullptr}.estimate(partial, frame, AnyScale{again, nullptr}.estimate(partial, frame, 1), 2);
   CHECK(f.points == e.points);
 }

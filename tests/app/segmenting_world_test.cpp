@@ -38,7 +38,8 @@ TEST_CASE("segmenting world: the explorer sees the segmenter's ids, scoring maps
   CHECK_THROWS_WITH(world.object_of(1, 30), Catch::Contains("no observation 1"));
 }
 
-TEST_CASE("segmenting world: a segment overlapping two objects maps to the one it covers by IoU >= 0.5", "[app][segmentation]") {
+TEST_CASE("segmenting world: a segment overlapping two objects maps to the one it covers by IoU >= 0.5",
+          "[app][segmentation]") {
   ScriptedWorld scripted({ScriptedObject::box({-0.05f, 0.0f}, {0.08f, 0.08f, 0.1f}),
                           ScriptedObject::box({0.2f, 0.0f}, {0.02f, 0.02f, 0.05f})});
   // One segment for the whole scene: its IoU with the big box is its area share, < 1 but >= 0.5;

@@ -43,7 +43,8 @@ inline Episode make_episode(int n_objects = 3, int n_steps = 3, int points = 800
   for (int k = 0; k < n_objects; ++k)
     ep.objects.push_back({k, "box_" + std::to_string(k), box, 0.004 + 0.001 * k, 0.003 + 0.001 * k});
   std::vector<Vec3> centre;
-  for (int k = 0; k < n_objects; ++k) centre.emplace_back(-0.2f + 0.12f * static_cast<float>(k), 0.05f, 0.5f * size.z());
+  for (int k = 0; k < n_objects; ++k)
+    centre.emplace_back(-0.2f + 0.12f * static_cast<float>(k), 0.05f, 0.5f * size.z());
   for (int s = 0; s < n_steps; ++s) {
     ExplorationStep st;
     st.index = s;
@@ -64,7 +65,8 @@ inline Episode make_episode(int n_objects = 3, int n_steps = 3, int points = 800
       for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i)
         if (e.shape.points(2, i) > size.z() - 1e-4f) top.push_back(static_cast<int>(i));
       e.partial.resize(3, static_cast<Eigen::Index>(top.size()));
-      for (std::size_t i = 0; i < top.size(); ++i) e.partial.col(static_cast<Eigen::Index>(i)) = e.shape.points.col(top[i]);
+      for (std::size_t i = 0; i < top.size(); ++i)
+        e.partial.col(static_cast<Eigen::Index>(i)) = e.shape.points.col(top[i]);
       e.hidden = e.shape.points.leftCols(20);
       e.hidden.row(1).array() += size.y();
       e.hidden_fused = Scalars::Ones(20);
@@ -94,7 +96,8 @@ inline Episode make_episode(int n_objects = 3, int n_steps = 3, int points = 800
       p.distance = 0.1f;
       st.push = p;
       st.outcome = PushOutcome{};
-      for (int i = 0; i <= 4; ++i) path.push_back(p.start + Vec3(0.02f * static_cast<float>(i), 0.004f * static_cast<float>(i), 0.0f));
+      for (int i = 0; i <= 4; ++i)
+        path.push_back(p.start + Vec3(0.02f * static_cast<float>(i), 0.004f * static_cast<float>(i), 0.0f));
       centre[static_cast<std::size_t>(k)].x() += 0.05f;
     } else {
       st.stop = StopReason::total_budget;

@@ -59,7 +59,8 @@ TEST_CASE("positions round-trip within half a quantisation step", "[viewer]") {
   CHECK((err <= bound).all());
   CHECK(box.step.x() == Approx(1.0 / 65535));  // 15 um over the 1 m workspace
   CHECK((back.col(0) - c.col(0)).norm() < 1e-6f);
-  CHECK_THROWS_WITH(quantize_positions(Cloud(Vec3(0.0f, 0.0f, 0.9f)), box), Catch::Contains("outside the quantisation box"));
+  CHECK_THROWS_WITH(quantize_positions(Cloud(Vec3(0.0f, 0.0f, 0.9f)), box),
+                    Catch::Contains("outside the quantisation box"));
   CHECK_THROWS_WITH(dequantize_positions(std::vector<std::uint8_t>(7), box), Catch::Contains("not whole points"));
   // Uncertainties: one byte, error <= 1 / 510.
   Scalars u(5);
@@ -136,7 +137,8 @@ TEST_CASE("the embedded data parses and holds what was given", "[viewer]") {
   CHECK(d["steps"][2]["stop"] == "total_budget");
   // The truth: faces once per object, vertices per step where the object lies.
   const std::size_t fb = d["objects"][0]["faces"].get<std::size_t>();
-  CHECK(base64_decode(d["blobs"][fb].get<std::string>()).size() == 4u * 3u * static_cast<std::size_t>(ep.objects[0].mesh.faces.cols()));
+  CHECK(base64_decode(d["blobs"][fb].get<std::string>()).size() ==
+        4u * 3u * static_cast<std::size_t>(ep.objects[0].mesh.faces.cols()));
   const Cloud v = blob_cloud(d, d["steps"][1]["truth"][0]["vertices"].get<int>(), box);
   CHECK((v - transform(ep.poses[1][0], ep.objects[0].mesh.vertices)).cwiseAbs().maxCoeff() <= tol);
   // The colormap is draw.hpp's.
@@ -198,7 +200,8 @@ TEST_CASE("bad episodes are refused with a clear error", "[viewer]") {
 TEST_CASE("pages share a folder under their own names, a page's data reads back, bad pages are refused", "[viewer]") {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "clutterest_viewer_names";
   std::filesystem::remove_all(dir);
-  const viewer_fixture::Episode a = viewer_fixture::make_episode(2, 2, 100), b = viewer_fixture::make_episode(3, 1, 100);
+  const viewer_fixture::Episode a = viewer_fixture::make_episode(2, 2, 100),
+                                b = viewer_fixture::make_episode(3, 1, 100);
   ViewerSettings s;
   s.file_name = "a.html";
   const ViewerFiles fa = write_viewer(dir.string(), a.view(), s);
@@ -227,8 +230,8 @@ TEST_CASE("pages share a folder under their own names, a page's data reads back,
 TEST_CASE("the pusher's sweep keeps the low part of the trajectory, thinned, with its last point", "[viewer]") {
   std::vector<clutterest::Vec3> tip;
   for (int i = 0; i <= 10; ++i) tip.emplace_back(0.0f, 0.0f, 0.2f - 0.02f * static_cast<float>(i));  // descend to 0
-  for (int i = 1; i <= 200; ++i) tip.emplace_back(0.001f * static_cast<float>(i), 0.0f, 0.0f);           // the push
-  for (int i = 1; i <= 10; ++i) tip.emplace_back(0.2f, 0.0f, 0.02f * static_cast<float>(i));             // lift
+  for (int i = 1; i <= 200; ++i) tip.emplace_back(0.001f * static_cast<float>(i), 0.0f, 0.0f);       // the push
+  for (int i = 1; i <= 10; ++i) tip.emplace_back(0.2f, 0.0f, 0.02f * static_cast<float>(i));         // lift
   // Low (z <= 0.03): the last two descent points (0.02, 0), the 200 push points, the first lift point.
   const std::vector<clutterest::Vec3> all = sweep_path(tip, 0.0f, 0.03f, 1000);
   REQUIRE(all.size() == 203);

@@ -60,7 +60,10 @@ std::string body_attr(const std::string& dom, const std::string& name) {
   const std::size_t v = a + name.size() + 3, e = dom.find('"', v);
   std::string s = dom.substr(v, e - v), out;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] != '&') { out += s[i]; continue; }
+    if (s[i] != '&') {
+      out += s[i];
+      continue;
+    }
     const std::size_t semi = s.find(';', i);
     const std::string ent = s.substr(i + 1, semi - i - 1);
     out += ent == "quot" ? '"' : ent == "amp" ? '&' : ent == "lt" ? '<' : ent == "gt" ? '>' : '?';
@@ -73,10 +76,12 @@ struct Run {
   std::string browser, url;
   fs::path dir;
   int run(const std::string& what, const std::string& hash, const std::string& out_flag, const fs::path& log) const {
-    const std::string cmd = "timeout 90 '" + browser + "' --headless --no-sandbox --disable-gpu-sandbox --use-angle=swiftshader "
-                            "--enable-unsafe-swiftshader --enable-logging=stderr --v=0 --hide-scrollbars --window-size=900,600 "
-                            "--virtual-time-budget=5000 --user-data-dir='" + (dir / "profile").string() + "' " + out_flag +
-                            " '" + url + hash + "' 2> '" + log.string() + "'";
+    const std::string cmd =
+        "timeout 90 '" + browser +
+        "' --headless --no-sandbox --disable-gpu-sandbox --use-angle=swiftshader "
+        "--enable-unsafe-swiftshader --enable-logging=stderr --v=0 --hide-scrollbars --window-size=900,600 "
+        "--virtual-time-budget=5000 --user-data-dir='" +
+        (dir / "profile").string() + "' " + out_flag + " '" + url + hash + "' 2> '" + log.string() + "'";
     std::printf("%s: %s\n", what.c_str(), cmd.c_str());
     return std::system(cmd.c_str());
   }
@@ -87,7 +92,8 @@ std::vector<std::string> console_errors(const fs::path& log) {
   std::vector<std::string> bad;
   std::stringstream s(read_text(log));
   for (std::string line; std::getline(s, line);)
-    if (line.find("CONSOLE") != std::string::npos && (line.find("Uncaught") != std::string::npos || line.find("Error") != std::string::npos))
+    if (line.find("CONSOLE") != std::string::npos &&
+        (line.find("Uncaught") != std::string::npos || line.find("Error") != std::string::npos))
       bad.push_back(line);
   return bad;
 }
@@ -127,21 +133,26 @@ int check_page(const std::string& browser, const fs::path& page, const fs::path&
   r.run("dom", "#step=0", "--dump-dom > '" + (dir / "page0.html").string() + "'", dir / "page0.log");
   const std::string dom = read_text(dir / "page0.html");
   const std::string ready = std::to_string(objects) + " objects, " + std::to_string(steps) + " steps";
-  check(body_attr(dom, "data-ready") == ready, "ready marker '" + body_attr(dom, "data-ready") + "', want '" + ready + "'");
+  check(body_attr(dom, "data-ready") == ready,
+        "ready marker '" + body_attr(dom, "data-ready") + "', want '" + ready + "'");
   check(body_attr(dom, "data-errors").empty(), "no script errors: '" + body_attr(dom, "data-errors") + "'");
   const std::vector<std::string> bad = console_errors(dir / "page0.log");
   check(bad.empty(), "no console errors" + (bad.empty() ? "" : ": " + bad.front()));
   std::printf("load time of the page: %s ms\n", body_attr(dom, "data-load-ms").c_str());
   if (body_attr(dom, "data-webgl") != "ok") {
-    std::printf("note: WebGL unavailable in this browser (%s): only the data part is checked\n", body_attr(dom, "data-webgl").c_str());
+    std::printf("note: WebGL unavailable in this browser (%s): only the data part is checked\n",
+                body_attr(dom, "data-webgl").c_str());
     return failures == 0 ? 0 : 1;
   }
   const std::string at_last = "#step=" + std::to_string(last);
   r.run("shot", "#step=0", "--screenshot='" + (dir / "page_first.png").string() + "'", dir / "shot_first.log");
   r.run("shot", at_last, "--screenshot='" + (dir / "page_last.png").string() + "'", dir / "shot_last.log");
-  r.run("shot", "#step=0&layers=shape", "--screenshot='" + (dir / "page_shape.png").string() + "'", dir / "shot_shape.log");
-  r.run("dom", "#step=0&layers=shape", "--dump-dom > '" + (dir / "page_shape.html").string() + "'", dir / "page_shape.log");
-  r.run("shot", "#step=0&layers=push", "--screenshot='" + (dir / "page_push.png").string() + "'", dir / "shot_push.log");
+  r.run("shot", "#step=0&layers=shape", "--screenshot='" + (dir / "page_shape.png").string() + "'",
+        dir / "shot_shape.log");
+  r.run("dom", "#step=0&layers=shape", "--dump-dom > '" + (dir / "page_shape.html").string() + "'",
+        dir / "page_shape.log");
+  r.run("shot", "#step=0&layers=push", "--screenshot='" + (dir / "page_push.png").string() + "'",
+        dir / "shot_push.log");
   for (const char* f : {"page_first.png", "page_last.png", "page_shape.png", "page_push.png"})
     if (!fs::exists(dir / f)) {
       check(false, std::string("screenshot ") + f + " written");
@@ -163,7 +174,8 @@ int check_page(const std::string& browser, const fs::path& page, const fs::path&
   if (st0.contains("push")) {
     const clutterest::ColorImage img = clutterest_app::read_png_rgb((dir / "page_push.png").string());
     const int x = probe["push"][0], y = probe["push"][1];
-    const bool red = pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
+    const bool red =
+        pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
     check(red, "the first push's arrow at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
   }
   const clutterest::ColorImage shapes = clutterest_app::read_png_rgb((dir / "page_shape.png").string());
@@ -171,16 +183,19 @@ int check_page(const std::string& browser, const fs::path& page, const fs::path&
   for (std::size_t e = 0; e < st0["estimates"].size(); ++e) {
     const json& est = st0["estimates"][e];
     if (probe["estimates"][e].is_null() || est["shape_u"].get<int>() < 0) continue;
-    const std::vector<std::uint8_t> u = clutterest_app::base64_decode(data["blobs"][est["shape_u"].get<int>()].get<std::string>());
+    const std::vector<std::uint8_t> u =
+        clutterest_app::base64_decode(data["blobs"][est["shape_u"].get<int>()].get<std::string>());
     if (u.empty()) continue;
     const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
     const int x = probe["estimates"][e][0], y = probe["estimates"][e][1];
     if (x < 0 || y < 0 || x >= shapes.width || y >= shapes.height) continue;
     ++probed;
-    coloured += pixel_near(shapes, x, y, 3, [&](clutterest::Rgb p) { return colormap_colour(p, *lo / 255.0, *hi / 255.0, 12); });
+    coloured += pixel_near(shapes, x, y, 3,
+                           [&](clutterest::Rgb p) { return colormap_colour(p, *lo / 255.0, *hi / 255.0, 12); });
   }
-  check(probed > 0 && coloured * 4 >= probed * 3, "estimates drawn in their uncertainties' colours at their centroids: " +
-                                                      std::to_string(coloured) + " of " + std::to_string(probed));
+  check(probed > 0 && coloured * 4 >= probed * 3,
+        "estimates drawn in their uncertainties' colours at their centroids: " + std::to_string(coloured) + " of " +
+            std::to_string(probed));
   std::printf("%s\n", failures == 0 ? "all passed" : (std::to_string(failures) + " failed").c_str());
   return failures == 0 ? 0 : 1;
 }
@@ -190,13 +205,14 @@ int check_page(const std::string& browser, const fs::path& page, const fs::path&
 int main(int argc, char** argv) {
   const std::string browser = find_browser();
   if (browser.empty()) {
-    std::printf("SKIP: no Chromium found (install chromium-headless-shell: scripts/install-deps; or set CLUTTEREST_CHROMIUM "
-                "to an existing browser)\n");
+    std::printf(
+        "SKIP: no Chromium found (install chromium-headless-shell: scripts/install-deps; or set CLUTTEREST_CHROMIUM "
+        "to an existing browser)\n");
     return 77;
   }
   const bool page_mode = argc > 2 && std::string(argv[1]) == "--page";
   const fs::path dir = argc > (page_mode ? 3 : 1) ? fs::path(argv[page_mode ? 3 : 1])
-                                                   : fs::temp_directory_path() / "clutterest_viewer_browser";
+                                                  : fs::temp_directory_path() / "clutterest_viewer_browser";
   fs::remove_all(dir);
   fs::create_directories(dir);
   if (page_mode) return check_page(browser, argv[2], dir);
@@ -249,14 +265,16 @@ int main(int argc, char** argv) {
     for (std::size_t e = 0; e < 3; ++e) {
       const int x = probe["estimates"][e][0], y = probe["estimates"][e][1];
       const clutterest::Rgb want = clutterest_app::colormap(viewer_fixture::object_u(static_cast<int>(e)));
-      check(colour_near(img, x, y, 4, want, 12), "step " + std::to_string(step) + ", object " + std::to_string(e) + ": colour of u = " +
-                                                     std::to_string(viewer_fixture::object_u(static_cast<int>(e))) + " at (" +
-                                                     std::to_string(x) + ", " + std::to_string(y) + ")");
+      check(colour_near(img, x, y, 4, want, 12),
+            "step " + std::to_string(step) + ", object " + std::to_string(e) +
+                ": colour of u = " + std::to_string(viewer_fixture::object_u(static_cast<int>(e))) + " at (" +
+                std::to_string(x) + ", " + std::to_string(y) + ")");
     }
     if (step == 0) {
       const int x = probe["push"][0], y = probe["push"][1];
       // The arrow is a 1-pixel red line (0xff2020), antialiased over the table.
-      const bool red = pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
+      const bool red =
+          pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
       check(red, "push arrow at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
     } else {
       check(!probe.contains("push"), "no push at the last step");
@@ -265,11 +283,15 @@ int main(int argc, char** argv) {
   // Picking: a click on object 1's probe point names it, with its visible fraction and CDs.
   {
     const json probe = json::parse(body_attr(read_text(dir / "dom0s.html"), "data-probe"));
-    const std::string at = std::to_string(probe["estimates"][1][0].get<int>()) + "," + std::to_string(probe["estimates"][1][1].get<int>());
-    r.run("pick", "#step=0" + layers + "&pick=" + at, "--dump-dom > '" + (dir / "pick.html").string() + "'", dir / "pick.log");
+    const std::string at =
+        std::to_string(probe["estimates"][1][0].get<int>()) + "," + std::to_string(probe["estimates"][1][1].get<int>());
+    r.run("pick", "#step=0" + layers + "&pick=" + at, "--dump-dom > '" + (dir / "pick.html").string() + "'",
+          dir / "pick.log");
     const std::string picked = body_attr(read_text(dir / "pick.html"), "data-picked");
-    check(picked.find("object 1 box_1") != std::string::npos && picked.find("visible fraction 0.50") != std::string::npos &&
-              picked.find("uncertainty 0.500") != std::string::npos && picked.find("CD before 5.00 mm, after 4.00 mm") != std::string::npos,
+    check(picked.find("object 1 box_1") != std::string::npos &&
+              picked.find("visible fraction 0.50") != std::string::npos &&
+              picked.find("uncertainty 0.500") != std::string::npos &&
+              picked.find("CD before 5.00 mm, after 4.00 mm") != std::string::npos,
           "a click at (" + at + ") picks object 1: '" + picked + "'");
   }
   std::printf("load time of the page: %s ms\n", body_attr(dom, "data-load-ms").c_str());

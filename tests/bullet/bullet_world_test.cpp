@@ -134,7 +134,8 @@ TEST_CASE("BulletWorld: depth noise is seeded", "[bullet][world][camera]") {
     sum += d - 1.0;
     sum2 += (d - 1.0) * (d - 1.0);
   }
-  const double n = static_cast<double>(std::count_if(oa.depth.data.begin(), oa.depth.data.end(), [](float d) { return d > 0; }));
+  const double n =
+      static_cast<double>(std::count_if(oa.depth.data.begin(), oa.depth.data.end(), [](float d) { return d > 0; }));
   CHECK(std::abs(sum / n) < 1e-4);
   CHECK(std::sqrt(sum2 / n) == Approx(0.002).epsilon(0.05));
   CHECK(a.observe().depth.data != oa.depth.data);  // the next frame draws new noise
@@ -180,12 +181,15 @@ TEST_CASE("BulletWorld: a settled heap is at rest on the table", "[bullet][world
   // Ground-truth meshes sit on or above the table.
   for (int i : world.on_table()) CHECK(world.world_mesh(i).vertices.row(2).minCoeff() > -0.003f);
   // Settling reports the step limit instead of failing.
-  const SceneReport tight = world.generate(models, [] {
-    ClutterSettings c = ClutterSettings::with(4, 0.25);
-    c.max_steps_per_drop = 2;
-    c.max_final_steps = 3;
-    return c;
-  }(), 3);
+  const SceneReport tight = world.generate(
+      models,
+      [] {
+        ClutterSettings c = ClutterSettings::with(4, 0.25);
+        c.max_steps_per_drop = 2;
+        c.max_final_steps = 3;
+        return c;
+      }(),
+      3);
   CHECK_FALSE(tight.settled);
   CHECK_FALSE(tight.message.empty());
 }
@@ -271,16 +275,24 @@ TEST_CASE("BulletWorld: bin drops stack the objects, then the walls are gone", "
   const int k = a.add_object(models.front(), where);
   a.settle(480);
   CHECK(a.world_mesh(k).vertices.row(2).maxCoeff() < 0.30f);  // the wall was 0.40 m high
-  CHECK_THROWS_AS(a.generate(models, [] {
-    ClutterSettings s = ClutterSettings::bin(4, 0.2);
-    s.drop_height = -1.0;
-    return s;
-  }(), 1), Error);
-  CHECK_THROWS_AS(a.generate(models, [] {
-    ClutterSettings s = ClutterSettings::bin(4, 0.2);
-    s.wall_lowering_speed = -0.1;
-    return s;
-  }(), 1), Error);
+  CHECK_THROWS_AS(a.generate(
+                      models,
+                      [] {
+                        ClutterSettings s = ClutterSettings::bin(4, 0.2);
+                        s.drop_height = -1.0;
+                        return s;
+                      }(),
+                      1),
+                  Error);
+  CHECK_THROWS_AS(a.generate(
+                      models,
+                      [] {
+                        ClutterSettings s = ClutterSettings::bin(4, 0.2);
+                        s.wall_lowering_speed = -0.1;
+                        return s;
+                      }(),
+                      1),
+                  Error);
   CHECK(ClutterSettings::for_difficulty("hard").mode == DropMode::bin);
   CHECK(ClutterSettings::for_difficulty("sparse").mode == DropMode::spread);
   CHECK_THROWS_WITH(ClutterSettings::for_difficulty("dense"), Catch::Contains("expected one of easy, normal"));

@@ -30,8 +30,8 @@ namespace {
 using clutterest_test::box_model;
 
 /// The classical estimators (no model file needed), the paper's strategy, a permissive check.
-using Explorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion,
-                                     UncertaintyGuidedPush, WorkspaceClip>;
+using Explorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion, UncertaintyGuidedPush,
+                                     WorkspaceClip>;
 
 Explorer make_explorer(int pushes) {
   Explorer ex;
@@ -96,10 +96,10 @@ TEST_CASE("faults: an object hidden in one frame is not estimated there, the loo
   BulletWorld world;
   // A small box on the table with a wide flat board resting on top of it: from above, only the
   // board is visible.
-  const int hidden = world.add_object(box_model(Vec3(0.04f, 0.04f, 0.03f), 0.1f),
-                                      Pose(Eigen::Translation3f(0.0f, 0.05f, 0.015f)));
-  const int board = world.add_object(box_model(Vec3(0.16f, 0.16f, 0.01f), 0.05f),
-                                     Pose(Eigen::Translation3f(0.0f, 0.05f, 0.036f)));
+  const int hidden =
+      world.add_object(box_model(Vec3(0.04f, 0.04f, 0.03f), 0.1f), Pose(Eigen::Translation3f(0.0f, 0.05f, 0.015f)));
+  const int board =
+      world.add_object(box_model(Vec3(0.16f, 0.16f, 0.01f), 0.05f), Pose(Eigen::Translation3f(0.0f, 0.05f, 0.036f)));
   world.settle(480);
   const Observation first = world.observe();
   REQUIRE(mask_pixels(first, board + 1) > 0);
@@ -130,8 +130,7 @@ TEST_CASE("faults: an unreachable push inside the loop is an outcome, the next s
   BulletWorld world;
   // One box right under the arm's base, where the wrist cannot reach (the dead zone).
   const Vec3 base = world.settings().arm.base.translation().cast<float>();
-  world.add_object(box_model(Vec3(0.06f, 0.06f, 0.06f), 0.2f),
-                   Pose(Eigen::Translation3f(base.x(), base.y(), 0.03f)));
+  world.add_object(box_model(Vec3(0.06f, 0.06f, 0.06f), 0.2f), Pose(Eigen::Translation3f(base.x(), base.y(), 0.03f)));
   world.settle(480);
   const ExplorationResult res = make_explorer(2).run(world);
   // The loop goes on after the failed push (step 1 is observed and estimated); the guided push's

@@ -17,9 +17,8 @@ Pose3d reference_fk(const Joints& q) {
   const double alpha[6] = {kPi / 2, 0.0, 0.0, kPi / 2, -kPi / 2, 0.0};
   Pose3d t = Pose3d::Identity();
   for (int i = 0; i < 6; ++i) {
-    t = t * Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()) *
-        Eigen::Translation3d(0, 0, d[i]) * Eigen::Translation3d(a[i], 0, 0) *
-        Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
+    t = t * Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, d[i]) *
+        Eigen::Translation3d(a[i], 0, 0) * Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX());
   }
   return t;
 }
@@ -139,8 +138,8 @@ TEST_CASE("UR5 IK respects joint limits and reports unreachable poses", "[bullet
 }
 
 TEST_CASE("flange_pose_with_axis builds an orthonormal frame with the requested z", "[bullet][ur5]") {
-  const Pose3d p = flange_pose_with_axis(Eigen::Vector3d(0.1, 0.2, 0.3), -Eigen::Vector3d::UnitZ(),
-                                         Eigen::Vector3d(1, 1, 0));
+  const Pose3d p =
+      flange_pose_with_axis(Eigen::Vector3d(0.1, 0.2, 0.3), -Eigen::Vector3d::UnitZ(), Eigen::Vector3d(1, 1, 0));
   CHECK((p.linear().transpose() * p.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
   CHECK(p.linear().determinant() == Approx(1.0));
   CHECK((p.linear().col(2) + Eigen::Vector3d::UnitZ()).norm() < 1e-12);

@@ -126,8 +126,8 @@ std::vector<std::string> violations(const std::vector<SourceFile>& files, const 
           out.push_back(f.path + ": '" + target + "' is in no module of the table");
           continue;
         }
-      } else if (const std::size_t slash = target.find('/'); slash != std::string::npos &&
-                                                               names.count(target.substr(0, slash))) {
+      } else if (const std::size_t slash = target.find('/');
+                 slash != std::string::npos && names.count(target.substr(0, slash))) {
         to = target.substr(0, slash);  // clutterest_app/..., clutterest_bullet/..., ...
       } else {
         continue;  // a third-party or standard header
@@ -196,7 +196,8 @@ TEST_CASE("layering: the tables of docs/architecture.md cover every module and h
   for (const Unit& u : units) names.insert(u.name);
   for (const auto& e : fs::directory_iterator(kRoot / "include/clutterest"))
     if (e.is_directory()) CHECK(names.count(e.path().filename().string()) == 1);
-  for (const char* program_unit : {"clutterest_app", "clutterest_bullet", "programs"}) CHECK(names.count(program_unit) == 1);
+  for (const char* program_unit : {"clutterest_app", "clutterest_bullet", "programs"})
+    CHECK(names.count(program_unit) == 1);
   for (const Unit& u : units)
     for (const std::string& a : u.allowed) {
       INFO(u.name << " may include '" << a << "', which is no unit of the tables");
@@ -229,7 +230,8 @@ TEST_CASE("layering: the check fails on an edge outside the table, a cycle and a
       {"include/clutterest/nn/extra.hpp", "#include \"../core/types.hpp\"\n#include \"local.hpp\"\n"},
       {"include/clutterest/sensing/extra.hpp", "#include \"clutterest/nowhere/x.hpp\"\n"},
       {"examples/common/src/extra.cpp", "#include \"clutterest_bullet/bullet_world.hpp\"\n"},
-      {"examples/bullet/src/fine.cpp", "#include \"clutterest/explore/world.hpp\"\n#include <btBulletDynamicsCommon.h>\n"},
+      {"examples/bullet/src/fine.cpp",
+       "#include \"clutterest/explore/world.hpp\"\n#include <btBulletDynamicsCommon.h>\n"},
   };
   const std::vector<std::string> bad = violations(injected, units);
   INFO(joined(bad));

@@ -130,8 +130,10 @@ TEST_CASE("the paper's configuration: Gaussian proposals, lr 0.1, kept when 1 - 
   CHECK((s.factors.array() <= 1.6f).all());
 }
 
-TEST_CASE("the paper's two readings: every iterate accepts at least what the final one does, "
-          "each counted, capped and on the true box", "[paper]") {
+TEST_CASE(
+    "the paper's two readings: every iterate accepts at least what the final one does, "
+    "each counted, capped and on the true box",
+    "[paper]") {
   const View v = box_view(4);
   const ObjectFrame frame = object_frame(v.partial);
   const auto [box, alpha] = exact_box_field(v, frame, 0.05f);
@@ -177,8 +179,10 @@ TEST_CASE("the paper's two readings: every iterate accepts at least what the fin
   CHECK_THROWS_WITH(bad.estimate(v.partial, frame, scale, 7), Catch::Contains("Keep::every_iteration"));
 }
 
-TEST_CASE("the shape field's frame: world points map in and back exactly, and the true box "
-          "surface is where the exact field is confident", "[paper]") {
+TEST_CASE(
+    "the shape field's frame: world points map in and back exactly, and the true box "
+    "surface is where the exact field is confident",
+    "[paper]") {
   const View v = box_view(6);
   const ObjectFrame frame = object_frame(v.partial);
   const auto [box, alpha] = exact_box_field(v, frame, 0.02f);

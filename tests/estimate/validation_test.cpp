@@ -69,8 +69,7 @@ TEST_CASE("estimators reject coordinates far outside the workspace", "[reliabili
   CHECK_THROWS_WITH(est.run(c, object_frame(c)), Catch::Contains("beyond the"));
 }
 
-TEST_CASE("a single point, a collinear and a planar cloud give finite estimates",
-          "[reliability][estimate]") {
+TEST_CASE("a single point, a collinear and a planar cloud give finite estimates", "[reliability][estimate]") {
   const Estimators est;
   Cloud one(3, 1);
   one << 0.1f, 0.2f, 0.05f;
@@ -107,8 +106,7 @@ TEST_CASE("recorded estimator fuzz inputs are accepted or rejected cleanly", "[r
     if (!fs::exists(dir)) continue;
     for (const auto& entry : fs::directory_iterator(dir)) {
       std::ifstream in(entry.path(), std::ios::binary);
-      const std::vector<std::uint8_t> data{std::istreambuf_iterator<char>(in),
-                                           std::istreambuf_iterator<char>()};
+      const std::vector<std::uint8_t> data{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
       INFO(entry.path().string());
       CHECK(fuzz::shape_estimation(data.data(), data.size()) == 0);
       ++replayed;

@@ -48,8 +48,10 @@ TEST_CASE("calibration: exact ECE, MCE and Brier on hand-made cases", "[calibrat
   }
 }
 
-TEST_CASE("calibration: labels drawn with the stated probability give a small ECE, a biased "
-          "confidence a known one", "[calibration]") {
+TEST_CASE(
+    "calibration: labels drawn with the stated probability give a small ECE, a biased "
+    "confidence a known one",
+    "[calibration]") {
   Rng rng(7);
   ReliabilityAccumulator fair(10), biased(10);
   for (int i = 0; i < 200000; ++i) {

@@ -130,8 +130,8 @@ TEST_CASE("SceneScorer: an estimate that matches no object is part of the scene"
 TEST_CASE("better rate counts drops beyond the tolerance over every object", "[scoring]") {
   const std::vector<double> before = {0.004, 0.004, 0.004, 0.004};
   const std::vector<double> after = {0.004, 0.00395, 0.0038, std::nan("")};
-  CHECK(better_rate(before, after, 0.0) == 0.5);        // 0.00395 and 0.0038
-  CHECK(better_rate(before, after, 1e-4) == 0.25);      // only 0.0038
+  CHECK(better_rate(before, after, 0.0) == 0.5);    // 0.00395 and 0.0038
+  CHECK(better_rate(before, after, 1e-4) == 0.25);  // only 0.0038
   CHECK(better_rate(before, before, 0.0) == 0.0);
   CHECK_THROWS_AS(better_rate(before, {0.1}, 0.0), Error);
 }

@@ -74,7 +74,8 @@ TEST_CASE("least squares: the slope and intercept agree with Eigen's QR solution
   CHECK(f.slope == Approx(beta(1)).epsilon(1e-10));
 }
 
-TEST_CASE("bootstrap slope: the interval holds the true slope, excludes zero and narrows with more points", "[statistics]") {
+TEST_CASE("bootstrap slope: the interval holds the true slope, excludes zero and narrows with more points",
+          "[statistics]") {
   auto sample = [](int n, std::uint64_t seed) {
     Rng rng(seed);
     std::vector<double> x(n), y(n);

@@ -38,9 +38,9 @@ TEST_CASE("01_complete_a_cloud completes the partial view of a box", "[examples]
   const std::string dir = example_test::scratch();
   write_ply(dir + "/box_partial.ply", partial, FileEncoding::ascii);
 
-  const example_test::Output r = example_test::run(
-      "01_complete_a_cloud", "complete_a_cloud",
-      dir + "/box_partial.ply " CLUTTEREST_DEFAULT_MODEL " " + dir + "/box_completed.ply 1");
+  const example_test::Output r =
+      example_test::run("01_complete_a_cloud", "complete_a_cloud",
+                        dir + "/box_partial.ply " CLUTTEREST_DEFAULT_MODEL " " + dir + "/box_completed.ply 1");
   INFO(r.out);
   REQUIRE(r.code == 0);
   const CloudWithScalars done = read_ply_with_scalars(dir + "/box_completed.ply", "uncertainty");
@@ -52,7 +52,8 @@ TEST_CASE("01_complete_a_cloud completes the partial view of a box", "[examples]
   CHECK(points.at(1) == done.points.cols());
 
   // The whole box surface, 20k points, and the Chamfer distance of each cloud to it.
-  const TriangleMesh box = transformed(make_box(size), pose_from_xyz_yaw(Vec3(centre.x(), centre.y(), 0.5f * size.z()), yaw));
+  const TriangleMesh box =
+      transformed(make_box(size), pose_from_xyz_yaw(Vec3(centre.x(), centre.y(), 0.5f * size.z()), yaw));
   const Cloud truth = sample_surface(box, 20000, 3);
   const double cd_seen = chamfer_distance(partial, truth).mean;
   const double cd_done = chamfer_distance(done.points, truth).mean;
@@ -80,14 +81,15 @@ TEST_CASE("01_complete_a_cloud completes the partial view of a box", "[examples]
 
 TEST_CASE("01_complete_a_cloud: bad input is one line on stderr and exit 1", "[examples]") {
   const std::string dir = example_test::scratch();
-  const example_test::Output r = example_test::run("01_complete_a_cloud", "complete_a_cloud",
-                                                   dir + "/missing.ply " CLUTTEREST_DEFAULT_MODEL " " + dir + "/out.ply");
+  const example_test::Output r = example_test::run(
+      "01_complete_a_cloud", "complete_a_cloud", dir + "/missing.ply " CLUTTEREST_DEFAULT_MODEL " " + dir + "/out.ply");
   CHECK(r.code == 1);
   CHECK(r.out.rfind("complete_a_cloud: ", 0) == 0);
   CHECK(r.out.find("missing.ply") != std::string::npos);
   CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
-  const example_test::Output seed = example_test::run("01_complete_a_cloud", "complete_a_cloud",
-                                                      dir + "/missing.ply " CLUTTEREST_DEFAULT_MODEL " " + dir + "/out.ply 1x");
+  const example_test::Output seed =
+      example_test::run("01_complete_a_cloud", "complete_a_cloud",
+                        dir + "/missing.ply " CLUTTEREST_DEFAULT_MODEL " " + dir + "/out.ply 1x");
   CHECK(seed.code == 1);
   CHECK(seed.out.rfind("complete_a_cloud: SEED must be a non-negative integer, got '1x'", 0) == 0);
   CHECK(std::count(seed.out.begin(), seed.out.end(), '\n') == 1);

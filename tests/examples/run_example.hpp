@@ -60,7 +60,8 @@ inline std::vector<double> numbers(const std::string& line, const std::string& a
   const std::string tail = line.substr(at + after.size());
   static const std::regex number(R"([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)");
   std::vector<double> out;
-  for (std::sregex_iterator it(tail.begin(), tail.end(), number), end; it != end; ++it) out.push_back(std::stod(it->str()));
+  for (std::sregex_iterator it(tail.begin(), tail.end(), number), end; it != end; ++it)
+    out.push_back(std::stod(it->str()));
   return out;
 }
 

@@ -10,8 +10,7 @@
 using namespace clutterest;
 
 namespace {
-using Explorer = InteractiveExplorer<ShapeEstimator<>, ScaleEstimator<>, RadialExpFusion,
-                                     UncertaintyGuidedPush>;
+using Explorer = InteractiveExplorer<ShapeEstimator<>, ScaleEstimator<>, RadialExpFusion, UncertaintyGuidedPush>;
 
 ExplorationResult explore(int threads, std::uint64_t seed) {
   ScriptedWorld world({ScriptedObject::box({-0.06f, 0.0f}, {0.05f, 0.04f, 0.05f}),

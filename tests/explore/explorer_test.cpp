@@ -16,8 +16,7 @@ namespace {
 // Clutter in a scripted form: the shape uncertainty of a point falls with its distance from the
 // workspace centre, where the objects start. Pushing an object outwards makes it certain.
 struct CentreFieldShape {
-  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame&, const ScaleEstimate&,
-                         std::uint64_t) const {
+  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame&, const ScaleEstimate&, std::uint64_t) const {
     ShapeEstimate s;
     s.points = partial;
     s.uncertainty.resize(partial.cols());
@@ -41,8 +40,7 @@ ScriptedWorld cluster() {
 constexpr int kMapPixels = 250;
 
 template <class Strategy>
-using Explorer = InteractiveExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, Strategy,
-                                     HeightMapClearance>;
+using Explorer = InteractiveExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, Strategy, HeightMapClearance>;
 
 template <class Strategy>
 Explorer<Strategy> make_explorer() {
@@ -108,8 +106,7 @@ TEST_CASE("explorer on the scripted world stops by the rule and records every st
   for (const auto& s : r.steps) CHECK(std::set<int>(s.tracks.begin(), s.tracks.end()) == std::set<int>{0, 1, 2});
 }
 
-TEST_CASE("explorer: budgets hold, unstable ids are tracked, threads do not change results",
-          "[explorer]") {
+TEST_CASE("explorer: budgets hold, unstable ids are tracked, threads do not change results", "[explorer]") {
   auto ex = make_explorer<UncertaintyGuidedPush>();
   ex.settings.budget.threshold = 0.0f;  // never certain: only budgets end the run
   ex.settings.keep_maps = false;
@@ -281,7 +278,13 @@ TEST_CASE("explorer: a push the world did not execute is never chosen again", "[
   const ExplorationResult r2 = ex.run(again);
   CHECK(again.refused == 3);
   CHECK(r2.executed == 0);
-  CHECK_THROWS_AS([&] { auto bad = ex; bad.settings.avoid_cos = 2.0f; bad.settings.validate(); }(), Error);
+  CHECK_THROWS_AS(
+      [&] {
+        auto bad = ex;
+        bad.settings.avoid_cos = 2.0f;
+        bad.settings.validate();
+      }(),
+      Error);
 }
 
 namespace {
@@ -340,7 +343,7 @@ TEST_CASE("explorer: a failed push is not chosen again after the checker moved i
     CHECK(s.push->start.x() == Approx(0.12f));
     REQUIRE(s.checks.size() == 3);
     CHECK_THAT(s.checks[0].reason, Catch::Contains("not executed before"));  // A as proposed
-    CHECK_FALSE(s.checks[1].feasible);  // A2, moved onto the push that failed
+    CHECK_FALSE(s.checks[1].feasible);                                       // A2, moved onto the push that failed
     CHECK_THAT(s.checks[1].reason, Catch::Contains("checked push was not executed before"));
   }
   CHECK(r.executed == 2);

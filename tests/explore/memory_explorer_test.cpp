@@ -33,8 +33,8 @@ ScriptedWorld cluster() {
 }
 
 template <class Strategy>
-using Explorer = MemoryExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, Strategy,
-                                HeightMapClearance, ReferenceRegistration>;
+using Explorer = MemoryExplorer<CentreFieldShape, PassthroughScale, RadialExpFusion, Strategy, HeightMapClearance,
+                                ReferenceRegistration>;
 
 template <class Strategy>
 Explorer<Strategy> make_explorer(bool memory) {
@@ -56,7 +56,8 @@ TEST_CASE("memory explorer with memory off is the paper's loop", "[memory_explor
   REQUIRE(r.steps.size() == base.steps.size());
   CHECK(r.pushes == base.pushes);
   for (std::size_t k = 0; k < a.pushes.size(); ++k) CHECK(a.pushes[k].start == b.pushes[k].start);
-  for (std::size_t s = 0; s < r.steps.size(); ++s) CHECK(r.steps[s].object_uncertainty == base.steps[s].object_uncertainty);
+  for (std::size_t s = 0; s < r.steps.size(); ++s)
+    CHECK(r.steps[s].object_uncertainty == base.steps[s].object_uncertainty);
 }
 
 TEST_CASE("memory explorer tracks through pushes, accumulates views and respects budgets", "[memory_explorer]") {
@@ -100,11 +101,11 @@ TEST_CASE("memory explorer tracks through pushes, accumulates views and respects
   const ExplorationResult again = ex.run(w2);
   REQUIRE(again.steps.size() == r.steps.size());
   for (std::size_t k = 0; k < w.pushes.size(); ++k) CHECK(w.pushes[k].start == w2.pushes[k].start);
-  for (std::size_t s = 0; s < r.steps.size(); ++s) CHECK(again.steps[s].object_uncertainty == r.steps[s].object_uncertainty);
+  for (std::size_t s = 0; s < r.steps.size(); ++s)
+    CHECK(again.steps[s].object_uncertainty == r.steps[s].object_uncertainty);
 }
 
-TEST_CASE("memory explorer with the memory-guided strategy stops when nothing unseen is left",
-          "[memory_explorer]") {
+TEST_CASE("memory explorer with the memory-guided strategy stops when nothing unseen is left", "[memory_explorer]") {
   auto ex = make_explorer<MemoryGuidedPush>(true);
   ScriptedWorld w = cluster();
   const ExplorationResult r = ex.run(w);

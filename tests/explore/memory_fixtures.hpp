@@ -88,7 +88,7 @@ struct MeshWorld {
 /// Test double for the Registration concept (see the file comment).
 struct ReferenceRegistration {
   std::vector<float> stages = {0.02f, 0.008f, 0.004f};  ///< max correspondence distance per stage
-  int iterations = 100;                                  ///< per stage
+  int iterations = 100;                                 ///< per stage
 
   RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
     const KdTree tree(target);

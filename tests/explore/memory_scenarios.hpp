@@ -155,8 +155,8 @@ void check_two_views_cover_more(ObjectMemory<Reg>& memory, double* figures = nul
   const double c2 = coverage(mesh2, v2[0].points, d);
   const Track& t = memory.track(track);
   const double both = coverage(mesh2, t.world_cloud(), d);
-  WARN("coverage within " << d * 1000 << " mm: view 1 " << c1 << ", view 2 " << c2 << ", accumulated " << both
-                          << " (" << t.model.size() << " points)");
+  WARN("coverage within " << d * 1000 << " mm: view 1 " << c1 << ", view 2 " << c2 << ", accumulated " << both << " ("
+                          << t.model.size() << " points)");
   CHECK(both > std::max(c1, c2) + 0.05);
   CHECK(t.model.size() <= memory.settings.accumulation.max_points);
   if (figures) figures[0] = c1, figures[1] = c2, figures[2] = both;

@@ -12,8 +12,7 @@
 using namespace clutterest;
 using namespace memory_test;
 
-TEST_CASE("object memory keeps identities through scripted rigid motions and recovers them",
-          "[memory]") {
+TEST_CASE("object memory keeps identities through scripted rigid motions and recovers them", "[memory]") {
   ObjectMemory<ReferenceRegistration> memory;
   check_tracking_sequence(memory, 0.002f, 4.0f * kDeg);
 }
@@ -56,9 +55,11 @@ TEST_CASE("object memory registers only what moved", "[memory]") {
       CHECK(up.unmoved == (skip ? still : 0));
       // Registrations are spent on the moved objects only (at least one each).
       const int moved_count = static_cast<int>(w.objects.size()) - still;
-      if (skip) CHECK(up.registrations <= 2 * moved_count * (1 + memory.settings.max_candidates) *
-                                             static_cast<int>(memory.settings.yaw_hypotheses.size()));
-      else CHECK(up.registrations >= static_cast<int>(w.objects.size()));
+      if (skip)
+        CHECK(up.registrations <= 2 * moved_count * (1 + memory.settings.max_candidates) *
+                                      static_cast<int>(memory.settings.yaw_hypotheses.size()));
+      else
+        CHECK(up.registrations >= static_cast<int>(w.objects.size()));
     }
   }
 }

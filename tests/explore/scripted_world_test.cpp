@@ -7,8 +7,8 @@ using namespace clutterest;
 static_assert(World<ScriptedWorld>);
 
 TEST_CASE("scripted world renders boxes and cylinders exactly", "[explorer]") {
-  ScriptedWorld w({ScriptedObject::box({0.0f, 0.0f}, {0.06f, 0.04f, 0.05f}),
-                   ScriptedObject::cylinder({0.2f, 0.2f}, 0.08f, 0.1f)});
+  ScriptedWorld w(
+      {ScriptedObject::box({0.0f, 0.0f}, {0.06f, 0.04f, 0.05f}), ScriptedObject::cylinder({0.2f, 0.2f}, 0.08f, 0.1f)});
   const Observation obs = w.observe();
   const Camera& cam = obs.camera;
   REQUIRE(obs.depth.width == 640);

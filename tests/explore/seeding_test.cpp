@@ -25,8 +25,8 @@ struct EmptyCornerPush {
   }
 };
 
-using SeedExplorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion, EmptyCornerPush,
-                                         WorkspaceClip>;
+using SeedExplorer =
+    InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion, EmptyCornerPush, WorkspaceClip>;
 
 }  // namespace
 

@@ -14,12 +14,16 @@
 using namespace clutterest;
 
 namespace {
-using PrismExplorer = InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion, UncertaintyGuidedPush>;
+using PrismExplorer =
+    InteractiveExplorer<PrismShapeEstimator, PrismScaleEstimator, RadialExpFusion, UncertaintyGuidedPush>;
 }  // namespace
 
-TEST_CASE("explorer: with the support on, a box on a box ends on that box, off, its walls reach the table", "[support]") {
-  const TriangleMesh big = transformed(make_box(Vec3(0.20f, 0.20f, 0.10f)), pose_from_xyz_yaw(Vec3(0.0f, 0.0f, 0.05f), 0.0f));
-  const TriangleMesh top = transformed(make_box(Vec3(0.08f, 0.06f, 0.05f)), pose_from_xyz_yaw(Vec3(0.02f, -0.01f, 0.125f), 0.0f));
+TEST_CASE("explorer: with the support on, a box on a box ends on that box, off, its walls reach the table",
+          "[support]") {
+  const TriangleMesh big =
+      transformed(make_box(Vec3(0.20f, 0.20f, 0.10f)), pose_from_xyz_yaw(Vec3(0.0f, 0.0f, 0.05f), 0.0f));
+  const TriangleMesh top =
+      transformed(make_box(Vec3(0.08f, 0.06f, 0.05f)), pose_from_xyz_yaw(Vec3(0.02f, -0.01f, 0.125f), 0.0f));
   Observation obs;
   obs.camera = Camera::top_down();
   const RenderedFrame f = render(obs.camera, {big, top});
@@ -39,7 +43,7 @@ TEST_CASE("explorer: with the support on, a box on a box ends on that box, off, 
   };
   const Cloud off = completion_of_top(false), on = completion_of_top(true);
   REQUIRE(off.cols() > 100);
-  REQUIRE(on.cols() == off.cols());  // lifted, not removed
+  REQUIRE(on.cols() == off.cols());                             // lifted, not removed
   CHECK(off.row(2).minCoeff() < 0.01f);                         // the prism's walls drop to the table
   CHECK(on.row(2).minCoeff() == Approx(0.10f).margin(0.003f));  // the bottom on the big box's top
   const double cd_off = chamfer_distance(off, truth).mean, cd_on = chamfer_distance(on, truth).mean;

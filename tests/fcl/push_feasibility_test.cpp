@@ -25,8 +25,10 @@ Push push_at(Vec2 s, Vec2 d, int object = -1, float dist = 0.15f, float z = 0.02
 // Object 1: 5 cm tall, pixels u 280-289, same rows (x in [0.06, 0.08)).
 Scene two_in_a_row() {
   Scene s;
-  s.estimates.push_back(square(250, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
-  s.estimates.push_back(square(280, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
+  s.estimates.push_back(square(
+      250, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
+  s.estimates.push_back(square(
+      280, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
   s.build();
   return s;
 }
@@ -68,7 +70,8 @@ TEST_CASE("FCL feasibility: a descent onto an object is detected and shifted bac
   }
   // A low object does not block the descent (tip bottom 1 cm above the table).
   Scene low;
-  low.estimates.push_back(square(250, 250, 10, [](int, int) { return 0.5f; }, 0.008f));
+  low.estimates.push_back(square(
+      250, 250, 10, [](int, int) { return 0.5f; }, 0.008f));
   low.build();
   PushFeasibility f;
   CHECK(f.check(push_at({0.011f, -0.011f}, {1.0f, 0.0f}), low.context()).shifted == 0.0f);
@@ -99,8 +102,9 @@ TEST_CASE("FCL feasibility: sweep order, table, workspace, estimated shapes", "[
   // Hidden part: the completion reaches where the camera saw only the table. The height-map
   // scene lets the descent through, the estimated-shapes scene does not.
   Scene h;
-  h.estimates.push_back(square(250, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
-  h.build({1});  // object 1 not seen: the height map has its heights but label 0
+  h.estimates.push_back(square(
+      250, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
+  h.build({1});                                    // object 1 not seen: the height map has its heights but label 0
   for (auto& x : h.heights.height.data) x = 0.0f;  // and the camera saw the table there
   const Push onto = push_at({0.011f, -0.011f}, {1.0f, 0.0f});
   PushFeasibility hm;
@@ -118,8 +122,7 @@ TEST_CASE("FCL feasibility: sweep order, table, workspace, estimated shapes", "[
 
 TEST_CASE("the explorer runs with the FCL checker", "[feasibility]") {
   struct CentreField {
-    ShapeEstimate estimate(const Cloud& partial, const ObjectFrame&, const ScaleEstimate&,
-                           std::uint64_t) const {
+    ShapeEstimate estimate(const Cloud& partial, const ObjectFrame&, const ScaleEstimate&, std::uint64_t) const {
       ShapeEstimate s;
       s.points = partial;
       s.uncertainty.resize(partial.cols());
@@ -132,9 +135,7 @@ TEST_CASE("the explorer runs with the FCL checker", "[feasibility]") {
   ScriptedWorld world({ScriptedObject::box({-0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}),
                        ScriptedObject::box({0.05f, 0.0f}, {0.04f, 0.04f, 0.05f}, 0.3f),
                        ScriptedObject::cylinder({0.0f, 0.08f}, 0.05f, 0.06f)});
-  InteractiveExplorer<CentreField, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush,
-                      PushFeasibility>
-      ex;
+  InteractiveExplorer<CentreField, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush, PushFeasibility> ex;
   ex.fusion.settings.lambda = 1.0f;
   ex.settings.keep_maps = false;
   const auto r = ex.run(world);

@@ -49,8 +49,8 @@ TEST_CASE("KdTree: nearest, knn and radius search match brute force", "[geometry
     }
 
     const float radius = 0.25f;
-    const auto within = static_cast<std::size_t>(
-        std::upper_bound(ref.begin(), ref.end(), radius * radius) - ref.begin());
+    const auto within =
+        static_cast<std::size_t>(std::upper_bound(ref.begin(), ref.end(), radius * radius) - ref.begin());
     const std::vector<Neighbor> rs = tree.radius_search(query, radius);
     REQUIRE(rs.size() == within);
     for (std::size_t k = 0; k < rs.size(); ++k) {
@@ -83,8 +83,7 @@ TEST_CASE("KdTree: exact hand cases, inclusive radius, k above size", "[geometry
   CHECK(all[3].squared_distance == 9.0f);
 }
 
-TEST_CASE("KdTree: survives moves, batch queries do not depend on threads",
-          "[geometry][kdtree]") {
+TEST_CASE("KdTree: survives moves, batch queries do not depend on threads", "[geometry][kdtree]") {
   const Cloud pts = random_cloud(5000, 3);
   KdTree a(pts);
   KdTree b = std::move(a);

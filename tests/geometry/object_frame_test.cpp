@@ -21,8 +21,8 @@ Cloud rectangle_cloud(float yaw, const Vec3& centre, std::uint64_t seed, Eigen::
   Rng rng(seed);
   Cloud local(3, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    local.col(i) = Vec3(float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.025, 0.025)),
-                        float(rng.uniform(-0.05, 0.05)));
+    local.col(i) =
+        Vec3(float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.025, 0.025)), float(rng.uniform(-0.05, 0.05)));
   }
   return transform(pose_from_xyz_yaw(centre, yaw), local);
 }
@@ -40,8 +40,7 @@ TEST_CASE("object_frame: to_world and to_object are exact inverses", "[geometry]
   CHECK(f.to_world().linear().col(2).isApprox(Vec3::UnitZ()));
 }
 
-TEST_CASE("object_frame: recovers the centroid and the yaw of an elongated rectangle",
-          "[geometry][object_frame]") {
+TEST_CASE("object_frame: recovers the centroid and the yaw of an elongated rectangle", "[geometry][object_frame]") {
   const Vec3 centre(0.4f, -0.3f, 0.05f);
   for (float yaw : {0.0f, 0.3f, -0.7f, 1.2f, -1.5f, 1.5707f, 2.5f, -3.0f}) {
     const Cloud cloud = rectangle_cloud(yaw, centre, 17);
@@ -62,8 +61,7 @@ TEST_CASE("object_frame: recovers the centroid and the yaw of an elongated recta
   }
 }
 
-TEST_CASE("object_frame: yaw ignores heights, far from the origin still exact",
-          "[geometry][object_frame]") {
+TEST_CASE("object_frame: yaw ignores heights, far from the origin still exact", "[geometry][object_frame]") {
   Cloud cloud = rectangle_cloud(0.9f, Vec3(0.5f, 0.5f, 0.0f), 3);
   const ObjectFrame a = object_frame(cloud);
   cloud.row(2) *= 5.0f;

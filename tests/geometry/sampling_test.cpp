@@ -13,18 +13,15 @@ using namespace clutterest;
 namespace {
 // Barycentric coordinates of p in triangle (a, b, c) (p assumed in the plane).
 Eigen::Vector3d barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Eigen::Vector3d v0 = (b - a).cast<double>(), v1 = (c - a).cast<double>(),
-                        v2 = (p - a).cast<double>();
-  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0),
-               d21 = v2.dot(v1);
+  const Eigen::Vector3d v0 = (b - a).cast<double>(), v1 = (c - a).cast<double>(), v2 = (p - a).cast<double>();
+  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
   const double den = d00 * d11 - d01 * d01;
   const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
   return {1.0 - v - w, v, w};
 }
 }  // namespace
 
-TEST_CASE("sample_surface: face counts follow the face areas (chi-square)",
-          "[geometry][sampling]") {
+TEST_CASE("sample_surface: face counts follow the face areas (chi-square)", "[geometry][sampling]") {
   const TriangleMesh soup = test::triangle_soup(40, 7);
   const Eigen::Index n = 200000;
   const SurfaceSamples s = sample_surface_with_normals(soup, n, 11);
@@ -43,8 +40,7 @@ TEST_CASE("sample_surface: face counts follow the face areas (chi-square)",
   CHECK(chi2 > 10.0);  // far too good a fit would mean the counts are not random
 }
 
-TEST_CASE("sample_surface: uniform inside a face (four midpoint sub-triangles)",
-          "[geometry][sampling]") {
+TEST_CASE("sample_surface: uniform inside a face (four midpoint sub-triangles)", "[geometry][sampling]") {
   TriangleMesh tri;
   tri.vertices.resize(3, 3);
   tri.vertices << 0.0f, 0.3f, 0.05f,  //
@@ -59,8 +55,7 @@ TEST_CASE("sample_surface: uniform inside a face (four midpoint sub-triangles)",
   for (Eigen::Index i = 0; i < n; ++i) {
     const Vec3 p = s.points.col(i);
     REQUIRE(std::abs((p - tri.vertices.col(0)).dot(normal)) < 1e-6f);  // in the plane
-    const Eigen::Vector3d w = barycentric(p, tri.vertices.col(0), tri.vertices.col(1),
-                                          tri.vertices.col(2));
+    const Eigen::Vector3d w = barycentric(p, tri.vertices.col(0), tri.vertices.col(1), tri.vertices.col(2));
     REQUIRE(w.minCoeff() > -1e-5);
     // Sub-triangle: one of the corners (w_k > 1/2) or the middle one.
     int k = 3;

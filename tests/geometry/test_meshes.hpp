@@ -11,8 +11,7 @@ namespace clutterest::test {
 
 /// Appends triangle (i, j, k), flipped if needed so that its normal points away from `inside`
 /// (correct for convex shapes).
-inline void add_outward(std::vector<int>& idx, const Cloud& v, const Vec3& inside, int i, int j,
-                        int k) {
+inline void add_outward(std::vector<int>& idx, const Cloud& v, const Vec3& inside, int i, int j, int k) {
   const Vec3 n = (v.col(j) - v.col(i)).cross(v.col(k) - v.col(i));
   if (n.dot(v.col(i) - inside) < 0) std::swap(j, k);
   idx.insert(idx.end(), {i, j, k});
@@ -29,13 +28,11 @@ inline TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi) {
   TriangleMesh m;
   m.vertices.resize(3, 8);
   for (int i = 0; i < 8; ++i) {
-    m.vertices.col(i) = Vec3((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
-                             (i & 4) ? hi.z() : lo.z());
+    m.vertices.col(i) = Vec3((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
   }
   const Vec3 c = 0.5f * (lo + hi);
   std::vector<int> idx;
-  const int quads[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+  const int quads[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     add_outward(idx, m.vertices, c, q[0], q[1], q[2]);
     add_outward(idx, m.vertices, c, q[0], q[2], q[3]);
@@ -52,8 +49,8 @@ inline TriangleMesh sphere_mesh(const Vec3& c, float r, int rings = 24, int segm
     const double th = M_PI * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2 * M_PI * j / segments;
-      pts.push_back(c + r * Vec3(float(std::sin(th) * std::cos(ph)),
-                                 float(std::sin(th) * std::sin(ph)), float(std::cos(th))));
+      pts.push_back(
+          c + r * Vec3(float(std::sin(th) * std::cos(ph)), float(std::sin(th) * std::sin(ph)), float(std::cos(th))));
     }
   }
   pts.push_back(c - Vec3(0, 0, r));
@@ -87,8 +84,7 @@ inline TriangleMesh triangle_soup(int n, std::uint64_t seed) {
     const Vec3 o(float(rng.uniform()), float(rng.uniform()), float(rng.uniform()));
     for (int k = 0; k < 3; ++k) {
       m.vertices.col(3 * f + k) =
-          o + s * Vec3(float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)),
-                       float(rng.uniform(-0.5, 0.5)));
+          o + s * Vec3(float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)));
       m.faces(k, f) = 3 * f + k;
     }
   }

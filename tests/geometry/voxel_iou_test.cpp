@@ -33,10 +33,9 @@ TEST_CASE("voxel_iou: boxes on the lattice give the exact analytic IoU", "[geome
 TEST_CASE("voxel_iou: off-lattice boxes within the voxel tolerance", "[geometry][voxel_iou]") {
   // a = [0, 0.1] x [0, 0.08] x [0, 0.06]; b shifted by (0.031, 0.017, -0.012).
   const Vec3 size(0.1f, 0.08f, 0.06f), shift(0.031f, 0.017f, -0.012f);
-  const TriangleMesh a = box_mesh(Vec3(0.0013f, 0.0021f, 0.0007f),
-                                  Vec3(0.0013f, 0.0021f, 0.0007f) + size);
-  const TriangleMesh b = box_mesh(Vec3(0.0013f, 0.0021f, 0.0007f) + shift,
-                                  Vec3(0.0013f, 0.0021f, 0.0007f) + shift + size);
+  const TriangleMesh a = box_mesh(Vec3(0.0013f, 0.0021f, 0.0007f), Vec3(0.0013f, 0.0021f, 0.0007f) + size);
+  const TriangleMesh b =
+      box_mesh(Vec3(0.0013f, 0.0021f, 0.0007f) + shift, Vec3(0.0013f, 0.0021f, 0.0007f) + shift + size);
   const double vol = 0.1 * 0.08 * 0.06;
   const double inter = (0.1 - 0.031) * (0.08 - 0.017) * (0.06 - 0.012);
   const double iou = inter / (2 * vol - inter);
@@ -46,8 +45,7 @@ TEST_CASE("voxel_iou: off-lattice boxes within the voxel tolerance", "[geometry]
   CHECK(voxel_iou_cells(a, b, 64) == Approx(iou).epsilon(0.04));
 }
 
-TEST_CASE("voxel_iou: a cube against itself rotated by 45 degrees is 1/sqrt(2)",
-          "[geometry][voxel_iou]") {
+TEST_CASE("voxel_iou: a cube against itself rotated by 45 degrees is 1/sqrt(2)", "[geometry][voxel_iou]") {
   const TriangleMesh a = box_mesh(Vec3(-0.05f, -0.05f, -0.05f), Vec3(0.05f, 0.05f, 0.05f));
   const TriangleMesh b = transformed(a, pose_from_xyz_yaw(Vec3::Zero(), float(M_PI / 4)));
   CHECK(voxel_iou(a, b, 0.001f) == Approx(1.0 / std::sqrt(2.0)).epsilon(0.01));
@@ -63,8 +61,7 @@ TEST_CASE("voxelize_solid: sphere volume and tilted box volume", "[geometry][vox
   CHECK(g.volume() == Approx(signed_volume(s)).epsilon(0.01));
   // A box tilted about x and y (faces not vertical): volume is preserved.
   Pose tilt = Pose::Identity();
-  tilt.linear() = (Eigen::AngleAxisf(0.4f, Vec3::UnitX()) * Eigen::AngleAxisf(-0.3f, Vec3::UnitY()))
-                      .toRotationMatrix();
+  tilt.linear() = (Eigen::AngleAxisf(0.4f, Vec3::UnitX()) * Eigen::AngleAxisf(-0.3f, Vec3::UnitY())).toRotationMatrix();
   const TriangleMesh box = transformed(box_mesh(Vec3(0, 0, 0), Vec3(0.1f, 0.05f, 0.03f)), tilt);
   const VoxelGrid gb = voxelize_solid(box, voxel_grid_spec(bounds(box), 0.0007f));
   CHECK(gb.open_columns == 0);
@@ -86,8 +83,7 @@ TEST_CASE("voxelize_solid: rays through edges and vertices never leak", "[geomet
   CHECK(gs.open_columns == 0);
 }
 
-TEST_CASE("voxelize_solid: overlapping parts count as their union, cavities are empty",
-          "[geometry][voxel_iou]") {
+TEST_CASE("voxelize_solid: overlapping parts count as their union, cavities are empty", "[geometry][voxel_iou]") {
   const TriangleMesh a = box_mesh(Vec3(0, 0, 0), Vec3(0.1f, 0.1f, 0.1f));
   const TriangleMesh b = box_mesh(Vec3(0.05f, 0.05f, 0.05f), Vec3(0.15f, 0.15f, 0.15f));
   const TriangleMesh u = merged(a, b);
@@ -155,11 +151,10 @@ TEST_CASE("voxelize_solid: closed meshes stay closed under random poses", "[geom
   for (int trial = 0; trial < 30; ++trial) {
     Pose pose = Pose::Identity();
     if (trial % 2 == 0) {
-      pose.linear() = Eigen::AngleAxisf(float(rng.uniform(0, 6.3)),
-                                        Vec3(float(rng.normal()), float(rng.normal()),
-                                             float(rng.normal()))
-                                            .normalized())
-                          .toRotationMatrix();
+      pose.linear() =
+          Eigen::AngleAxisf(float(rng.uniform(0, 6.3)),
+                            Vec3(float(rng.normal()), float(rng.normal()), float(rng.normal())).normalized())
+              .toRotationMatrix();
     }
     pose.translation() = v * Vec3(float(rng.below(8)), float(rng.below(8)), float(rng.below(8)));
     const TriangleMesh m = transformed(s, pose);

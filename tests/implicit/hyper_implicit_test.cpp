@@ -28,8 +28,8 @@ TEST_CASE("HyperImplicit gradient matches finite differences", "[implicit][gradi
 }
 
 TEST_CASE("HyperImplicit fast path equals the Eigen reference", "[implicit]") {
-  for (const std::vector<int>& widths : {std::vector<int>{3, 32, 32, 32, 1},
-                                         std::vector<int>{3, 32, 1}, std::vector<int>{3, 16, 8, 1}}) {
+  for (const std::vector<int>& widths :
+       {std::vector<int>{3, 32, 32, 32, 1}, std::vector<int>{3, 32, 1}, std::vector<int>{3, 16, 8, 1}}) {
     nn::ImplicitArchitecture a;
     a.widths = widths;
     const HyperImplicit f(a, nn::random_implicit_parameters(a, 31, 0.2f));

@@ -30,15 +30,26 @@ struct Fixture {
 template <class F>
 Fixture<F> fixture();
 template <>
-Fixture<SphereImplicit> fixture() { return {{{Vec3(0.05f, 0, 0), 0.25f}, 0.1f}, Vec3::Constant(-0.5f), Vec3::Constant(0.5f)}; }
+Fixture<SphereImplicit> fixture() {
+  return {{{Vec3(0.05f, 0, 0), 0.25f}, 0.1f}, Vec3::Constant(-0.5f), Vec3::Constant(0.5f)};
+}
 template <>
-Fixture<BoxImplicit> fixture() { return {{{Vec3::Zero(), Vec3(0.3f, 0.2f, 0.25f)}, 0.1f}, Vec3::Constant(-0.5f), Vec3::Constant(0.5f)}; }
+Fixture<BoxImplicit> fixture() {
+  return {{{Vec3::Zero(), Vec3(0.3f, 0.2f, 0.25f)}, 0.1f}, Vec3::Constant(-0.5f), Vec3::Constant(0.5f)};
+}
 template <>
-Fixture<CylinderImplicit> fixture() { return {{{Vec3::Zero(), 0.2f, 0.15f}, 0.1f}, Vec3::Constant(-0.5f), Vec3::Constant(0.5f)}; }
+Fixture<CylinderImplicit> fixture() {
+  return {{{Vec3::Zero(), 0.2f, 0.15f}, 0.1f}, Vec3::Constant(-0.5f), Vec3::Constant(0.5f)};
+}
 template <>
 Fixture<HyperImplicit> fixture() {
   const nn::ImplicitArchitecture a;
-  return {HyperImplicit(a, nn::random_implicit_parameters(a, 21, 0.2f)), Vec3::Constant(-0.6f), Vec3::Constant(0.6f), 1e-3f, 2e-2f, 2e-2f};
+  return {HyperImplicit(a, nn::random_implicit_parameters(a, 21, 0.2f)),
+          Vec3::Constant(-0.6f),
+          Vec3::Constant(0.6f),
+          1e-3f,
+          2e-2f,
+          2e-2f};
 }
 template <>
 Fixture<PrismImplicit> fixture() {
@@ -48,7 +59,8 @@ Fixture<PrismImplicit> fixture() {
   Cloud c(3, static_cast<Eigen::Index>(top.size()));
   for (std::size_t i = 0; i < top.size(); ++i) c.col(static_cast<Eigen::Index>(i)) = top[i];
   // sigma 2 cm: |dg| up to 1 / (sigma sqrt(e)) = 30 per metre, h g'' up to 0.05.
-  return {PrismImplicit(extruded_prism(c)), Vec3(-0.08f, -0.08f, -0.02f), Vec3(0.08f, 0.08f, 0.14f), 2e-5f, 0.05f, 0.5f};
+  return {
+      PrismImplicit(extruded_prism(c)), Vec3(-0.08f, -0.08f, -0.02f), Vec3(0.08f, 0.08f, 0.14f), 2e-5f, 0.05f, 0.5f};
 }
 
 template <class F>
@@ -92,8 +104,8 @@ TEMPLATE_TEST_CASE("implicit contract: confidence in [0, 1], the same g from gra
   }
 }
 
-TEMPLATE_TEST_CASE("implicit contract: the gradient is the central difference where g is smooth", "[implicit][conformance]",
-                   CLUTTEREST_IMPLICITS) {
+TEMPLATE_TEST_CASE("implicit contract: the gradient is the central difference where g is smooth",
+                   "[implicit][conformance]", CLUTTEREST_IMPLICITS) {
   using namespace implicit_conformance;
   const Fixture<TestType> x = fixture<TestType>();
   const Cloud p = queries(x, 200, 3);
@@ -119,8 +131,8 @@ TEMPLATE_TEST_CASE("implicit contract: the gradient is the central difference wh
   CHECK(smooth >= 160);  // most of the box is smooth
 }
 
-TEMPLATE_TEST_CASE("implicit contract: a batch gives its points one by one, empty in, empty out", "[implicit][conformance]",
-                   CLUTTEREST_IMPLICITS) {
+TEMPLATE_TEST_CASE("implicit contract: a batch gives its points one by one, empty in, empty out",
+                   "[implicit][conformance]", CLUTTEREST_IMPLICITS) {
   using namespace implicit_conformance;
   const Fixture<TestType> x = fixture<TestType>();
   const Cloud p = queries(x, 37, 4);  // not a multiple of any SIMD width

@@ -31,8 +31,9 @@ TEST_CASE("prism implicit peaks on the prism: 1 on the top, lower on walls and b
     if (part != PrismPart::top) REQUIRE(g[i] < s.top_confidence);
   }
   // Walls: highest at the rim, lowest at the table.
-  const Scalars w = evaluate(f, Cloud(Eigen::Matrix<float, 3, 2>((Eigen::Matrix<float, 3, 2>() <<
-                                      0.05f, 0.05f, 0.0f, 0.0f, 0.095f, 0.005f).finished())));
+  const Scalars w =
+      evaluate(f, Cloud(Eigen::Matrix<float, 3, 2>(
+                      (Eigen::Matrix<float, 3, 2>() << 0.05f, 0.05f, 0.0f, 0.0f, 0.095f, 0.005f).finished())));
   CHECK(w[0] > w[1]);
   CHECK(w[0] < s.top_confidence);
   // Far from the prism the confidence vanishes; it falls with distance.

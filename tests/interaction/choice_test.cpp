@@ -43,8 +43,8 @@ TEST_CASE("choice: by name, the accepted names in the error, the chosen policy's
   CHECK(Strategy::names() == "none, guided or random");
   CHECK(Strategy("random").name() == "random");
   CHECK(Strategy().name() == "none");  // the first alternative by default
-  CHECK_THROWS_WITH(Strategy("guidd"), Catch::Contains("unknown policy 'guidd'") &&
-                                           Catch::Contains("expected none, guided or random"));
+  CHECK_THROWS_WITH(Strategy("guidd"),
+                    Catch::Contains("unknown policy 'guidd'") && Catch::Contains("expected none, guided or random"));
   Strategy s("guided");
   CHECK(s.holds<UncertaintyGuidedPush>());
   s.get<UncertaintyGuidedPush>().settings.distance = 0.05f;

@@ -46,11 +46,11 @@ TEST_CASE("workspace clip: inside unchanged, end clipped, start outside rejected
   CHECK_FALSE(r.feasible);
 }
 
-TEST_CASE("height-map clearance: a descent onto an object is shifted back, a clear one passes",
-          "[feasibility]") {
+TEST_CASE("height-map clearance: a descent onto an object is shifted back, a clear one passes", "[feasibility]") {
   // A 5 cm tall 2 cm square at pixels u 250-259, v 250-259: x in [0, 0.02), y in (-0.02, 0].
   Scene s;
-  s.estimates.push_back(square(250, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
+  s.estimates.push_back(square(
+      250, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
   s.build();
   HeightMapClearance c;  // radius 1 cm + 5 mm margin, 2 mm steps
   // Clear: 10 cm to the left of the object, pushing +x.
@@ -81,7 +81,8 @@ TEST_CASE("height-map clearance: a descent onto an object is shifted back, a cle
   CHECK(moved.normalized().isApprox(-r.push.direction, 1e-4f));
   // A low object (1 cm) does not block a push whose fingertip bottom is at 1 cm.
   Scene low;
-  low.estimates.push_back(square(250, 250, 10, [](int, int) { return 0.5f; }, 0.009f));
+  low.estimates.push_back(square(
+      250, 250, 10, [](int, int) { return 0.5f; }, 0.009f));
   low.build();
   CHECK(c.check(onto, low.context()).shifted == 0.0f);
   // No room to shift: rejected.

@@ -12,9 +12,9 @@ static_assert(InteractionStrategy<RandomPush>);
 
 TEST_CASE("random pushes are reproducible per seed and stay in the workspace", "[strategy]") {
   Scene s;
-  s.estimates.push_back(square(2, 2, 8, [](int, int) { return 0.4f; }));      // in a corner
+  s.estimates.push_back(square(2, 2, 8, [](int, int) { return 0.4f; }));  // in a corner
   s.estimates.push_back(square(250, 250, 12, [](int, int) { return 0.1f; }));
-  s.estimates.push_back(square(480, 10, 6, [](int, int) { return 0.6f; }));   // near an edge
+  s.estimates.push_back(square(480, 10, 6, [](int, int) { return 0.6f; }));  // near an edge
   s.build();
   RandomPush strat;
   const auto a = strat.candidates(s.context(0, {}, 42));

@@ -89,14 +89,15 @@ TEMPLATE_TEST_CASE("strategy contract: the same context and seed give the same c
   using namespace strategy_conformance;
   const test_scene::Scene s = scene();
   const TestType a = make<TestType>(), b = make<TestType>();
-  for (std::uint64_t seed : {0ull, 1ull, 99ull}) CHECK(same(a.candidates(s.context(0, {}, seed)), b.candidates(s.context(0, {}, seed))));
+  for (std::uint64_t seed : {0ull, 1ull, 99ull})
+    CHECK(same(a.candidates(s.context(0, {}, seed)), b.candidates(s.context(0, {}, seed))));
 }
 
 // ExposurePush is not here: it scores pushes of every pushable object, a certain one included (it
 // may cover another's hidden part), and relies on the explorer's stop rule (stop_reason) when
 // every object is certain. RandomPush targets uncertain objects only with only_uncertain (make()).
-TEMPLATE_TEST_CASE("strategy contract: no target below the threshold", "[strategy][conformance]",
-                   UncertaintyGuidedPush, RandomPush, MemoryGuidedPush) {
+TEMPLATE_TEST_CASE("strategy contract: no target below the threshold", "[strategy][conformance]", UncertaintyGuidedPush,
+                   RandomPush, MemoryGuidedPush) {
   using namespace strategy_conformance;
   const test_scene::Scene s = scene();
   PushBudget budget;

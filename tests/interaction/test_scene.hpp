@@ -12,8 +12,8 @@ using namespace clutterest;
 
 /// An object whose completed points sit at the centres of an nx x ny pixel rectangle starting at
 /// pixel (u0, v0), with fused value f(i, j) at pixel (u0 + i, v0 + j), all at height `z`.
-inline ObjectEstimate rect(int u0, int v0, int nx, int ny, const std::function<float(int, int)>& f,
-                           float z = 0.05f, const MapGrid& g = MapGrid{}) {
+inline ObjectEstimate rect(int u0, int v0, int nx, int ny, const std::function<float(int, int)>& f, float z = 0.05f,
+                           const MapGrid& g = MapGrid{}) {
   ObjectEstimate e;
   e.shape.points.resize(3, nx * ny);
   e.fused.resize(nx * ny);
@@ -30,8 +30,8 @@ inline ObjectEstimate rect(int u0, int v0, int nx, int ny, const std::function<f
   e.frame.centroid = e.shape.points.rowwise().mean();
   return e;
 }
-inline ObjectEstimate square(int u0, int v0, int n, const std::function<float(int, int)>& f,
-                             float z = 0.05f, const MapGrid& g = MapGrid{}) {
+inline ObjectEstimate square(int u0, int v0, int n, const std::function<float(int, int)>& f, float z = 0.05f,
+                             const MapGrid& g = MapGrid{}) {
   return rect(u0, v0, n, n, f, z, g);
 }
 

@@ -84,7 +84,8 @@ namespace {
 Scene five_objects() {
   Scene s;
   for (int k = 0; k < 5; ++k)
-    s.estimates.push_back(square(60 + 80 * k, 100 + 60 * k, 8, [k](int i, int) { return 0.3f + 0.1f * static_cast<float>(k) + 0.001f * i; }));
+    s.estimates.push_back(square(60 + 80 * k, 100 + 60 * k, 8,
+                                 [k](int i, int) { return 0.3f + 0.1f * static_cast<float>(k) + 0.001f * i; }));
   s.estimates.push_back(square(400, 400, 8, [](int, int) { return 0.05f; }));
   s.build();
   return s;
@@ -110,7 +111,7 @@ TEST_CASE("guided push controls: a random order of the same targets, Eq. (9) kep
     orders.insert(order);
     std::sort(order.begin(), order.end());
     REQUIRE(order == std::vector<int>{0, 1, 2, 3, 4});  // the same targets
-    for (const Push& p : c) {  // each with its Eq. (9) push
+    for (const Push& p : c) {                           // each with its Eq. (9) push
       const Push& same = ranked[static_cast<std::size_t>(4 - p.object)];
       CHECK(p.start == same.start);
       CHECK(p.direction == same.direction);
@@ -153,6 +154,6 @@ TEST_CASE("guided push controls: a random aim starts on the target's footprint, 
   }
   CHECK(std::abs(sx / 200) < 0.15);  // directions spread round the circle (mean of 200 unit vectors)
   CHECK(std::abs(sy / 200) < 0.15);
-  CHECK(starts.size() >= 40);        // of the footprint's 64 pixels, not only the arg-max
+  CHECK(starts.size() >= 40);  // of the footprint's 64 pixels, not only the arg-max
   CHECK_THROWS_WITH(aim.push_for(s.uncertainty, 0), Catch::Contains("draws"));
 }

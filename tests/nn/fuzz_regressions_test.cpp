@@ -29,13 +29,11 @@ TEST_CASE("model file: the seed corpus parses to its network", "[reliability][fu
   CHECK(net.architecture.implicit.widths == std::vector<int>{3, 4, 1});
 }
 
-TEST_CASE("model file: a record describing a huge network is rejected before allocating",
-          "[reliability][fuzz]") {
+TEST_CASE("model file: a record describing a huge network is rejected before allocating", "[reliability][fuzz]") {
   const auto raw = bytes_of(fs::path(CLUTTEREST_SOURCE_DIR) / "fuzz/corpus/model_file/raw_small.bin");
   auto m = clutterest::nn::parse_model(std::vector<std::uint8_t>(raw.begin() + 1, raw.end()));
   m.networks[0].architecture.trunk = {1 << 30};
-  CHECK_THROWS_WITH(clutterest::nn::network_from_record(m.networks[0]),
-                    Catch::Contains("wrong architecture"));
+  CHECK_THROWS_WITH(clutterest::nn::network_from_record(m.networks[0]), Catch::Contains("wrong architecture"));
 }
 
 TEST_CASE("model file: recorded fuzz inputs are accepted or rejected cleanly", "[reliability][fuzz]") {

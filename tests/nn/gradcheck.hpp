@@ -15,8 +15,8 @@ namespace gradcheck {
 /// `max_entries` entries (spread evenly) to keep tests fast. Entries whose difference quotients
 /// at h and h/2 disagree (a ReLU kink or a max-pool switch inside the step) are skipped; when
 /// more than a tenth are skipped the check fails (returns 1).
-inline double relative_error(const std::function<double()>& loss, float* x, const float* g,
-                             Eigen::Index n, float h = 1e-3f, Eigen::Index max_entries = 200) {
+inline double relative_error(const std::function<double()>& loss, float* x, const float* g, Eigen::Index n,
+                             float h = 1e-3f, Eigen::Index max_entries = 200) {
   const Eigen::Index stride = std::max<Eigen::Index>(1, n / max_entries);
   auto quotient = [&](Eigen::Index i, float step) {
     const float x0 = x[i];
@@ -45,8 +45,7 @@ inline double relative_error(const std::function<double()>& loss, float* x, cons
   return std::sqrt(diff2) / std::max({std::sqrt(fd2), std::sqrt(g2), 1e-12});
 }
 
-inline Eigen::MatrixXf random_matrix(Eigen::Index r, Eigen::Index c, std::uint64_t seed,
-                                     double std = 1.0) {
+inline Eigen::MatrixXf random_matrix(Eigen::Index r, Eigen::Index c, std::uint64_t seed, double std = 1.0) {
   clutterest::Rng rng(seed);
   Eigen::MatrixXf m(r, c);
   for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(rng.normal(0.0, std));

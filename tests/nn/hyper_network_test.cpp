@@ -34,8 +34,7 @@ TEST_CASE("hyper-network emits one implicit parameter vector per object", "[nn]"
   CHECK(params.back().name == "head.b");
 }
 
-TEST_CASE("hyper-network + implicit backward matches finite differences end to end",
-          "[nn][gradient]") {
+TEST_CASE("hyper-network + implicit backward matches finite differences end to end", "[nn][gradient]") {
   HyperNetwork net(small_arch(), 4);
   const ImplicitArchitecture& ia = net.architecture.implicit;
   Matrix X = gradcheck::random_matrix(4, 24, 5, 0.5);
@@ -59,16 +58,15 @@ TEST_CASE("hyper-network + implicit backward matches finite differences end to e
   for (int b = 0; b < 2; ++b) {
     ImplicitCache ic;
     implicit_forward(ia, P.col(b).data(), Q, ic);
-    implicit_backward(ia, P.col(b).data(), ic, logit_gradient(R.row(b), ic.g), dP.col(b).data(),
-                      nullptr);
+    implicit_backward(ia, P.col(b).data(), ic, logit_gradient(R.row(b), ic.g), dP.col(b).data(), nullptr);
   }
   net.zero_grad();
   Matrix dX;
   net.backward(c, dP, &dX);
   for (const auto& p : net.parameters()) {
     INFO(p.name);
-    CHECK(gradcheck::relative_error(loss, p.tensor->value.data(), p.tensor->grad.data(),
-                                    p.tensor->size(), 1e-3f, 60) < 3e-2);
+    CHECK(gradcheck::relative_error(loss, p.tensor->value.data(), p.tensor->grad.data(), p.tensor->size(), 1e-3f, 60) <
+          3e-2);
   }
   CHECK(gradcheck::relative_error(loss, X.data(), dX.data(), X.size()) < 3e-2);
 }
@@ -89,8 +87,7 @@ TEST_CASE("Adam on the hyper-network lowers a BCE loss", "[nn]") {
     ImplicitCache ic;
     implicit_forward(ia, P.col(0).data(), Q, ic);
     double l = 0;
-    for (int i = 0; i < 32; ++i)
-      l -= y[i] * std::log(ic.g[i] + 1e-7) + (1 - y[i]) * std::log(1 - ic.g[i] + 1e-7);
+    for (int i = 0; i < 32; ++i) l -= y[i] * std::log(ic.g[i] + 1e-7) + (1 - y[i]) * std::log(1 - ic.g[i] + 1e-7);
     if (train) {
       Matrix dP = Matrix::Zero(P.rows(), 1);
       const Eigen::RowVectorXf dlogit = (ic.g - y) / 32.0f;  // BCE on logits

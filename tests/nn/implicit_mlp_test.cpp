@@ -52,8 +52,7 @@ TEST_CASE("implicit backward matches finite differences (inputs and parameters)"
   CHECK(gradcheck::relative_error(loss, p.data(), dp.data(), p.size(), 1e-3f, 400) < 2e-2);
   // Every parameter block is exercised, including s and b of every layer.
   for (int l = 0; l < a.layers(); ++l) {
-    CHECK(gradcheck::relative_error(loss, p.data() + a.s_offset(l), dp.data() + a.s_offset(l),
-                                    2 * a.out(l)) < 2e-2);
+    CHECK(gradcheck::relative_error(loss, p.data() + a.s_offset(l), dp.data() + a.s_offset(l), 2 * a.out(l)) < 2e-2);
   }
 }
 

@@ -145,7 +145,7 @@ TEST_CASE("ycb_catalogue: bowl and mug are really hollow") {
   }
   const ObjectModel& bowl = find_object(objects, "bowl");
   CHECK(signed_volume(convex_hull(bowl.mesh)) > 5.0 * signed_volume(bowl.mesh));
-  const float bz = bounds(bowl.mesh).min().z();  // bottom of the bowl
+  const float bz = bounds(bowl.mesh).min().z();                                           // bottom of the bowl
   CHECK(winding_number(bowl.mesh, Vec3(0, 0, bz + 0.030f)) == Approx(0.0).margin(1e-6));  // cavity
   CHECK(winding_number(bowl.mesh, Vec3(0, 0, bz + 0.002f)) == Approx(1.0).margin(1e-6));  // bottom
   const ObjectModel& mug = find_object(objects, "mug");

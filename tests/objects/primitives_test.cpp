@@ -46,8 +46,8 @@ TEST_CASE("make_cylinder: volume of the inscribed prism, exact bounds") {
 
 TEST_CASE("make_revolved: a hollow can (profile around the wall) is closed and hollow") {
   const float R = 0.04f, H = 0.1f, t = 0.005f;
-  const TriangleMesh cup = make_revolved(
-      {Vec2(0, 0), Vec2(R, 0), Vec2(R, H), Vec2(R - t, H), Vec2(R - t, t), Vec2(0, t)}, 32);
+  const TriangleMesh cup =
+      make_revolved({Vec2(0, 0), Vec2(R, 0), Vec2(R, H), Vec2(R - t, H), Vec2(R - t, t), Vec2(0, t)}, 32);
   check_closed_outward(cup);
   // Volume = outer prism minus the cavity prism.
   const double expected = ngon_area(R, 32) * H - ngon_area(R - t, 32) * (H - t);

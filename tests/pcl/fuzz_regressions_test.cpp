@@ -28,8 +28,7 @@ TEST_CASE("cloud readers: seed corpus parses to the known clouds", "[reliability
   CHECK(b(2, 1) == 3.0f);
 }
 
-TEST_CASE("cloud readers: every recorded fuzz input is accepted or rejected cleanly",
-          "[reliability][fuzz]") {
+TEST_CASE("cloud readers: every recorded fuzz input is accepted or rejected cleanly", "[reliability][fuzz]") {
   int replayed = 0;
   for (const char* sub : {"fuzz/corpus/cloud_io", "fuzz/regressions/cloud_io"}) {
     const fs::path dir = fs::path(CLUTTEREST_SOURCE_DIR) / sub;

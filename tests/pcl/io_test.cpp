@@ -17,17 +17,14 @@ using namespace clutterest;
 namespace {
 // A fresh file path per test (test cases may run in parallel under ctest -j).
 std::string temp_path(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::path(CLUTTEREST_BINARY_DIR) / "test_output" / "pcl_io";
+  const std::filesystem::path dir = std::filesystem::path(CLUTTEREST_BINARY_DIR) / "test_output" / "pcl_io";
   std::filesystem::create_directories(dir);
   const std::filesystem::path p = dir / name;
   std::filesystem::remove(p);
   return p.string();
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -89,8 +86,7 @@ TEST_CASE("pcl io: PLY with a per-point scalar field round trips", "[pcl][io]") 
   }
 }
 
-TEST_CASE("pcl io: PLY written by other tools (double and int properties, faces)",
-          "[pcl][io]") {
+TEST_CASE("pcl io: PLY written by other tools (double and int properties, faces)", "[pcl][io]") {
   const std::string path = temp_path("foreign.ply");
   write_text(path,
              "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
@@ -103,18 +99,15 @@ TEST_CASE("pcl io: PLY written by other tools (double and int properties, faces)
   CHECK(c.col(2) == Vec3(-1.0f, 0.0f, 0.125f));
 }
 
-TEST_CASE("pcl io: missing, empty and garbage files throw clutterest::Error naming the file",
-          "[pcl][io]") {
+TEST_CASE("pcl io: missing, empty and garbage files throw clutterest::Error naming the file", "[pcl][io]") {
   const std::string missing = temp_path("missing.ply");
-  CHECK_THAT(error_of([&] { read_ply(missing); }),
-             Catch::Contains(missing) && Catch::Contains("no such file"));
+  CHECK_THAT(error_of([&] { read_ply(missing); }), Catch::Contains(missing) && Catch::Contains("no such file"));
   CHECK_THAT(error_of([&] { read_pcd(temp_path("missing.pcd")); }), Catch::Contains("no such file"));
 
   const std::string empty_ply = temp_path("empty.ply"), empty_pcd = temp_path("empty.pcd");
   write_text(empty_ply, "");
   write_text(empty_pcd, "");
-  CHECK_THAT(error_of([&] { read_ply(empty_ply); }),
-             Catch::Contains(empty_ply) && Catch::Contains("empty file"));
+  CHECK_THAT(error_of([&] { read_ply(empty_ply); }), Catch::Contains(empty_ply) && Catch::Contains("empty file"));
   CHECK_THAT(error_of([&] { read_pcd(empty_pcd); }), Catch::Contains("empty file"));
 
   std::string noise(4096, '\0');
@@ -127,8 +120,7 @@ TEST_CASE("pcl io: missing, empty and garbage files throw clutterest::Error nami
     CHECK_THAT(error_of([&] { read_ply(ply); }), Catch::Contains(ply));
     CHECK_THAT(error_of([&] { read_pcd(pcd); }), Catch::Contains(pcd));
   }
-  CHECK_THAT(error_of([&] { read_cloud(temp_path("cloud.xyz")); }),
-             Catch::Contains("unknown extension"));
+  CHECK_THAT(error_of([&] { read_cloud(temp_path("cloud.xyz")); }), Catch::Contains("unknown extension"));
 }
 
 TEST_CASE("pcl io: truncated files throw clutterest::Error", "[pcl][io]") {

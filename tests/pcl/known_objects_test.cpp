@@ -42,7 +42,9 @@ float chamfer_mm(const Cloud& a, const TriangleMesh& truth) {
 }
 
 /// The Chamfer distance of a perfect completion with as many points: the sampling's floor.
-float floor_mm(const TriangleMesh& truth, Eigen::Index points) { return chamfer_mm(sample_surface(truth, points, 77), truth); }
+float floor_mm(const TriangleMesh& truth, Eigen::Index points) {
+  return chamfer_mm(sample_surface(truth, points, 77), truth);
+}
 
 /// The best fit of mesh `m` among `fits` (they come best first).
 KnownFit best_of(const std::vector<KnownFit>& fits, int m) {
@@ -86,7 +88,8 @@ TEST_CASE("known objects: a box on the table is recognised, placed and completed
   CHECK(chamfer_mm(e.points, v.truth) < floor_mm(v.truth, e.points.cols()) + 0.3f);
   CHECK(e.points.row(2).minCoeff() < 0.002f);
   CHECK(e.uncertainty.maxCoeff() == e.uncertainty.minCoeff());
-  CHECK(e.uncertainty[0] == Approx(std::max(f.residual / known.settings().max_residual, f.free / known.settings().max_free)));
+  CHECK(e.uncertainty[0] ==
+        Approx(std::max(f.residual / known.settings().max_residual, f.free / known.settings().max_free)));
   // The explorer's step 3 hands the view to it.
   ObjectEstimate oe;
   oe.partial = v.partial;

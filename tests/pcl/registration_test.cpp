@@ -14,8 +14,8 @@ namespace {
 // An asymmetric test surface: a box with a smaller box on one corner.
 Cloud asymmetric_surface(Eigen::Index n, std::uint64_t seed) {
   TriangleMesh big = make_box(Vec3(0.08f, 0.05f, 0.04f));
-  TriangleMesh small = transformed(make_box(Vec3(0.03f, 0.02f, 0.03f)),
-                                   pose_from_xyz_yaw(Vec3(0.02f, 0.01f, 0.03f), 0.0f));
+  TriangleMesh small =
+      transformed(make_box(Vec3(0.03f, 0.02f, 0.03f)), pose_from_xyz_yaw(Vec3(0.02f, 0.01f, 0.03f), 0.0f));
   return sample_surface(merged(big, small), n, seed);
 }
 
@@ -78,8 +78,7 @@ static void check_pcl_tracking(float voxel, float max_translation, float max_rot
 // summation order of its covariances. Measured on the release build: 0.77 degrees with FLANN's
 // neighbour order, 1.6 with FLANN and Eigen precompiled first, 1.59 with clutterest's kd-tree
 // (pcl/search.hpp), 1.85 with it and the tight-fit shortcuts; the translation stays under 1.4 mm.
-TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 2 degrees",
-          "[memory][pcl]") {
+TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 2 degrees", "[memory][pcl]") {
   check_pcl_tracking(0.0f, 0.002f, 2.0f * kDeg);
 }
 
@@ -88,8 +87,7 @@ TEST_CASE("tracking with PCL keeps identities and recovers motions to 2 mm / 2 d
 // above. Measured on the release build, worst step (object 0, step 4): 3.2 mm / 8.0 degrees when
 // registering to the whole 1 mm cloud, 3.4 mm / 7.8 degrees through the 3 mm registration copy
 // (target_voxel). The bounds record that, they are not a target.
-TEST_CASE("tracking with PCL as the programs run it (1 mm accumulation, 3 mm registration copy)",
-          "[memory][pcl]") {
+TEST_CASE("tracking with PCL as the programs run it (1 mm accumulation, 3 mm registration copy)", "[memory][pcl]") {
   check_pcl_tracking(0.001f, 0.004f, 8.5f * kDeg);
 }
 
@@ -131,8 +129,7 @@ TEST_CASE("tracking with PCL: a view too small for GICP is a failed alignment, n
 // Pass 2's screening with the real registration: the associations of registering every guess on
 // the scripted sequence, at both accumulations, for fewer full registrations; and the moved
 // symmetric box seen from its other side keeps its track at every turn.
-TEST_CASE("tracking with PCL: pass-2 screening keeps the associations of registering every guess",
-          "[memory][pcl]") {
+TEST_CASE("tracking with PCL: pass-2 screening keeps the associations of registering every guess", "[memory][pcl]") {
   for (const float voxel : {0.003f, 0.001f}) {
     INFO("accumulation voxel " << voxel);
     ObjectMemory<TrackingRegistration> screened(make_tracking_registration(), make_screening_registration(), {}),
@@ -172,8 +169,10 @@ TEST_CASE("GICP's covariance cache gives bit-identical alignments", "[pcl][regis
   plain.cache.reset();
   std::vector<Cloud> sources;
   for (int i = 0; i < 3; ++i) {
-    const Pose truth = pose_from_xyz_yaw(Vec3(0.004f * static_cast<float>(i), -0.006f, 0.002f), 0.1f * static_cast<float>(i));
-    sources.push_back(transform(truth.inverse(Eigen::Isometry), asymmetric_surface(800, 10 + static_cast<std::uint64_t>(i))));
+    const Pose truth =
+        pose_from_xyz_yaw(Vec3(0.004f * static_cast<float>(i), -0.006f, 0.002f), 0.1f * static_cast<float>(i));
+    sources.push_back(
+        transform(truth.inverse(Eigen::Isometry), asymmetric_surface(800, 10 + static_cast<std::uint64_t>(i))));
     const RegistrationResult a = cached.align(sources.back(), target, Pose::Identity());
     const RegistrationResult b = plain.align(sources.back(), target, Pose::Identity());
     CHECK(a.converged == b.converged);

@@ -75,7 +75,8 @@ TEST_CASE("separate boxes and cylinders on a table come out as exactly their ins
 TEST_CASE("the table need not be at z = 0 nor square to the camera", "[pcl][segmentation]") {
   using namespace segmentation_test;
   Camera cam = camera(0.8f);
-  cam.camera_to_world.linear() = cam.camera_to_world.linear() * Eigen::AngleAxisf(0.15f, Vec3::UnitX()).toRotationMatrix();
+  cam.camera_to_world.linear() =
+      cam.camera_to_world.linear() * Eigen::AngleAxisf(0.15f, Vec3::UnitX()).toRotationMatrix();
   const Observation obs = observe(cam, separate_objects());
   const DepthSegmentation r = PclDepthSegmenter{}.segment(obs);
   REQUIRE(r.table_found);

@@ -59,7 +59,7 @@ void expect_one_line_error(const std::string& program, const std::string& args, 
   CHECK(r.code != 0);
   CHECK_FALSE(r.err.empty());
   CHECK(r.err.find('\n') == r.err.size() - 1);  // exactly one line
-  CHECK(r.err.rfind(program + ": ", 0) == 0);    // names the program
+  CHECK(r.err.rfind(program + ": ", 0) == 0);   // names the program
   CHECK(r.err.find(needle) != std::string::npos);
   CHECK(r.err.find("Sanitizer") == std::string::npos);
 }
@@ -95,8 +95,8 @@ TEST_CASE("programs: bad values are named in one line", "[programs]") {
   expect_one_line_error("run_experiment", "--out " + kDir + "/confirm confirm --protocol " + kDir + "/no_protocol.json",
                         "no_protocol.json");
   const std::string readme = std::string(CLUTTEREST_SOURCE_DIR) + "/README.md";  // exists
-  expect_one_line_error("plan_push", "--arm ur10 --depth " + readme + " --camera " + readme + " --out " + kDir + "/plan",
-                        "ur10");
+  expect_one_line_error("plan_push",
+                        "--arm ur10 --depth " + readme + " --camera " + readme + " --out " + kDir + "/plan", "ur10");
   expect_one_line_error("eval_shapes", "--views -1", "");
   expect_one_line_error("train_model", "--views -5 --work " + kDir + "/train --out " + kDir + "/m.clt", "");
   expect_one_line_error("ur5_push_loop", "--per-object -1 --out " + kDir + "/demo", "budget");
@@ -105,8 +105,9 @@ TEST_CASE("programs: bad values are named in one line", "[programs]") {
 TEST_CASE("programs: missing, truncated and hostile files are one line", "[programs]") {
   expect_one_line_error("estimate_cloud", kDir + "/no_such_cloud.ply --out " + kDir + "/o.ply", "no_such_cloud");
   const std::string truncated =
-      write_file("truncated.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
-                                  "property float y\nproperty float z\nend_header\n\x01\x02\x03");
+      write_file("truncated.ply",
+                 "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+                 "property float y\nproperty float z\nend_header\n\x01\x02\x03");
   expect_one_line_error("estimate_cloud", truncated + " --out " + kDir + "/o.ply", "");
   const std::string junk_pcd = write_file("junk.pcd", "DATA ascii\n1 2 3\n");
   expect_one_line_error("estimate_cloud", junk_pcd + " --out " + kDir + "/o.ply", "");
@@ -116,8 +117,9 @@ TEST_CASE("programs: missing, truncated and hostile files are one line", "[progr
   expect_one_line_error("ur5_push_loop", "--num-objects 2 --model " + junk_model + " --out " + kDir + "/demo", "");
   const std::string junk_png = write_file("junk.png", "\x89PNG\r\n\x1a\n not really");
   const std::string cam = write_file("camera.json", "{\"fx\": ");
-  expect_one_line_error("plan_push", "--depth " + junk_png + " --mask " + junk_png + " --camera " + cam +
-                                         " --estimator passthrough --out " + kDir + "/plan",
+  expect_one_line_error("plan_push",
+                        "--depth " + junk_png + " --mask " + junk_png + " --camera " + cam +
+                            " --estimator passthrough --out " + kDir + "/plan",
                         "");
   // An existing model file is never replaced unless asked (checked before any training).
   const std::string kept = write_file("kept.clt", "precious");
@@ -125,8 +127,10 @@ TEST_CASE("programs: missing, truncated and hostile files are one line", "[progr
                         "--overwrite");
   CHECK(slurp(kept) == "precious");
   // A bad starting model or view profile is named before any training.
-  expect_one_line_error("train_model", "--steps 1 --views 64 --batch 32 --init " + junk_model + " --work " + kDir +
-                                           "/train_init --out " + kDir + "/init.clt", "junk.clt");
+  expect_one_line_error("train_model",
+                        "--steps 1 --views 64 --batch 32 --init " + junk_model + " --work " + kDir +
+                            "/train_init --out " + kDir + "/init.clt",
+                        "junk.clt");
   expect_one_line_error("train_model", "--profile bogus --out " + kDir + "/p.clt", "bogus");
   expect_one_line_error("eval_shapes", "--profile bogus", "bogus");
   const std::string empty_dir = kDir + "/no_objects";

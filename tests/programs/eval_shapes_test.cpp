@@ -36,15 +36,16 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
   INFO("build the eval_shapes target first: " + kExeEval);
   REQUIRE(fs::exists(kExeEval));
   const std::string path = kDirEval + "/occluded_" + std::to_string(::getpid()) + ".json";
-  REQUIRE(eval_shapes_test::run("--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 --model " + kModelEval +
-                  " --json " + path,
-              "occluded") == 0);
+  REQUIRE(eval_shapes_test::run("--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 --model " +
+                                    kModelEval + " --json " + path,
+                                "occluded") == 0);
   const json j = clutterest_app::read_json_file(path);
   const int objects = j.at("objects").get<int>();
   REQUIRE(objects >= 5);
   const char* methods[] = {"ours", "paper", "prism_implicit", "ours_no_hidden", "extruded", "visible", "oracle"};
   int binned = 0;
-  for (const char* bin : {">= 0.9", "0.5-0.9", "< 0.5"}) binned += j.at("by_visibility").at(bin).at("oracle").at("objects").get<int>();
+  for (const char* bin : {">= 0.9", "0.5-0.9", "< 0.5"})
+    binned += j.at("by_visibility").at(bin).at("oracle").at("objects").get<int>();
   CHECK(binned == objects);
   for (const char* m : methods) {
     const json& all = j.at("by_visibility").at("all").at(m);
@@ -58,7 +59,8 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
   REQUIRE(u.contains("spearman_cd"));
   REQUIRE(u.contains("auroc_occluded"));
   REQUIRE(u.contains("median_visible"));
-  if (!u["median_visible"].is_null()) CHECK((u["median_visible"].get<double>() >= 0.0 && u["median_visible"].get<double>() <= 1.0));
+  if (!u["median_visible"].is_null())
+    CHECK((u["median_visible"].get<double>() >= 0.0 && u["median_visible"].get<double>() <= 1.0));
   REQUIRE(j.at("per_object").size() == static_cast<std::size_t>(objects));
   int below = 0;
   for (const json& o : j["per_object"]) {

@@ -140,7 +140,8 @@ TEST_CASE("episode: a scored run has one record per step and exact step-0 scores
 
 TEST_CASE("episode: each push's record names its target, the objects it moved, the checker's shift and the ties") {
   // The clearance checker moves a start on the object back to free table, so the pushes move things.
-  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush, HeightMapClearance> ex;
+  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, UncertaintyGuidedPush, HeightMapClearance>
+      ex;
   ex.settings.budget.threshold = 0.0f;
   ex.settings.budget.total = 3;
   ex.settings.seed = 7;
@@ -273,7 +274,7 @@ TEST_CASE("sweep: work items, sharding and file names") {
   s.difficulties = {"hard", "easy"};
   s.methods = {"baseline", "random", "guided"};
   const auto items = work_items(s);
-  REQUIRE(items.size() == 2 * 2 * 2);  // baseline rides on the push methods' step 0
+  REQUIRE(items.size() == 2 * 2 * 2);           // baseline rides on the push methods' step 0
   REQUIRE(items.front().difficulty == "easy");  // canonical difficulty order
   REQUIRE(items.front().path("o") == "o/episodes/easy/scene_000/random.json");
   s.methods = {"baseline"};
@@ -317,8 +318,8 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
       CHECK(a.get<UncertaintyGuidedPush>().settings.target == b.get<UncertaintyGuidedPush>().settings.target);
     }
   }
-  for (const char* m : {"random", "random-region", "guided", "guided-fig4", "exposure", "guided-random-aim", "random-target",
-                        "random-target-fig4", "random-target-random-aim", "guided-exposure-aim"}) {
+  for (const char* m : {"random", "random-region", "guided", "guided-fig4", "exposure", "guided-random-aim",
+                        "random-target", "random-target-fig4", "random-target-random-aim", "guided-exposure-aim"}) {
     CHECK(names.count(m) == 1);
     CHECK(names.count(std::string(m) + "-memory") == 1);
   }
@@ -343,8 +344,8 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
     CHECK(threshold_rule(st) == rule);
   }
   CHECK(make_strategy("baseline").holds<NoPush>());
-  CHECK_THROWS_WITH(find_method("guided-memroy"), Catch::Contains("unknown method 'guided-memroy'") &&
-                                                        Catch::Contains("random-region-memory"));
+  CHECK_THROWS_WITH(find_method("guided-memroy"),
+                    Catch::Contains("unknown method 'guided-memroy'") && Catch::Contains("random-region-memory"));
   CHECK_THROWS_AS(uses_memory("bogus"), Error);
   CHECK(memory_twin("guided") == "guided-memory");
 }
@@ -398,7 +399,8 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
   REQUIRE(rows.is_array());
   REQUIRE(rows.size() == 8);  // (easy, pooled) x (baseline, random) x 2 thresholds
   for (const json& r : rows) {
-    for (const char* k : {"difficulty", "method", "threshold", "scenes", "cd_mean", "cd_sq_mean", "better_rate", "motions"})
+    for (const char* k :
+         {"difficulty", "method", "threshold", "scenes", "cd_mean", "cd_sq_mean", "better_rate", "motions"})
       REQUIRE(r.contains(k));
     REQUIRE(r["scenes"] == 1);
     REQUIRE(r["cd_mean"].get<double>() > 0.0);
@@ -412,10 +414,12 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
       // The paired difference over the same (one) scene is the difference of the two means.
       const json* base = nullptr;
       for (const json& b : rows)
-        if (b["method"] == "baseline" && b["difficulty"] == r["difficulty"] && b["threshold"] == r["threshold"]) base = &b;
+        if (b["method"] == "baseline" && b["difficulty"] == r["difficulty"] && b["threshold"] == r["threshold"])
+          base = &b;
       REQUIRE(base);
       const json& p = r.at("cd_minus_baseline");
-      CHECK(p["mean"].get<double>() == Approx(r["cd_mean"].get<double>() - (*base)["cd_mean"].get<double>()).margin(1e-12));
+      CHECK(p["mean"].get<double>() ==
+            Approx(r["cd_mean"].get<double>() - (*base)["cd_mean"].get<double>()).margin(1e-12));
       CHECK(p["lo"].get<double>() <= p["mean"].get<double>());
       CHECK(p["hi"].get<double>() >= p["mean"].get<double>());
       CHECK_FALSE(r.contains("cd_minus_random"));
@@ -463,14 +467,17 @@ TEST_CASE("sweep: --viewer writes one page per episode and leaves every record a
   s.viewer = true;
   run_sweep(s);
   const std::string rel = "episodes/easy/scene_000/random.json";
-  json a = clutterest_app::read_json_file((plain / rel).string()), b = clutterest_app::read_json_file((with / rel).string());
+  json a = clutterest_app::read_json_file((plain / rel).string()),
+       b = clutterest_app::read_json_file((with / rel).string());
   REQUIRE(a["key"] == b["key"]);  // output only: the same run key
   // Everything but the clocks is the same.
   std::function<void(json&)> drop_clocks = [&](json& j) {
     if (j.is_object()) {
       for (auto it = j.begin(); it != j.end();) {
-        if (it.key().find("seconds") != std::string::npos) it = j.erase(it);
-        else drop_clocks(*it++);
+        if (it.key().find("seconds") != std::string::npos)
+          it = j.erase(it);
+        else
+          drop_clocks(*it++);
       }
     } else if (j.is_array()) {
       for (json& e : j) drop_clocks(e);
@@ -493,7 +500,8 @@ TEST_CASE("sweep: --viewer writes one page per episode and leaves every record a
     REQUIRE(js.contains("map"));  // the explorer kept its maps for the page
     REQUIRE(js.contains("push") == rec.steps[st].push.has_value());
     if (rec.steps[st].push) {
-      for (int i = 0; i < 3; ++i) CHECK(js["push"]["start"][i].get<float>() == Approx(rec.steps[st].push->start[i]).margin(1e-6));
+      for (int i = 0; i < 3; ++i)
+        CHECK(js["push"]["start"][i].get<float>() == Approx(rec.steps[st].push->start[i]).margin(1e-6));
       if (rec.steps[st].status == "executed") CHECK(!js["push"]["path"].empty());  // the arm's simulated sweep
     }
   }
@@ -529,8 +537,7 @@ TEST_CASE("sweep: the guided push's controls give the advantage table and what t
 }
 
 TEST_CASE("sweep: shards merged equal the unsharded run") {
-  const fs::path whole = scratch("whole"), a = scratch("shard_a"), b = scratch("shard_b"),
-                 merged = scratch("merged");
+  const fs::path whole = scratch("whole"), a = scratch("shard_a"), b = scratch("shard_b"), merged = scratch("merged");
   SweepSettings s = tiny(whole.string());
   s.scenes = 2;
   s.methods = {"baseline"};
@@ -595,7 +602,7 @@ TEST_CASE("checker: pushes whose sweep passes the arm's dead zone are rejected")
   p.direction = Vec3(-1.0f, 0.0f, 0.0f);  // passes 0.1 m from the base
   p.distance = 0.3f;
   REQUIRE(c.keep_out.distance(p) == Approx(0.1f));
-  p.direction = Vec3(1.0f, 0.0f, 0.0f);   // away from it: the start is nearest
+  p.direction = Vec3(1.0f, 0.0f, 0.0f);  // away from it: the start is nearest
   REQUIRE(c.keep_out.distance(p) == Approx(std::hypot(0.18f, 0.1f)));
   // Through check(): an empty scene, workspace clip, then the dead zone.
   std::vector<ObjectEstimate> none;
@@ -661,7 +668,8 @@ TEST_CASE("confirm: the committed protocol reads, broken ones are refused with t
   refused("missing.json", R"({"name": "t"})", "missing.json");
 
   // The next registered confirmation: the Eq. (8) target with a random aim, against memory twins.
-  const Protocol next = read_protocol(std::string(CLUTTEREST_SOURCE_DIR) + "/docs/confirmation/2026-12-23/protocol.json");
+  const Protocol next =
+      read_protocol(std::string(CLUTTEREST_SOURCE_DIR) + "/docs/confirmation/2026-12-23/protocol.json");
   CHECK(next.seed == 20261223u);
   CHECK(next.primary.a == "guided-random-aim-memory");
   CHECK(next.primary.b == "random-memory");

@@ -71,8 +71,8 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
   REQUIRE(r.code == 0);
 
   const json s = json::parse(slurp(out + "/summary.json"));
-  for (const char* key : {"scene", "settings", "motions", "executed", "cd_before", "cd_after", "better_rate",
-                          "objects", "steps", "stop"}) {
+  for (const char* key : {"scene", "settings", "motions", "executed", "cd_before", "cd_after", "better_rate", "objects",
+                          "steps", "stop"}) {
     INFO(key);
     CHECK(s.contains(key));
   }
@@ -152,7 +152,8 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
 TEST_CASE("ur5_push_loop without pushes says so in report.md, the support rule is recorded", "[programs][bullet]") {
   const std::string out = kDir + "/no_push";
   fs::remove_all(out);
-  const Run r = run(" --scene easy --num-objects 4 --max-pushes 0 --seed 3 --threads 1 --model " + kModel + " --out " + out);
+  const Run r =
+      run(" --scene easy --num-objects 4 --max-pushes 0 --seed 3 --threads 1 --model " + kModel + " --out " + out);
   REQUIRE(r.code == 0);
   const std::string md = slurp(out + "/report.md");
   CHECK(md.find("no push made") != std::string::npos);
@@ -164,9 +165,9 @@ TEST_CASE("ur5_push_loop without pushes says so in report.md, the support rule i
 
 TEST_CASE("ur5_push_loop turns bad input into one line on stderr", "[programs][bullet]") {
   REQUIRE(fs::exists(kExe));
-  for (const std::string& bad : {std::string(" --model ") + kDir + "/no_such_model.clt",
-                                std::string(" --threshold 1.5"), std::string(" --max-pushes -1"),
-                                std::string(" --scene impossible")}) {
+  for (const std::string& bad :
+       {std::string(" --model ") + kDir + "/no_such_model.clt", std::string(" --threshold 1.5"),
+        std::string(" --max-pushes -1"), std::string(" --scene impossible")}) {
     INFO(bad);
     const Run r = run(" --scene easy --num-objects 2 --out " + kDir + "/bad" + bad);
     CHECK_FALSE(r.signalled);

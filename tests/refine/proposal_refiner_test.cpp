@@ -126,7 +126,8 @@ TEST_CASE("convergence skipping freezes each proposal where the full run's short
       ++frozen;
       REQUIRE(k >= 2);
       for (int j = k - 1; j <= k; ++j) {
-        const float step = (ref[static_cast<std::size_t>(j)].col(i) - ref[static_cast<std::size_t>(j) - 1].col(i)).norm();
+        const float step =
+            (ref[static_cast<std::size_t>(j)].col(i) - ref[static_cast<std::size_t>(j) - 1].col(i)).norm();
         CHECK(step < 2e-3f);
       }
     }

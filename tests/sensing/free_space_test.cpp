@@ -12,9 +12,7 @@ using namespace clutterest;
 
 namespace {
 // The default top-down camera 1 m above an empty table: every pixel sees depth 1.
-DepthImage flat_table(const Camera& cam) {
-  return DepthImage(cam.intrinsics.width, cam.intrinsics.height, 1.0f);
-}
+DepthImage flat_table(const Camera& cam) { return DepthImage(cam.intrinsics.width, cam.intrinsics.height, 1.0f); }
 Space label_of(const Vec3& p, const DepthImage& d, const Camera& cam, FreeSpaceSettings s = {}) {
   Cloud c(3, 1);
   c.col(0) = p;
@@ -25,11 +23,11 @@ Space label_of(const Vec3& p, const DepthImage& d, const Camera& cam, FreeSpaceS
 TEST_CASE("free space: exact labels over an empty table", "[free_space]") {
   const Camera cam = Camera::top_down();
   const DepthImage d = flat_table(cam);
-  CHECK(label_of(Vec3(0.1f, 0.05f, 0.2f), d, cam) == Space::free);      // 0.8 m from the camera, table at 1.0
-  CHECK(label_of(Vec3(0.1f, 0.05f, 0.002f), d, cam) == Space::surface); // within the 4 mm margin
-  CHECK(label_of(Vec3(0.1f, 0.05f, -0.1f), d, cam) == Space::hidden);   // under the table
-  CHECK(label_of(Vec3(0.0f, 0.0f, 1.5f), d, cam) == Space::unknown);    // behind the camera
-  CHECK(label_of(Vec3(3.0f, 0.0f, 0.1f), d, cam) == Space::unknown);    // outside the image
+  CHECK(label_of(Vec3(0.1f, 0.05f, 0.2f), d, cam) == Space::free);       // 0.8 m from the camera, table at 1.0
+  CHECK(label_of(Vec3(0.1f, 0.05f, 0.002f), d, cam) == Space::surface);  // within the 4 mm margin
+  CHECK(label_of(Vec3(0.1f, 0.05f, -0.1f), d, cam) == Space::hidden);    // under the table
+  CHECK(label_of(Vec3(0.0f, 0.0f, 1.5f), d, cam) == Space::unknown);     // behind the camera
+  CHECK(label_of(Vec3(3.0f, 0.0f, 0.1f), d, cam) == Space::unknown);     // outside the image
   FreeSpaceSettings wide;
   wide.margin = 0.25f;
   CHECK(label_of(Vec3(0.1f, 0.05f, 0.2f), d, cam, wide) == Space::surface);
@@ -46,8 +44,8 @@ TEST_CASE("free space: depth edges and missing returns are not evidence of free 
   auto at = [&](int u, int v, float z) {  // world point on pixel (u, v)'s ray at height z
     return Vec3(cam.camera_to_world * cam.unproject(static_cast<float>(u), static_cast<float>(v), 1.0f - z));
   };
-  CHECK(label_of(at(320, 320, 0.1f), d, cam) == Space::hidden);   // under the block's top
-  CHECK(label_of(at(320, 320, 0.25f), d, cam) == Space::free);    // above it
+  CHECK(label_of(at(320, 320, 0.1f), d, cam) == Space::hidden);  // under the block's top
+  CHECK(label_of(at(320, 320, 0.25f), d, cam) == Space::free);   // above it
   CHECK(label_of(at(320, 320, 0.2f), d, cam) == Space::surface);
   // Just outside the block: its own pixel sees the table, its neighbour the block's top.
   CHECK(label_of(at(299, 320, 0.1f), d, cam) == Space::unknown);
@@ -75,14 +73,14 @@ TEST_CASE("free space: a rendered object's surface is never free, the air above 
     seen += x == Space::surface;
     hidden += x == Space::hidden;
   }
-  CHECK(seen > 500);    // the top and what the camera sees of the walls
-  CHECK(hidden > 1500); // the bottom and the far walls
+  CHECK(seen > 500);     // the top and what the camera sees of the walls
+  CHECK(hidden > 1500);  // the bottom and the far walls
   // The air 2-10 cm above the box top, over its footprint: free (or unknown at the rim).
   Rng rng(11);
   Cloud air(3, 500);
   for (Eigen::Index i = 0; i < air.cols(); ++i)
-    air.col(i) = pose * Vec3(static_cast<float>(rng.uniform(-0.035, 0.035)), static_cast<float>(rng.uniform(-0.02, 0.02)),
-                             static_cast<float>(rng.uniform(0.06, 0.14)));
+    air.col(i) = pose * Vec3(static_cast<float>(rng.uniform(-0.035, 0.035)),
+                             static_cast<float>(rng.uniform(-0.02, 0.02)), static_cast<float>(rng.uniform(0.06, 0.14)));
   std::size_t free = 0;
   for (Space x : classify_space(air, f.depth, cam)) {
     CHECK((x == Space::free || x == Space::unknown));

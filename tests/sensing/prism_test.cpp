@@ -54,8 +54,7 @@ TEST_CASE("the image prism of a box lies on the box and closes its bottom") {
   REQUIRE(top.cols() > 1000);
   REQUIRE(walls.cols() > 100);
   REQUIRE(bottom.cols() == top.cols());
-  for (Eigen::Index i = 0; i < top.cols(); ++i)
-    REQUIRE(box_surface_distance(top.col(i), lo, hi) < 1e-4f);
+  for (Eigen::Index i = 0; i < top.cols(); ++i) REQUIRE(box_surface_distance(top.col(i), lo, hi) < 1e-4f);
   const float pixel = 1.0f / cam.intrinsics.fx;  // pixel footprint at 1 m
   for (Eigen::Index i = 0; i < walls.cols(); ++i) {
     REQUIRE(box_surface_distance(walls.col(i), lo, hi) < 1.5f * pixel);
@@ -86,8 +85,7 @@ TEST_CASE("the cloud prism of a box covers its walls and footprint") {
   REQUIRE(prism.part(PrismPart::top).cols() == visible.cols());
   REQUIRE(walls.cols() > 100);
   const float cell = CloudPrismSettings{}.cell;
-  for (Eigen::Index i = 0; i < walls.cols(); ++i)
-    REQUIRE(box_surface_distance(walls.col(i), lo, hi) < 1.5f * cell);
+  for (Eigen::Index i = 0; i < walls.cols(); ++i) REQUIRE(box_surface_distance(walls.col(i), lo, hi) < 1.5f * cell);
   for (Eigen::Index i = 0; i < bottom.cols(); ++i) {
     REQUIRE(bottom(2, i) == 0.0f);
     REQUIRE(box_surface_distance(bottom.col(i), lo, hi) < 1.0f * cell);

@@ -26,8 +26,8 @@ TriangleMesh box_at(const Vec3& size, const Vec3& centre, float yaw = 0.0f) {
 
 struct Hit {
   double z = std::numeric_limits<double>::infinity();
-  int id = -1;         // -1: nothing
-  double margin = 0;   // smallest barycentric coordinate of the hit (0 on an edge)
+  int id = -1;        // -1: nothing
+  double margin = 0;  // smallest barycentric coordinate of the hit (0 on an edge)
 };
 
 // Reference: the nearest ray-triangle intersection (Moeller-Trumbore, double) through every pixel
@@ -49,8 +49,7 @@ Image<Hit> ray_cast(const Camera& cam, const std::vector<TriangleMesh>& meshes, 
     const int id = m + 1 == all.size() ? 0 : static_cast<int>(m) + 1;
     const Eigen::Matrix3Xd v = (w2c * all[m].vertices).cast<double>();
     for (Eigen::Index f = 0; f < all[m].num_faces(); ++f) {
-      const Eigen::Vector3d a = v.col(all[m].faces(0, f)), b = v.col(all[m].faces(1, f)),
-                            c = v.col(all[m].faces(2, f));
+      const Eigen::Vector3d a = v.col(all[m].faces(0, f)), b = v.col(all[m].faces(1, f)), c = v.col(all[m].faces(2, f));
       const Eigen::Vector3d e1 = b - a, e2 = c - a;
       for (int y = 0; y < k.height; ++y) {
         for (int x = 0; x < k.width; ++x) {
@@ -128,7 +127,8 @@ TEST_CASE("render: the top face of a box has the analytic depth") {
       // Where the pixel ray meets the top plane z = 0.05 (camera 1 m above the table).
       const Vec3 p = cam.camera_to_world * cam.unproject(static_cast<float>(u), static_cast<float>(v), 0.95f);
       const Vec3 local = inv * p;
-      const bool inside = std::abs(local.x()) < 0.5f * size.x() - 1e-3f && std::abs(local.y()) < 0.5f * size.y() - 1e-3f;
+      const bool inside =
+          std::abs(local.x()) < 0.5f * size.x() - 1e-3f && std::abs(local.y()) < 0.5f * size.y() - 1e-3f;
       if (!inside) continue;
       ++top;
       REQUIRE(f.mask(u, v) == 1);
@@ -146,10 +146,11 @@ TEST_CASE("render: tilted boxes, a sphere and a cylinder match a brute-force ray
   Pose tilt = Pose::Identity();
   tilt.linear() = (Eigen::AngleAxisf(0.5f, Vec3::UnitX()) * Eigen::AngleAxisf(0.3f, Vec3::UnitY())).toRotationMatrix();
   tilt.translation() = Vec3(-0.12f, 0.1f, 0.08f);
-  std::vector<TriangleMesh> meshes{transformed(make_box(Vec3(0.1f, 0.07f, 0.05f)), tilt),
-                                   translated(make_sphere(0.05f, 24, 12), Vec3(0.1f, 0.1f, 0.05f)),
-                                   transformed(make_cylinder(0.04f, 0.12f, 24), pose_from_xyz_yaw(Vec3(0.0f, -0.15f, 0.06f), 0.2f)),
-                                   box_at(Vec3(0.06f, 0.06f, 0.2f), Vec3(0.15f, -0.1f, 0.1f), 0.7f)};
+  std::vector<TriangleMesh> meshes{
+      transformed(make_box(Vec3(0.1f, 0.07f, 0.05f)), tilt),
+      translated(make_sphere(0.05f, 24, 12), Vec3(0.1f, 0.1f, 0.05f)),
+      transformed(make_cylinder(0.04f, 0.12f, 24), pose_from_xyz_yaw(Vec3(0.0f, -0.15f, 0.06f), 0.2f)),
+      box_at(Vec3(0.06f, 0.06f, 0.2f), Vec3(0.15f, -0.1f, 0.1f), 0.7f)};
   const RenderedFrame f = render(cam, meshes);
   compare_with_reference(f, ray_cast(cam, meshes, 0.6f));
 }
@@ -203,7 +204,8 @@ TEST_CASE("render: touching boxes are separated exactly in the mask") {
   const Camera cam = Camera::top_down(1.0f);
   // Two boxes sharing the face x = 0.
   const Vec3 size(0.1f, 0.08f, 0.04f);
-  const RenderedFrame f = render(cam, {box_at(size, Vec3(-0.05f, 0.0f, 0.02f)), box_at(size, Vec3(0.05f, 0.0f, 0.02f))});
+  const RenderedFrame f =
+      render(cam, {box_at(size, Vec3(-0.05f, 0.0f, 0.02f)), box_at(size, Vec3(0.05f, 0.0f, 0.02f))});
   int left = 0, right = 0;
   for (int v = 0; v < 640; ++v) {
     for (int u = 0; u < 640; ++u) {
@@ -242,7 +244,8 @@ TEST_CASE("render -> depth_to_cloud recovers points on the true surfaces") {
   const Vec3 size(0.1f, 0.06f, 0.05f), centre(-0.1f, 0.05f, 0.1f);  // floating: only the top is seen
   const float radius = 0.05f;
   const Vec3 sphere_centre(0.1f, 0.0f, 0.05f);
-  const RenderedFrame f = render(cam, {box_at(size, centre, 0.3f), translated(make_sphere(radius, 48, 24), sphere_centre)});
+  const RenderedFrame f =
+      render(cam, {box_at(size, centre, 0.3f), translated(make_sphere(radius, 48, 24), sphere_centre)});
   const Cloud box_pts = depth_to_cloud(f.depth, cam, &f.mask, 1);
   REQUIRE(box_pts.cols() > 1000);
   const Pose inv = pose_from_xyz_yaw(centre, 0.3f).inverse(Eigen::Isometry);

@@ -13,7 +13,8 @@ namespace {
 // Boxes (size, centre) seen by the default top-down camera: mask id k + 1 is box k.
 Observation view(const std::vector<std::pair<Vec3, Vec3>>& boxes) {
   std::vector<TriangleMesh> meshes;
-  for (const auto& [size, centre] : boxes) meshes.push_back(transformed(make_box(size), pose_from_xyz_yaw(centre, 0.0f)));
+  for (const auto& [size, centre] : boxes)
+    meshes.push_back(transformed(make_box(size), pose_from_xyz_yaw(centre, 0.0f)));
   Observation obs;
   obs.camera = Camera::top_down();
   const RenderedFrame f = render(obs.camera, meshes);
@@ -34,8 +35,8 @@ TEST_CASE("support: a box on the table rests on the table", "[support]") {
 
 TEST_CASE("support: a box resting on a larger box rests on that box's top", "[support]") {
   // A 20 x 20 x 10 cm box on the table, an 8 x 6 x 5 cm box on it (its bottom at 10 cm).
-  const Observation obs = view({{Vec3(0.20f, 0.20f, 0.10f), Vec3(0.0f, 0.0f, 0.05f)},
-                                {Vec3(0.08f, 0.06f, 0.05f), Vec3(0.02f, -0.01f, 0.125f)}});
+  const Observation obs = view(
+      {{Vec3(0.20f, 0.20f, 0.10f), Vec3(0.0f, 0.0f, 0.05f)}, {Vec3(0.08f, 0.06f, 0.05f), Vec3(0.02f, -0.01f, 0.125f)}});
   const SupportEstimate top = support_height(obs, 2);
   CHECK(top.on_object);
   CHECK(top.z == Approx(0.10f).margin(0.002f));
@@ -46,8 +47,8 @@ TEST_CASE("support: a box resting on a larger box rests on that box's top", "[su
 
 TEST_CASE("support: a lower neighbour beside a box is not its support", "[support]") {
   // A tall box with a low one against a quarter of its outline: the table dominates the ring.
-  const Observation obs = view({{Vec3(0.06f, 0.06f, 0.15f), Vec3(0.0f, 0.0f, 0.075f)},
-                                {Vec3(0.03f, 0.06f, 0.03f), Vec3(0.046f, 0.0f, 0.015f)}});
+  const Observation obs = view(
+      {{Vec3(0.06f, 0.06f, 0.15f), Vec3(0.0f, 0.0f, 0.075f)}, {Vec3(0.03f, 0.06f, 0.03f), Vec3(0.046f, 0.0f, 0.015f)}});
   const SupportEstimate s = support_height(obs, 1);
   CHECK(s.candidates > 100);
   CHECK_FALSE(s.on_object);
@@ -60,8 +61,8 @@ TEST_CASE("support: a lower neighbour beside a box is not its support", "[suppor
 }
 
 TEST_CASE("support: too few candidates, an unseen id and bad settings", "[support]") {
-  const Observation obs = view({{Vec3(0.20f, 0.20f, 0.10f), Vec3(0.0f, 0.0f, 0.05f)},
-                                {Vec3(0.08f, 0.06f, 0.05f), Vec3(0.02f, -0.01f, 0.125f)}});
+  const Observation obs = view(
+      {{Vec3(0.20f, 0.20f, 0.10f), Vec3(0.0f, 0.0f, 0.05f)}, {Vec3(0.08f, 0.06f, 0.05f), Vec3(0.02f, -0.01f, 0.125f)}});
   SupportSettings few;
   few.min_points = 1000000;
   CHECK_FALSE(support_height(obs, 2, few).on_object);

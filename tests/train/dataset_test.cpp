@@ -23,8 +23,7 @@ TEST_CASE("prepared views hold the true scale factors and the prism input") {
   ds.view.max_neighbors = 0;
   ds.view.depth_noise = 0.0f;
   const View v = sample_view(objects, ds.view, 5, index_of(objects, "cracker_box"));
-  const PreparedView p = prepare_view(v.partial, v.mesh, v.object, v.category, v.deformation, v.pose,
-                                      ds.examples, 9);
+  const PreparedView p = prepare_view(v.partial, v.mesh, v.object, v.category, v.deformation, v.pose, ds.examples, 9);
   REQUIRE(p.prism.cols() == ds.examples.stored_top + ds.examples.stored_inferred);
   // A lone box seen from above: the prism's extents are its extents (to a few grid cells).
   const Vec3 prism_extent = p.prism.rowwise().maxCoeff() - p.prism.rowwise().minCoeff();

@@ -103,8 +103,9 @@ TEST_CASE("scale labels follow Eq. (2)") {
   CHECK(pos < q.points.cols() - 10);
 }
 
-TEST_CASE("shape labels with a label scale measure the distance on the scaled mesh (the metres "
-          "reading)") {
+TEST_CASE(
+    "shape labels with a label scale measure the distance on the scaled mesh (the metres "
+    "reading)") {
   const Vec3 lo(-0.4f, -0.2f, -0.3f), hi(0.4f, 0.2f, 0.3f);
   const TriangleMesh box = test::box_mesh(lo, hi);
   ShapeQuerySettings s;
@@ -115,7 +116,7 @@ TEST_CASE("shape labels with a label scale measure the distance on the scaled me
   s.volume_min = Vec3::Constant(-0.5f);
   s.volume_max = Vec3::Constant(0.5f);
   s.label_scale = Vec3(0.1f, 0.2f, 0.05f);  // anisotropic: a box of 8 x 8 x 3 cm
-  s.surface_threshold = 0.002f;            // 2 mm on the scaled box
+  s.surface_threshold = 0.002f;             // 2 mm on the scaled box
   const LabeledQueries q = shape_queries(box, Cloud(3, 0), s, 5);
   const Vec3 slo = s.label_scale.cwiseProduct(lo), shi = s.label_scale.cwiseProduct(hi);
   int positives = 0, disagree = 0;

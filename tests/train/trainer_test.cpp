@@ -126,7 +126,7 @@ TEST_CASE("the implicit kernel's training step has the Eigen path's loss and gra
   CHECK(ef.loss == Approx(ee.loss).epsilon(1e-5));
   CHECK(ef.accuracy == Approx(ee.accuracy).epsilon(1e-2));
   for (int it = 0; it < 2; ++it) {  // the second step reuses every buffer
-    if (it > 0) {  // at the same parameters (Adam's first steps are +-lr wherever g is tiny)
+    if (it > 0) {                   // at the same parameters (Adam's first steps are +-lr wherever g is tiny)
       const auto pf = fused.net.parameters(), pe = eigen.net.parameters();
       for (std::size_t k = 0; k < pf.size(); ++k) pe[k].tensor->value = pf[k].tensor->value;
     }
@@ -199,7 +199,8 @@ TEST_CASE("the BCE gradient matches finite differences") {
     a[i] += 1e-3f;
     b[i] -= 1e-3f;
     const double fd = (detail::bce_on_logits(a, y, 2.0f, 1.0, nullptr).first -
-                       detail::bce_on_logits(b, y, 2.0f, 1.0, nullptr).first) / 2e-3;
+                       detail::bce_on_logits(b, y, 2.0f, 1.0, nullptr).first) /
+                      2e-3;
     CHECK(d[i] == Approx(fd).epsilon(1e-2).margin(1e-4));
   }
 }

@@ -72,7 +72,7 @@ TEST_CASE("the height-field drop rests an object exactly on what lies below it")
   b.vertices.row(2).array() += 0.02f;  // bottom at z = 0
   b.vertices.row(0).array() += 0.03f;  // overlaps a's footprint
   CHECK(field.drop_height(b) == Approx(0.05f).margin(1e-6));
-  b.vertices.row(0).array() += 0.2f;   // beside it: stays on the table
+  b.vertices.row(0).array() += 0.2f;  // beside it: stays on the table
   CHECK(field.drop_height(b) == Approx(0.0f).margin(1e-6));
 }
 
@@ -92,7 +92,7 @@ TEST_CASE("heap views: a target placed after 'under' neighbours lies on them, an
   s.under_probability = 1.0f;  // every neighbour first: the target is dropped onto the heap
   s.heap_min_neighbors = s.heap_max_neighbors = 6;
   s.heap_near = 0.1f;
-  s.heap_far = 0.3f;           // neighbours overlap the target's footprint
+  s.heap_far = 0.3f;  // neighbours overlap the target's footprint
   int raised = 0;
   for (std::uint64_t seed = 20; seed < 26; ++seed) {
     const View v = sample_view(objects, s, seed);
@@ -137,7 +137,8 @@ TEST_CASE("view variety: upright poses, exact depth, camera height and focal len
     // Exact depth: every visible point is on the true surface to within the rasteriser's error.
     const MeshDistanceGrid grid(v.mesh, 0.02f);
     double worst = 0.0;
-    for (Eigen::Index i = 0; i < v.partial.cols(); ++i) worst = std::max(worst, double(grid.distance(v.partial.col(i))));
+    for (Eigen::Index i = 0; i < v.partial.cols(); ++i)
+      worst = std::max(worst, double(grid.distance(v.partial.col(i))));
     CHECK(worst < 1e-3);
   }
 }

@@ -24,7 +24,8 @@ ShapeEstimate random_shape(Eigen::Index n, std::uint64_t seed, float x = 0.1f, f
   s.points.resize(3, n);
   s.uncertainty.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    s.points.col(i) = Vec3(x + float(rng.uniform(-0.07, 0.07)), y + float(rng.uniform(-0.07, 0.07)), float(rng.uniform(0.0, 0.1)));
+    s.points.col(i) =
+        Vec3(x + float(rng.uniform(-0.07, 0.07)), y + float(rng.uniform(-0.07, 0.07)), float(rng.uniform(0.0, 0.1)));
     s.uncertainty[i] = static_cast<float>(rng.uniform());
   }
   return s;
@@ -67,11 +68,14 @@ TEMPLATE_TEST_CASE("fusion contract: monotone in U_shape and U_scale", "[fusion]
   // More shape uncertainty on some points: those do not fall, the others do not change (the
   // geometry is the same).
   ShapeEstimate more = s;
-  for (Eigen::Index i = 0; i < more.uncertainty.size(); i += 3) more.uncertainty[i] = std::min(1.0f, more.uncertainty[i] + 0.2f);
+  for (Eigen::Index i = 0; i < more.uncertainty.size(); i += 3)
+    more.uncertainty[i] = std::min(1.0f, more.uncertainty[i] + 0.2f);
   const Scalars u = f.fuse(more, scale_u(0.4f));
   for (Eigen::Index i = 0; i < u.size(); ++i) {
-    if (i % 3 == 0) CHECK(u[i] >= base[i]);
-    else CHECK(u[i] == base[i]);
+    if (i % 3 == 0)
+      CHECK(u[i] >= base[i]);
+    else
+      CHECK(u[i] == base[i]);
   }
 }
 

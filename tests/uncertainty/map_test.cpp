@@ -56,7 +56,7 @@ TEST_CASE("height map keeps the highest point and its label", "[map]") {
   pts.col(0) = Vec3(0.0005f, 0.0005f, 0.01f);
   pts.col(1) = Vec3(0.0015f, -0.0005f, 0.03f);  // same pixel (250, 250)
   pts.col(2) = Vec3(0.1f, 0.2f, 0.0f);
-  pts.col(3) = Vec3(0.7f, 0.0f, 0.5f);          // off the grid
+  pts.col(3) = Vec3(0.7f, 0.0f, 0.5f);  // off the grid
   const HeightMap m = b.heights(pts, {1, 2, 0, 1});
   CHECK(m.height(250, 250) == Approx(0.03f));
   CHECK(m.instance(250, 250) == 2);
@@ -71,8 +71,7 @@ TEST_CASE("uncertainty map projects known points to known pixels", "[map]") {
   b.settings.splat_radius = 0;
   b.settings.pixel = PixelRule::max;
   // Object 0: two points in pixel (250, 250), one in (260, 250); object 1: a point in (260, 250).
-  const auto o0 = object_with({{0.0005f, -0.0005f, 0.0f}, {0.0015f, -0.0015f, 0.05f},
-                               {0.0205f, -0.0005f, 0.0f}},
+  const auto o0 = object_with({{0.0005f, -0.0005f, 0.0f}, {0.0015f, -0.0015f, 0.05f}, {0.0205f, -0.0005f, 0.0f}},
                               {0.2f, 0.4f, 0.1f}, 7);
   const auto o1 = object_with({{0.0215f, -0.0015f, 0.02f}}, {0.3f}, 9);
   // Observed: object 0 seen at both its pixels, object 1 not seen anywhere.

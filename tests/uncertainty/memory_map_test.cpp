@@ -71,8 +71,8 @@ TEST_CASE("memory map: a region seen in an earlier view is not raised, more view
   mem.settings.view_decay = 0.25f;
   const UncertaintyMap plain = MapBuilder{mem.settings.map}.uncertainty(s.estimates, s.heights);
   // Object 2 (hidden now): its left half was seen in one earlier view, nothing else.
-  const UncertaintyMap m = mem.uncertainty(
-      s.estimates, s.heights, {RememberedSurface{}, remembered_columns(s.estimates[1], 0, 5, 1)});
+  const UncertaintyMap m =
+      mem.uncertainty(s.estimates, s.heights, {RememberedSurface{}, remembered_columns(s.estimates[1], 0, 5, 1)});
   const ObjectFootprint& fp = m.objects[1];
   REQUIRE(fp.pixels.size() == 100);
   for (std::size_t j = 0; j < 100; ++j) {
@@ -92,12 +92,12 @@ TEST_CASE("memory map: a region seen in an earlier view is not raised, more view
   CHECK((m.objects[0].uncertainty == plain.objects[0].uncertainty));
 
   // Three views of the left half: u = s * 0.75^2; beyond max_views no further drop.
-  const UncertaintyMap three = mem.uncertainty(
-      s.estimates, s.heights, {RememberedSurface{}, remembered_columns(s.estimates[1], 0, 5, 3)});
+  const UncertaintyMap three =
+      mem.uncertainty(s.estimates, s.heights, {RememberedSurface{}, remembered_columns(s.estimates[1], 0, 5, 3)});
   CHECK(three.objects[1].uncertainty[0] == Approx(0.3f * 0.5625f));
   mem.settings.max_views = 2;
-  const UncertaintyMap capped = mem.uncertainty(
-      s.estimates, s.heights, {RememberedSurface{}, remembered_columns(s.estimates[1], 0, 5, 3)});
+  const UncertaintyMap capped =
+      mem.uncertainty(s.estimates, s.heights, {RememberedSurface{}, remembered_columns(s.estimates[1], 0, 5, 3)});
   CHECK(capped.objects[1].uncertainty[0] == Approx(0.3f * 0.75f));
   // The global map keeps the per-pixel maximum and its owner.
   const int idx = three.objects[1].pixels[0];

@@ -140,7 +140,6 @@ bool BulletWorld::Impl::move_home() {
   return joint_move(home, home_tip, "move home").ok;
 }
 
-
 PushOutcome BulletWorld::Impl::execute(const Push& push) {
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = thread_cpu_seconds();
@@ -224,8 +223,8 @@ PushOutcome BulletWorld::Impl::execute(const Push& push) {
     move_home();
     settle(a.settle_after_push_steps);
     out.objects_off_table = count_off() - off_before;
-    return finish(PushStatus::collision, "descent blocked within " + metres(a.max_backoff) +
-                                             " behind the start: " + why);
+    return finish(PushStatus::collision,
+                  "descent blocked within " + metres(a.max_backoff) + " behind the start: " + why);
   }
   last.start = start.cast<float>();
   // 3. Sweep along the push direction (the paper's Sec. III-D: parallel to the table).

@@ -32,8 +32,7 @@ void BulletWorld::Impl::validate() const {
   CLUTTEREST_CHECK(a.tool_speed > 0 && a.travel_speed > 0 && a.joint_speed > 0, "Ur5Settings: speeds must be positive");
   CLUTTEREST_CHECK(a.min_push_height > 0 && a.max_push_height >= a.min_push_height,
                    "Ur5Settings: need 0 < min_push_height <= max_push_height");
-  CLUTTEREST_CHECK(a.approach_height > a.max_push_height,
-                   "Ur5Settings: approach_height must exceed max_push_height");
+  CLUTTEREST_CHECK(a.approach_height > a.max_push_height, "Ur5Settings: approach_height must exceed max_push_height");
   CLUTTEREST_CHECK(a.backoff_step > 0 && a.max_backoff >= 0, "Ur5Settings: backoff must be non-negative");
 }
 
@@ -126,7 +125,8 @@ Pose3d BulletWorld::arm_frame(int i) const {
 
 void BulletWorld::teleport_arm(const Joints& q) {
   CLUTTEREST_CHECK(has_arm(), "BulletWorld: the world has no arm");
-  CLUTTEREST_CHECK(q.allFinite() && impl_->kin.within_limits(q), "BulletWorld::teleport_arm: joints outside the limits");
+  CLUTTEREST_CHECK(q.allFinite() && impl_->kin.within_limits(q),
+                   "BulletWorld::teleport_arm: joints outside the limits");
   impl_->arm->teleport(q);
 }
 
@@ -141,6 +141,5 @@ void BulletWorld::step(int n) {
 double BulletWorld::time() const { return static_cast<double>(impl_->step_count) * impl_->settings.physics.time_step; }
 long long BulletWorld::steps() const { return impl_->step_count; }
 const BulletWorld::Settings& BulletWorld::settings() const { return impl_->settings; }
-
 
 }  // namespace clutterest::bullet

@@ -43,7 +43,8 @@ Observation BulletWorld::Impl::observe() {
     const std::uint64_t s = derive_seed(derive_seed(derive_seed(settings.noise_seed, scene_seed), frames), 1);
     obs.depth = apply_sensor(obs.depth, settings.camera, settings.sensor, s);
   }
-  if (settings.depth_noise > 0.0f) add_depth_noise(obs.depth, settings.depth_noise, derive_seed(settings.noise_seed, frames));
+  if (settings.depth_noise > 0.0f)
+    add_depth_noise(obs.depth, settings.depth_noise, derive_seed(settings.noise_seed, frames));
   ++frames;
   return obs;
 }

@@ -56,8 +56,9 @@ MassProperties mass_properties(const TriangleMesh& mesh) {
   if (!(vol > 1e-12)) {
     const Eigen::Vector3d e = box.sizes().cast<double>();
     m.centroid = box.center().cast<double>();
-    m.inertia_per_kg = Eigen::Vector3d(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(),
-                                       e.x() * e.x() + e.y() * e.y()) / 12.0;
+    m.inertia_per_kg =
+        Eigen::Vector3d(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(), e.x() * e.x() + e.y() * e.y()) /
+        12.0;
     return m;
   }
   m.centroid = first / vol;

@@ -32,8 +32,7 @@ void BulletWorld::Impl::build() {
   dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
   broadphase = std::make_unique<btDbvtBroadphase>();
   solver = std::make_unique<btMultiBodyConstraintSolver>();
-  world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
-                                                      config.get());
+  world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(), config.get());
   set_deactivation_time(ph.deactivation_time);
   world->setGravity(btVector3(0, 0, btScalar(-ph.gravity)));
   world->getSolverInfo().m_numIterations = ph.solver_iterations;
@@ -75,8 +74,10 @@ void BulletWorld::Impl::add_walls(double side, double height, double thickness, 
   for (int k = 0; k < 4; ++k) {
     if (!(sides & (1u << k))) continue;
     const double ex = k < 2 ? t : h + 2 * t, ey = k < 2 ? h + 2 * t : t;
-    wall_meshes.push_back(make_box(Vec3(static_cast<float>(2 * ex), static_cast<float>(2 * ey), static_cast<float>(height))));
-    wall_meshes.back().vertices.colwise() += Vec3(static_cast<float>(cx[k]), static_cast<float>(cy[k]), static_cast<float>(0.5 * height));
+    wall_meshes.push_back(
+        make_box(Vec3(static_cast<float>(2 * ex), static_cast<float>(2 * ey), static_cast<float>(height))));
+    wall_meshes.back().vertices.colwise() +=
+        Vec3(static_cast<float>(cx[k]), static_cast<float>(cy[k]), static_cast<float>(0.5 * height));
     wall_shapes.push_back(std::make_unique<btBoxShape>(btVector3(btScalar(ex), btScalar(ey), btScalar(0.5 * height))));
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, wall_shapes.back().get());
     info.m_startWorldTransform.setIdentity();
@@ -229,8 +230,8 @@ struct NamedDifficulty {
 };
 // The order is part of every seed (difficulties()).
 constexpr NamedDifficulty kDifficulties[] = {
-    {"easy", &ClutterSettings::easy},   {"normal", &ClutterSettings::normal},
-    {"hard", &ClutterSettings::hard},   {"challenging", &ClutterSettings::challenging},
+    {"easy", &ClutterSettings::easy},     {"normal", &ClutterSettings::normal},
+    {"hard", &ClutterSettings::hard},     {"challenging", &ClutterSettings::challenging},
     {"sparse", &ClutterSettings::sparse}, {"corner", &ClutterSettings::corner},
 };
 }  // namespace
@@ -306,7 +307,8 @@ SceneReport BulletWorld::generate(const std::vector<ObjectModel>& models, const 
       x = static_cast<float>(rng.uniform(-half, half));
       y = static_cast<float>(rng.uniform(-half, half));
     }
-    const float below = impl_->top_over(Eigen::Vector2f(x + lo.x(), y + lo.y()), Eigen::Vector2f(x + hi.x(), y + hi.y()));
+    const float below =
+        impl_->top_over(Eigen::Vector2f(x + lo.x(), y + lo.y()), Eigen::Vector2f(x + hi.x(), y + hi.y()));
     float z = below - lo.z() + static_cast<float>(clutter.drop_gap);
     if (bin) z = std::max(z, static_cast<float>(clutter.drop_height));
     Pose p = Pose::Identity();

@@ -68,8 +68,8 @@ void mass_properties(const std::vector<Part>& parts, Eigen::Vector3d& com, Eigen
 
 }  // namespace
 
-Ur5Arm::Ur5Arm(btMultiBodyDynamicsWorld* world, const Ur5Settings& settings, const Ur5Kinematics& kin,
-               double time_step, int group, int mask)
+Ur5Arm::Ur5Arm(btMultiBodyDynamicsWorld* world, const Ur5Settings& settings, const Ur5Kinematics& kin, double time_step,
+               int group, int mask)
     : world_(world), settings_(settings), kin_(kin) {
   const DhTable& dh = kin_.settings.dh;
   position_gain_ = settings_.position_gain;
@@ -106,8 +106,8 @@ Ur5Arm::Ur5Arm(btMultiBodyDynamicsWorld* world, const Ur5Settings& settings, con
       rot_parent_to_this = btQuaternion(btVector3(1, 0, 0), btScalar(-dh.alpha[k - 1]));
       parent_com_to_pivot = to_bt(Eigen::Vector3d(dh.a[k - 1], 0, dh.d[k - 1]) - com_[k - 1]);
     }
-    body_->setupRevolute(k, btScalar(mass), to_bt(inertia[k]), k - 1, rot_parent_to_this,
-                         btVector3(0, 0, 1), parent_com_to_pivot, to_bt(com_[k]), true);
+    body_->setupRevolute(k, btScalar(mass), to_bt(inertia[k]), k - 1, rot_parent_to_this, btVector3(0, 0, 1),
+                         parent_com_to_pivot, to_bt(com_[k]), true);
   }
   body_->finalizeMultiDof();
   world_->addMultiBody(body_);
@@ -151,8 +151,7 @@ Ur5Arm::Ur5Arm(btMultiBodyDynamicsWorld* world, const Ur5Settings& settings, con
     limits_[k] = new btMultiBodyJointLimitConstraint(body_, k, btScalar(kin_.settings.lower[k]),
                                                      btScalar(kin_.settings.upper[k]));
     world_->addMultiBodyConstraint(limits_[k]);
-    motors_[k] = new btMultiBodyJointMotor(body_, k, 0, 0.0,
-                                           btScalar(settings_.max_torque[k] * time_step));
+    motors_[k] = new btMultiBodyJointMotor(body_, k, 0, 0.0, btScalar(settings_.max_torque[k] * time_step));
     world_->addMultiBodyConstraint(motors_[k]);
   }
   teleport(Joints::Zero());

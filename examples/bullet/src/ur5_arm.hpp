@@ -25,7 +25,9 @@
 
 namespace clutterest::bullet {
 
-inline btVector3 to_bt(const Eigen::Vector3d& v) { return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z())); }
+inline btVector3 to_bt(const Eigen::Vector3d& v) {
+  return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z()));
+}
 inline Eigen::Vector3d from_bt(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 btTransform to_bt(const Pose3d& p);
 Pose3d from_bt(const btTransform& t);
@@ -38,8 +40,8 @@ struct LinkSegment {
 
 class Ur5Arm {
  public:
-  Ur5Arm(btMultiBodyDynamicsWorld* world, const Ur5Settings& settings, const Ur5Kinematics& kin,
-         double time_step, int group, int mask);
+  Ur5Arm(btMultiBodyDynamicsWorld* world, const Ur5Settings& settings, const Ur5Kinematics& kin, double time_step,
+         int group, int mask);
   ~Ur5Arm();
   Ur5Arm(const Ur5Arm&) = delete;
   Ur5Arm& operator=(const Ur5Arm&) = delete;
@@ -71,7 +73,7 @@ class Ur5Arm {
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::array<btMultiBodyJointMotor*, 6> motors_{};
   std::array<btMultiBodyJointLimitConstraint*, 6> limits_{};
-  std::array<Eigen::Vector3d, 6> com_{};               ///< c_k in J_k
+  std::array<Eigen::Vector3d, 6> com_{};              ///< c_k in J_k
   std::array<std::vector<LinkSegment>, 6> segments_;  ///< in J_k
   Joints target_ = Joints::Zero();
   double position_gain_ = 0.2, velocity_gain_ = 1.0;

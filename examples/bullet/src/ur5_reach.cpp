@@ -95,7 +95,7 @@ Eigen::Vector3d Ur5Reach::sweep_start(const Push& push) const {
 }
 
 std::vector<Eigen::Vector3d> Ur5Reach::push_tail(const Eigen::Vector3d& from_pt, const Eigen::Vector3d& s,
-                                                  const Push& push, double travel) {
+                                                 const Push& push, double travel) {
   const Eigen::Vector3d e = s + push.distance * push.direction.cast<double>();
   std::vector<Eigen::Vector3d> path = densify(from_pt, s, 0.02);
   for (const auto& p : densify(s, e, 0.01)) path.push_back(p);

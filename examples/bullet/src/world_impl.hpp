@@ -64,7 +64,7 @@ struct BulletWorld::Impl {
 
   struct MotionResult {
     bool ok = true;
-    bool contact = false;   // the tool touched an object (only when monitored)
+    bool contact = false;  // the tool touched an object (only when monitored)
     int contact_object = -1;
     std::string message;
   };

@@ -18,8 +18,8 @@ struct Estimators::Impl {
   std::shared_ptr<const clutterest::PrismShapeEstimator> prism_shape;
   std::shared_ptr<const clutterest::PrismGuidedScaleEstimator<>> learned_scale;
   std::shared_ptr<const clutterest::PrismGuidedShapeEstimator<>> learned_shape;
-  using Known = clutterest::KnownObjectsShapeEstimator<clutterest::IcpRegistration,
-                                                        clutterest::PrismGuidedShapeEstimator<>>;
+  using Known =
+      clutterest::KnownObjectsShapeEstimator<clutterest::IcpRegistration, clutterest::PrismGuidedShapeEstimator<>>;
   std::shared_ptr<const Known> known_shape;  ///< "known": the catalogue's meshes, the learned one as fallback
 };
 
@@ -69,7 +69,8 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
     impl->prism_shape =
         std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
   } else if (estimator_needs_model(name)) {
-    CLUTTEREST_CHECK(!model_path.empty(), "estimator '" + name + "' needs a model file (--model, or models/default.clt)");
+    CLUTTEREST_CHECK(!model_path.empty(),
+                     "estimator '" + name + "' needs a model file (--model, or models/default.clt)");
     clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
     clutterest::HyperSource scale(std::move(m.scale)), shape(std::move(m.shape));
     const bool paper = name == "paper" || name == "paper-final";
@@ -87,10 +88,9 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
       impl->known_shape = std::make_shared<const Impl::Known>(std::move(catalogue), reg, shape_est);
     }
     impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(std::move(shape_est));
-    impl->learned_scale =
-        paper ? std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
-                    clutterest::paper_scale_estimator(std::move(scale), reading))
-              : std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
+    impl->learned_scale = paper ? std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
+                                      clutterest::paper_scale_estimator(std::move(scale), reading))
+                                : std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
   } else if (name != "passthrough") {
     std::string list;
     for (const std::string& n : estimator_names()) list += (list.empty() ? "" : ", ") + n;
@@ -122,11 +122,11 @@ clutterest::ShapeEstimate AnyShape::estimate(const clutterest::Cloud& p, const c
     if (auto hit = cache->shape(p, s)) return *hit;
   }
   const Estimators::Impl& x = *est.impl;
-  clutterest::ShapeEstimate e = x.prism_shape   ? x.prism_shape->estimate(p, f, s, seed)
-                                : x.known_shape ? (view ? x.known_shape->estimate(p, f, s, seed, *view)
-                                                        : x.known_shape->estimate(p, f, s, seed))
-                                : x.learned_shape ? x.learned_shape->estimate(p, f, s, seed)
-                                                  : clutterest::PassthroughShape{}.estimate(p, f, s, seed);
+  clutterest::ShapeEstimate e =
+      x.prism_shape   ? x.prism_shape->estimate(p, f, s, seed)
+      : x.known_shape ? (view ? x.known_shape->estimate(p, f, s, seed, *view) : x.known_shape->estimate(p, f, s, seed))
+      : x.learned_shape ? x.learned_shape->estimate(p, f, s, seed)
+                        : clutterest::PassthroughShape{}.estimate(p, f, s, seed);
   if (cache) cache->put_shape(p, s, e);
   return e;
 }

@@ -38,8 +38,7 @@ std::uint32_t crc32(const unsigned char* data, std::size_t n, std::uint32_t crc 
 void put_u32(std::vector<unsigned char>& out, std::uint32_t v) {
   for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<unsigned char>(v >> s));
 }
-void put_chunk(std::vector<unsigned char>& out, const char* type,
-                      const unsigned char* data, std::size_t n) {
+void put_chunk(std::vector<unsigned char>& out, const char* type, const unsigned char* data, std::size_t n) {
   put_u32(out, static_cast<std::uint32_t>(n));
   const std::size_t start = out.size();
   out.insert(out.end(), type, type + 4);
@@ -53,8 +52,7 @@ void write_png_rgb(const std::string& path, const ColorImage& img) {
   CLUTTEREST_CHECK(img.width > 0 && img.height > 0, "write_png_rgb: empty image for '" + path + "'");
   static_assert(sizeof(Rgb) == 3, "Rgb must be 3 packed bytes");
   write_atomic(path, [&](const std::string& tmp) {
-    const int ok = stbi_write_png(tmp.c_str(), img.width, img.height, 3, img.data.data(),
-                                  img.width * 3);
+    const int ok = stbi_write_png(tmp.c_str(), img.width, img.height, 3, img.data.data(), img.width * 3);
     CLUTTEREST_CHECK(ok != 0, "cannot write PNG '" + path + "'");
   });
 }
@@ -69,8 +67,7 @@ void write_png_gray8(const std::string& path, const Image<std::uint8_t>& img) {
 
 /// Writes a 16-bit greyscale PNG (values stored as they are, big-endian as PNG requires).
 void write_png_gray16(const std::string& path, const Image<std::uint16_t>& img) {
-  CLUTTEREST_CHECK(img.width > 0 && img.height > 0,
-                   "write_png_gray16: empty image for '" + path + "'");
+  CLUTTEREST_CHECK(img.width > 0 && img.height > 0, "write_png_gray16: empty image for '" + path + "'");
   const std::size_t row = 1 + 2 * static_cast<std::size_t>(img.width);
   std::vector<unsigned char> raw(row * static_cast<std::size_t>(img.height));
   for (int v = 0; v < img.height; ++v) {
@@ -102,14 +99,13 @@ void write_png_gray16(const std::string& path, const Image<std::uint16_t>& img) 
   });
 }
 
-
 /// Reads a PNG as greyscale raw values: 16-bit files as they are, 8-bit files widened (value
 /// 7 stays 7). Colour files give their first channel. Throws with the file name on failure.
 GrayPng read_png_gray(const std::string& path) {
   int w = 0, h = 0, n = 0;
-  CLUTTEREST_CHECK(stbi_info(path.c_str(), &w, &h, &n) != 0,
-                   "cannot read PNG '" + path + "': " +
-                       (stbi_failure_reason() ? stbi_failure_reason() : "unknown error"));
+  CLUTTEREST_CHECK(
+      stbi_info(path.c_str(), &w, &h, &n) != 0,
+      "cannot read PNG '" + path + "': " + (stbi_failure_reason() ? stbi_failure_reason() : "unknown error"));
   GrayPng out;
   out.channels = n;
   out.bits = stbi_is_16_bit(path.c_str()) ? 16 : 8;
@@ -133,8 +129,8 @@ GrayPng read_png_gray(const std::string& path) {
 ColorImage read_png_rgb(const std::string& path) {
   int w = 0, h = 0, n = 0;
   unsigned char* d = stbi_load(path.c_str(), &w, &h, &n, 3);
-  CLUTTEREST_CHECK(d != nullptr, "cannot read PNG '" + path + "': " +
-                                     (stbi_failure_reason() ? stbi_failure_reason() : "unknown error"));
+  CLUTTEREST_CHECK(d != nullptr, "cannot read PNG '" + path +
+                                     "': " + (stbi_failure_reason() ? stbi_failure_reason() : "unknown error"));
   ColorImage img(w, h);
   std::memcpy(img.data.data(), d, static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
   stbi_image_free(d);

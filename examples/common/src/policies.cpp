@@ -5,8 +5,16 @@
 namespace clutterest_app {
 
 std::vector<std::string> strategy_flags() {
-  return {"none", "guided", "guided-fig4", "random", "exposure", "memory-guided",
-          "guided-random-aim", "random-target", "random-target-fig4", "random-target-random-aim",
+  return {"none",
+          "guided",
+          "guided-fig4",
+          "random",
+          "exposure",
+          "memory-guided",
+          "guided-random-aim",
+          "random-target",
+          "random-target-fig4",
+          "random-target-random-aim",
           "guided-exposure-aim"};
 }
 std::vector<std::string> checker_flags() { return {"fcl", "fcl-shapes", "heightmap", "workspace"}; }
@@ -63,7 +71,8 @@ void adapt_to_sensor(Checker& c, const clutterest::SensorModel& sensor, float ta
   std::visit(
       [&](auto& p) {
         if constexpr (requires { p.settings.unknown_is_obstacle; }) p.settings.unknown_is_obstacle = false;
-        if constexpr (requires { p.settings.min_height; }) p.settings.min_height = std::max(p.settings.min_height, noise);
+        if constexpr (requires { p.settings.min_height; })
+          p.settings.min_height = std::max(p.settings.min_height, noise);
       },
       c.first.policy);
 }
@@ -71,7 +80,10 @@ void adapt_to_sensor(Checker& c, const clutterest::SensorModel& sensor, float ta
 void set_push_geometry(Strategy& s, float distance, float push_height) {
   std::visit(
       [&](auto& p) {
-        if constexpr (requires { p.settings.distance; p.settings.push_height; }) {
+        if constexpr (requires {
+                        p.settings.distance;
+                        p.settings.push_height;
+                      }) {
           p.settings.distance = distance;
           p.settings.push_height = push_height;
         }

@@ -122,7 +122,8 @@ std::vector<std::uint8_t> quantize_positions(const Cloud& points, const QuantBox
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     for (int a = 0; a < 3; ++a) {
       const float q = std::round((points(a, i) - box.min[a]) / box.step[a]);
-      CLUTTEREST_CHECK(q >= -0.5f && q <= 65535.5f, "viewer: point " + std::to_string(i) + " lies outside the quantisation box");
+      CLUTTEREST_CHECK(q >= -0.5f && q <= 65535.5f,
+                       "viewer: point " + std::to_string(i) + " lies outside the quantisation box");
       const auto u = static_cast<std::uint16_t>(std::clamp(q, 0.0f, 65535.0f));
       out.push_back(static_cast<std::uint8_t>(u & 255));
       out.push_back(static_cast<std::uint8_t>(u >> 8));
@@ -179,12 +180,19 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
                        "viewer: object_of has " + std::to_string(ep.object_of[s].size()) + " entries for " +
                            std::to_string(st.estimates.size()) + " estimates" + at);
       for (int k : ep.object_of[s])
-        CLUTTEREST_CHECK(k >= -1 && k < static_cast<int>(no), "viewer: object_of names object " + std::to_string(k) +
-                                                                  " of " + std::to_string(no) + at);
+        CLUTTEREST_CHECK(k >= -1 && k < static_cast<int>(no),
+                         "viewer: object_of names object " + std::to_string(k) + " of " + std::to_string(no) + at);
     }
-    if (!ep.poses.empty()) CLUTTEREST_CHECK(ep.poses[s].size() == no, "viewer: poses" + at + " has " + std::to_string(ep.poses[s].size()) + " entries for " + std::to_string(no) + " objects");
-    if (!ep.off.empty()) CLUTTEREST_CHECK(ep.off[s].size() == no, "viewer: off" + at + " has " + std::to_string(ep.off[s].size()) + " entries for " + std::to_string(no) + " objects");
-    if (!ep.visible.empty()) CLUTTEREST_CHECK(ep.visible[s].size() == no, "viewer: visible" + at + " has " + std::to_string(ep.visible[s].size()) + " entries for " + std::to_string(no) + " objects");
+    if (!ep.poses.empty())
+      CLUTTEREST_CHECK(ep.poses[s].size() == no, "viewer: poses" + at + " has " + std::to_string(ep.poses[s].size()) +
+                                                     " entries for " + std::to_string(no) + " objects");
+    if (!ep.off.empty())
+      CLUTTEREST_CHECK(ep.off[s].size() == no, "viewer: off" + at + " has " + std::to_string(ep.off[s].size()) +
+                                                   " entries for " + std::to_string(no) + " objects");
+    if (!ep.visible.empty())
+      CLUTTEREST_CHECK(ep.visible[s].size() == no, "viewer: visible" + at + " has " +
+                                                       std::to_string(ep.visible[s].size()) + " entries for " +
+                                                       std::to_string(no) + " objects");
   }
 
   // The truth where it lies at each step, and the box around everything drawn.
@@ -217,7 +225,10 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
         const auto v = static_cast<std::uint32_t>(o.mesh.faces(a, f));
         for (int b = 0; b < 4; ++b) faces.push_back(static_cast<std::uint8_t>(v >> (8 * b) & 255));
       }
-    objects.push_back({{"id", o.id}, {"name", o.name}, {"cd_before", o.cd_before}, {"cd_after", o.cd_after},
+    objects.push_back({{"id", o.id},
+                       {"name", o.name},
+                       {"cd_before", o.cd_before},
+                       {"cd_after", o.cd_after},
                        {"faces", blobs.add(faces)}});
   }
   json steps = json::array();
@@ -248,7 +259,8 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
     json js = {{"index", st.index}, {"estimates", est}, {"stop", clutterest::to_string(st.stop)}};
     json jt = json::array();
     for (std::size_t k = 0; k < truth[s].size(); ++k)
-      if (truth[s][k].cols() > 0) jt.push_back({{"object", k}, {"vertices", blobs.add(quantize_positions(truth[s][k], box))}});
+      if (truth[s][k].cols() > 0)
+        jt.push_back({{"object", k}, {"vertices", blobs.add(quantize_positions(truth[s][k], box))}});
     js["truth"] = jt;
     if (!ep.visible.empty()) js["visible"] = ep.visible[s];
     if (st.push) {
@@ -269,11 +281,16 @@ json viewer_data(const ViewerEpisode& ep, const ViewerSettings& settings) {
         for (int u = 0; u < m.grid.width; ++u) {
           if (m.owner(u, v) == 0) continue;
           const float x = std::clamp(std::isfinite(m.uncertainty(u, v)) ? m.uncertainty(u, v) : 1.0f, 0.0f, 1.0f);
-          auto& t = texels[static_cast<std::size_t>(v / k) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u / k)];
+          auto& t =
+              texels[static_cast<std::size_t>(v / k) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u / k)];
           t = std::max(t, static_cast<std::uint8_t>(1 + std::lround(254.0f * x)));
         }
-      js["map"] = {{"width", w}, {"height", h}, {"x_min", m.grid.x_min}, {"y_max", m.grid.y_max},
-                   {"resolution", m.grid.resolution * static_cast<float>(k)}, {"values", blobs.add(texels)}};
+      js["map"] = {{"width", w},
+                   {"height", h},
+                   {"x_min", m.grid.x_min},
+                   {"y_max", m.grid.y_max},
+                   {"resolution", m.grid.resolution * static_cast<float>(k)},
+                   {"values", blobs.add(texels)}};
     }
     steps.push_back(js);
   }
@@ -322,12 +339,13 @@ ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, c
   namespace fs = std::filesystem;
   ViewerSettings s = settings;
   const fs::path name(s.file_name);
-  CLUTTEREST_CHECK(!s.file_name.empty() && name.filename() == name && name != "." && name != ".." &&
-                       name.extension() == ".html",
-                   "viewer: file_name must be a plain file name ending in .html, got '" + s.file_name + "'");
+  CLUTTEREST_CHECK(
+      !s.file_name.empty() && name.filename() == name && name != "." && name != ".." && name.extension() == ".html",
+      "viewer: file_name must be a plain file name ending in .html, got '" + s.file_name + "'");
   auto page_of = [&] {
     std::string text = viewer_data(episode, s).dump();
-    for (std::size_t p = text.find("</"); p != std::string::npos; p = text.find("</", p + 3)) text.replace(p, 2, "<\\/");
+    for (std::size_t p = text.find("</"); p != std::string::npos; p = text.find("</", p + 3))
+      text.replace(p, 2, "<\\/");
     return viewer_page(text);
   };
   std::string page = page_of();
@@ -350,12 +368,14 @@ ViewerFiles write_viewer(const std::string& dir, const ViewerEpisode& episode, c
       // Through a temporary and a rename, so that pages written in parallel into one folder
       // never see (or leave) a half-copied file.
       const fs::path to = fs::path(dir) / "viewer_files" / src.filename();
-      const fs::path tmp = to.string() + ".tmp" + std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
+      const fs::path tmp =
+          to.string() + ".tmp" + std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
       fs::copy_file(src, tmp, fs::copy_options::overwrite_existing, ec);
       if (!ec) fs::rename(tmp, to, ec);
       CLUTTEREST_CHECK(!ec, "viewer: cannot copy " + src.string() + " to " + to.string() + ": " + ec.message());
     } else if (files.warning.empty()) {
-      files.warning = "viewer: " + src.string() + " not found (install libjs-three or set CLUTTEREST_THREE_DIR); the page cannot draw";
+      files.warning = "viewer: " + src.string() +
+                      " not found (install libjs-three or set CLUTTEREST_THREE_DIR); the page cannot draw";
     }
   }
   files.html = (fs::path(dir) / s.file_name).string();

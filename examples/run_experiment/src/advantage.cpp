@@ -80,9 +80,10 @@ std::string advantage_markdown(const SweepData& d, const std::vector<std::string
     o << "### Where the advantage comes from" << (suffix.empty() ? "" : " (with memory)")
       << ": the target by Eq. (8) or at random, crossed with the aim by Eq. (9), its Fig. 4 reading or at random\n\n"
          "Paired CD (mm) of A minus B after a total budget of k pushes (threshold "
-      << thr(t) << "), 95 % bootstrap interval over scenes. Target effect: Eq. (8) target minus a random "
-                   "order of the same targets, at the same aim; aim effect: Eq. (9) (or Fig. 4) aim minus a random "
-                   "aim on the same target rule. Negative: the uncertainty helps there.\n\n";
+      << thr(t)
+      << "), 95 % bootstrap interval over scenes. Target effect: Eq. (8) target minus a random "
+         "order of the same targets, at the same aim; aim effect: Eq. (9) (or Fig. 4) aim minus a random "
+         "aim on the same target rule. Negative: the uncertainty helps there.\n\n";
     std::vector<std::pair<std::string, std::string>> pairs;
     for (int a = 0; a < 3; ++a) pairs.emplace_back(kCells[0][a] + suffix, kCells[1][a] + suffix);  // target effects
     for (int r = 0; r < 2; ++r)
@@ -104,7 +105,8 @@ std::string advantage_markdown(const SweepData& d, const std::vector<std::string
          "table), objects moved (> 5 mm or 5 degrees) per push, the checker's shift of the start, and the ties: pushes "
          "whose target tied at Eq. (8)'s maximum, and the footprint pixels at the target's maximum and minimum "
          "(Eq. (9) takes the first in scan order).\n\n"
-         "| Method | Target | Aim | Pushes | executed | target visible | target CD | moved | shifted | shift (mm) | Eq. (8) tied | pixels at max | at min |\n"
+         "| Method | Target | Aim | Pushes | executed | target visible | target CD | moved | shifted | shift (mm) | "
+         "Eq. (8) tied | pixels at max | at min |\n"
          "|---|---|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|\n";
     std::vector<std::string> rows;
     for (int r = 0; r < 2; ++r)
@@ -128,10 +130,10 @@ std::string advantage_markdown(const SweepData& d, const std::vector<std::string
           if (m == kCells[r][a] + suffix) target = r == 0 ? "Eq. (8)" : "random", aim = kAims[a];
       if (m == "guided-exposure-aim" + suffix) target = "Eq. (8)", aim = "exposure (ours)";
       o << "| " << m << " | " << target << " | " << aim << " | " << e.pushes << " | " << pct(e.executed / n, 0) << " | "
-        << fmt(e.visible_before / nt, 2) << " -> " << fmt(e.visible_after / nt, 2) << " | " << fmt(1e3 * e.cd_before / nt, 2)
-        << " -> " << fmt(1e3 * e.cd_after / nt, 2) << " | " << fmt(e.moved / n, 1) << " | " << pct(e.shifted / n, 0)
-        << " | " << fmt(1e3 * e.shift / n, 1) << " | " << pct(e.mean_tied / n, 0) << " | " << fmt(e.max_ties / n, 1)
-        << " | " << fmt(e.min_ties / n, 1) << " |\n";
+        << fmt(e.visible_before / nt, 2) << " -> " << fmt(e.visible_after / nt, 2) << " | "
+        << fmt(1e3 * e.cd_before / nt, 2) << " -> " << fmt(1e3 * e.cd_after / nt, 2) << " | " << fmt(e.moved / n, 1)
+        << " | " << pct(e.shifted / n, 0) << " | " << fmt(1e3 * e.shift / n, 1) << " | " << pct(e.mean_tied / n, 0)
+        << " | " << fmt(e.max_ties / n, 1) << " | " << fmt(e.min_ties / n, 1) << " |\n";
     }
     o << '\n';
   }

@@ -104,7 +104,8 @@ clutterest::Interval paired_cd(const SweepData& d, const std::string& column, co
 
 std::vector<std::string> paired_columns(const std::vector<std::string>& diffs) {
   std::vector<std::string> cols;
-  if (std::any_of(diffs.begin(), diffs.end(), [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
+  if (std::any_of(diffs.begin(), diffs.end(),
+                  [](const std::string& x) { return x == "easy" || x == "normal" || x == "hard"; }))
     cols.push_back("pooled");
   cols.insert(cols.end(), diffs.begin(), diffs.end());
   return cols;

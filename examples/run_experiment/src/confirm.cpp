@@ -20,7 +20,9 @@ namespace {
 constexpr std::uint64_t kBootstrapSeed = 20261221u;
 constexpr int kResamples = 10000;
 
-bool has(const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+bool has(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
 
 Protocol::Comparison comparison_of(const json& j, const std::string& what) {
   CLUTTEREST_CHECK(j.is_object() && j.contains("a") && j.contains("b"), "protocol: " + what + " needs \"a\" and \"b\"");
@@ -32,9 +34,7 @@ Protocol::Comparison comparison_of(const json& j, const std::string& what) {
 }
 
 std::string mm(double m, int prec = 2) { return fmt(1e3 * m, prec); }
-std::string iv_mm(const clutterest::Interval& iv) {
-  return mm(iv.mean) + " [" + mm(iv.lo) + ", " + mm(iv.hi) + "]";
-}
+std::string iv_mm(const clutterest::Interval& iv) { return mm(iv.mean) + " [" + mm(iv.lo) + ", " + mm(iv.hi) + "]"; }
 std::string pval(double p) {
   if (!std::isfinite(p)) return "-";
   char b[32];
@@ -59,22 +59,26 @@ void Protocol::validate() const {
                      "protocol: budgets must be positive and ascending");
   CLUTTEREST_CHECK(per_object >= 1, "protocol: per_object must be >= 1");
   CLUTTEREST_CHECK(alpha > 0.0 && alpha < 1.0, "protocol: alpha must be in (0, 1)");
-  CLUTTEREST_CHECK(std::find(budgets.begin(), budgets.end(), primary_k) != budgets.end(), "protocol: primary_k must be one of the budgets");
+  CLUTTEREST_CHECK(std::find(budgets.begin(), budgets.end(), primary_k) != budgets.end(),
+                   "protocol: primary_k must be one of the budgets");
   auto known = [&](const std::string& m) { return m == "baseline" || has(methods, m); };
   std::vector<Comparison> all = secondary;
   all.push_back(primary);
   for (const Comparison& c : all) {
     CLUTTEREST_CHECK(known(c.a) && known(c.b), "protocol: comparison " + c.a + " - " + c.b + " uses a method not run");
     for (const auto& col : c.columns)
-      CLUTTEREST_CHECK(col == "pooled" || std::any_of(parts.begin(), parts.end(), [&](const Part& p) {
-                         return p.difficulty == col;
-                       }), "protocol: column '" + col + "' is neither pooled nor a part");
+      CLUTTEREST_CHECK(col == "pooled" ||
+                           std::any_of(parts.begin(), parts.end(), [&](const Part& p) { return p.difficulty == col; }),
+                       "protocol: column '" + col + "' is neither pooled nor a part");
   }
   CLUTTEREST_CHECK(best.empty() == reference.empty(), "protocol: best and reference go together");
-  CLUTTEREST_CHECK(best.empty() || (known(best) && known(reference)), "protocol: best and reference must be methods it runs");
+  CLUTTEREST_CHECK(best.empty() || (known(best) && known(reference)),
+                   "protocol: best and reference must be methods it runs");
   if (dose) {
-    CLUTTEREST_CHECK(known(dose->a) && known(dose->b), "protocol: dose " + dose->a + " - " + dose->b + " uses a method not run");
-    CLUTTEREST_CHECK(std::find(budgets.begin(), budgets.end(), dose->k) != budgets.end(), "protocol: dose k must be one of the budgets");
+    CLUTTEREST_CHECK(known(dose->a) && known(dose->b),
+                     "protocol: dose " + dose->a + " - " + dose->b + " uses a method not run");
+    CLUTTEREST_CHECK(std::find(budgets.begin(), budgets.end(), dose->k) != budgets.end(),
+                     "protocol: dose k must be one of the budgets");
     CLUTTEREST_CHECK(dose->levels.size() >= 2, "protocol: dose needs at least two levels");
     for (const auto& l : dose->levels)
       CLUTTEREST_CHECK(std::any_of(parts.begin(), parts.end(), [&](const Part& q) { return q.difficulty == l; }),
@@ -102,7 +106,8 @@ Protocol read_protocol(const std::string& path) {
   try {
     p.name = j.at("name").get<std::string>();
     p.seed = j.at("seed").get<std::uint64_t>();
-    for (const auto& part : j.at("parts")) p.parts.push_back({part.at("difficulty").get<std::string>(), part.at("scenes").get<int>()});
+    for (const auto& part : j.at("parts"))
+      p.parts.push_back({part.at("difficulty").get<std::string>(), part.at("scenes").get<int>()});
     p.methods = j.at("methods").get<std::vector<std::string>>();
     p.budgets = j.at("budgets").get<std::vector<int>>();
     p.per_object = j.value("per_object", 2);
@@ -135,8 +140,10 @@ std::vector<PairedTest> paired_tests(const SweepData& d, const std::string& colu
   CLUTTEREST_CHECK(!d.thresholds.empty(), "paired_tests: the sweep has no threshold");
   const float t0 = d.thresholds.front();
   std::vector<std::string> diffs;
-  if (column == "pooled") diffs = difficulties_in(d);
-  else diffs = {column};
+  if (column == "pooled")
+    diffs = difficulties_in(d);
+  else
+    diffs = {column};
   std::vector<PairedTest> out;
   std::vector<std::vector<clutterest::SceneSum>> all_a, all_b;  // per budget, per scene
   for (const int k : ks) {
@@ -216,8 +223,8 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
   targets.push_back({"primary: " + p.primary.a + " - " + p.primary.b + " at k = " + std::to_string(p.primary_k) +
                          ", pooled: the Holm-corrected interval excludes zero (below it)",
                      prim.scenes > 0 && prim.holm_diff.hi < 0.0,
-                     iv_mm(prim.holm_diff) + " mm at " + fmt(100.0 * prim.holm_level, 2) + " %, Wilcoxon p = " +
-                         pval(prim.wilcoxon.p) + ", Holm p = " + pval(prim.p_holm) + ", " +
+                     iv_mm(prim.holm_diff) + " mm at " + fmt(100.0 * prim.holm_level, 2) +
+                         " %, Wilcoxon p = " + pval(prim.wilcoxon.p) + ", Holm p = " + pval(prim.p_holm) + ", " +
                          std::to_string(prim.scenes) + " scenes"});
   if (!best.empty()) {
     const PairedTest& b = at_k(best, p.primary_k);
@@ -230,8 +237,8 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
     const PairedTest* h = nullptr;  // the largest budget whose mean motions stay within the bound
     for (const PairedTest& t : hard)
       if (t.motions_a <= p.hard_motions + 1e-9) h = &t;
-    targets.push_back({p.best + " on hard scenes at <= " + fmt(p.hard_motions, 1) + " motions: >= " +
-                           pct(p.hard_reduction, 0) + " lower CD than no interaction",
+    targets.push_back({p.best + " on hard scenes at <= " + fmt(p.hard_motions, 1) +
+                           " motions: >= " + pct(p.hard_reduction, 0) + " lower CD than no interaction",
                        h && h->reduction() >= p.hard_reduction,
                        h ? pct(h->reduction(), 1) + " lower at k = " + std::to_string(h->k) + " (" +
                                fmt(h->motions_a, 2) + " motions)"
@@ -251,7 +258,8 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
   std::ostringstream o;
   o << "# Confirmation " << p.name << "\n\n";
   o << (c.all_met ? "**Every target met.**\n\n" : "**Not every target was met:**\n\n");
-  for (const Target& t : targets) o << "- " << (t.met ? "met" : "**MISSED**") << ": " << t.what << " (" << t.measured << ")\n";
+  for (const Target& t : targets)
+    o << "- " << (t.met ? "met" : "**MISSED**") << ": " << t.what << " (" << t.measured << ")\n";
   o << "\nRun once, as registered: seed " << p.seed << ", ";
   for (std::size_t i = 0; i < p.parts.size(); ++i)
     o << (i ? ", " : "") << p.parts[i].scenes << " " << p.parts[i].difficulty << " scenes";
@@ -261,25 +269,41 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
   for (const int k : ks) o << ' ' << k;
   o << " (stop rule off), " << p.per_object << " pushes per object; estimator " << p.estimator
     << ". CD is the mean distance (mm) pooled over the evaluated objects; A - B < 0: A leaves less "
-       "error. Intervals: percentile bootstrap over scenes (" << kResamples << " resamples); p: Wilcoxon "
+       "error. Intervals: percentile bootstrap over scenes ("
+    << kResamples
+    << " resamples); p: Wilcoxon "
        "signed-rank (exact, two-sided) on the per-scene differences; Holm over the budgets of each comparison.\n\n";
   json tests = json::array();
   auto table = [&](const std::string& title, const std::vector<PairedTest>& v) {
-    o << "### " << title << "\n\n| k | scenes | A (mm) | B (mm) | A - B (mm), 95 % | A - B at the Holm level | "
-                            "reduction | motions A / B | W+ | p | Holm p |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    o << "### " << title
+      << "\n\n| k | scenes | A (mm) | B (mm) | A - B (mm), 95 % | A - B at the Holm level | "
+         "reduction | motions A / B | W+ | p | Holm p |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const PairedTest& t : v) {
       o << "| " << t.k << " | " << t.scenes << " | " << mm(t.cd_a) << " | " << mm(t.cd_b) << " | " << iv_mm(t.diff)
         << " | " << iv_mm(t.holm_diff) << " (" << fmt(100.0 * t.holm_level, 2) << " %) | " << pct(t.reduction(), 1)
-        << " | " << fmt(t.motions_a, 2) << " / " << fmt(t.motions_b, 2) << " | " << fmt(t.wilcoxon.w_plus, 1)
-        << " | " << pval(t.wilcoxon.p) << " | " << pval(t.p_holm) << " |\n";
-      tests.push_back({{"a", t.a}, {"b", t.b}, {"column", t.column}, {"k", t.k}, {"scenes", t.scenes},
-                       {"cd_a", number_or_null(t.cd_a)}, {"cd_b", number_or_null(t.cd_b)},
-                       {"diff", {{"mean", number_or_null(t.diff.mean)}, {"lo", number_or_null(t.diff.lo)}, {"hi", number_or_null(t.diff.hi)}}},
-                       {"holm_diff", {{"level", t.holm_level}, {"lo", number_or_null(t.holm_diff.lo)}, {"hi", number_or_null(t.holm_diff.hi)}}},
-                       {"reduction", number_or_null(t.reduction())},
-                       {"motions_a", number_or_null(t.motions_a)}, {"motions_b", number_or_null(t.motions_b)},
-                       {"wilcoxon_n", t.wilcoxon.n}, {"w_plus", number_or_null(t.wilcoxon.w_plus)},
-                       {"p", number_or_null(t.wilcoxon.p)}, {"p_holm", number_or_null(t.p_holm)}});
+        << " | " << fmt(t.motions_a, 2) << " / " << fmt(t.motions_b, 2) << " | " << fmt(t.wilcoxon.w_plus, 1) << " | "
+        << pval(t.wilcoxon.p) << " | " << pval(t.p_holm) << " |\n";
+      tests.push_back(
+          {{"a", t.a},
+           {"b", t.b},
+           {"column", t.column},
+           {"k", t.k},
+           {"scenes", t.scenes},
+           {"cd_a", number_or_null(t.cd_a)},
+           {"cd_b", number_or_null(t.cd_b)},
+           {"diff",
+            {{"mean", number_or_null(t.diff.mean)},
+             {"lo", number_or_null(t.diff.lo)},
+             {"hi", number_or_null(t.diff.hi)}}},
+           {"holm_diff",
+            {{"level", t.holm_level}, {"lo", number_or_null(t.holm_diff.lo)}, {"hi", number_or_null(t.holm_diff.hi)}}},
+           {"reduction", number_or_null(t.reduction())},
+           {"motions_a", number_or_null(t.motions_a)},
+           {"motions_b", number_or_null(t.motions_b)},
+           {"wilcoxon_n", t.wilcoxon.n},
+           {"w_plus", number_or_null(t.wilcoxon.w_plus)},
+           {"p", number_or_null(t.wilcoxon.p)},
+           {"p_holm", number_or_null(t.p_holm)}});
     }
     o << '\n';
   };
@@ -287,19 +311,32 @@ Confirmation confirmation_report(const SweepData& d, const Protocol& p) {
   if (!best.empty()) table(p.best + " - " + p.reference + ", challenging", best);
   if (!hard.empty()) table(p.best + " - baseline (no interaction), hard", hard);
   for (const Protocol::Comparison& s : p.secondary)
-    for (const auto& col : s.columns) table("Secondary: " + s.a + " - " + s.b + ", " + col, paired_tests(d, col, s.a, s.b, ks, p.alpha));
+    for (const auto& col : s.columns)
+      table("Secondary: " + s.a + " - " + s.b + ", " + col, paired_tests(d, col, s.a, s.b, ks, p.alpha));
   json dj = nullptr;
   if (dose) {
     o << dose_markdown(*dose);
     json levels = json::array();
     for (const auto& lv : dose->levels)
-      levels.push_back({{"difficulty", lv.difficulty}, {"scenes", lv.scenes}, {"occlusion", number_or_null(lv.occlusion)},
-                        {"cd_b", number_or_null(lv.cd_b)}, {"diff", {{"mean", number_or_null(lv.diff.mean)},
-                        {"lo", number_or_null(lv.diff.lo)}, {"hi", number_or_null(lv.diff.hi)}}}});
-    dj = {{"a", dose->a}, {"b", dose->b}, {"k", dose->k}, {"levels", levels},
-          {"slope_mm", {{"mean", number_or_null(dose->slope.mean)}, {"lo", number_or_null(dose->slope.lo)},
-                        {"hi", number_or_null(dose->slope.hi)}}},
-          {"intercept_mm", number_or_null(dose->fit.intercept)}, {"occlusion", dose->occlusion}, {"diff_mm", dose->diff_mm}};
+      levels.push_back({{"difficulty", lv.difficulty},
+                        {"scenes", lv.scenes},
+                        {"occlusion", number_or_null(lv.occlusion)},
+                        {"cd_b", number_or_null(lv.cd_b)},
+                        {"diff",
+                         {{"mean", number_or_null(lv.diff.mean)},
+                          {"lo", number_or_null(lv.diff.lo)},
+                          {"hi", number_or_null(lv.diff.hi)}}}});
+    dj = {{"a", dose->a},
+          {"b", dose->b},
+          {"k", dose->k},
+          {"levels", levels},
+          {"slope_mm",
+           {{"mean", number_or_null(dose->slope.mean)},
+            {"lo", number_or_null(dose->slope.lo)},
+            {"hi", number_or_null(dose->slope.hi)}}},
+          {"intercept_mm", number_or_null(dose->fit.intercept)},
+          {"occlusion", dose->occlusion},
+          {"diff_mm", dose->diff_mm}};
   }
   for (const auto& w : d.warnings) o << "warning: " << w << "\n";
 

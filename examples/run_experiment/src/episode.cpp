@@ -7,9 +7,12 @@ namespace clutterest_experiment {
 
 const char* to_string(ThresholdRule r) {
   switch (r) {
-    case ThresholdRule::independent: return "independent";
-    case ThresholdRule::sorted_prefix: return "sorted_prefix";
-    case ThresholdRule::dependent: return "dependent";
+    case ThresholdRule::independent:
+      return "independent";
+    case ThresholdRule::sorted_prefix:
+      return "sorted_prefix";
+    case ThresholdRule::dependent:
+      return "dependent";
   }
   return "unknown";
 }
@@ -19,17 +22,16 @@ void score_steps(const clutterest::ExplorationResult& result, const clutterest::
                  const std::vector<std::vector<double>>& visible, EpisodeRecord& rec) {
   const std::size_t n = scorer.num_objects();
   CLUTTEREST_CHECK(poses.size() == result.steps.size() && off.size() == result.steps.size(),
-                   "score_steps: need one truth snapshot per step (" +
-                       std::to_string(result.steps.size()) + " steps, " +
-                       std::to_string(poses.size()) + " snapshots)");
+                   "score_steps: need one truth snapshot per step (" + std::to_string(result.steps.size()) +
+                       " steps, " + std::to_string(poses.size()) + " snapshots)");
   rec.evaluated.assign(n, 0);
   rec.visible_at_start.assign(n, 0);
   clutterest::StepScore first;
   for (std::size_t s = 0; s < result.steps.size(); ++s) {
     const clutterest::ExplorationStep& st = result.steps[s];
-    CLUTTEREST_CHECK(poses[s].size() == n && off[s].size() == n,
-                     "score_steps: truth snapshot " + std::to_string(s) + " has " +
-                         std::to_string(poses[s].size()) + " objects, expected " + std::to_string(n));
+    CLUTTEREST_CHECK(poses[s].size() == n && off[s].size() == n, "score_steps: truth snapshot " + std::to_string(s) +
+                                                                     " has " + std::to_string(poses[s].size()) +
+                                                                     " objects, expected " + std::to_string(n));
     StepRecord& sr = rec.steps[s];
     sr.objects.assign(n, ObjectStep{});
     std::vector<const Cloud*> est(n, nullptr);

@@ -10,9 +10,7 @@ namespace clutterest_experiment {
 
 namespace fs = std::filesystem;
 
-double number_from(const json& j) {
-  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
-}
+double number_from(const json& j) { return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>(); }
 
 json to_json(const EpisodeFile& f) {
   const EpisodeRecord& r = f.record;
@@ -39,12 +37,14 @@ json to_json(const EpisodeFile& f) {
   j["render_seconds"] = r.render_seconds;
   json objs = json::array();
   for (int k = 0; k < r.num_objects(); ++k) {
-    objs.push_back({{"name", r.names[static_cast<std::size_t>(k)]},
-                    {"category", r.categories[static_cast<std::size_t>(k)]},
-                    {"evaluated", r.evaluated[static_cast<std::size_t>(k)] != 0},
-                    {"visible_at_start", !r.visible_at_start.empty() && r.visible_at_start[static_cast<std::size_t>(k)] != 0},
-                    {"floor_cd", number_or_null(r.floor_cd.empty() ? std::nan("") : r.floor_cd[static_cast<std::size_t>(k)])},
-                    {"floor_cd_sq", number_or_null(r.floor_cd_sq.empty() ? std::nan("") : r.floor_cd_sq[static_cast<std::size_t>(k)])}});
+    objs.push_back(
+        {{"name", r.names[static_cast<std::size_t>(k)]},
+         {"category", r.categories[static_cast<std::size_t>(k)]},
+         {"evaluated", r.evaluated[static_cast<std::size_t>(k)] != 0},
+         {"visible_at_start", !r.visible_at_start.empty() && r.visible_at_start[static_cast<std::size_t>(k)] != 0},
+         {"floor_cd", number_or_null(r.floor_cd.empty() ? std::nan("") : r.floor_cd[static_cast<std::size_t>(k)])},
+         {"floor_cd_sq",
+          number_or_null(r.floor_cd_sq.empty() ? std::nan("") : r.floor_cd_sq[static_cast<std::size_t>(k)])}});
   }
   j["objects"] = objs;
   json iso = json::array(), iso_sq = json::array();
@@ -74,8 +74,8 @@ json to_json(const EpisodeFile& f) {
     }
     js["scene_cd"] = number_or_null(s.scene_cd);
     js["scene_cd_sq"] = number_or_null(s.scene_cd_sq);
-    json cd = json::array(), cd_sq = json::array(), vis = json::array(), off = json::array(),
-         state = json::array(), vf = json::array(), u = json::array();
+    json cd = json::array(), cd_sq = json::array(), vis = json::array(), off = json::array(), state = json::array(),
+         vf = json::array(), u = json::array();
     for (const ObjectStep& o : s.objects) {
       cd.push_back(number_or_null(o.cd));
       cd_sq.push_back(number_or_null(o.cd_sq));
@@ -101,7 +101,8 @@ json to_json(const EpisodeFile& f) {
 namespace {
 
 clutterest::ScoreState score_state_from_string(const std::string& s, const std::string& where) {
-  for (auto st : {clutterest::ScoreState::estimated, clutterest::ScoreState::missing, clutterest::ScoreState::off_table}) {
+  for (auto st :
+       {clutterest::ScoreState::estimated, clutterest::ScoreState::missing, clutterest::ScoreState::off_table}) {
     if (s == clutterest::to_string(st)) return st;
   }
   throw clutterest::Error(where + ": unknown object state '" + s + "'");
@@ -171,17 +172,17 @@ EpisodeFile episode_from_json(const json& j, const std::string& where) {
       s.mean_ties = js.value("mean_ties", 0);
       s.max_ties = js.value("max_ties", 0);
       s.min_ties = js.value("min_ties", 0);
-      CLUTTEREST_CHECK(s.target >= -1 && s.target < static_cast<int>(n) && s.moved >= -1 && s.moved <= static_cast<int>(n) &&
-                           s.mean_ties >= 0 && s.max_ties >= 0 && s.min_ties >= 0 && std::isfinite(s.shift) && s.shift >= 0.0f,
+      CLUTTEREST_CHECK(s.target >= -1 && s.target < static_cast<int>(n) && s.moved >= -1 &&
+                           s.moved <= static_cast<int>(n) && s.mean_ties >= 0 && s.max_ties >= 0 && s.min_ties >= 0 &&
+                           std::isfinite(s.shift) && s.shift >= 0.0f,
                        where + ": a step's push record (target, moved, ties, shift) is out of range");
       s.scene_cd = number_from(js.at("scene_cd"));
       s.scene_cd_sq = number_from(js.at("scene_cd_sq"));
       CLUTTEREST_CHECK(s.pushable.size() == s.means.size(), where + ": pushable/means sizes differ");
-      const json &cd = js.at("cd"), &cd_sq = js.at("cd_sq"), &vis = js.at("visible"),
-                 &off = js.at("off_table"), &state = js.at("state"), &vf = js.at("visible_fraction"),
-                 &u = js.at("uncertainty");
-      CLUTTEREST_CHECK(cd.size() == n && cd_sq.size() == n && vis.size() == n && off.size() == n &&
-                           state.size() == n && vf.size() == n && u.size() == n,
+      const json &cd = js.at("cd"), &cd_sq = js.at("cd_sq"), &vis = js.at("visible"), &off = js.at("off_table"),
+                 &state = js.at("state"), &vf = js.at("visible_fraction"), &u = js.at("uncertainty");
+      CLUTTEREST_CHECK(cd.size() == n && cd_sq.size() == n && vis.size() == n && off.size() == n && state.size() == n &&
+                           vf.size() == n && u.size() == n,
                        where + ": per-object arrays must have one entry per object");
       s.objects.resize(n);
       for (std::size_t k = 0; k < n; ++k) {

@@ -12,8 +12,7 @@ namespace clutterest_experiment {
 
 namespace fs = std::filesystem;
 
-Report write_report(const std::string& out, const SweepData& d, const std::vector<std::string>& wanted,
-                    bool plots) {
+Report write_report(const std::string& out, const SweepData& d, const std::vector<std::string>& wanted, bool plots) {
   if (plots) (void)plot_scripts_dir();  // before anything is written
   Report rep;
   const int total = d.config.at("run").at("total").get<int>();
@@ -22,7 +21,8 @@ Report write_report(const std::string& out, const SweepData& d, const std::vecto
   const std::vector<CurvePoint> curve = tradeoff(d, methods, total);
   rep.warnings = d.warnings;
   fs::create_directories(out);
-  clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(), rows_json(d, rep.rows, total).dump(2) + "\n");
+  clutterest_app::write_text_atomic((fs::path(out) / "results.json").string(),
+                                    rows_json(d, rep.rows, total).dump(2) + "\n");
   clutterest_app::write_text_atomic((fs::path(out) / "uncertainty.json").string(), uncertainty_json(d).dump(2) + "\n");
   clutterest_app::write_text_atomic((fs::path(out) / "scenes.csv").string(), scenes_csv(d, methods, total));
   clutterest_app::write_text_atomic((fs::path(out) / "objects.csv").string(), objects_csv(d, methods, total));

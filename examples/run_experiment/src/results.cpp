@@ -36,7 +36,8 @@ json rows_json(const SweepData& d, const std::vector<Row>& rows, int total) {
                  {"executed", number_or_null(s.executed_mean())},
                  {"off_table", s.off_table}});
     if (r.method != "baseline") {
-      a.back()["cd_minus_baseline"] = interval_json(paired_cd(d, r.difficulty, r.method, "baseline", r.threshold, total));
+      a.back()["cd_minus_baseline"] =
+          interval_json(paired_cd(d, r.difficulty, r.method, "baseline", r.threshold, total));
       if (r.method != "random")
         a.back()["cd_minus_random"] = interval_json(paired_cd(d, r.difficulty, r.method, "random", r.threshold, total));
       const std::string twin = memory_twin(r.method);
@@ -88,8 +89,8 @@ std::string scenes_csv(const SweepData& d, const std::vector<std::string>& metho
           const auto& f = eps.begin()->second;
           o << diff << ',' << scene << ',' << f.scene_seed << ',' << m << ',' << t << ',' << s.objects << ','
             << (rec->num_objects() - rec->num_evaluated()) << ',' << s.cd_before_mean() << ',' << s.cd_mean() << ','
-            << bsq / s.n() << ',' << s.cd_sq_mean() << ',' << s.better_rate() << ',' << oc.motions << ','
-            << oc.executed << ',' << oc.off_table << ',' << (m == "baseline" ? 0.0 : rec->wall_seconds) << ','
+            << bsq / s.n() << ',' << s.cd_sq_mean() << ',' << s.better_rate() << ',' << oc.motions << ',' << oc.executed
+            << ',' << oc.off_table << ',' << (m == "baseline" ? 0.0 : rec->wall_seconds) << ','
             << (m == "baseline" ? 0.0 : rec->physics_seconds) << ',' << s.visibility().mean << ','
             << s.visibility().share_below << ',' << rec->steps.front().scene_cd << ','
             << rec->steps[static_cast<std::size_t>(oc.stop)].scene_cd << ',' << s.floor_mean() << '\n';
@@ -103,7 +104,8 @@ std::string scenes_csv(const SweepData& d, const std::vector<std::string>& metho
 std::string objects_csv(const SweepData& d, const std::vector<std::string>& methods, int total) {
   std::ostringstream o;
   o << std::setprecision(9);
-  o << "difficulty,scene,method,threshold,object,name,category,step,state,visible_fraction,cd,cd_sq,off_table,uncertainty\n";
+  o << "difficulty,scene,method,threshold,object,name,category,step,state,visible_fraction,cd,cd_sq,off_table,"
+       "uncertainty\n";
   for (const auto& diff : difficulties_in(d)) {
     for (const auto& [scene, eps] : d.episodes.at(diff)) {
       for (const auto& m : methods) {
@@ -134,9 +136,8 @@ std::string tradeoff_csv(const std::vector<CurvePoint>& pts) {
   o << std::setprecision(9);
   o << "difficulty,method,budget,scenes,motions,cd_mean,cd_sq_mean,better_rate\n";
   for (const auto& p : pts)
-    o << p.difficulty << ',' << p.method << ',' << p.budget << ',' << p.stats.scenes << ','
-      << p.stats.motions_mean() << ',' << p.stats.cd_mean() << ',' << p.stats.cd_sq_mean() << ','
-      << p.stats.better_rate() << '\n';
+    o << p.difficulty << ',' << p.method << ',' << p.budget << ',' << p.stats.scenes << ',' << p.stats.motions_mean()
+      << ',' << p.stats.cd_mean() << ',' << p.stats.cd_sq_mean() << ',' << p.stats.better_rate() << '\n';
   return o.str();
 }
 

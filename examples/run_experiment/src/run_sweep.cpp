@@ -77,8 +77,10 @@ class Progress {
   static std::string clock(double s) {
     const long t = static_cast<long>(std::lround(s));
     char b[32];
-    if (t >= 3600) std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-    else std::snprintf(b, sizeof b, "%ld:%02ld", t / 60, t % 60);
+    if (t >= 3600)
+      std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+    else
+      std::snprintf(b, sizeof b, "%ld:%02ld", t / 60, t % 60);
     return b;
   }
 
@@ -98,7 +100,7 @@ std::vector<clutterest::ObjectModel> load_models(const SweepSettings& s) {
 
 /// Runs one work item: builds the scene by seed, runs the method, scores every step.
 EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimators& est,
-                            const std::vector<clutterest::ObjectModel>& models, const std::string& key) {
+                     const std::vector<clutterest::ObjectModel>& models, const std::string& key) {
   using namespace clutterest::bullet;
   EpisodeFile f;
   f.key = key;
@@ -161,8 +163,9 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
     Explorer alone = ex;
     alone.shape.cache.reset();
     alone.scale.cache.reset();
-    isolated_scores(world, world.settings().camera,
-                    [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es, iso, iso_sq);
+    isolated_scores(
+        world, world.settings().camera, [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es,
+        iso, iso_sq);
   }
   // Rerun without pushes (before the episode moves anything): one more step with the push
   // withheld, no cache. Every object is seeded by its track, so the estimates must repeat
@@ -256,8 +259,8 @@ RunSummary run_sweep(const SweepSettings& s) {
     fs::create_directories(fs::path(path).parent_path());
     clutterest_app::write_text_atomic(path, to_json(f).dump() + "\n");
     char what[160];
-    std::snprintf(what, sizeof what, "%s scene %d %s: %zu pushes, %.0f s, %.0f s CPU", it.difficulty.c_str(),
-                  it.scene, it.method.c_str(), f.record.steps.size() - 1, f.record.wall_seconds,
+    std::snprintf(what, sizeof what, "%s scene %d %s: %zu pushes, %.0f s, %.0f s CPU", it.difficulty.c_str(), it.scene,
+                  it.method.c_str(), f.record.steps.size() - 1, f.record.wall_seconds,
                   f.record.cpu_seconds + f.scene_cpu_seconds);
     progress.finished(what);
   });

@@ -84,8 +84,8 @@ json run_config(const SweepSettings& s) {
   j["random_candidates"] = 64;
   j["hidden_extent"] = s.hidden_extent;
   if (s.fusion != "radial-exp") j["fusion"] = s.fusion;  // absent: Eq. (7), as in sweeps before the flag
-  if (s.sensor != "exact") j["sensor"] = s.sensor;        // absent: exact depth
-  if (s.support) j["support"] = true;                      // absent: bottoms at the table, as in sweeps before 2026-12-22
+  if (s.sensor != "exact") j["sensor"] = s.sensor;       // absent: exact depth
+  if (s.support) j["support"] = true;                    // absent: bottoms at the table, as in sweeps before 2026-12-22
   std::vector<std::string> objs;
   if (!s.objects_dir.empty()) {
     for (const auto& e : fs::directory_iterator(s.objects_dir)) objs.push_back(e.path().filename().string());

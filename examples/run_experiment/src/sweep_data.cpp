@@ -42,8 +42,8 @@ SweepData load_sweep(const std::vector<std::string>& dirs, const std::string& in
         clutterest_app::write_text_atomic((fs::path(into) / "config.json").string(), cfg.dump(2) + "\n");
       }
     }
-    CLUTTEREST_CHECK(key == d.key, "'" + dir + "' was run with another configuration (key " + key +
-                                       ", expected " + d.key + ")");
+    CLUTTEREST_CHECK(key == d.key,
+                     "'" + dir + "' was run with another configuration (key " + key + ", expected " + d.key + ")");
     CLUTTEREST_CHECK(cfg.at("thresholds").get<std::vector<float>>() == d.thresholds,
                      "'" + dir + "' has other thresholds than the first directory");
     const fs::path root = fs::path(dir) / "episodes";
@@ -56,8 +56,8 @@ SweepData load_sweep(const std::vector<std::string>& dirs, const std::string& in
     std::sort(files.begin(), files.end());
     for (const fs::path& p : files) {
       EpisodeFile f = read_episode(p.string());
-      CLUTTEREST_CHECK(f.key == d.key, "episode '" + p.string() + "' has run key " + f.key +
-                                           ", the sweep's is " + d.key);
+      CLUTTEREST_CHECK(f.key == d.key,
+                       "episode '" + p.string() + "' has run key " + f.key + ", the sweep's is " + d.key);
       if (!into.empty()) {
         const fs::path target = fs::path(into) / fs::relative(p, dir);
         if (!fs::exists(target) || !fs::equivalent(target, p)) {
@@ -89,8 +89,8 @@ SweepData load_sweep(const std::vector<std::string>& dirs, const std::string& in
         for (std::size_t k = 0; same && k < a.size(); ++k)
           same = (std::isnan(a[k].cd) && std::isnan(b[k].cd)) || a[k].cd == b[k].cd;
         if (!same)
-          d.warnings.push_back(diff + " scene " + std::to_string(scene) + ": step 0 of '" + name +
-                               "' differs from '" + ref->record.method + "' (non-deterministic world?)");
+          d.warnings.push_back(diff + " scene " + std::to_string(scene) + ": step 0 of '" + name + "' differs from '" +
+                               ref->record.method + "' (non-deterministic world?)");
       }
     }
   }
@@ -105,8 +105,8 @@ const EpisodeRecord* baseline_of(const std::map<std::string, EpisodeFile>& metho
   return nullptr;
 }
 
-const EpisodeRecord* record_of(const std::map<std::string, EpisodeFile>& methods,
-                               const std::string& method, float threshold) {
+const EpisodeRecord* record_of(const std::map<std::string, EpisodeFile>& methods, const std::string& method,
+                               float threshold) {
   if (method == "baseline") return baseline_of(methods);
   const auto it = methods.find(method);
   if (it != methods.end()) return &it->second.record;

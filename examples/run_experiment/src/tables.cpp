@@ -41,9 +41,8 @@ const Row* find_row(const std::vector<Row>& rows, const std::string& diff, const
 
 double reduction(double a, double b) { return b > 0.0 ? (b - a) / b : std::nan(""); }
 
-std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
-                            const std::vector<std::string>& methods, int total,
-                            const std::vector<CurvePoint>& curve) {
+std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows, const std::vector<std::string>& methods,
+                            int total, const std::vector<CurvePoint>& curve) {
   std::ostringstream o;
   const std::vector<std::string> diffs = difficulties_in(d);
   std::vector<std::string> random_diffs;
@@ -105,14 +104,17 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
     o << "\n| *visible fraction at the start (mean / share < 0.25)* | - |";
     for (const auto& c : cols) {
       const Row* b = find_row(rows, c, "baseline", d.thresholds.front());
-      o << ' ' << (b ? fmt(b->stats.visibility().mean, 2) + " / " + pct(b->stats.visibility().share_below, 0) : std::string("-"))
+      o << ' '
+        << (b ? fmt(b->stats.visibility().mean, 2) + " / " + pct(b->stats.visibility().share_below, 0)
+              : std::string("-"))
         << " | - | - | - | - | - |";
     }
     o << "\n\n";
   };
   if (!random_diffs.empty()) {
     std::vector<std::string> cols;
-    if (std::find(random_diffs.begin(), random_diffs.end(), "sparse") == random_diffs.end() || random_diffs.size() > 1) cols.push_back("pooled");
+    if (std::find(random_diffs.begin(), random_diffs.end(), "sparse") == random_diffs.end() || random_diffs.size() > 1)
+      cols.push_back("pooled");
     for (const auto& x : random_diffs) cols.push_back(x);
     table1(cols, "Table I: random clutter, pooled over easy 10 / normal 15 / hard 20 objects as in the paper");
   }
@@ -144,7 +146,8 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
         }
         const Row* r = find_row(rows, "challenging", m, t);
         o << ' ' << (r ? fmt(1e3 * r->stats.cd_mean(), 2) : std::string("-"));
-        if (r && m != "baseline") o << " / " << pct(r->stats.better_rate(), 0) << " / " << fmt(r->stats.motions_mean(), 1);
+        if (r && m != "baseline")
+          o << " / " << pct(r->stats.better_rate(), 0) << " / " << fmt(r->stats.motions_mean(), 1);
         o << " |\n";
       }
     }
@@ -162,15 +165,16 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
       auto red = [](const Row* a, const Row* ref) {
         return a && ref ? pct(reduction(a->stats.cd_mean(), ref->stats.cd_mean())) : std::string("-");
       };
-      o << "| " << diff << " | " << thr(t) << " | " << red(g, b) << " | " << red(r, b) << " | " << red(e, b)
-        << " | " << red(g, r) << " | " << red(e, g) << " |\n";
+      o << "| " << diff << " | " << thr(t) << " | " << red(g, b) << " | " << red(r, b) << " | " << red(e, b) << " | "
+        << red(g, r) << " | " << red(e, g) << " |\n";
     }
   }
   o << '\n';
   // Paired differences on the same scenes (what the claim rests on): a negative value with an
   // interval below zero means the first method leaves less error than the second.
   o << "### Paired differences on the same scenes: CD (mm) of A minus B, 95 % bootstrap interval over scenes\n\n"
-       "| Scenes | Threshold | guided - baseline | guided - random | guided-fig4 - random | exposure - random | random - baseline |\n"
+       "| Scenes | Threshold | guided - baseline | guided - random | guided-fig4 - random | exposure - random | random "
+       "- baseline |\n"
        "|---|---|---|---|---|---|---|\n";
   {
     auto cell = [&](const std::string& c, const char* a, const char* b, float t) {
@@ -180,8 +184,7 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
       for (float t : d.thresholds)
         o << "| " << c << " | " << thr(t) << " | " << cell(c, "guided", "baseline", t) << " | "
           << cell(c, "guided", "random", t) << " | " << cell(c, "guided-fig4", "random", t) << " | "
-          << cell(c, "exposure", "random", t) << " | "
-          << cell(c, "random", "baseline", t) << " |\n";
+          << cell(c, "exposure", "random", t) << " | " << cell(c, "random", "baseline", t) << " |\n";
   }
   o << '\n';
   o << "### Uncertainty: at step 0, Spearman's rho against CD, AUROC for \"visible < 0.5\", median of objects >= 0.9 "
@@ -194,9 +197,9 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
     for (const auto& c : cols) {
       const UncertaintyDiagnostics u = uncertainty_diagnostics(d, c);
       if (u.objects == 0) continue;
-      o << "| " << c << " | " << u.objects << " | " << u.occluded << " | " << u.visible << " | " << fmt(u.spearman_cd, 2)
-        << " | " << fmt(u.auroc_occluded, 2) << " | " << fmt(u.median_visible, 2) << " | " << u.revealed << " | "
-        << pct(u.revealed_fell, 0) << " |\n";
+      o << "| " << c << " | " << u.objects << " | " << u.occluded << " | " << u.visible << " | "
+        << fmt(u.spearman_cd, 2) << " | " << fmt(u.auroc_occluded, 2) << " | " << fmt(u.median_visible, 2) << " | "
+        << u.revealed << " | " << pct(u.revealed_fell, 0) << " |\n";
     }
   }
   o << '\n';
@@ -223,7 +226,8 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
           }
         }
     auto share = [&](const char* status) {
-      return std::to_string(n[status]) + " (" + pct(total_pushes ? double(n[status]) / total_pushes : std::nan(""), 0) + ")";
+      return std::to_string(n[status]) + " (" + pct(total_pushes ? double(n[status]) / total_pushes : std::nan(""), 0) +
+             ")";
     };
     o << "| " << m << " | " << total_pushes << " | " << share("executed") << " | " << share("unreachable") << " | "
       << share("collision") << " | " << share("failed") << " | " << share("rejected") << " | " << repeated << " |\n";
@@ -254,8 +258,8 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
             o << " - |";
             continue;
           }
-          o << ' ' << pct(reduction(x->stats.cd_mean(), y->stats.cd_mean())) << " (M " << fmt(x->stats.motions_mean(), 1)
-            << " vs " << fmt(y->stats.motions_mean(), 1) << ") |";
+          o << ' ' << pct(reduction(x->stats.cd_mean(), y->stats.cd_mean())) << " (M "
+            << fmt(x->stats.motions_mean(), 1) << " vs " << fmt(y->stats.motions_mean(), 1) << ") |";
         }
         o << '\n';
       }
@@ -293,7 +297,8 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
   }
   // Equal motions, paired: the claim at the same push budget, scene by scene.
   o << "### Equal motions, paired: CD (mm) of A minus B after a total budget of k pushes (lowest threshold "
-    << thr(d.thresholds.front()) << "), 95 % bootstrap interval over scenes "
+    << thr(d.thresholds.front())
+    << "), 95 % bootstrap interval over scenes "
        "(scenes that have both episodes; with memory only the scenes it ran on)\n\n";
   {
     // The memoryless comparisons, then each method with memory minus its twin, then the methods
@@ -301,9 +306,9 @@ std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
     std::vector<std::pair<std::string, std::string>> pairs = {
         {"guided", "random"}, {"guided", "random-region"}, {"exposure", "guided"}};
     for (const auto& tw : twins) pairs.push_back(tw);
-    for (const auto& pr : std::vector<std::pair<std::string, std::string>>{
-             {"guided-memory", "random-memory"}, {"guided-memory", "random-region-memory"},
-             {"exposure-memory", "guided-memory"}})
+    for (const auto& pr : std::vector<std::pair<std::string, std::string>>{{"guided-memory", "random-memory"},
+                                                                           {"guided-memory", "random-region-memory"},
+                                                                           {"exposure-memory", "guided-memory"}})
       if (std::find(methods.begin(), methods.end(), pr.first) != methods.end() &&
           std::find(methods.begin(), methods.end(), pr.second) != methods.end())
         pairs.push_back(pr);

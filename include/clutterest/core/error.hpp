@@ -15,8 +15,8 @@ class Error : public std::runtime_error {
 };
 
 namespace detail {
-[[noreturn]] inline void throw_check_failure(const char* condition, const std::string& message,
-                                             const char* file, int line) {
+[[noreturn]] inline void throw_check_failure(const char* condition, const std::string& message, const char* file,
+                                             int line) {
   // Only the file name, not the build machine's path.
   const char* base = file;
   for (const char* c = file; *c; ++c) {
@@ -32,10 +32,9 @@ namespace detail {
 
 /// Throws clutterest::Error with `message` (any expression convertible to std::string, evaluated
 /// only on failure) and the text of the failed condition.
-#define CLUTTEREST_CHECK(condition, message)                                                \
-  do {                                                                                      \
-    if (!(condition)) {                                                                     \
-      ::clutterest::detail::throw_check_failure(#condition, std::string(message), __FILE__, \
-                                                __LINE__);                                  \
-    }                                                                                       \
+#define CLUTTEREST_CHECK(condition, message)                                                           \
+  do {                                                                                                 \
+    if (!(condition)) {                                                                                \
+      ::clutterest::detail::throw_check_failure(#condition, std::string(message), __FILE__, __LINE__); \
+    }                                                                                                  \
   } while (false)

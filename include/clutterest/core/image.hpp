@@ -19,8 +19,8 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, T fill = T{}) : width(w), height(h) {
-    CLUTTEREST_CHECK(w >= 0 && h >= 0, "image size must be non-negative, got " +
-                                           std::to_string(w) + " x " + std::to_string(h));
+    CLUTTEREST_CHECK(w >= 0 && h >= 0,
+                     "image size must be non-negative, got " + std::to_string(w) + " x " + std::to_string(h));
     data.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), fill);
   }
 

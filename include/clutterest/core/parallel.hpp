@@ -17,8 +17,7 @@ namespace clutterest {
 
 /// Number of threads to use for a request of `threads` (0 = hardware concurrency).
 inline int resolve_threads(int threads) {
-  CLUTTEREST_CHECK(threads >= 0, "thread count must be >= 0 (0 = all cores), got " +
-                                     std::to_string(threads));
+  CLUTTEREST_CHECK(threads >= 0, "thread count must be >= 0 (0 = all cores), got " + std::to_string(threads));
   if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return threads;
 }

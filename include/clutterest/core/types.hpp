@@ -46,9 +46,8 @@ inline bool all_finite(const Cloud& cloud) { return cloud.allFinite(); }
 
 /// Throws clutterest::Error unless `cloud` is non-empty and finite. `name` names the input.
 inline void check_cloud(const Cloud& cloud, const std::string& name, Eigen::Index min_points = 1) {
-  CLUTTEREST_CHECK(cloud.cols() >= min_points,
-                   name + " needs at least " + std::to_string(min_points) + " points, got " +
-                       std::to_string(cloud.cols()));
+  CLUTTEREST_CHECK(cloud.cols() >= min_points, name + " needs at least " + std::to_string(min_points) +
+                                                   " points, got " + std::to_string(cloud.cols()));
   CLUTTEREST_CHECK(cloud.allFinite(), name + " contains NaN or infinite coordinates");
 }
 

@@ -36,12 +36,12 @@ struct ShapeEstimate {
 
 /// Everything known about one object after one observation.
 struct ObjectEstimate {
-  int instance = 0;      ///< instance id in the observation's mask
-  Cloud partial;         ///< observed partial cloud, world frame
-  ObjectFrame frame;     ///< object frame of the partial cloud
+  int instance = 0;   ///< instance id in the observation's mask
+  Cloud partial;      ///< observed partial cloud, world frame
+  ObjectFrame frame;  ///< object frame of the partial cloud
   ScaleEstimate scale;
   ShapeEstimate shape;
-  Scalars fused;         ///< per-point fused uncertainty (Eq. 7), same size as shape.points
+  Scalars fused;  ///< per-point fused uncertainty (Eq. 7), same size as shape.points
   /// Where the object may continue out of sight without being part of the estimate (the hidden
   /// extent under its occluders, explore/explorer.hpp): the maps project these points with the
   /// shape, scoring does not see them. Empty when the extent joined the shape or there is none.
@@ -51,9 +51,9 @@ struct ObjectEstimate {
 
 /// Throws unless the per-point arrays of `e` match its clouds (`who` starts the message).
 inline void check_estimate_sizes(const ObjectEstimate& e, const std::string& who) {
-  CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(),
-                   who + " has " + std::to_string(e.shape.points.cols()) + " points but " +
-                       std::to_string(e.fused.size()) + " fused uncertainties");
+  CLUTTEREST_CHECK(e.fused.size() == e.shape.points.cols(), who + " has " + std::to_string(e.shape.points.cols()) +
+                                                                " points but " + std::to_string(e.fused.size()) +
+                                                                " fused uncertainties");
   CLUTTEREST_CHECK(e.hidden_fused.size() == e.hidden.cols(),
                    who + " has " + std::to_string(e.hidden.cols()) + " hidden points but " +
                        std::to_string(e.hidden_fused.size()) + " fused uncertainties for them");
@@ -62,8 +62,7 @@ inline void check_estimate_sizes(const ObjectEstimate& e, const std::string& who
 /// A scale estimator: partial cloud (world frame) and its object frame -> scale factors with
 /// U_scale (Eq. 3-6). `seed` drives the proposal sampling.
 template <class E>
-concept ScaleEstimatorLike = requires(const E e, const Cloud& partial, const ObjectFrame& frame,
-                                      std::uint64_t seed) {
+concept ScaleEstimatorLike = requires(const E e, const Cloud& partial, const ObjectFrame& frame, std::uint64_t seed) {
   { e.estimate(partial, frame, seed) } -> std::convertible_to<ScaleEstimate>;
 };
 

@@ -41,28 +41,28 @@
 namespace clutterest {
 
 struct KnownObjectsSettings {
-  Eigen::Index model_samples = 4096;   ///< surface samples per mesh: the registration's target
-  Eigen::Index screen_samples = 1024;  ///< of them, the first ones: the screening's kd-tree
-  Eigen::Index output_points = 4096;   ///< points of the completion (of the fitted surface)
-  Eigen::Index fit_points = 128;       ///< partial points the screening reads (an even stride)
-  Eigen::Index refine_points = 512;    ///< partial points the registration and the judgement read
-  int yaw_steps = 6;                   ///< yaws in [0, 90 deg) composed with the 24 axis rotations
-  int screen_iterations = 2;           ///< nearest-point translation steps per screened pose
-  int poses_per_model = 2;             ///< best screened poses kept per mesh ...
-  int candidates = 6;                  ///< ... of which the best this many are refined
-  float screen_inlier = 0.01f;         ///< m: radius of the screening's truncated quadratic
-  float min_tilt = 0.1f;               ///< rad: a partial whose plane leans more is also tried tilted
-  float height_slack = 0.015f;         ///< m: a pose may reach this far below the table
-  float inlier_distance = 0.004f;      ///< m: a partial point within it of the fit is an inlier
-  float max_residual = 0.003f;         ///< m: accepted when the mean distance is at most this ...
-  float min_inliers = 0.9f;            ///< ... at least this share of the partial are inliers ...
-  float max_free = 0.1f;               ///< ... and at most this share of the fit is in free space
+  Eigen::Index model_samples = 4096;         ///< surface samples per mesh: the registration's target
+  Eigen::Index screen_samples = 1024;        ///< of them, the first ones: the screening's kd-tree
+  Eigen::Index output_points = 4096;         ///< points of the completion (of the fitted surface)
+  Eigen::Index fit_points = 128;             ///< partial points the screening reads (an even stride)
+  Eigen::Index refine_points = 512;          ///< partial points the registration and the judgement read
+  int yaw_steps = 6;                         ///< yaws in [0, 90 deg) composed with the 24 axis rotations
+  int screen_iterations = 2;                 ///< nearest-point translation steps per screened pose
+  int poses_per_model = 2;                   ///< best screened poses kept per mesh ...
+  int candidates = 6;                        ///< ... of which the best this many are refined
+  float screen_inlier = 0.01f;               ///< m: radius of the screening's truncated quadratic
+  float min_tilt = 0.1f;                     ///< rad: a partial whose plane leans more is also tried tilted
+  float height_slack = 0.015f;               ///< m: a pose may reach this far below the table
+  float inlier_distance = 0.004f;            ///< m: a partial point within it of the fit is an inlier
+  float max_residual = 0.003f;               ///< m: accepted when the mean distance is at most this ...
+  float min_inliers = 0.9f;                  ///< ... at least this share of the partial are inliers ...
+  float max_free = 0.1f;                     ///< ... and at most this share of the fit is in free space
   float min_scale = 0.9f, max_scale = 1.1f;  ///< the fitted mesh's scale, its range
-  int scale_steps = 4;                 ///< scales judged: the registration's times 1 + k scale_step,
-  float scale_step = 0.025f;           ///< |k| <= scale_steps (clamped to the range)
-  float free_weight = 0.02f;           ///< m: score = mean distance + free_weight * free share
+  int scale_steps = 4;                       ///< scales judged: the registration's times 1 + k scale_step,
+  float scale_step = 0.025f;                 ///< |k| <= scale_steps (clamped to the range)
+  float free_weight = 0.02f;                 ///< m: score = mean distance + free_weight * free share
   FreeSpaceSettings free_space;
-  std::uint64_t seed = 1;              ///< surface sampling of the meshes
+  std::uint64_t seed = 1;  ///< surface sampling of the meshes
 
   void validate() const {
     CLUTTEREST_CHECK(model_samples >= 16 && screen_samples >= 16 && screen_samples <= model_samples,
@@ -72,15 +72,18 @@ struct KnownObjectsSettings {
     CLUTTEREST_CHECK(yaw_steps >= 1 && yaw_steps <= 90, "KnownObjectsSettings: yaw_steps must be in [1, 90]");
     CLUTTEREST_CHECK(screen_iterations >= 0 && screen_iterations <= 50,
                      "KnownObjectsSettings: screen_iterations must be in [0, 50]");
-    CLUTTEREST_CHECK(candidates >= 1 && poses_per_model >= 1, "KnownObjectsSettings: candidates and poses_per_model must be >= 1");
+    CLUTTEREST_CHECK(candidates >= 1 && poses_per_model >= 1,
+                     "KnownObjectsSettings: candidates and poses_per_model must be >= 1");
     for (float v : {screen_inlier, inlier_distance, max_residual})
       CLUTTEREST_CHECK(v > 0.0f && std::isfinite(v), "KnownObjectsSettings: distances must be positive and finite");
-    CLUTTEREST_CHECK(std::isfinite(height_slack) && height_slack >= 0.0f, "KnownObjectsSettings: height_slack must be >= 0");
+    CLUTTEREST_CHECK(std::isfinite(height_slack) && height_slack >= 0.0f,
+                     "KnownObjectsSettings: height_slack must be >= 0");
     CLUTTEREST_CHECK(min_inliers >= 0.0f && min_inliers <= 1.0f && max_free >= 0.0f && max_free <= 1.0f,
                      "KnownObjectsSettings: min_inliers and max_free must be in [0, 1]");
     CLUTTEREST_CHECK(min_scale > 0.0f && min_scale <= 1.0f && max_scale >= 1.0f && std::isfinite(max_scale),
                      "KnownObjectsSettings: need 0 < min_scale <= 1 <= max_scale");
-    CLUTTEREST_CHECK(std::isfinite(free_weight) && free_weight >= 0.0f, "KnownObjectsSettings: free_weight must be >= 0");
+    CLUTTEREST_CHECK(std::isfinite(free_weight) && free_weight >= 0.0f,
+                     "KnownObjectsSettings: free_weight must be >= 0");
     CLUTTEREST_CHECK(scale_steps >= 0 && scale_steps <= 20 && scale_step >= 0.0f && scale_step < 0.5f,
                      "KnownObjectsSettings: need scale_steps in [0, 20] and scale_step in [0, 0.5)");
     free_space.validate();
@@ -92,11 +95,12 @@ struct KnownFit {
   int model = -1;                ///< catalogue index; -1: no fit
   Pose pose = Pose::Identity();  ///< mesh frame -> world (rigid part)
   float scale = 1.0f;            ///< world point = pose * (scale * mesh point)
-  float residual = std::numeric_limits<float>::infinity();  ///< m: mean distance of the partial to the fit (truncated at 1 cm)
-  float inliers = 0.0f;          ///< share of the partial within inlier_distance of the fit
-  float free = 0.0f;             ///< share of the fitted surface in observed free space (0 without a view)
-  float score = std::numeric_limits<float>::infinity();     ///< residual + free_weight * free
-  bool accepted = false;         ///< within every limit of the settings
+  float residual =
+      std::numeric_limits<float>::infinity();  ///< m: mean distance of the partial to the fit (truncated at 1 cm)
+  float inliers = 0.0f;                        ///< share of the partial within inlier_distance of the fit
+  float free = 0.0f;  ///< share of the fitted surface in observed free space (0 without a view)
+  float score = std::numeric_limits<float>::infinity();  ///< residual + free_weight * free
+  bool accepted = false;                                 ///< within every limit of the settings
 };
 
 namespace detail {
@@ -141,7 +145,8 @@ class KnownObjectsShapeEstimator {
     for (std::size_t m = 0; m < meshes.size(); ++m) {
       check_mesh(meshes[m], "KnownObjectsShapeEstimator: mesh " + std::to_string(m));
       auto model = std::make_shared<Model>();
-      SurfaceSamples ss = sample_surface_with_normals(meshes[m], settings_.model_samples, derive_seed(settings_.seed, m));
+      SurfaceSamples ss =
+          sample_surface_with_normals(meshes[m], settings_.model_samples, derive_seed(settings_.seed, m));
       model->samples = std::move(ss.points);
       model->normals = std::move(ss.normals);
       model->output = model->samples.leftCols(std::min(settings_.output_points, settings_.model_samples));
@@ -176,7 +181,8 @@ class KnownObjectsShapeEstimator {
       const Eigen::SelfAdjointEigenSolver<Mat3> eig(c * c.transpose());
       Vec3 n = eig.eigenvectors().col(0);
       if (n.z() < 0.0f) n = -n;
-      if (n.z() < std::cos(settings_.min_tilt)) tilts.push_back(Eigen::Quaternionf::FromTwoVectors(Vec3::UnitZ(), n).toRotationMatrix());
+      if (n.z() < std::cos(settings_.min_tilt))
+        tilts.push_back(Eigen::Quaternionf::FromTwoVectors(Vec3::UnitZ(), n).toRotationMatrix());
     }
     // The best screened poses of each mesh.
     std::vector<std::pair<float, std::pair<std::size_t, Pose>>> best;
@@ -187,7 +193,7 @@ class KnownObjectsShapeEstimator {
           const Mat3 rot = tilts[t] * rotations_[r];
           const SeenFromAbove s = t == 0 ? models_[m]->poses[r] : view_from_above(rot * models_[m]->screen->points());
           if (top - s.height < -settings_.height_slack) continue;  // would reach below the table
-          Pose p = Pose::Identity();  // mesh -> world
+          Pose p = Pose::Identity();                               // mesh -> world
           p.linear() = rot;
           p.translation() = Vec3(centroid.x() - s.centroid.x(), centroid.y() - s.centroid.y(), top - s.top);
           const float cost = screen(q, *models_[m], p);
@@ -195,18 +201,22 @@ class KnownObjectsShapeEstimator {
         }
       const std::size_t keep = std::min(own.size(), static_cast<std::size_t>(settings_.poses_per_model));
       std::partial_sort(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(keep), own.end(),
-                        [](const auto& a, const auto& b) { return a.first < b.first || (a.first == b.first && a.second.first < b.second.first); });
+                        [](const auto& a, const auto& b) {
+                          return a.first < b.first || (a.first == b.first && a.second.first < b.second.first);
+                        });
       for (std::size_t k = 0; k < keep; ++k) best.push_back({own[k].first, {m, own[k].second.second}});
     }
     std::sort(best.begin(), best.end(), [](const auto& a, const auto& b) {
       return a.first < b.first || (a.first == b.first && a.second.first < b.second.first);
     });
-    if (best.size() > static_cast<std::size_t>(settings_.candidates)) best.resize(static_cast<std::size_t>(settings_.candidates));
+    if (best.size() > static_cast<std::size_t>(settings_.candidates))
+      best.resize(static_cast<std::size_t>(settings_.candidates));
     std::vector<KnownFit> out;
     for (const auto& [cost, mp] : best) out.push_back(refine(judge, mp.first, mp.second, view));
     // std::sort, not stable_sort: its buffer would not keep Pose's alignment. Ties: lower index.
-    std::sort(out.begin(), out.end(),
-              [](const KnownFit& a, const KnownFit& b) { return a.score < b.score || (a.score == b.score && a.model < b.model); });
+    std::sort(out.begin(), out.end(), [](const KnownFit& a, const KnownFit& b) {
+      return a.score < b.score || (a.score == b.score && a.model < b.model);
+    });
     return out;
   }
 
@@ -230,8 +240,8 @@ class KnownObjectsShapeEstimator {
   }
 
   /// With the view: fits that put surface where the camera saw through lose.
-  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame& frame, const ScaleEstimate& scale,
-                         std::uint64_t seed, const Observation& view) const {
+  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame& frame, const ScaleEstimate& scale, std::uint64_t seed,
+                         const Observation& view) const {
     return answer(fit(partial, &view), partial, frame, scale, seed);
   }
 
@@ -245,7 +255,7 @@ class KnownObjectsShapeEstimator {
     Cloud samples, normals, output;
     std::shared_ptr<KdTree> screen, full;
     float screen_spacing = 0.0f, full_spacing = 0.0f;  ///< m: mean distance between neighbouring samples
-    std::vector<SeenFromAbove> poses;  ///< one per rotation
+    std::vector<SeenFromAbove> poses;                  ///< one per rotation
   };
 
   /// Squared distance from `p` (mesh frame) to the sampled surface: along the nearest sample's
@@ -266,7 +276,8 @@ class KnownObjectsShapeEstimator {
     constexpr float cell = 0.005f, depth = 0.003f;
     const Vec3 lo = pts.rowwise().minCoeff(), hi = pts.rowwise().maxCoeff();
     const int nx = static_cast<int>((hi.x() - lo.x()) / cell) + 1, ny = static_cast<int>((hi.y() - lo.y()) / cell) + 1;
-    std::vector<float> z(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), -std::numeric_limits<float>::infinity());
+    std::vector<float> z(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny),
+                         -std::numeric_limits<float>::infinity());
     auto index = [&](Eigen::Index i) {
       const int x = std::min(nx - 1, static_cast<int>((pts(0, i) - lo.x()) / cell));
       const int y = std::min(ny - 1, static_cast<int>((pts(1, i) - lo.y()) / cell));
@@ -294,7 +305,8 @@ class KnownObjectsShapeEstimator {
       if (it == settings_.screen_iterations) {
         double cost = 0.0;
         for (Eigen::Index i = 0; i < q.cols(); ++i)
-          cost += std::min(1.0f, surface_distance2(tree, model.normals, model.screen_spacing, to_mesh * Vec3(q.col(i))) / r2);
+          cost += std::min(1.0f,
+                           surface_distance2(tree, model.normals, model.screen_spacing, to_mesh * Vec3(q.col(i))) / r2);
         return static_cast<float>(cost / static_cast<double>(q.cols()));
       }
       Vec3 shift = Vec3::Zero();
@@ -331,7 +343,8 @@ class KnownObjectsShapeEstimator {
     KnownFit best;
     for (int k = -settings_.scale_steps; k <= settings_.scale_steps; ++k) {
       KnownFit g = f;
-      g.scale = std::clamp(base * (1.0f + static_cast<float>(k) * settings_.scale_step), settings_.min_scale, settings_.max_scale);
+      g.scale = std::clamp(base * (1.0f + static_cast<float>(k) * settings_.scale_step), settings_.min_scale,
+                           settings_.max_scale);
       recentre(g, judge);
       assess(g, judge, view);
       if (g.score < best.score) best = g;

@@ -68,12 +68,12 @@ struct PrismGuidedModel {
 inline PrismGuidedModel load_prism_guided_model(const std::string& path) {
   PrismGuidedModel m;
   m.file = nn::load_model(path);
-  CLUTTEREST_CHECK(m.file.meta(kEstimatorKey) == kPrismGuided,
-                   "model '" + path + "' is not a prism-guided model (metadata estimator = '" +
-                       m.file.meta(kEstimatorKey) + "')");
+  CLUTTEREST_CHECK(
+      m.file.meta(kEstimatorKey) == kPrismGuided,
+      "model '" + path + "' is not a prism-guided model (metadata estimator = '" + m.file.meta(kEstimatorKey) + "')");
   CLUTTEREST_CHECK(m.file.meta("input_version") == std::to_string(kModelInputVersion),
-                   "model '" + path + "' has input version " + m.file.meta("input_version") +
-                       ", this build expects " + std::to_string(kModelInputVersion));
+                   "model '" + path + "' has input version " + m.file.meta("input_version") + ", this build expects " +
+                       std::to_string(kModelInputVersion));
   m.shape = nn::load_network(m.file, "shape");
   m.scale = nn::load_network(m.file, "scale");
   CLUTTEREST_CHECK(m.shape.input_channels() == 4 && m.scale.input_channels() == 4,

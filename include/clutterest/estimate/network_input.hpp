@@ -28,9 +28,9 @@ using source_implicit_t =
     std::remove_cvref_t<decltype(std::declval<const Source&>().implicit_for(std::declval<const nn::Matrix&>()))>;
 
 struct NormalizedObject {
-  Cloud object_points;         ///< partial cloud in the object frame (metres)
+  Cloud object_points;  ///< partial cloud in the object frame (metres)
   nn::Normalization normalization;
-  Cloud normalized;            ///< normalization.normalize(object_points)
+  Cloud normalized;  ///< normalization.normalize(object_points)
 };
 
 /// World-frame partial cloud -> object frame -> normalised units. The table (world z = 0) is at
@@ -48,10 +48,8 @@ inline NormalizedObject normalize_object(const Cloud& partial_world, const Objec
   const float reach = partial_world.cwiseAbs().maxCoeff();
   CLUTTEREST_CHECK(reach <= kMaxCoordinate,
                    "estimate: partial cloud has a coordinate of magnitude " + std::to_string(reach) +
-                       " m, beyond the " + std::to_string(kMaxCoordinate) +
-                       " m limit (clouds are world-frame metres)");
-  CLUTTEREST_CHECK(frame.centroid.allFinite() && std::isfinite(frame.yaw),
-                   "estimate: object frame is not finite");
+                       " m, beyond the " + std::to_string(kMaxCoordinate) + " m limit (clouds are world-frame metres)");
+  CLUTTEREST_CHECK(frame.centroid.allFinite() && std::isfinite(frame.yaw), "estimate: object frame is not finite");
   NormalizedObject o;
   if (partial_world.cols() > kMaxEstimatorPoints) {
     const Eigen::Index stride = (partial_world.cols() + kMaxEstimatorPoints - 1) / kMaxEstimatorPoints;
@@ -80,16 +78,16 @@ inline nn::Matrix network_input(const Cloud& points, int channels) {
 
 /// The network input of the prism-guided estimators, in some frame.
 struct PrismInputSettings {
-  CloudPrismSettings prism;        ///< prism construction from the partial cloud
-  int top_points = 192;            ///< points drawn from the visible top
-  int inferred_points = 192;       ///< points drawn from the walls and the bottom
+  CloudPrismSettings prism;   ///< prism construction from the partial cloud
+  int top_points = 192;       ///< points drawn from the visible top
+  int inferred_points = 192;  ///< points drawn from the walls and the bottom
   nn::NormalizationSettings normalization;
 };
 
 /// Prism points of a partial cloud in the normalised frame, with their visible flags.
 struct NormalizedPrism {
-  NormalizedObject object;  ///< the partial in the object frame / normalised (network_input.hpp)
-  Cloud points;             ///< prism points, normalised units
+  NormalizedObject object;            ///< the partial in the object frame / normalised (network_input.hpp)
+  Cloud points;                       ///< prism points, normalised units
   std::vector<std::uint8_t> visible;  ///< 1 = visible top, 0 = wall or bottom
 };
 
@@ -107,11 +105,10 @@ inline NormalizedPrism normalized_prism(const Cloud& partial_world, const Object
 /// A fixed-size draw of prism points: `top` from the visible ones and `inferred` from the
 /// others (with replacement when there are fewer; all from the other group when one is empty).
 /// Returns indices into the prism.
-inline std::vector<Eigen::Index> draw_prism_points(const std::vector<std::uint8_t>& visible, int top,
-                                                   int inferred, std::uint64_t seed) {
+inline std::vector<Eigen::Index> draw_prism_points(const std::vector<std::uint8_t>& visible, int top, int inferred,
+                                                   std::uint64_t seed) {
   std::vector<Eigen::Index> vis, inf;
-  for (std::size_t i = 0; i < visible.size(); ++i)
-    (visible[i] ? vis : inf).push_back(static_cast<Eigen::Index>(i));
+  for (std::size_t i = 0; i < visible.size(); ++i) (visible[i] ? vis : inf).push_back(static_cast<Eigen::Index>(i));
   CLUTTEREST_CHECK(!vis.empty() || !inf.empty(), "draw_prism_points: empty prism");
   if (vis.empty()) vis.swap(inf);  // no visible points: draw everything from the others
   if (inf.empty()) {

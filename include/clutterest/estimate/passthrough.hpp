@@ -20,8 +20,7 @@ struct PassthroughScale {
   };
   Settings settings;
 
-  ScaleEstimate estimate(const Cloud& partial, const ObjectFrame& /*frame*/,
-                         std::uint64_t /*seed*/) const {
+  ScaleEstimate estimate(const Cloud& partial, const ObjectFrame& /*frame*/, std::uint64_t /*seed*/) const {
     check_cloud(partial, "PassthroughScale: partial cloud");
     CLUTTEREST_CHECK(settings.uncertainty >= 0.0f && settings.uncertainty <= 1.0f,
                      "PassthroughScale: uncertainty must be in [0, 1]");
@@ -40,8 +39,8 @@ struct PassthroughShape {
   };
   Settings settings;
 
-  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame& frame,
-                         const ScaleEstimate& /*scale*/, std::uint64_t /*seed*/) const {
+  ShapeEstimate estimate(const Cloud& partial, const ObjectFrame& frame, const ScaleEstimate& /*scale*/,
+                         std::uint64_t /*seed*/) const {
     check_cloud(partial, "PassthroughShape: partial cloud");
     const Eigen::Index n = partial.cols();
     const Eigen::Index m = settings.mirror ? 2 * n : n;
@@ -53,8 +52,7 @@ struct PassthroughShape {
     if (settings.mirror) {
       for (Eigen::Index i = 0; i < n; ++i) {
         const Vec3 p = partial.col(i);
-        s.points.col(n + i) = Vec3(2.0f * frame.centroid.x() - p.x(),
-                                   2.0f * frame.centroid.y() - p.y(), p.z());
+        s.points.col(n + i) = Vec3(2.0f * frame.centroid.x() - p.x(), 2.0f * frame.centroid.y() - p.y(), p.z());
       }
       s.uncertainty.tail(n).setConstant(settings.mirrored_uncertainty);
     }

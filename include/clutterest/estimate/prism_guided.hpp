@@ -125,8 +125,8 @@ class PrismGuidedScaleEstimator {
     CLUTTEREST_CHECK(settings.proposals >= 1 && settings.log_sigma >= 0.0f,
                      "PrismGuidedScaleEstimator: need proposals >= 1 and log_sigma >= 0");
     const NormalizedPrism np = normalized_prism(partial_world, frame, settings.input);
-    const auto pick = draw_prism_points(np.visible, settings.input.top_points,
-                                        settings.input.inferred_points, derive_seed(seed, 1));
+    const auto pick =
+        draw_prism_points(np.visible, settings.input.top_points, settings.input.inferred_points, derive_seed(seed, 1));
     const Implicit f = source.implicit_for(prism_network_input(np.points, np.visible, pick));
     const Vec3 prior = prism_scale_factors(np);
     Cloud x(3, settings.proposals);
@@ -162,21 +162,21 @@ class PrismGuidedShapeEstimator {
 
   struct Settings {
     PrismInputSettings input;
-    Eigen::Index prism_proposals = 4096;   ///< drawn from the prism surface (with repeats)
-    Eigen::Index gaussian_proposals = 0;   ///< ~ N(0, 0.3^2) in the un-scaled frame
-    float jitter = 0.01f;                  ///< N(0, jitter^2) added to prism proposals
-    bool input_all_points = false;         ///< feed every prism point (the analytic source)
-    float max_uncertainty = 0.2f;          ///< accept a refined proposal when 1 - g < this
+    Eigen::Index prism_proposals = 4096;  ///< drawn from the prism surface (with repeats)
+    Eigen::Index gaussian_proposals = 0;  ///< ~ N(0, 0.3^2) in the un-scaled frame
+    float jitter = 0.01f;                 ///< N(0, jitter^2) added to prism proposals
+    bool input_all_points = false;        ///< feed every prism point (the analytic source)
+    float max_uncertainty = 0.2f;         ///< accept a refined proposal when 1 - g < this
     /// > 0: accept instead the refined proposals whose confidence is within the top
     /// `keep_fraction` of this object's (a relative threshold for a weakly trained field).
     float keep_fraction = 0.9f;
     /// Also return the observed points themselves (U_shape 0): what the camera saw is kept as is.
     bool include_visible = true;
-    Eigen::Index min_accepted = 64;        ///< fewer accepted: return the prism instead
+    Eigen::Index min_accepted = 64;  ///< fewer accepted: return the prism instead
     /// > 0: at most this many accepted points are returned (a seeded subsample; collecting every
     /// iterate can accept N x (iterations + 1) points).
     Eigen::Index max_points = 0;
-    float fallback_uncertainty = 0.5f;     ///< U_shape of the fallback prism points
+    float fallback_uncertainty = 0.5f;  ///< U_shape of the fallback prism points
   };
   Source source;
   Settings settings;
@@ -199,7 +199,7 @@ class PrismGuidedShapeEstimator {
   /// exposed so that the field can be measured against the truth (eval_shapes --calibration).
   struct Field {
     Implicit implicit;
-    Cloud prism;                ///< the view's prism points in the field's frame
+    Cloud prism;  ///< the view's prism points in the field's frame
     Pose to_object = Pose::Identity();
     Pose to_world = Pose::Identity();  ///< the exact frame.to_world() (not to_object's inverse)
     nn::Normalization normalization;
@@ -264,8 +264,8 @@ class PrismGuidedShapeEstimator {
       float threshold = 1.0f;
       if (r.confidence.size() > 0) {
         std::vector<float> c(r.confidence.data(), r.confidence.data() + r.confidence.size());
-        const std::size_t k = std::min(c.size() - 1, static_cast<std::size_t>(
-                                                         (1.0f - std::min(settings.keep_fraction, 1.0f)) * c.size()));
+        const std::size_t k = std::min(
+            c.size() - 1, static_cast<std::size_t>((1.0f - std::min(settings.keep_fraction, 1.0f)) * c.size()));
         std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(k), c.end());
         threshold = c[k];
       }

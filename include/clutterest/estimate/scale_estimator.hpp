@@ -53,8 +53,7 @@ class ScaleEstimator {
     return r;
   }
 
-  ScaleEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame,
-                         std::uint64_t seed) const {
+  ScaleEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame, std::uint64_t seed) const {
     const NormalizedObject o = normalize_object(partial_world, frame, settings.normalization);
     const Implicit f = source.implicit_for(network_input(o.normalized, source.input_channels()));
     const RefineResult r = refiner.refine(f, seed);
@@ -69,8 +68,8 @@ class ScaleEstimator {
 };
 
 /// Metric full extents (metres, object frame) of the scale estimate of this partial cloud.
-inline Vec3 metric_extents(const ScaleEstimate& scale, const Cloud& partial_world,
-                           const ObjectFrame& frame, const nn::NormalizationSettings& s = {}) {
+inline Vec3 metric_extents(const ScaleEstimate& scale, const Cloud& partial_world, const ObjectFrame& frame,
+                           const nn::NormalizationSettings& s = {}) {
   return scale.factors * normalize_object(partial_world, frame, s).normalization.scale;
 }
 

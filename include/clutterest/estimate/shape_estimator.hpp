@@ -44,8 +44,8 @@ class ShapeEstimator {
   ShapeEstimator() = default;
   explicit ShapeEstimator(Source s) : source(std::move(s)) {}
 
-  ShapeEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame,
-                         const ScaleEstimate& scale, std::uint64_t seed) const {
+  ShapeEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame, const ScaleEstimate& scale,
+                         std::uint64_t seed) const {
     CLUTTEREST_CHECK(scale.factors.allFinite() && (scale.factors.array() > 0.0f).all(),
                      "ShapeEstimator: scale factors must be positive and finite");
     const NormalizedObject o = normalize_object(partial_world, frame, settings.normalization);

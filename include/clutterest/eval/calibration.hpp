@@ -18,7 +18,7 @@
 namespace clutterest {
 
 struct ReliabilityBin {
-  double lo = 0.0, hi = 0.0;     ///< the bin's confidence range [lo, hi) ([lo, 1] for the last)
+  double lo = 0.0, hi = 0.0;  ///< the bin's confidence range [lo, hi) ([lo, 1] for the last)
   std::int64_t count = 0;
   double mean_confidence = 0.0;  ///< 0 when count == 0
   double positive_rate = 0.0;    ///< fraction of label-1 queries; 0 when count == 0
@@ -37,9 +37,10 @@ struct Reliability {
 /// Accumulates (confidence, label) pairs; cheap to merge (one per thread or per view).
 class ReliabilityAccumulator {
  public:
-  explicit ReliabilityAccumulator(int bins = 10) : n_(static_cast<std::size_t>(bins), 0), conf_(n_.size(), 0.0), pos_(n_.size(), 0.0) {
-    CLUTTEREST_CHECK(bins >= 1 && bins <= 1000, "ReliabilityAccumulator: bins must be in [1, 1000], got " +
-                                                    std::to_string(bins));
+  explicit ReliabilityAccumulator(int bins = 10)
+      : n_(static_cast<std::size_t>(bins), 0), conf_(n_.size(), 0.0), pos_(n_.size(), 0.0) {
+    CLUTTEREST_CHECK(bins >= 1 && bins <= 1000,
+                     "ReliabilityAccumulator: bins must be in [1, 1000], got " + std::to_string(bins));
   }
 
   int bins() const { return static_cast<int>(n_.size()); }
@@ -50,7 +51,8 @@ class ReliabilityAccumulator {
                      "ReliabilityAccumulator: confidence must be in [0, 1], got " + std::to_string(confidence));
     CLUTTEREST_CHECK(label == 0.0 || label == 1.0,
                      "ReliabilityAccumulator: label must be 0 or 1, got " + std::to_string(label));
-    const std::size_t b = std::min(n_.size() - 1, static_cast<std::size_t>(confidence * static_cast<double>(n_.size())));
+    const std::size_t b =
+        std::min(n_.size() - 1, static_cast<std::size_t>(confidence * static_cast<double>(n_.size())));
     ++n_[b];
     conf_[b] += confidence;
     pos_[b] += label;

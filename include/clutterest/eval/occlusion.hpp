@@ -38,8 +38,8 @@ inline std::vector<double> visible_fractions(const Camera& camera, const std::ve
   camera.validate();
   CLUTTEREST_CHECK(heap_mask.width == camera.intrinsics.width && heap_mask.height == camera.intrinsics.height,
                    "visible_fractions: the mask is " + std::to_string(heap_mask.width) + " x " +
-                       std::to_string(heap_mask.height) + ", the camera " +
-                       std::to_string(camera.intrinsics.width) + " x " + std::to_string(camera.intrinsics.height));
+                       std::to_string(heap_mask.height) + ", the camera " + std::to_string(camera.intrinsics.width) +
+                       " x " + std::to_string(camera.intrinsics.height));
   const std::size_t n = world_meshes.size();
   if (mask_ids.empty()) {
     for (std::size_t k = 0; k < n; ++k) mask_ids.push_back(static_cast<int>(k) + 1);
@@ -58,8 +58,8 @@ inline std::vector<double> visible_fractions(const Camera& camera, const std::ve
     render_into(alone, camera, {world_meshes[k]}, {}, settings);
     const std::size_t full = mask_pixel_counts(alone.mask, 1)[1];
     if (full == 0) continue;
-    out[k] = std::min(1.0, static_cast<double>(seen[static_cast<std::size_t>(mask_ids[k])]) /
-                               static_cast<double>(full));
+    out[k] =
+        std::min(1.0, static_cast<double>(seen[static_cast<std::size_t>(mask_ids[k])]) / static_cast<double>(full));
   }
   return out;
 }

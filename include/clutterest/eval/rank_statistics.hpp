@@ -85,7 +85,7 @@ inline double median(std::vector<double> v) {
 }
 
 struct SignedRankTest {
-  std::size_t n = 0;  ///< non-zero finite differences
+  std::size_t n = 0;                                         ///< non-zero finite differences
   double w_plus = std::numeric_limits<double>::quiet_NaN();  ///< sum of the ranks of the positive ones
   double p = std::numeric_limits<double>::quiet_NaN();       ///< two-sided, exact
 };

@@ -33,11 +33,11 @@
 namespace clutterest {
 
 struct ScoringSettings {
-  Eigen::Index points = 16384;      ///< samples per true surface; estimates are resampled to it
-  double missing_cap = 0.10;        ///< m: per-point cap of the missing-object penalty
-  double better_tolerance = 1e-4;   ///< m: "better" = the CD dropped by more than this
-  std::uint64_t seed = 0;           ///< object k's truth samples: derive_seed(seed, k)
-  int threads = 1;                  ///< Chamfer threads (the result does not depend on it)
+  Eigen::Index points = 16384;     ///< samples per true surface; estimates are resampled to it
+  double missing_cap = 0.10;       ///< m: per-point cap of the missing-object penalty
+  double better_tolerance = 1e-4;  ///< m: "better" = the CD dropped by more than this
+  std::uint64_t seed = 0;          ///< object k's truth samples: derive_seed(seed, k)
+  int threads = 1;                 ///< Chamfer threads (the result does not depend on it)
 
   void validate() const {
     CLUTTEREST_CHECK(points >= 1, "ScoringSettings::points must be >= 1");
@@ -51,9 +51,12 @@ enum class ScoreState : std::uint8_t { estimated, missing, off_table };
 
 inline const char* to_string(ScoreState s) {
   switch (s) {
-    case ScoreState::estimated: return "estimated";
-    case ScoreState::missing: return "missing";
-    case ScoreState::off_table: return "off_table";
+    case ScoreState::estimated:
+      return "estimated";
+    case ScoreState::missing:
+      return "missing";
+    case ScoreState::off_table:
+      return "off_table";
   }
   return "unknown";
 }
@@ -65,8 +68,8 @@ struct ObjectScore {
 };
 
 struct StepScore {
-  std::vector<ObjectScore> objects;  ///< one per true object
-  double scene_cd = std::numeric_limits<double>::quiet_NaN();     ///< all estimates vs all truth
+  std::vector<ObjectScore> objects;                            ///< one per true object
+  double scene_cd = std::numeric_limits<double>::quiet_NaN();  ///< all estimates vs all truth
   double scene_cd_sq = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -120,8 +123,7 @@ inline ObjectScore missing_penalty(const Cloud& truth, const KdTree* scene, doub
 
 /// The oracle floor of one surface: the Chamfer distance between two independent samplings of
 /// `mesh` with `points` points each (what a perfect estimate scores under this metric).
-inline ChamferResult oracle_floor(const TriangleMesh& mesh, Eigen::Index points, std::uint64_t seed,
-                                  int threads = 1) {
+inline ChamferResult oracle_floor(const TriangleMesh& mesh, Eigen::Index points, std::uint64_t seed, int threads = 1) {
   return chamfer_distance(sample_surface(mesh, points, derive_seed(seed, 0)),
                           sample_surface(mesh, points, derive_seed(seed, 1)), threads);
 }
@@ -130,14 +132,13 @@ inline ChamferResult oracle_floor(const TriangleMesh& mesh, Eigen::Index points,
 class SceneScorer {
  public:
   /// `meshes[k]`: true object k in its own frame.
-  SceneScorer(const std::vector<TriangleMesh>& meshes, const ScoringSettings& settings = {})
-      : settings_(settings) {
+  SceneScorer(const std::vector<TriangleMesh>& meshes, const ScoringSettings& settings = {}) : settings_(settings) {
     settings_.validate();
     CLUTTEREST_CHECK(!meshes.empty(), "SceneScorer: no true objects");
     for (std::size_t k = 0; k < meshes.size(); ++k) {
       check_mesh(meshes[k], "SceneScorer: mesh " + std::to_string(k));
-      truth_local_.push_back(sample_surface(meshes[k], settings_.points,
-                                            derive_seed(settings_.seed, static_cast<std::uint64_t>(k))));
+      truth_local_.push_back(
+          sample_surface(meshes[k], settings_.points, derive_seed(settings_.seed, static_cast<std::uint64_t>(k))));
     }
   }
 
@@ -156,9 +157,9 @@ class SceneScorer {
                   const std::vector<std::uint8_t>& off_table, const StepScore* step0 = nullptr,
                   const std::vector<const Cloud*>& unmatched = {}) const {
     const std::size_t n = truth_local_.size();
-    CLUTTEREST_CHECK(estimates.size() == n && poses.size() == n && off_table.size() == n,
-                     "SceneScorer::score: need one estimate slot, pose and off-table flag per object (" +
-                         std::to_string(n) + ")");
+    CLUTTEREST_CHECK(
+        estimates.size() == n && poses.size() == n && off_table.size() == n,
+        "SceneScorer::score: need one estimate slot, pose and off-table flag per object (" + std::to_string(n) + ")");
     CLUTTEREST_CHECK(!step0 || step0->objects.size() == n, "SceneScorer::score: step0 has the wrong size");
     std::vector<Cloud> est(n), truth(n);
     Eigen::Index est_total = 0, truth_total = 0;
@@ -169,7 +170,8 @@ class SceneScorer {
         est_total += est[k].cols();
       }
       if (!off_table[k]) {
-        CLUTTEREST_CHECK(poses[k].matrix().allFinite(), "SceneScorer::score: pose " + std::to_string(k) + " is not finite");
+        CLUTTEREST_CHECK(poses[k].matrix().allFinite(),
+                         "SceneScorer::score: pose " + std::to_string(k) + " is not finite");
         truth[k] = transform(poses[k], truth_local_[k]);
         truth_total += truth[k].cols();
       }

@@ -29,8 +29,8 @@ namespace clutterest {
 
 /// Pixel counts of every (prediction, truth) id pair; row p, column t; index 0 = background.
 struct MaskOverlap {
-  int num_pred = 0;   ///< largest predicted id
-  int num_truth = 0;  ///< largest true id
+  int num_pred = 0;                ///< largest predicted id
+  int num_truth = 0;               ///< largest true id
   std::vector<std::size_t> pairs;  ///< (num_pred + 1) x (num_truth + 1), row-major
   std::size_t at(int p, int t) const {
     return pairs[static_cast<std::size_t>(p) * static_cast<std::size_t>(num_truth + 1) + static_cast<std::size_t>(t)];
@@ -86,7 +86,8 @@ inline std::vector<MaskMatch> match_masks(const MaskOverlap& m, double min_iou) 
   std::sort(pairs.begin(), pairs.end(), [](const MaskMatch& a, const MaskMatch& b) {
     return std::tie(b.iou, a.truth, a.pred) < std::tie(a.iou, b.truth, b.pred);
   });
-  std::vector<char> used_p(static_cast<std::size_t>(m.num_pred) + 1, 0), used_t(static_cast<std::size_t>(m.num_truth) + 1, 0);
+  std::vector<char> used_p(static_cast<std::size_t>(m.num_pred) + 1, 0),
+      used_t(static_cast<std::size_t>(m.num_truth) + 1, 0);
   std::vector<MaskMatch> out;
   for (const MaskMatch& c : pairs) {
     if (used_p[static_cast<std::size_t>(c.pred)] || used_t[static_cast<std::size_t>(c.truth)]) continue;
@@ -137,10 +138,10 @@ inline double average_precision(std::vector<RankedPrediction> ranked, int num_ob
 
 /// Sums over one or more frames (add with +=); the rates are derived.
 struct SegmentationScore {
-  int objects = 0;          ///< counted true objects with at least one pixel
-  int predictions = 0;      ///< predictions not ignored
-  int true_positives = 0;   ///< at IoU 0.5
-  double iou_sum = 0.0;     ///< of the counted objects' matched IoU
+  int objects = 0;         ///< counted true objects with at least one pixel
+  int predictions = 0;     ///< predictions not ignored
+  int true_positives = 0;  ///< at IoU 0.5
+  double iou_sum = 0.0;    ///< of the counted objects' matched IoU
   int over_segmented = 0;
   int under_segmented = 0;
   std::vector<RankedPrediction> ranked;
@@ -171,7 +172,8 @@ inline SegmentationScore score_segmentation(const InstanceMask& pred, const Inst
                    "score_segmentation: " + std::to_string(counted.size()) + " counted flags for true ids up to " +
                        std::to_string(m.num_truth));
   const auto counts = [&](int t) { return counted.empty() || counted[static_cast<std::size_t>(t - 1)]; };
-  std::vector<std::size_t> tp_pixels(static_cast<std::size_t>(m.num_truth) + 1), pp_pixels(static_cast<std::size_t>(m.num_pred) + 1);
+  std::vector<std::size_t> tp_pixels(static_cast<std::size_t>(m.num_truth) + 1),
+      pp_pixels(static_cast<std::size_t>(m.num_pred) + 1);
   for (int t = 0; t <= m.num_truth; ++t) tp_pixels[static_cast<std::size_t>(t)] = m.truth_pixels(t);
   for (int p = 0; p <= m.num_pred; ++p) pp_pixels[static_cast<std::size_t>(p)] = m.pred_pixels(p);
 
@@ -188,7 +190,8 @@ inline SegmentationScore score_segmentation(const InstanceMask& pred, const Inst
     int parts = 0;
     int holder = 0;  // the prediction with > 50 % of t's pixels
     for (int p = 1; p <= m.num_pred; ++p) {
-      if (pp_pixels[static_cast<std::size_t>(p)] > 0 && 2 * m.at(p, t) >= pp_pixels[static_cast<std::size_t>(p)]) ++parts;
+      if (pp_pixels[static_cast<std::size_t>(p)] > 0 && 2 * m.at(p, t) >= pp_pixels[static_cast<std::size_t>(p)])
+        ++parts;
       if (2 * m.at(p, t) > tp_pixels[static_cast<std::size_t>(t)]) holder = p;
     }
     s.over_segmented += parts >= 2 ? 1 : 0;

@@ -53,8 +53,8 @@ inline double percentile(std::vector<double> v, double q) {
 
 /// Pooled mean (sum of sums / sum of counts) and its `level` percentile-bootstrap interval from
 /// `resamples` draws of the scenes with replacement.
-inline Interval bootstrap_pooled_mean(const std::vector<SceneSum>& scenes, std::uint64_t seed,
-                                      int resamples = 2000, double level = 0.95) {
+inline Interval bootstrap_pooled_mean(const std::vector<SceneSum>& scenes, std::uint64_t seed, int resamples = 2000,
+                                      double level = 0.95) {
   CLUTTEREST_CHECK(resamples >= 1, "bootstrap_pooled_mean: resamples must be >= 1");
   CLUTTEREST_CHECK(level > 0.0 && level < 1.0, "bootstrap_pooled_mean: level must be in (0, 1)");
   Interval r;
@@ -129,7 +129,8 @@ inline LinearFit least_squares(const std::vector<double>& x, const std::vector<d
 inline LinearFit least_squares_line(const std::vector<double>& x, const std::vector<double>& y) {
   CLUTTEREST_CHECK(x.size() == y.size(), "least_squares_line: x and y need the same length");
   for (std::size_t i = 0; i < x.size(); ++i)
-    CLUTTEREST_CHECK(std::isfinite(x[i]) && std::isfinite(y[i]), "least_squares_line: point " + std::to_string(i) + " is not finite");
+    CLUTTEREST_CHECK(std::isfinite(x[i]) && std::isfinite(y[i]),
+                     "least_squares_line: point " + std::to_string(i) + " is not finite");
   return detail::least_squares(x, y, nullptr);
 }
 

@@ -26,17 +26,17 @@ namespace clutterest {
 /// One perception-action cycle.
 struct ExplorationStep {
   int index = 0;
-  std::vector<ObjectEstimate> estimates;   ///< one per object in the observation
-  HeightMap heights;                       ///< empty images unless keep_maps
-  UncertaintyMap uncertainty;              ///< images empty unless keep_maps; objects always kept
-  std::vector<float> object_uncertainty;   ///< per estimate, mean over its footprint
-  std::vector<int> tracks;                 ///< per estimate: track id (stable across steps)
-  std::vector<int> push_counts;            ///< per estimate: pushes before this step
-  std::vector<Push> candidates;            ///< the strategy's ranked list
-  std::vector<FeasibilityResult> checks;   ///< one per candidate examined, in order
-  std::optional<Push> push;                ///< the push sent to the world (after the checks)
-  std::optional<PushOutcome> outcome;      ///< what the world reported
-  StopReason stop = StopReason::none;      ///< set on the last step only
+  std::vector<ObjectEstimate> estimates;  ///< one per object in the observation
+  HeightMap heights;                      ///< empty images unless keep_maps
+  UncertaintyMap uncertainty;             ///< images empty unless keep_maps; objects always kept
+  std::vector<float> object_uncertainty;  ///< per estimate, mean over its footprint
+  std::vector<int> tracks;                ///< per estimate: track id (stable across steps)
+  std::vector<int> push_counts;           ///< per estimate: pushes before this step
+  std::vector<Push> candidates;           ///< the strategy's ranked list
+  std::vector<FeasibilityResult> checks;  ///< one per candidate examined, in order
+  std::optional<Push> push;               ///< the push sent to the world (after the checks)
+  std::optional<PushOutcome> outcome;     ///< what the world reported
+  StopReason stop = StopReason::none;     ///< set on the last step only
 };
 
 struct ExplorationResult {
@@ -53,18 +53,15 @@ struct ExplorationResult {
 
 /// Matches the current objects to the previous ones (see the file comment). Returns, per
 /// current object, the index of the matched previous object or -1.
-inline std::vector<int> match_objects(const HeightMap& prev_map,
-                                      const std::vector<ObjectEstimate>& prev,
-                                      const HeightMap& cur_map,
-                                      const std::vector<ObjectEstimate>& cur, float min_iou,
+inline std::vector<int> match_objects(const HeightMap& prev_map, const std::vector<ObjectEstimate>& prev,
+                                      const HeightMap& cur_map, const std::vector<ObjectEstimate>& cur, float min_iou,
                                       float max_distance) {
   const std::size_t np = prev.size(), nc = cur.size();
   std::vector<int> match(nc, -1);
   if (np == 0 || nc == 0) return match;
   std::vector<int> overlap(np * nc, 0), area_p(np, 0), area_c(nc, 0);
   const bool same_grid = prev_map.instance.width == cur_map.instance.width &&
-                         prev_map.instance.height == cur_map.instance.height &&
-                         !cur_map.instance.empty();
+                         prev_map.instance.height == cur_map.instance.height && !cur_map.instance.empty();
   if (same_grid) {
     for (std::size_t i = 0; i < cur_map.instance.data.size(); ++i) {
       const int a = prev_map.instance.data[i], b = cur_map.instance.data[i];

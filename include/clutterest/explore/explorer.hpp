@@ -36,8 +36,7 @@ namespace clutterest {
 /// observation shows to be empty (the camera saw a surface beyond them), with their U_shape.
 /// Returns the number removed. An estimate that would lose every point is left as it is.
 inline Eigen::Index carve_free_space(ShapeEstimate& shape, const Observation& obs, const FreeSpaceSettings& settings) {
-  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(),
-                   "carve_free_space: need one uncertainty per point");
+  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(), "carve_free_space: need one uncertainty per point");
   if (shape.points.cols() == 0) return 0;
   const std::vector<Eigen::Index> keep = outside_free_space(shape.points, obs.depth, obs.camera, settings);
   const Eigen::Index removed = shape.points.cols() - static_cast<Eigen::Index>(keep.size());
@@ -99,9 +98,9 @@ inline Eigen::Index extend_hidden(ShapeEstimate& shape, const Observation& obs, 
 /// A shape estimator that also reads the view its partial cloud came from (the known-objects
 /// estimator judges its fits by the free-space rule); the explorers hand it the observation.
 template <class E>
-concept ViewShapeEstimatorLike = ShapeEstimatorLike<E> && requires(const E e, const Cloud& partial, const ObjectFrame& frame,
-                                                                   const ScaleEstimate& scale, std::uint64_t seed,
-                                                                   const Observation& view) {
+concept ViewShapeEstimatorLike = ShapeEstimatorLike<E> &&
+    requires(const E e, const Cloud& partial, const ObjectFrame& frame, const ScaleEstimate& scale, std::uint64_t seed,
+             const Observation& view) {
   { e.estimate(partial, frame, scale, seed, view) } -> std::convertible_to<ShapeEstimate>;
 };
 
@@ -122,14 +121,14 @@ template <ShapeEstimatorLike ShapeEst, ScaleEstimatorLike ScaleEst, UncertaintyF
           InteractionStrategy Strategy, PushChecker Checker = WorkspaceClip>
 struct InteractiveExplorer {
   struct Settings {
-    PushBudget budget;               ///< 2 per object, 10 in all, threshold 0.15
-    MapBuilder::Settings map;        ///< grid (500 x 500, 2 mm), splat, unseen rule
-    int threads = 1;                 ///< per-object estimation threads (0 = all cores)
-    std::uint64_t seed = 0;          ///< run(): track t is seeded derive_seed(seed, t); see estimate()
-    int min_object_points = 10;      ///< smaller instances are ignored
-    float match_iou = 0.3f;          ///< see match_objects
-    float match_distance = 0.2f;     ///< metres
-    bool keep_maps = true;           ///< keep every step's map images in the record
+    PushBudget budget;            ///< 2 per object, 10 in all, threshold 0.15
+    MapBuilder::Settings map;     ///< grid (500 x 500, 2 mm), splat, unseen rule
+    int threads = 1;              ///< per-object estimation threads (0 = all cores)
+    std::uint64_t seed = 0;       ///< run(): track t is seeded derive_seed(seed, t); see estimate()
+    int min_object_points = 10;   ///< smaller instances are ignored
+    float match_iou = 0.3f;       ///< see match_objects
+    float match_distance = 0.2f;  ///< metres
+    bool keep_maps = true;        ///< keep every step's map images in the record
     /// Remove completed points in observed free space before fusion (carve_free_space).
     bool carve_free_space = true;
     FreeSpaceSettings free_space;
@@ -272,10 +271,13 @@ struct InteractiveExplorer {
     settings.budget.validate();
     CLUTTEREST_CHECK(rec.push_counts.size() == rec.estimates.size(),
                      "explorer: push_counts must have one entry per estimate");
-    const PushContext ctx{rec.estimates, rec.heights, rec.uncertainty, rec.push_counts,
-                          pushes_done, settings.budget,
-                          derive_seed(settings.seed ^ 0x5eed5eed5eedull,
-                                      static_cast<std::uint64_t>(rec.index))};
+    const PushContext ctx{rec.estimates,
+                          rec.heights,
+                          rec.uncertainty,
+                          rec.push_counts,
+                          pushes_done,
+                          settings.budget,
+                          derive_seed(settings.seed ^ 0x5eed5eed5eedull, static_cast<std::uint64_t>(rec.index))};
     rec.candidates.clear();
     rec.checks.clear();
     rec.push.reset();
@@ -285,8 +287,7 @@ struct InteractiveExplorer {
     for (const Push& c : rec.candidates) {
       FeasibilityResult r;
       if (c.object >= 0 && (static_cast<std::size_t>(c.object) >= rec.estimates.size() ||
-                            rec.push_counts[static_cast<std::size_t>(c.object)] >=
-                                settings.budget.per_object)) {
+                            rec.push_counts[static_cast<std::size_t>(c.object)] >= settings.budget.per_object)) {
         r.push = c;
         r.reason = "object " + std::to_string(c.object) + " has no push budget left";
       } else if (repeats_failed(c, failed)) {
@@ -326,26 +327,28 @@ struct InteractiveExplorer {
   ExplorationResult run(W& world, OnStep&& on_step = {}) const {
     HeightMap prev_heights;  // the previous step's, for the matching even when maps are not kept
     int tracks = 0;
-    return loop(world, [&](const Observation& obs, int step, const ExplorationStep* prev) {
-      // Segment, track, then estimate with one seed per track: an object whose view did not
-      // change gets exactly the same estimate as before.
-      ExplorationStep rec;
-      rec.index = step;
-      rec.estimates = segment(obs);
-      rec.heights = MapBuilder{settings.map}.heights(obs, rec.estimates);
-      const std::vector<int> match =
-          prev ? match_objects(prev_heights, prev->estimates, rec.heights, rec.estimates,
-                               settings.match_iou, settings.match_distance)
-               : std::vector<int>(rec.estimates.size(), -1);
-      for (std::size_t i = 0; i < rec.estimates.size(); ++i)
-        rec.tracks.push_back(match[i] >= 0 ? prev->tracks[static_cast<std::size_t>(match[i])] : tracks++);
-      std::vector<std::uint64_t> keys(rec.tracks.begin(), rec.tracks.end());
-      complete(rec.estimates, keys, obs);
-      rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights);
-      rec.object_uncertainty = rec.uncertainty.object_means();
-      prev_heights = rec.heights;
-      return rec;
-    }, std::forward<OnStep>(on_step));
+    return loop(
+        world,
+        [&](const Observation& obs, int step, const ExplorationStep* prev) {
+          // Segment, track, then estimate with one seed per track: an object whose view did not
+          // change gets exactly the same estimate as before.
+          ExplorationStep rec;
+          rec.index = step;
+          rec.estimates = segment(obs);
+          rec.heights = MapBuilder{settings.map}.heights(obs, rec.estimates);
+          const std::vector<int> match = prev ? match_objects(prev_heights, prev->estimates, rec.heights, rec.estimates,
+                                                              settings.match_iou, settings.match_distance)
+                                              : std::vector<int>(rec.estimates.size(), -1);
+          for (std::size_t i = 0; i < rec.estimates.size(); ++i)
+            rec.tracks.push_back(match[i] >= 0 ? prev->tracks[static_cast<std::size_t>(match[i])] : tracks++);
+          std::vector<std::uint64_t> keys(rec.tracks.begin(), rec.tracks.end());
+          complete(rec.estimates, keys, obs);
+          rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights);
+          rec.object_uncertainty = rec.uncertainty.object_means();
+          prev_heights = rec.heights;
+          return rec;
+        },
+        std::forward<OnStep>(on_step));
   }
 
   /// The loop of run() around any perception: `perceive(obs, step, prev)` returns the step with

@@ -47,22 +47,22 @@ namespace clutterest {
 /// truncated quadratic that does not charge new surface); the small rotation prior breaks the
 /// ties of symmetric objects in favour of the smaller turn (pushes translate more than they turn).
 struct FitnessCheckSettings {
-  float inlier_distance = 0.005f;    ///< r, m
-  float visibility_tolerance = 0.01f;///< depth tolerance of the visibility tests, m
+  float inlier_distance = 0.005f;      ///< r, m
+  float visibility_tolerance = 0.01f;  ///< depth tolerance of the visibility tests, m
   float min_inlier_fraction = 0.6f;
   float min_overlap = 0.25f;
-  float max_inlier_rmse = 0.003f;    ///< m
+  float max_inlier_rmse = 0.003f;  ///< m
   float max_seen_before = 0.05f;
   float max_seen_now = 0.05f;
-  float max_tilt = 0.5f;             ///< rad
-  float max_lift = 0.015f;           ///< m
-  float max_translation = 0.35f;     ///< m
+  float max_tilt = 0.5f;          ///< rad
+  float max_lift = 0.015f;        ///< m
+  float max_translation = 0.35f;  ///< m
   float rotation_prior = 0.1f;
 
   void validate() const {
-    CLUTTEREST_CHECK(inlier_distance > 0.0f && visibility_tolerance > 0.0f && max_inlier_rmse > 0.0f &&
-                         max_translation > 0.0f,
-                     "FitnessCheckSettings: distances must be positive");
+    CLUTTEREST_CHECK(
+        inlier_distance > 0.0f && visibility_tolerance > 0.0f && max_inlier_rmse > 0.0f && max_translation > 0.0f,
+        "FitnessCheckSettings: distances must be positive");
     for (float f : {min_inlier_fraction, min_overlap, max_seen_before, max_seen_now})
       CLUTTEREST_CHECK(f >= 0.0f && f <= 1.0f, "FitnessCheckSettings: fractions must be in [0, 1]");
     CLUTTEREST_CHECK(max_tilt >= 0.0f && max_lift >= 0.0f && rotation_prior >= 0.0f,
@@ -91,25 +91,25 @@ inline FitnessCheckSettings loose_fitness() {
 /// One judged alignment of a view with a track.
 struct AlignmentCheck {
   bool accepted = false;
-  std::string reason;                 ///< the first failed criterion; empty when accepted
-  Pose motion = Pose::Identity();     ///< world-frame motion since the track's last observation
-  int hypothesis = -1;                ///< -1: identity guess (pass 1); k: yaw_hypotheses[k]
-  bool unmoved = false;               ///< kept at the identity without a registration
+  std::string reason;              ///< the first failed criterion; empty when accepted
+  Pose motion = Pose::Identity();  ///< world-frame motion since the track's last observation
+  int hypothesis = -1;             ///< -1: identity guess (pass 1); k: yaw_hypotheses[k]
+  bool unmoved = false;            ///< kept at the identity without a registration
   bool converged = false;
   double registration_fitness = std::numeric_limits<double>::infinity();  ///< backend's score
-  Eigen::Index points = 0;            ///< view points judged
+  Eigen::Index points = 0;                                                ///< view points judged
   Eigen::Index inliers = 0;
-  Eigen::Index fresh = 0;             ///< new surface (not seen by the track's last frame)
-  float inlier_fraction = 0.0f;       ///< inliers / expected (= points - fresh)
-  float overlap = 0.0f;               ///< inliers / points
+  Eigen::Index fresh = 0;                                      ///< new surface (not seen by the track's last frame)
+  float inlier_fraction = 0.0f;                                ///< inliers / expected (= points - fresh)
+  float overlap = 0.0f;                                        ///< inliers / points
   float inlier_rmse = std::numeric_limits<float>::infinity();  ///< m
-  float cost = 1.0f;                  ///< truncated quadratic over the expected points
+  float cost = 1.0f;                                           ///< truncated quadratic over the expected points
   float seen_before = 1.0f;
   float seen_now = 1.0f;
-  float rotation = 0.0f;              ///< rad, angle of the motion's rotation
-  float tilt = 0.0f;                  ///< rad
-  float lift = 0.0f;                  ///< m
-  float translation = 0.0f;           ///< m
+  float rotation = 0.0f;     ///< rad, angle of the motion's rotation
+  float tilt = 0.0f;         ///< rad
+  float lift = 0.0f;         ///< m
+  float translation = 0.0f;  ///< m
 
   /// Ranking of alignments (higher is better), see FitnessCheckSettings.
   float score(float rotation_prior) const {

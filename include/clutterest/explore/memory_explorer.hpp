@@ -29,9 +29,9 @@ namespace clutterest {
 
 /// The memory switch and its settings (a runner's `--memory on|off` sets `enabled`).
 struct MemorySettings {
-  bool enabled = true;       ///< off: the base loop, no tracking, no accumulation
-  bool accumulate = true;    ///< estimate from the accumulated cloud (else the current view)
-  bool memory_map = true;    ///< the memory uncertainty rule (else MapBuilder's unseen rule)
+  bool enabled = true;     ///< off: the base loop, no tracking, no accumulation
+  bool accumulate = true;  ///< estimate from the accumulated cloud (else the current view)
+  bool memory_map = true;  ///< the memory uncertainty rule (else MapBuilder's unseen rule)
   ObjectMemorySettings tracking;
   float view_decay = 0.25f;  ///< MemoryMapBuilder::Settings::view_decay
   int max_views = 4;         ///< MemoryMapBuilder::Settings::max_views
@@ -93,12 +93,15 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
   ExplorationResult run(W& world, OnStep&& on_step = {}, std::vector<MemoryUpdate>* tracking = nullptr) const {
     if (!memory.enabled) return Base::run(world, std::forward<OnStep>(on_step));
     ObjectMemory<Reg> mem(registration, screening ? *screening : registration, memory.tracking);
-    return this->loop(world, [&](const Observation& obs, int step, const ExplorationStep*) {
-      MemoryUpdate update;
-      ExplorationStep rec = perceive_with_memory(obs, step, mem, update);
-      if (tracking) tracking->push_back(std::move(update));
-      return rec;
-    }, std::forward<OnStep>(on_step));
+    return this->loop(
+        world,
+        [&](const Observation& obs, int step, const ExplorationStep*) {
+          MemoryUpdate update;
+          ExplorationStep rec = perceive_with_memory(obs, step, mem, update);
+          if (tracking) tracking->push_back(std::move(update));
+          return rec;
+        },
+        std::forward<OnStep>(on_step));
   }
 };
 

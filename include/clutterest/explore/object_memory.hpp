@@ -99,8 +99,8 @@ class ObjectMemory {
     const Prepared p = prepare(t);
     Counts counts;
     const Cloud screen = settings.screening_voxel > 0.0f ? voxel_downsample(view, settings.screening_voxel) : Cloud();
-    return judge_prepared(p, t, voxel_downsample(view, settings.registration_voxel), screen,
-                          view.rowwise().mean(), now, all_hypotheses, counts);
+    return judge_prepared(p, t, voxel_downsample(view, settings.registration_voxel), screen, view.rowwise().mean(), now,
+                          all_hypotheses, counts);
   }
 
   /// One observation (file comment). views[k]: object k's partial cloud of `obs` (world frame).
@@ -249,11 +249,11 @@ class ObjectMemory {
 
  private:
   struct Prepared {
-    Cloud world;                 // accumulated cloud at the last pose
-    Cloud coarse;                // `world` downsampled to target_voxel (empty: not needed)
+    Cloud world;   // accumulated cloud at the last pose
+    Cloud coarse;  // `world` downsampled to target_voxel (empty: not needed)
     const Cloud& target() const { return coarse.cols() > 0 ? coarse : world; }  // what align() sees
-    std::optional<KdTree> tree;  // over `world`
-    std::vector<int> footprint;  // predicted mask
+    std::optional<KdTree> tree;                                                 // over `world`
+    std::vector<int> footprint;                                                 // predicted mask
   };
 
   struct Counts {
@@ -276,8 +276,8 @@ class ObjectMemory {
     return p;
   }
 
-  void integrate(Track& t, const Cloud& view, const Vec3& centroid,
-                 const std::shared_ptr<const DepthFrame>& frame, int step) const {
+  void integrate(Track& t, const Cloud& view, const Vec3& centroid, const std::shared_ptr<const DepthFrame>& frame,
+                 int step) const {
     const Cloud local = transform(t.pose.inverse(Eigen::Isometry), view);
     const PoseError change = pose_error(t.pose, t.counted_pose, Vec3::Zero());  // at the object origin
     const bool distinct = t.observations == 0 || change.translation >= settings.distinct_view_translation ||
@@ -382,8 +382,7 @@ class ObjectMemory {
   /// The backend's align(); a backend's own input requirement (e.g. GICP's minimum number of
   /// neighbours, which a small or far-downsampled view can miss) makes that alignment fail
   /// (not converged) instead of ending the update.
-  RegistrationResult try_align(const Cloud& source, const Cloud& target, const Pose& guess,
-                               bool screen = false) const {
+  RegistrationResult try_align(const Cloud& source, const Cloud& target, const Pose& guess, bool screen = false) const {
     try {
       return screen ? screening.align(source, target, guess) : registration.align(source, target, guess);
     } catch (const Error&) {

@@ -29,8 +29,7 @@ struct PartialView {
 /// id order (the explorer's order of estimates).
 inline std::vector<PartialView> partial_views(const Observation& obs, int min_points = 10) {
   obs.camera.validate();
-  CLUTTEREST_CHECK(obs.depth.width == obs.camera.intrinsics.width &&
-                       obs.depth.height == obs.camera.intrinsics.height,
+  CLUTTEREST_CHECK(obs.depth.width == obs.camera.intrinsics.width && obs.depth.height == obs.camera.intrinsics.height,
                    "observation: depth image " + std::to_string(obs.depth.width) + " x " +
                        std::to_string(obs.depth.height) + " does not match the camera's " +
                        std::to_string(obs.camera.intrinsics.width) + " x " +
@@ -117,8 +116,7 @@ struct DepthFrame {
   float seen_through_fraction(const Cloud& points, float tol) const {
     if (points.cols() == 0) return 0.0f;
     Eigen::Index n = 0;
-    for (Eigen::Index i = 0; i < points.cols(); ++i)
-      n += visibility(points.col(i), tol) == Visibility::seen_through;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) n += visibility(points.col(i), tol) == Visibility::seen_through;
     return static_cast<float>(n) / static_cast<float>(points.cols());
   }
 };

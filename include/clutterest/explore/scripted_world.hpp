@@ -22,8 +22,8 @@ namespace clutterest {
 struct ScriptedObject {
   enum class Kind { box, cylinder };
   Kind kind = Kind::box;
-  Vec2 centre = Vec2::Zero();   ///< world x-y of the footprint centre, metres
-  float yaw = 0.0f;             ///< box yaw about z, radians
+  Vec2 centre = Vec2::Zero();             ///< world x-y of the footprint centre, metres
+  float yaw = 0.0f;                       ///< box yaw about z, radians
   Vec3 size = Vec3(0.05f, 0.05f, 0.05f);  ///< box: full x, y, z extents; cylinder: diameter, -, height
 
   static ScriptedObject box(Vec2 c, Vec3 size, float yaw = 0.0f) {
@@ -91,14 +91,14 @@ struct ScriptedObject {
 struct ScriptedWorld {
   struct Settings {
     Camera camera = Camera::top_down();
-    float pusher_radius = 0.01f;   ///< tip radius, metres
-    float workspace_half = 0.5f;   ///< objects whose centre leaves |x|, |y| <= this fall off
-    bool shuffle_ids = false;      ///< permute mask ids in every observation (ids not stable)
-    std::uint64_t seed = 0;        ///< for shuffle_ids
+    float pusher_radius = 0.01f;  ///< tip radius, metres
+    float workspace_half = 0.5f;  ///< objects whose centre leaves |x|, |y| <= this fall off
+    bool shuffle_ids = false;     ///< permute mask ids in every observation (ids not stable)
+    std::uint64_t seed = 0;       ///< for shuffle_ids
   };
   Settings settings;
   std::vector<ScriptedObject> objects;
-  std::vector<Push> pushes;          ///< every push received, in order
+  std::vector<Push> pushes;  ///< every push received, in order
   int observations = 0;
 
   ScriptedWorld() = default;

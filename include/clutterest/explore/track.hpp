@@ -25,15 +25,15 @@ namespace clutterest {
 /// One tracked object.
 struct Track {
   int id = -1;
-  Pose pose = Pose::Identity();  ///< object frame -> world, at the last observation
-  WeightedCloud model;           ///< accumulated cloud, object frame (bounded voxel filter)
-  float voxel = 0.0f;            ///< voxel size of the last filter (grows when the bound bites)
-  Vec3 last_view_centroid = Vec3::Zero();  ///< world, centroid of the last view
+  Pose pose = Pose::Identity();                  ///< object frame -> world, at the last observation
+  WeightedCloud model;                           ///< accumulated cloud, object frame (bounded voxel filter)
+  float voxel = 0.0f;                            ///< voxel size of the last filter (grows when the bound bites)
+  Vec3 last_view_centroid = Vec3::Zero();        ///< world, centroid of the last view
   std::shared_ptr<const DepthFrame> last_frame;  ///< the frame of the last view
-  Pose counted_pose = Pose::Identity();  ///< pose at the last view that counted as a new view
+  Pose counted_pose = Pose::Identity();          ///< pose at the last view that counted as a new view
   int first_step = 0;
   int last_step = 0;
-  int observations = 0;          ///< views merged
+  int observations = 0;  ///< views merged
 
   /// The accumulated cloud at the track's pose (world frame).
   Cloud world_cloud() const { return transform(pose, model.points); }
@@ -49,16 +49,19 @@ enum class AssociationKind {
 
 inline const char* to_string(AssociationKind k) {
   switch (k) {
-    case AssociationKind::created: return "created";
-    case AssociationKind::kept: return "kept";
-    case AssociationKind::moved: return "moved";
+    case AssociationKind::created:
+      return "created";
+    case AssociationKind::kept:
+      return "kept";
+    case AssociationKind::moved:
+      return "moved";
   }
   return "unknown";
 }
 
 /// What update() did with one view.
 struct ViewAssociation {
-  int track = -1;                 ///< track id the view now belongs to
+  int track = -1;  ///< track id the view now belongs to
   AssociationKind kind = AssociationKind::created;
   AlignmentCheck check;           ///< the accepted alignment (default for created)
   int candidates = 0;             ///< track candidates judged for this view (both passes)
@@ -80,23 +83,23 @@ struct MemoryUpdate {
 inline constexpr float kScreeningVoxel = 0.006f;
 
 struct ObjectMemorySettings {
-  BoundedVoxelSettings accumulation;   ///< 3 mm voxels, at most 4096 points per object
-  float registration_voxel = 0.003f;   ///< the view is downsampled to this for align(), m
+  BoundedVoxelSettings accumulation;  ///< 3 mm voxels, at most 4096 points per object
+  float registration_voxel = 0.003f;  ///< the view is downsampled to this for align(), m
   /// The track's cloud is downsampled to this for align() when it is accumulated finer (the
   /// fitness check still uses all of it); 0 = align to the whole cloud.
-  float target_voxel = 0.003f;         ///< m
+  float target_voxel = 0.003f;  ///< m
   /// A tight fit: accepted, inlier fraction >= tight_inlier_fraction and inlier RMSE <=
   /// tight_rmse. Pass 1 keeps a view that fits its track tightly at the identity without a
   /// registration (register only what moved); pass 2 stops trying yaw guesses at the first
   /// tight fit (the guesses come in order of the size of the turn). Negative: neither shortcut.
-  float tight_rmse = 0.0015f;              ///< m
+  float tight_rmse = 0.0015f;  ///< m
   float tight_inlier_fraction = 0.95f;
-  MapGrid grid;                        ///< top-down grid of the pass-1 masks
-  float min_mask_iou = 0.3f;           ///< pass 1
-  float gate_distance = 0.3f;          ///< pass 2, m (pushes are 15 cm)
-  int max_candidates = 3;              ///< pass 2: nearest tracks tried per view
-  std::vector<float> yaw_hypotheses = {0.0f, 0.5235988f, -0.5235988f, 1.0471976f, -1.0471976f,
-                                       1.5707964f, 3.1415927f};  ///< rad, pass 2
+  MapGrid grid;                ///< top-down grid of the pass-1 masks
+  float min_mask_iou = 0.3f;   ///< pass 1
+  float gate_distance = 0.3f;  ///< pass 2, m (pushes are 15 cm)
+  int max_candidates = 3;      ///< pass 2: nearest tracks tried per view
+  std::vector<float> yaw_hypotheses = {0.0f,        0.5235988f, -0.5235988f, 1.0471976f,
+                                       -1.0471976f, 1.5707964f, 3.1415927f};  ///< rad, pass 2
   FitnessCheckSettings fitness;
   /// Pass 2 screening: each yaw guess is first aligned with the view downsampled to
   /// screening_voxel (to the usual target) and the result judged by the loose `screening` check
@@ -110,13 +113,13 @@ struct ObjectMemorySettings {
   /// one depends on the registration (the programs turn it on with PCL's chain and
   /// make_screening_registration(), kScreeningVoxel; a plain point-to-point ICP on a 6 mm view
   /// misses the best guess of tests/explore's symmetric box).
-  float screening_voxel = 0.0f;        ///< m
+  float screening_voxel = 0.0f;  ///< m
   int screening_min_points = 60;
   FitnessCheckSettings screening = loose_fitness();
   float screening_same_translation = 0.003f;  ///< m, at the track's last view centroid
   float screening_same_rotation = 0.035f;     ///< rad (2 degrees)
-  int max_lost_steps = 5;              ///< unseen for more observations than this: forgotten
-  int threads = 1;                     ///< registrations in parallel (0 = all cores)
+  int max_lost_steps = 5;                     ///< unseen for more observations than this: forgotten
+  int threads = 1;                            ///< registrations in parallel (0 = all cores)
   /// Align a second time with the view's expected part only (the new surface removed).
   bool refine_on_expected = true;
   /// A view counts as a new view (voxel view counts + 1) only when the object moved at least

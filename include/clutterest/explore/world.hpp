@@ -24,19 +24,24 @@ enum class PushStatus {
 
 inline const char* to_string(PushStatus s) {
   switch (s) {
-    case PushStatus::executed: return "executed";
-    case PushStatus::unreachable: return "unreachable";
-    case PushStatus::collision: return "collision";
-    case PushStatus::failed: return "failed";
-    case PushStatus::rejected: return "rejected";
+    case PushStatus::executed:
+      return "executed";
+    case PushStatus::unreachable:
+      return "unreachable";
+    case PushStatus::collision:
+      return "collision";
+    case PushStatus::failed:
+      return "failed";
+    case PushStatus::rejected:
+      return "rejected";
   }
   return "unknown";
 }
 
 struct PushOutcome {
   PushStatus status = PushStatus::executed;
-  std::string message;          ///< human-readable detail, empty when executed cleanly
-  int objects_off_table = 0;    ///< objects that left the workspace during this push
+  std::string message;        ///< human-readable detail, empty when executed cleanly
+  int objects_off_table = 0;  ///< objects that left the workspace during this push
 };
 
 template <class W>

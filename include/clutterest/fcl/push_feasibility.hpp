@@ -44,16 +44,16 @@ struct PushFeasibility {
   struct Settings {
     Scene scene = Scene::height_map;
     Tip tip = Tip::capsule;
-    float tip_radius = 0.01f;        ///< capsule radius / half-width of the box tip, metres
-    float tip_length = 0.06f;        ///< finger length above the tip centre, metres
-    float approach_height = 0.30f;   ///< the descent starts with the tip centre here, metres
-    float cell = 0.004f;             ///< column size, metres (a multiple of the map resolution)
-    float min_height = 0.003f;       ///< columns lower than this are table
-    bool unknown_is_obstacle = true; ///< unobserved cells (height-map scene) are obstacles ...
-    float unknown_height = 0.30f;    ///< ... of this height
-    float step = 0.004f;             ///< shift step, metres
-    float max_shift = 0.10f;         ///< give up beyond this, metres
-    bool reject_other_first = false; ///< reject a sweep that touches a non-target object first
+    float tip_radius = 0.01f;         ///< capsule radius / half-width of the box tip, metres
+    float tip_length = 0.06f;         ///< finger length above the tip centre, metres
+    float approach_height = 0.30f;    ///< the descent starts with the tip centre here, metres
+    float cell = 0.004f;              ///< column size, metres (a multiple of the map resolution)
+    float min_height = 0.003f;        ///< columns lower than this are table
+    bool unknown_is_obstacle = true;  ///< unobserved cells (height-map scene) are obstacles ...
+    float unknown_height = 0.30f;     ///< ... of this height
+    float step = 0.004f;              ///< shift step, metres
+    float max_shift = 0.10f;          ///< give up beyond this, metres
+    bool reject_other_first = false;  ///< reject a sweep that touches a non-target object first
     float workspace_margin = 0.0f;
     float min_distance = 0.03f;
   };
@@ -62,21 +62,19 @@ struct PushFeasibility {
   /// The full answer: the feasibility result plus what the sweep touches.
   struct Report {
     FeasibilityResult result;
-    std::vector<int> sweep_objects;  ///< estimate indices touched by the sweep, by travel order
-    bool sweep_hits_unknown = false; ///< the sweep touches an unlabelled obstacle
-    int columns = 0;                 ///< scene columns near the push (FCL boxes)
+    std::vector<int> sweep_objects;   ///< estimate indices touched by the sweep, by travel order
+    bool sweep_hits_unknown = false;  ///< the sweep touches an unlabelled obstacle
+    int columns = 0;                  ///< scene columns near the push (FCL boxes)
   };
 
-  FeasibilityResult check(const Push& push, const PushContext& ctx) const {
-    return analyse(push, ctx).result;
-  }
+  FeasibilityResult check(const Push& push, const PushContext& ctx) const { return analyse(push, ctx).result; }
 
   Report analyse(const Push& push, const PushContext& ctx) const {
     check_push(push);
     const Settings& st = settings;
-    CLUTTEREST_CHECK(st.tip_radius > 0.0f && st.tip_length >= 0.0f && st.cell > 0.0f &&
-                         st.step > 0.0f && st.max_shift >= 0.0f,
-                     "PushFeasibility: tip_radius, cell and step must be positive");
+    CLUTTEREST_CHECK(
+        st.tip_radius > 0.0f && st.tip_length >= 0.0f && st.cell > 0.0f && st.step > 0.0f && st.max_shift >= 0.0f,
+        "PushFeasibility: tip_radius, cell and step must be positive");
     CLUTTEREST_CHECK(st.approach_height > push.start.z(),
                      "PushFeasibility: approach_height must be above the push height");
     Report rep;
@@ -114,14 +112,12 @@ struct PushFeasibility {
       if (!hit) found = k;
     }
     if (found < 0) {
-      rep.result.reason =
-          "descent blocked within " + std::to_string(st.max_shift) + " m behind the start";
+      rep.result.reason = "descent blocked within " + std::to_string(st.max_shift) + " m behind the start";
       return rep;
     }
     Push moved = push;
     moved.start = push.start - (static_cast<float>(found) * st.step) * d;
-    FeasibilityResult r = clip_to_workspace(moved, ctx.uncertainty.grid, st.workspace_margin,
-                                            st.min_distance);
+    FeasibilityResult r = clip_to_workspace(moved, ctx.uncertainty.grid, st.workspace_margin, st.min_distance);
     r.shifted = static_cast<float>(found) * st.step;
     if (!r.feasible) {
       rep.result = r;
@@ -142,16 +138,15 @@ struct PushFeasibility {
         rep.sweep_hits_unknown = true;
         continue;
       }
-      if (std::find(rep.sweep_objects.begin(), rep.sweep_objects.end(), label) ==
-          rep.sweep_objects.end()) {
+      if (std::find(rep.sweep_objects.begin(), rep.sweep_objects.end(), label) == rep.sweep_objects.end()) {
         rep.sweep_objects.push_back(label);
       }
     }
     if (st.reject_other_first && push.object >= 0 && !rep.sweep_objects.empty() &&
         rep.sweep_objects.front() != push.object) {
       r.feasible = false;
-      r.reason = "the sweep touches object " + std::to_string(rep.sweep_objects.front()) +
-                 " before the target " + std::to_string(push.object);
+      r.reason = "the sweep touches object " + std::to_string(rep.sweep_objects.front()) + " before the target " +
+                 std::to_string(push.object);
       rep.result = r;
       return rep;
     }
@@ -165,10 +160,10 @@ struct PushFeasibility {
 
  private:
   struct Column {
-    double x = 0, y = 0;   ///< centre, metres
-    double size = 0;       ///< edge length, metres
-    double height = 0;     ///< top above the table, metres
-    int label = -1;        ///< estimate index, -1 = unknown / unlabelled
+    double x = 0, y = 0;  ///< centre, metres
+    double size = 0;      ///< edge length, metres
+    double height = 0;    ///< top above the table, metres
+    int label = -1;       ///< estimate index, -1 = unknown / unlabelled
   };
 
   static bool collides(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
@@ -185,8 +180,7 @@ struct PushFeasibility {
 
   fcl::Transform3d yaw_frame(const Vec3& centre, const Vec3& dir) const {
     fcl::Transform3d tf = fcl::Transform3d::Identity();
-    tf.linear() = Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ())
-                      .toRotationMatrix();
+    tf.linear() = Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     tf.translation() = centre.cast<double>();
     return tf;
   }
@@ -201,8 +195,7 @@ struct PushFeasibility {
       return fcl::CollisionObjectd(std::make_shared<fcl::Capsuled>(r, len), yaw_frame(centre, dir));
     }
     const Vec3 bc(s.x(), s.y(), static_cast<float>(s.z() - r + 0.5 * (len + r)));
-    return fcl::CollisionObjectd(std::make_shared<fcl::Boxd>(2 * r, 2 * r, len + r),
-                                 yaw_frame(bc, dir));
+    return fcl::CollisionObjectd(std::make_shared<fcl::Boxd>(2 * r, 2 * r, len + r), yaw_frame(bc, dir));
   }
 
   /// The tip's swept volume along the push: the tip path (horizontal capsule or box) and the
@@ -219,17 +212,16 @@ struct PushFeasibility {
       return fcl::CollisionObjectd(std::make_shared<fcl::Capsuled>(r, p.distance), tf);
     }
     const Vec3 c(mid.x(), mid.y(), static_cast<float>(p.start.z() - r + 0.5 * (settings.tip_length + r)));
-    return fcl::CollisionObjectd(
-        std::make_shared<fcl::Boxd>(p.distance + 2 * r, 2 * r, settings.tip_length + r),
-        yaw_frame(c, p.direction));
+    return fcl::CollisionObjectd(std::make_shared<fcl::Boxd>(p.distance + 2 * r, 2 * r, settings.tip_length + r),
+                                 yaw_frame(c, p.direction));
   }
 
   static fcl::CollisionObjectd table_object(const MapGrid& g) {
     const double w = g.width * static_cast<double>(g.resolution) + 1.0;
     const double h = g.height * static_cast<double>(g.resolution) + 1.0;
     fcl::Transform3d tf = fcl::Transform3d::Identity();
-    tf.translation() = Eigen::Vector3d(g.x_min + 0.5 * g.width * g.resolution,
-                                       g.y_max - 0.5 * g.height * g.resolution, -0.05);
+    tf.translation() =
+        Eigen::Vector3d(g.x_min + 0.5 * g.width * g.resolution, g.y_max - 0.5 * g.height * g.resolution, -0.05);
     return fcl::CollisionObjectd(std::make_shared<fcl::Boxd>(w, h, 0.1), tf);
   }
 
@@ -268,8 +260,8 @@ struct PushFeasibility {
     std::vector<Column> out;
     for (int cv = 0; cv * k < g.height; ++cv) {
       for (int cu = 0; cu * k < g.width; ++cu) {
-        const Vec2 c = (g.centre(cu * k, cv * k) + g.centre(std::min(g.width - 1, cu * k + k - 1),
-                                                            std::min(g.height - 1, cv * k + k - 1))) *
+        const Vec2 c = (g.centre(cu * k, cv * k) +
+                        g.centre(std::min(g.width - 1, cu * k + k - 1), std::min(g.height - 1, cv * k + k - 1))) *
                        0.5f;
         if (c.x() < lo.x() || c.x() > hi.x() || c.y() < lo.y() || c.y() > hi.y()) continue;
         if (segment_distance(c, a, b) > reach) continue;
@@ -313,4 +305,3 @@ struct PushFeasibility {
 static_assert(PushChecker<PushFeasibility>);
 
 }  // namespace clutterest
-

@@ -94,8 +94,7 @@ inline std::vector<std::uint32_t> spatial_order(const Cloud& cloud) {
   for (Eigen::Index i = 0; i < cloud.cols(); ++i) {
     std::uint64_t code = 0;
     for (int d = 0; d < 3; ++d) {
-      const auto q = static_cast<std::uint64_t>(
-          std::clamp((cloud(d, i) - lo[d]) * scale, 0.0f, 1023.0f));
+      const auto q = static_cast<std::uint64_t>(std::clamp((cloud(d, i) - lo[d]) * scale, 0.0f, 1023.0f));
       code |= spread(q) << d;
     }
     keys[static_cast<std::size_t>(i)] = (code << 32) | static_cast<std::uint64_t>(i);
@@ -109,19 +108,16 @@ inline std::vector<std::uint32_t> spatial_order(const Cloud& cloud) {
 
 /// Mean distance from every point of `queries` (non-empty, finite) to its nearest point in
 /// `target`, on `threads` threads (0 = all cores; the result does not depend on it).
-inline DirectedDistance directed_distance(const Cloud& queries, const KdTree& target,
-                                          int threads = 1) {
+inline DirectedDistance directed_distance(const Cloud& queries, const KdTree& target, int threads = 1) {
   check_cloud(queries, "directed_distance: queries");
   const std::vector<std::uint32_t> order = detail::spatial_order(queries);
   return detail::directed_mean(queries.cols(), threads, [&](Eigen::Index i) {
-    return static_cast<double>(
-        target.nearest(queries.col(order[static_cast<std::size_t>(i)])).squared_distance);
+    return static_cast<double>(target.nearest(queries.col(order[static_cast<std::size_t>(i)])).squared_distance);
   });
 }
 
 /// Distance (m) from every point of `queries` to its nearest point in `target`.
-inline Eigen::VectorXf nearest_distances(const Cloud& queries, const KdTree& target,
-                                         int threads = 1) {
+inline Eigen::VectorXf nearest_distances(const Cloud& queries, const KdTree& target, int threads = 1) {
   check_cloud(queries, "nearest_distances: queries");
   Eigen::VectorXf out(queries.cols());
   const std::vector<Neighbor> nn = target.nearest_neighbors(queries, threads);
@@ -132,8 +128,7 @@ inline Eigen::VectorXf nearest_distances(const Cloud& queries, const KdTree& tar
 /// Symmetric Chamfer distance between the clouds of two kd-trees (see the file comment for the
 /// exact definition and units). Build the trees once to compare one cloud with many.
 inline ChamferResult chamfer_distance(const KdTree& a, const KdTree& b, int threads = 1) {
-  return detail::combine_directed(directed_distance(a.points(), b, threads),
-                                  directed_distance(b.points(), a, threads));
+  return detail::combine_directed(directed_distance(a.points(), b, threads), directed_distance(b.points(), a, threads));
 }
 
 /// Symmetric Chamfer distance between clouds `a` and `b` (non-empty, finite; metres) on

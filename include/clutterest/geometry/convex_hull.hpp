@@ -30,8 +30,7 @@ struct HullFace {
 };
 
 inline std::uint64_t hull_edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-         static_cast<std::uint32_t>(b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
 }
 
 }  // namespace detail
@@ -102,8 +101,8 @@ inline TriangleMesh convex_hull(const Cloud& points, const ConvexHullSettings& s
   // point is added next, replacing the faces it sees (a connected region found by flooding) by a
   // fan from the region's horizon to the point.
   std::vector<detail::HullFace> faces;
-  std::vector<std::vector<int>> outside;                 // per face
-  std::unordered_map<std::uint64_t, int> edge_face;      // directed edge -> face holding it
+  std::vector<std::vector<int>> outside;             // per face
+  std::unordered_map<std::uint64_t, int> edge_face;  // directed edge -> face holding it
   auto distance = [&](int f, int i) { return faces[f].normal.dot(p[i]) - faces[f].offset; };
   auto add_face = [&](int a, int b, int c) {
     detail::HullFace f;
@@ -122,8 +121,7 @@ inline TriangleMesh convex_hull(const Cloud& points, const ConvexHullSettings& s
   };
   // Orient the tetrahedron so that i3 lies behind the base face.
   if (n012.dot(p[i3] - p[i0]) > 0) std::swap(i1, i2);
-  std::vector<int> first_faces{add_face(i0, i1, i2), add_face(i0, i3, i1), add_face(i1, i3, i2),
-                               add_face(i2, i3, i0)};
+  std::vector<int> first_faces{add_face(i0, i1, i2), add_face(i0, i3, i1), add_face(i1, i3, i2), add_face(i2, i3, i0)};
   auto assign = [&](int i, const std::vector<int>& candidates) {
     int best_face = -1;
     double best_dist = eps;

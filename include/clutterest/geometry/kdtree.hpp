@@ -21,7 +21,7 @@ namespace clutterest {
 
 /// One neighbour of a query: the column index in the tree's cloud and the squared distance.
 struct Neighbor {
-  Eigen::Index index = -1;                                           ///< column in points()
+  Eigen::Index index = -1;                                          ///< column in points()
   float squared_distance = std::numeric_limits<float>::infinity();  ///< m^2
   float distance() const { return std::sqrt(squared_distance); }    ///< m
 };
@@ -93,8 +93,8 @@ class KdTree {
   /// cloud or a non-positive leaf size.
   explicit KdTree(Cloud points, const Settings& settings = Settings()) {
     check_cloud(points, "KdTree: points");
-    CLUTTEREST_CHECK(settings.leaf_size > 0, "KdTree: leaf_size must be > 0, got " +
-                                                 std::to_string(settings.leaf_size));
+    CLUTTEREST_CHECK(settings.leaf_size > 0,
+                     "KdTree: leaf_size must be > 0, got " + std::to_string(settings.leaf_size));
     CLUTTEREST_CHECK(points.cols() < std::numeric_limits<std::uint32_t>::max(),
                      "KdTree: too many points (" + std::to_string(points.cols()) + ")");
     impl_ = std::make_unique<Impl>(std::move(points), settings);
@@ -121,8 +121,7 @@ class KdTree {
   /// The min(k, size()) nearest points to `query`, nearest first.
   std::vector<Neighbor> knn(const Vec3& query, int k) const {
     CLUTTEREST_CHECK(k > 0, "KdTree::knn: k must be > 0, got " + std::to_string(k));
-    const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k),
-                                                 static_cast<std::size_t>(size()));
+    const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), static_cast<std::size_t>(size()));
     std::vector<std::uint32_t> idx(kk);
     std::vector<float> d2(kk);
     nanoflann::KNNResultSet<float, std::uint32_t> result(kk);
@@ -144,10 +143,8 @@ class KdTree {
   }
 
   /// As above, into `out` (cleared first; reuse it to avoid allocations in loops).
-  void radius_search(const Vec3& query, float radius, std::vector<Neighbor>& out,
-                     bool sorted = true) const {
-    CLUTTEREST_CHECK(std::isfinite(radius) && radius >= 0.0f,
-                     "KdTree::radius_search: radius must be finite and >= 0");
+  void radius_search(const Vec3& query, float radius, std::vector<Neighbor>& out, bool sorted = true) const {
+    CLUTTEREST_CHECK(std::isfinite(radius) && radius >= 0.0f, "KdTree::radius_search: radius must be finite and >= 0");
     out.clear();
     detail::RadiusResultSet result;
     result.r2 = radius * radius;
@@ -165,8 +162,7 @@ class KdTree {
   /// The nearest point of the tree to every column of `queries` (finite; checked), computed on
   /// `threads` threads (0 = all cores); the result does not depend on the thread count.
   std::vector<Neighbor> nearest_neighbors(const Cloud& queries, int threads = 1) const {
-    CLUTTEREST_CHECK(queries.allFinite(),
-                     "KdTree::nearest_neighbors: queries contain NaN or infinite coordinates");
+    CLUTTEREST_CHECK(queries.allFinite(), "KdTree::nearest_neighbors: queries contain NaN or infinite coordinates");
     std::vector<Neighbor> out(static_cast<std::size_t>(queries.cols()));
     const std::size_t chunk = 4096;
     const std::size_t n = out.size();
@@ -181,8 +177,8 @@ class KdTree {
 
  private:
   using Index = nanoflann::KDTreeSingleIndexAdaptor<
-      nanoflann::L2_Simple_Adaptor<float, detail::CloudAdaptor, float, std::uint32_t>,
-      detail::CloudAdaptor, 3, std::uint32_t>;
+      nanoflann::L2_Simple_Adaptor<float, detail::CloudAdaptor, float, std::uint32_t>, detail::CloudAdaptor, 3,
+      std::uint32_t>;
 
   // Heap-allocated so that the index's reference to the adaptor (and the adaptor's pointer to
   // the points) survive moves of the KdTree.
@@ -193,8 +189,7 @@ class KdTree {
     Impl(Cloud p, const Settings& s)
         : points(std::move(p)),
           adaptor{points.data(), static_cast<std::size_t>(points.cols())},
-          index(3, adaptor,
-                nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<std::size_t>(s.leaf_size))) {}
+          index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<std::size_t>(s.leaf_size))) {}
   };
   std::unique_ptr<Impl> impl_;
 };

@@ -33,8 +33,7 @@ inline void check_mesh(const TriangleMesh& mesh, const std::string& name) {
   CLUTTEREST_CHECK(mesh.vertices.allFinite(), name + " has NaN or infinite vertices");
   if (mesh.num_faces() > 0) {
     CLUTTEREST_CHECK(mesh.faces.minCoeff() >= 0 && mesh.faces.maxCoeff() < mesh.num_vertices(),
-                     name + " has face indices outside [0, " +
-                         std::to_string(mesh.num_vertices()) + ")");
+                     name + " has face indices outside [0, " + std::to_string(mesh.num_vertices()) + ")");
   }
 }
 
@@ -142,8 +141,8 @@ inline bool is_closed(const TriangleMesh& mesh) {
   }
   std::sort(edges.begin(), edges.end());
   for (std::size_t e = 0; e < edges.size(); ++e) {
-    if (edges[e].first == edges[e].second) return false;                          // degenerate
-    if (e + 1 < edges.size() && edges[e] == edges[e + 1]) return false;           // used twice
+    if (edges[e].first == edges[e].second) return false;                 // degenerate
+    if (e + 1 < edges.size() && edges[e] == edges[e + 1]) return false;  // used twice
     const auto reverse = std::make_pair(edges[e].second, edges[e].first);
     if (!std::binary_search(edges.begin(), edges.end(), reverse)) return false;  // open edge
   }
@@ -161,8 +160,7 @@ inline TriangleMesh merged(const std::vector<TriangleMesh>& parts) {
     nf += parts[p].num_faces();
   }
   CLUTTEREST_CHECK(nf > 0, "merged: all " + std::to_string(parts.size()) + " parts are empty");
-  CLUTTEREST_CHECK(nv <= std::numeric_limits<int>::max(),
-                   "merged: too many vertices for int face indices");
+  CLUTTEREST_CHECK(nv <= std::numeric_limits<int>::max(), "merged: too many vertices for int face indices");
   TriangleMesh out;
   out.vertices.resize(3, nv);
   out.faces.resize(3, nf);

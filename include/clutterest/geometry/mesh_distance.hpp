@@ -46,8 +46,7 @@ inline float point_mesh_distance_brute_force(const TriangleMesh& mesh, const Vec
   float best = std::numeric_limits<float>::infinity();
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
     const Vec3 q = closest_point_on_triangle(p, mesh.vertices.col(mesh.faces(0, f)),
-                                             mesh.vertices.col(mesh.faces(1, f)),
-                                             mesh.vertices.col(mesh.faces(2, f)));
+                                             mesh.vertices.col(mesh.faces(1, f)), mesh.vertices.col(mesh.faces(2, f)));
     best = std::min(best, (p - q).squaredNorm());
   }
   return std::sqrt(best);
@@ -61,8 +60,7 @@ class MeshDistanceGrid {
   MeshDistanceGrid(const TriangleMesh& mesh, float radius) : mesh_(mesh), radius_(radius) {
     check_mesh(mesh, "MeshDistanceGrid: mesh");
     CLUTTEREST_CHECK(radius > 0.0f && std::isfinite(radius),
-                     "MeshDistanceGrid: radius must be positive and finite, got " +
-                         std::to_string(radius));
+                     "MeshDistanceGrid: radius must be positive and finite, got " + std::to_string(radius));
     lo_ = mesh.vertices.rowwise().minCoeff().array() - radius;
     const Vec3 hi = mesh.vertices.rowwise().maxCoeff().array() + radius;
     const Vec3 ext = hi - lo_;
@@ -116,9 +114,9 @@ class MeshDistanceGrid {
     float best = std::numeric_limits<float>::infinity();
     for (std::size_t i = start_[c]; i < start_[c + 1]; ++i) {
       const int f = faces_[i];
-      const Vec3 q = closest_point_on_triangle(p, mesh_.vertices.col(mesh_.faces(0, f)),
-                                               mesh_.vertices.col(mesh_.faces(1, f)),
-                                               mesh_.vertices.col(mesh_.faces(2, f)));
+      const Vec3 q =
+          closest_point_on_triangle(p, mesh_.vertices.col(mesh_.faces(0, f)), mesh_.vertices.col(mesh_.faces(1, f)),
+                                    mesh_.vertices.col(mesh_.faces(2, f)));
       best = std::min(best, (p - q).squaredNorm());
     }
     return std::sqrt(best);
@@ -129,9 +127,7 @@ class MeshDistanceGrid {
     const int i = static_cast<int>(std::floor((x - lo_[k]) / cell_));
     return std::clamp(i, 0, dims_[k] - 1);
   }
-  std::size_t flat(int x, int y, int z) const {
-    return (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
-  }
+  std::size_t flat(int x, int y, int z) const { return (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x; }
 
   TriangleMesh mesh_;
   float radius_;

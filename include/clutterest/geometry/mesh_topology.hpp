@@ -23,8 +23,8 @@ struct MeshTopology {
   std::int64_t degenerate_faces = 0;    ///< faces that repeat a vertex index
 
   bool watertight() const {
-    return edges > 0 && boundary_edges == 0 && non_manifold_edges == 0 &&
-           inconsistent_edges == 0 && degenerate_faces == 0;
+    return edges > 0 && boundary_edges == 0 && non_manifold_edges == 0 && inconsistent_edges == 0 &&
+           degenerate_faces == 0;
   }
 };
 

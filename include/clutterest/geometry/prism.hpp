@@ -43,9 +43,9 @@ struct PrismSurface {
 };
 
 struct PrismSettings {
-  float table_z = 0.0f;     ///< height of the table top (the bottom of the prism)
-  float wall_step = 0.0f;   ///< vertical spacing of wall points, metres; 0 = the lateral spacing
-  float min_height = 1e-3f; ///< no wall below a rim closer than this to the table
+  float table_z = 0.0f;      ///< height of the table top (the bottom of the prism)
+  float wall_step = 0.0f;    ///< vertical spacing of wall points, metres; 0 = the lateral spacing
+  float min_height = 1e-3f;  ///< no wall below a rim closer than this to the table
   bool walls = true;
   bool bottom = true;
 };
@@ -78,8 +78,8 @@ struct PrismBuilder {
     s.points.resize(3, static_cast<Eigen::Index>(pts.size()));
     for (std::size_t i = 0; i < pts.size(); ++i) s.points.col(static_cast<Eigen::Index>(i)) = pts[i];
     s.parts = std::move(parts);
-    s.depth_fraction = Eigen::Map<const Scalars>(depth_fraction.data(),
-                                                  static_cast<Eigen::Index>(depth_fraction.size()));
+    s.depth_fraction =
+        Eigen::Map<const Scalars>(depth_fraction.data(), static_cast<Eigen::Index>(depth_fraction.size()));
     return s;
   }
 };
@@ -97,8 +97,8 @@ inline bool on_outline(const Image<std::uint8_t>& m, int u, int v) {
 
 struct CloudPrismSettings {
   PrismSettings prism;
-  float cell = 0.002f;     ///< top-down grid cell, metres (about one camera pixel at the table)
-  int closing = 1;         ///< morphological closing radius in cells (fills sampling holes)
+  float cell = 0.002f;  ///< top-down grid cell, metres (about one camera pixel at the table)
+  int closing = 1;      ///< morphological closing radius in cells (fills sampling holes)
 };
 
 /// Prism from a partial cloud alone (world frame, z up): the cloud is binned on a top-down grid
@@ -107,8 +107,7 @@ struct CloudPrismSettings {
 /// the cell (where the visible surface ends); the top is the cloud itself.
 inline PrismSurface extruded_prism(const Cloud& visible, const CloudPrismSettings& settings = {}) {
   check_cloud(visible, "extruded_prism: visible cloud");
-  CLUTTEREST_CHECK(settings.cell > 0.0f && std::isfinite(settings.cell),
-                   "extruded_prism: cell size must be positive");
+  CLUTTEREST_CHECK(settings.cell > 0.0f && std::isfinite(settings.cell), "extruded_prism: cell size must be positive");
   CLUTTEREST_CHECK(settings.closing >= 0, "extruded_prism: closing radius must be >= 0");
   const float h = settings.cell;
   const float table = settings.prism.table_z;

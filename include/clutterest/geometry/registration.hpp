@@ -32,8 +32,7 @@ struct RegistrationResult {
 /// A registration policy: align(source, target, initial_guess) -> RegistrationResult.
 /// Must be deterministic (same inputs, same output) and const-callable from several threads.
 template <class R>
-concept Registration = requires(const R r, const Cloud& source, const Cloud& target,
-                                const Pose& guess) {
+concept Registration = requires(const R r, const Cloud& source, const Cloud& target, const Pose& guess) {
   { r.align(source, target, guess) } -> std::convertible_to<RegistrationResult>;
 };
 
@@ -56,8 +55,8 @@ struct ChainedRegistration {
 
 /// How well T * source lies on target.
 struct AlignmentQuality {
-  Eigen::Index inliers = 0;       ///< source points with a target point within inlier_distance
-  float inlier_fraction = 0.0f;   ///< inliers / source points
+  Eigen::Index inliers = 0;      ///< source points with a target point within inlier_distance
+  float inlier_fraction = 0.0f;  ///< inliers / source points
   float inlier_rmse = std::numeric_limits<float>::infinity();  ///< m, over the inliers
   /// Mean over the source of min(d^2, r^2) / r^2 (r = inlier_distance): 0 for a perfect fit, 1
   /// when nothing fits; a truncated quadratic that ranks alignments by inliers and their error.
@@ -69,8 +68,7 @@ inline AlignmentQuality alignment_quality(const Cloud& source, const KdTree& tar
                                           float inlier_distance) {
   check_cloud(source, "alignment_quality: source");
   CLUTTEREST_CHECK(inlier_distance > 0.0f && std::isfinite(inlier_distance),
-                   "alignment_quality: inlier_distance must be positive, got " +
-                       std::to_string(inlier_distance));
+                   "alignment_quality: inlier_distance must be positive, got " + std::to_string(inlier_distance));
   CLUTTEREST_CHECK(transform.matrix().allFinite(), "alignment_quality: transform is not finite");
   const float r2 = inlier_distance * inlier_distance;
   double sum = 0.0, cost = 0.0;

@@ -14,8 +14,8 @@ namespace clutterest {
 
 /// Surface samples with where they came from.
 struct SurfaceSamples {
-  Cloud points;                    ///< 3 x n, metres
-  Cloud normals;                   ///< 3 x n, unit outward face normal of each sample's face
+  Cloud points;                     ///< 3 x n, metres
+  Cloud normals;                    ///< 3 x n, unit outward face normal of each sample's face
   std::vector<Eigen::Index> faces;  ///< face index of each sample
 };
 
@@ -23,8 +23,7 @@ struct SurfaceSamples {
 /// / total area; within a face uniform, via the square-root barycentric map), with their faces
 /// and normals. Deterministic for a seed; sample_surface(mesh, n, seed) returns the same points.
 /// Throws if the mesh is invalid or has zero total area, or n < 0.
-inline SurfaceSamples sample_surface_with_normals(const TriangleMesh& mesh, Eigen::Index n,
-                                                  std::uint64_t seed) {
+inline SurfaceSamples sample_surface_with_normals(const TriangleMesh& mesh, Eigen::Index n, std::uint64_t seed) {
   check_mesh(mesh, "sample_surface: mesh");
   CLUTTEREST_CHECK(n >= 0, "sample_surface: sample count must be >= 0, got " + std::to_string(n));
   const Eigen::VectorXd areas = face_areas(mesh);

@@ -25,9 +25,9 @@ namespace clutterest {
 
 /// A cloud whose points stand for several raw points (weights) seen in several views.
 struct WeightedCloud {
-  Cloud points = Cloud(3, 0);       ///< 3 x N
-  Scalars weights = Scalars(0);     ///< N, > 0: raw points merged into each point
-  std::vector<std::uint16_t> views; ///< N: observations that saw each point's voxel (0: adds no view)
+  Cloud points = Cloud(3, 0);        ///< 3 x N
+  Scalars weights = Scalars(0);      ///< N, > 0: raw points merged into each point
+  std::vector<std::uint16_t> views;  ///< N: observations that saw each point's voxel (0: adds no view)
 
   Eigen::Index size() const { return points.cols(); }
 
@@ -41,11 +41,9 @@ struct WeightedCloud {
   }
 
   void validate(const std::string& name) const {
-    CLUTTEREST_CHECK(weights.size() == points.cols() &&
-                         views.size() == static_cast<std::size_t>(points.cols()),
-                     name + ": " + std::to_string(points.cols()) + " points but " +
-                         std::to_string(weights.size()) + " weights and " +
-                         std::to_string(views.size()) + " view counts");
+    CLUTTEREST_CHECK(weights.size() == points.cols() && views.size() == static_cast<std::size_t>(points.cols()),
+                     name + ": " + std::to_string(points.cols()) + " points but " + std::to_string(weights.size()) +
+                         " weights and " + std::to_string(views.size()) + " view counts");
     CLUTTEREST_CHECK(points.allFinite() && weights.allFinite() && (weights.array() > 0.0f).all(),
                      name + ": points must be finite and weights positive");
   }
@@ -59,9 +57,9 @@ inline std::uint64_t voxel_key(const Vec3& p, double inv_voxel) {
   std::uint64_t key = 0;
   for (int k = 0; k < 3; ++k) {
     const double c = std::floor(static_cast<double>(p[k]) * inv_voxel);
-    CLUTTEREST_CHECK(std::abs(c) < static_cast<double>(kVoxelKeyHalf),
-                     "voxel filter: coordinate " + std::to_string(p[k]) +
-                         " is too far from the origin for this voxel size");
+    CLUTTEREST_CHECK(
+        std::abs(c) < static_cast<double>(kVoxelKeyHalf),
+        "voxel filter: coordinate " + std::to_string(p[k]) + " is too far from the origin for this voxel size");
     key = (key << 21) | static_cast<std::uint64_t>(static_cast<std::int64_t>(c) + kVoxelKeyHalf);
   }
   return key;
@@ -69,8 +67,7 @@ inline std::uint64_t voxel_key(const Vec3& p, double inv_voxel) {
 
 inline void check_voxel(float voxel, const char* who) {
   CLUTTEREST_CHECK(voxel > 0.0f && std::isfinite(voxel),
-                   std::string(who) + ": voxel size must be positive and finite, got " +
-                       std::to_string(voxel));
+                   std::string(who) + ": voxel size must be positive and finite, got " + std::to_string(voxel));
 }
 
 /// (key, source, index) sorted: source 0 = first cloud, 1 = second.
@@ -119,7 +116,8 @@ inline WeightedCloud voxel_merge(const WeightedCloud& a, const WeightedCloud& b,
       const double wi = static_cast<double>(c.weights[i]);
       s += wi * c.points.col(i).cast<double>();
       w += wi;
-      max_views[keyed[k].source] = std::max<std::uint32_t>(max_views[keyed[k].source], c.views[static_cast<std::size_t>(i)]);
+      max_views[keyed[k].source] =
+          std::max<std::uint32_t>(max_views[keyed[k].source], c.views[static_cast<std::size_t>(i)]);
     }
     sum.push_back(s / w);
     weight.push_back(w);
@@ -149,9 +147,9 @@ inline Cloud voxel_downsample(const Cloud& cloud, float voxel) {
 }
 
 struct BoundedVoxelSettings {
-  float voxel = 0.003f;           ///< metres
-  Eigen::Index max_points = 4096; ///< at most this many points are kept
-  float growth = 1.25f;           ///< voxel growth per coarsening round (> 1)
+  float voxel = 0.003f;            ///< metres
+  Eigen::Index max_points = 4096;  ///< at most this many points are kept
+  float growth = 1.25f;            ///< voxel growth per coarsening round (> 1)
 
   void validate() const {
     detail::check_voxel(voxel, "BoundedVoxelSettings");

@@ -32,9 +32,7 @@ struct VoxelGridSpec {
   double voxel = 0.0;                                ///< m, edge length
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();    ///< voxels along x, y, z
 
-  bool operator==(const VoxelGridSpec& o) const {
-    return origin == o.origin && voxel == o.voxel && dims == o.dims;
-  }
+  bool operator==(const VoxelGridSpec& o) const { return origin == o.origin && voxel == o.voxel && dims == o.dims; }
   /// Centre of voxel (i, j, k) in metres.
   Eigen::Vector3d center(int i, int j, int k) const {
     return origin + voxel * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
@@ -48,8 +46,7 @@ inline constexpr std::int64_t kMaxVoxels = std::int64_t{1} << 28;
 /// multiple of the voxel size), so a shape is voxelised the same way whatever it is compared to.
 inline VoxelGridSpec voxel_grid_spec(const Eigen::AlignedBox3f& box, float voxel) {
   CLUTTEREST_CHECK(std::isfinite(voxel) && voxel > 0.0f,
-                   "voxel_grid_spec: voxel size must be finite and > 0, got " +
-                       std::to_string(voxel));
+                   "voxel_grid_spec: voxel size must be finite and > 0, got " + std::to_string(voxel));
   CLUTTEREST_CHECK(!box.isEmpty() && box.min().allFinite() && box.max().allFinite(),
                    "voxel_grid_spec: box is empty or not finite");
   VoxelGridSpec g;
@@ -60,14 +57,12 @@ inline VoxelGridSpec voxel_grid_spec(const Eigen::AlignedBox3f& box, float voxel
     const double hi = std::floor(static_cast<double>(box.max()[d]) / g.voxel) + 1.0;
     const double n = hi - lo;
     CLUTTEREST_CHECK(n <= static_cast<double>(kMaxVoxels),
-                     "voxel_grid_spec: voxel size " + std::to_string(voxel) +
-                         " is too small for the box");
+                     "voxel_grid_spec: voxel size " + std::to_string(voxel) + " is too small for the box");
     g.origin[d] = lo * g.voxel;
     g.dims[d] = static_cast<int>(n);
     total *= g.dims[d];
-    CLUTTEREST_CHECK(total <= kMaxVoxels,
-                     "voxel_grid_spec: grid of voxel size " + std::to_string(voxel) +
-                         " has more than 2^28 voxels; use a larger voxel");
+    CLUTTEREST_CHECK(total <= kMaxVoxels, "voxel_grid_spec: grid of voxel size " + std::to_string(voxel) +
+                                              " has more than 2^28 voxels; use a larger voxel");
   }
   return g;
 }
@@ -90,9 +85,7 @@ struct VoxelGrid {
   std::size_t column(int i, int j) const {
     return (static_cast<std::size_t>(j) * spec.dims.x() + i) * words_per_column;
   }
-  bool occupied(int i, int j, int k) const {
-    return (bits[column(i, j) + k / 64] >> (k % 64)) & 1u;
-  }
+  bool occupied(int i, int j, int k) const { return (bits[column(i, j) + k / 64] >> (k % 64)) & 1u; }
   void set(int i, int j, int k) { bits[column(i, j) + k / 64] |= std::uint64_t{1} << (k % 64); }
   /// Sets voxels k0 .. k1 - 1 of column (i, j).
   void set_range(int i, int j, int k0, int k1) {
@@ -119,8 +112,7 @@ namespace detail {
 
 // Edge function of p against the directed 2D edge a -> b (> 0: p on the left), evaluated from a
 // canonical endpoint order so that the two faces sharing an edge get exactly opposite values.
-inline double edge_function(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                            const Eigen::Vector2d& p) {
+inline double edge_function(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
   const bool swap = b.x() < a.x() || (b.x() == a.x() && b.y() < a.y());
   const Eigen::Vector2d& u = swap ? b : a;
   const Eigen::Vector2d& v = swap ? a : b;
@@ -140,9 +132,7 @@ struct ColumnHit {
   std::int64_t column;
   float z;
   int winding;  // +1 entering (down-facing face), -1 leaving (up-facing face)
-  bool operator<(const ColumnHit& o) const {
-    return column < o.column || (column == o.column && z < o.z);
-  }
+  bool operator<(const ColumnHit& o) const { return column < o.column || (column == o.column && z < o.z); }
 };
 
 }  // namespace detail
@@ -162,8 +152,7 @@ inline VoxelGrid voxelize_solid(const TriangleMesh& mesh, const VoxelGridSpec& s
 }
 
 /// (The work of voxelize_solid, for validated input.)
-inline VoxelGrid detail::voxelize_solid_unchecked(const TriangleMesh& mesh,
-                                                  const VoxelGridSpec& spec) {
+inline VoxelGrid detail::voxelize_solid_unchecked(const TriangleMesh& mesh, const VoxelGridSpec& spec) {
   VoxelGrid grid(spec);
   const double v = spec.voxel;
   const int nx = spec.dims.x(), ny = spec.dims.y(), nz = spec.dims.z();
@@ -219,8 +208,8 @@ inline VoxelGrid detail::voxelize_solid_unchecked(const TriangleMesh& mesh,
         const double w0 = detail::edge_function(p[1], p[2], q);
         const double w1 = detail::edge_function(p[2], p[0], q);
         const double w2 = detail::edge_function(p[0], p[1], q);
-        const bool in = (w0 > 0.0 || (w0 == 0.0 && own0)) && (w1 > 0.0 || (w1 == 0.0 && own1)) &&
-                        (w2 > 0.0 || (w2 == 0.0 && own2));
+        const bool in =
+            (w0 > 0.0 || (w0 == 0.0 && own0)) && (w1 > 0.0 || (w1 == 0.0 && own1)) && (w2 > 0.0 || (w2 == 0.0 && own2));
         if (!in) continue;
         const double zq = (w0 * z[0] + w1 * z[1] + w2 * z[2]) / (w0 + w1 + w2);
         hits.push_back({static_cast<std::int64_t>(j) * nx + i, static_cast<float>(zq), winding});
@@ -245,8 +234,7 @@ inline VoxelGrid detail::voxelize_solid_unchecked(const TriangleMesh& mesh,
   }
   // Sweep each column upwards; fill voxel centres between crossings where the winding is > 0.
   auto first_voxel_at_or_above = [&](double zz) {
-    return static_cast<int>(std::clamp(std::ceil((zz - spec.origin.z()) / v - 0.5), 0.0,
-                                       static_cast<double>(nz)));
+    return static_cast<int>(std::clamp(std::ceil((zz - spec.origin.z()) / v - 0.5), 0.0, static_cast<double>(nz)));
   };
   for (std::size_t h = 0; h < hits.size();) {
     const std::int64_t c = hits[h].column;
@@ -275,8 +263,7 @@ inline VoxelGrid voxelize_points(const Cloud& cloud, const VoxelGridSpec& spec) 
                    "voxelize_points: grid spec is empty (use voxel_grid_spec)");
   VoxelGrid grid(spec);
   for (Eigen::Index p = 0; p < cloud.cols(); ++p) {
-    const Eigen::Vector3d r =
-        ((cloud.col(p).cast<double>() - spec.origin) / spec.voxel).array().floor();
+    const Eigen::Vector3d r = ((cloud.col(p).cast<double>() - spec.origin) / spec.voxel).array().floor();
     if ((r.array() < 0.0).any() || (r.array() >= spec.dims.cast<double>().array()).any()) continue;
     grid.set(static_cast<int>(r.x()), static_cast<int>(r.y()), static_cast<int>(r.z()));
   }
@@ -291,8 +278,8 @@ inline double voxel_iou(const VoxelGrid& a, const VoxelGrid& b) {
     inter += std::popcount(a.bits[w] & b.bits[w]);
     uni += std::popcount(a.bits[w] | b.bits[w]);
   }
-  CLUTTEREST_CHECK(uni > 0, "voxel_iou: both shapes occupy no voxel at voxel size " +
-                                std::to_string(a.spec.voxel) + "; use a smaller voxel");
+  CLUTTEREST_CHECK(uni > 0, "voxel_iou: both shapes occupy no voxel at voxel size " + std::to_string(a.spec.voxel) +
+                                "; use a smaller voxel");
   return static_cast<double>(inter) / static_cast<double>(uni);
 }
 
@@ -303,8 +290,7 @@ inline double voxel_iou(const TriangleMesh& a, const TriangleMesh& b, float voxe
   Eigen::AlignedBox3f box = bounds(a);  // (validates both meshes)
   box.extend(bounds(b));
   const VoxelGridSpec spec = voxel_grid_spec(box, voxel);
-  return voxel_iou(detail::voxelize_solid_unchecked(a, spec),
-                   detail::voxelize_solid_unchecked(b, spec));
+  return voxel_iou(detail::voxelize_solid_unchecked(a, spec), detail::voxelize_solid_unchecked(b, spec));
 }
 
 /// As above with the voxel size chosen so that the larger extent of the two shapes' common
@@ -334,8 +320,8 @@ inline double voxel_iou(const Cloud& a, const Cloud& b, float voxel) {
       std::uint64_t key = 0;
       for (int d = 0; d < 3; ++d) {
         const double q = std::floor(static_cast<double>(c(d, p)) / voxel);
-        CLUTTEREST_CHECK(q >= -half && q < half, std::string("voxel_iou: cloud ") + name +
-                                                     " spans more than 2^21 voxels per axis");
+        CLUTTEREST_CHECK(q >= -half && q < half,
+                         std::string("voxel_iou: cloud ") + name + " spans more than 2^21 voxels per axis");
         key = (key << 21) | static_cast<std::uint64_t>(static_cast<std::int64_t>(q) + half);
       }
       out[static_cast<std::size_t>(p)] = key;

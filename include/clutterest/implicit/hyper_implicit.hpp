@@ -21,11 +21,11 @@ class HyperImplicit {
   HyperImplicit(nn::ImplicitArchitecture architecture, nn::Vector parameters)
       : arch_(std::move(architecture)), params_(std::move(parameters)) {
     arch_.validate();
-    CLUTTEREST_CHECK(arch_.in(0) == 3, "HyperImplicit: the implicit must take 3D inputs, got " +
-                                           std::to_string(arch_.in(0)));
+    CLUTTEREST_CHECK(arch_.in(0) == 3,
+                     "HyperImplicit: the implicit must take 3D inputs, got " + std::to_string(arch_.in(0)));
     CLUTTEREST_CHECK(params_.size() == arch_.parameter_count(),
-                     "HyperImplicit: expected " + std::to_string(arch_.parameter_count()) +
-                         " parameters, got " + std::to_string(params_.size()));
+                     "HyperImplicit: expected " + std::to_string(arch_.parameter_count()) + " parameters, got " +
+                         std::to_string(params_.size()));
     CLUTTEREST_CHECK(params_.allFinite(), "HyperImplicit: parameters contain NaN or infinity");
     if (nn::kernel::supports(arch_))
       packed_ = std::make_shared<const nn::kernel::PackedImplicit>(arch_, params_.data());
@@ -89,8 +89,7 @@ struct HyperSource {
 
   HyperSource() = default;
   explicit HyperSource(std::shared_ptr<const nn::HyperNetwork> n) : network(std::move(n)) {}
-  explicit HyperSource(nn::HyperNetwork n)
-      : network(std::make_shared<const nn::HyperNetwork>(std::move(n))) {}
+  explicit HyperSource(nn::HyperNetwork n) : network(std::make_shared<const nn::HyperNetwork>(std::move(n))) {}
 
   int input_channels() const {
     CLUTTEREST_CHECK(network && !network->empty(), "HyperSource: no network loaded");
@@ -103,4 +102,3 @@ struct HyperSource {
 };
 
 }  // namespace clutterest
-

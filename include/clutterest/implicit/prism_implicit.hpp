@@ -25,9 +25,9 @@
 namespace clutterest {
 
 struct PrismImplicitSettings {
-  float sigma = 0.02f;             ///< width of the confidence ridge, in the field's units
-  int neighbors = 4;               ///< k nearest prism points considered per query
-  float top_confidence = 1.0f;     ///< peak confidence on the visible top
+  float sigma = 0.02f;                  ///< width of the confidence ridge, in the field's units
+  int neighbors = 4;                    ///< k nearest prism points considered per query
+  float top_confidence = 1.0f;          ///< peak confidence on the visible top
   float wall_rim_confidence = 0.95f;    ///< on the walls just below the visible rim
   float wall_table_confidence = 0.85f;  ///< on the walls at the table
   float bottom_confidence = 0.85f;      ///< on the footprint (never seen from above)
@@ -45,13 +45,17 @@ inline Scalars prism_peak_confidence(const PrismSurface& prism, const PrismImpli
   Scalars c(prism.size());
   for (Eigen::Index i = 0; i < prism.size(); ++i) {
     switch (prism.parts[static_cast<std::size_t>(i)]) {
-      case PrismPart::top: c[i] = s.top_confidence; break;
+      case PrismPart::top:
+        c[i] = s.top_confidence;
+        break;
       case PrismPart::wall: {
         const float f = std::clamp(prism.depth_fraction[i], 0.0f, 1.0f);
         c[i] = (1.0f - f) * s.wall_rim_confidence + f * s.wall_table_confidence;
         break;
       }
-      case PrismPart::bottom: c[i] = s.bottom_confidence; break;
+      case PrismPart::bottom:
+        c[i] = s.bottom_confidence;
+        break;
     }
   }
   return c;
@@ -65,12 +69,10 @@ class PrismImplicit {
 
   /// Field over `points` (3 x M, any frame; queries must be in the same frame) with the peak
   /// confidence `peak[j]` of every point.
-  PrismImplicit(const Cloud& points, const Scalars& peak, const PrismImplicitSettings& s = {})
-      : settings(s) {
+  PrismImplicit(const Cloud& points, const Scalars& peak, const PrismImplicitSettings& s = {}) : settings(s) {
     s.validate();
     check_cloud(points, "PrismImplicit: prism points");
-    CLUTTEREST_CHECK(peak.size() == points.cols(),
-                     "PrismImplicit: need one peak confidence per prism point");
+    CLUTTEREST_CHECK(peak.size() == points.cols(), "PrismImplicit: need one peak confidence per prism point");
     // (a loop: Eigen's vectorised min/max reductions trip GCC 12's maybe-uninitialized warning)
     for (Eigen::Index i = 0; i < peak.size(); ++i)
       CLUTTEREST_CHECK(std::isfinite(peak[i]) && peak[i] >= 0.0f && peak[i] <= 1.0f,
@@ -129,8 +131,7 @@ class PrismImplicit {
       }
     }
     if (grad) {
-      grad_out = arg >= 0 ? Vec3(-2.0f * inv2s2 * best * (p - tree_->points().col(arg)))
-                          : Vec3(Vec3::Zero());
+      grad_out = arg >= 0 ? Vec3(-2.0f * inv2s2 * best * (p - tree_->points().col(arg))) : Vec3(Vec3::Zero());
     }
     return best;
   }

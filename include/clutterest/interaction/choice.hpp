@@ -62,7 +62,8 @@ struct KeepOutDisk {
     FeasibilityResult r;
     r.push = p;
     r.feasible = !(settings.radius > 0.0f && distance(p) < settings.radius);
-    if (!r.feasible) r.reason = "the sweep passes within " + std::to_string(settings.radius) + " m of the keep-out centre";
+    if (!r.feasible)
+      r.reason = "the sweep passes within " + std::to_string(settings.radius) + " m of the keep-out centre";
     return r;
   }
 };

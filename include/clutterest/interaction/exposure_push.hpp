@@ -31,18 +31,18 @@ namespace clutterest {
 struct ExposurePush {
   static constexpr std::string_view name = "exposure";  ///< its name in a Choice (core/choice.hpp)
   struct Settings {
-    float distance = 0.15f;          ///< push length, metres (same as the paper's)
-    float push_height = 0.02f;       ///< pusher tip height, metres
-    int directions = 16;             ///< candidate directions per object, evenly spaced
-    float standoff = 0.02f;          ///< start this far behind the object's back edge, metres
-    float band = 0.01f;              ///< half-width of the strip that defines the back edge, metres
-    float step = 0.01f;              ///< clearance sliding step, metres
-    float separation_weight = 0.25f; ///< weight of the separation term
-    float table_height = 0.005f;     ///< unlabelled points above this count as obstacles
-    float pusher_radius = 0.01f;     ///< fingertip radius for the access test, metres
-    float access_margin = 0.005f;    ///< extra clearance around the fingertip, metres
-    bool require_access = true;      ///< drop candidates whose start is not free for the descent
-    int max_candidates = 32;         ///< length of the ranked list
+    float distance = 0.15f;           ///< push length, metres (same as the paper's)
+    float push_height = 0.02f;        ///< pusher tip height, metres
+    int directions = 16;              ///< candidate directions per object, evenly spaced
+    float standoff = 0.02f;           ///< start this far behind the object's back edge, metres
+    float band = 0.01f;               ///< half-width of the strip that defines the back edge, metres
+    float step = 0.01f;               ///< clearance sliding step, metres
+    float separation_weight = 0.25f;  ///< weight of the separation term
+    float table_height = 0.005f;      ///< unlabelled points above this count as obstacles
+    float pusher_radius = 0.01f;      ///< fingertip radius for the access test, metres
+    float access_margin = 0.005f;     ///< extra clearance around the fingertip, metres
+    bool require_access = true;       ///< drop candidates whose start is not free for the descent
+    int max_candidates = 32;          ///< length of the ranked list
   };
   Settings settings;
 

@@ -16,10 +16,10 @@ namespace clutterest {
 
 struct FeasibilityResult {
   bool feasible = false;
-  Push push;               ///< the push to execute (start moved / distance clipped as needed)
-  float shifted = 0.0f;    ///< how far the start was moved back against the direction, metres
-  bool clipped = false;    ///< the distance was shortened to stay in the workspace
-  std::string reason;      ///< why it was rejected or changed; empty when accepted unchanged
+  Push push;             ///< the push to execute (start moved / distance clipped as needed)
+  float shifted = 0.0f;  ///< how far the start was moved back against the direction, metres
+  bool clipped = false;  ///< the distance was shortened to stay in the workspace
+  std::string reason;    ///< why it was rejected or changed; empty when accepted unchanged
 };
 
 template <class C>
@@ -30,8 +30,7 @@ concept PushChecker = requires(const C c, const Push& push, const PushContext& c
 /// Keeps a push inside the workspace rectangle (the map grid shrunk by `margin`): a start outside
 /// is rejected; an end outside is clipped to the boundary, and rejected when less than
 /// `min_distance` remains.
-inline FeasibilityResult clip_to_workspace(const Push& push, const MapGrid& grid, float margin,
-                                           float min_distance) {
+inline FeasibilityResult clip_to_workspace(const Push& push, const MapGrid& grid, float margin, float min_distance) {
   check_push(push);
   FeasibilityResult r;
   r.push = push;
@@ -86,10 +85,10 @@ struct WorkspaceClip {
 struct HeightMapClearance {
   static constexpr std::string_view name = "heightmap";  ///< its name in a Choice (core/choice.hpp)
   struct Settings {
-    float radius = 0.01f;        ///< fingertip radius, metres
-    float margin = 0.005f;       ///< extra clearance around the fingertip, metres
-    float step = 0.002f;         ///< shift step, metres
-    float max_shift = 0.10f;     ///< give up beyond this, metres
+    float radius = 0.01f;     ///< fingertip radius, metres
+    float margin = 0.005f;    ///< extra clearance around the fingertip, metres
+    float step = 0.002f;      ///< shift step, metres
+    float max_shift = 0.10f;  ///< give up beyond this, metres
     bool unknown_is_obstacle = true;
     float workspace_margin = 0.0f;
     float min_distance = 0.03f;
@@ -132,8 +131,7 @@ struct HeightMapClearance {
       if (!descent_clear(hm, start.x(), start.y(), bottom)) continue;
       Push moved = push;
       moved.start = start;
-      FeasibilityResult w = clip_to_workspace(moved, hm.grid, settings.workspace_margin,
-                                              settings.min_distance);
+      FeasibilityResult w = clip_to_workspace(moved, hm.grid, settings.workspace_margin, settings.min_distance);
       w.shifted = s;
       if (w.feasible && s > 0.0f) {
         w.reason = "start moved back " + std::to_string(s) + " m to clear the descent" +

@@ -27,10 +27,10 @@ namespace clutterest {
 struct MemoryGuidedPush {
   static constexpr std::string_view name = "memory-guided";  ///< its name in a Choice (core/choice.hpp)
   struct Settings {
-    float distance = 0.15f;      ///< push length, metres
-    float push_height = 0.02f;   ///< pusher tip height above the table, metres
-    float min_value = 0.01f;     ///< objects with less unseen uncertainty per pixel are not targets
-    int max_candidates = 0;      ///< 0 = one candidate per target
+    float distance = 0.15f;     ///< push length, metres
+    float push_height = 0.02f;  ///< pusher tip height above the table, metres
+    float min_value = 0.01f;    ///< objects with less unseen uncertainty per pixel are not targets
+    int max_candidates = 0;     ///< 0 = one candidate per target
     bool fallback_to_guided = false;
   };
   Settings settings;

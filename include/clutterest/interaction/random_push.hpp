@@ -89,7 +89,8 @@ struct RandomPush {
             }
           }
       }
-      if (auto p = random_direction_push(g, s, k, rng, settings.distance, settings.push_height, settings.direction_tries))
+      if (auto p =
+              random_direction_push(g, s, k, rng, settings.distance, settings.push_height, settings.direction_tries))
         out.push_back(*p);
     }
     return out;

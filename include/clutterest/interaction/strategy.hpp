@@ -39,18 +39,17 @@ struct PushContext {
   const std::vector<int>& push_counts;  ///< pushes so far per object (same order as estimates)
   int pushes_done = 0;                  ///< pushes so far in all
   PushBudget budget;
-  std::uint64_t seed = 0;               ///< for strategies that draw (derived per step)
+  std::uint64_t seed = 0;  ///< for strategies that draw (derived per step)
 
   /// Throws unless the sizes agree.
   void validate() const {
     budget.validate();
     CLUTTEREST_CHECK(uncertainty.objects.size() == estimates.size(),
-                     "push context: uncertainty map has " +
-                         std::to_string(uncertainty.objects.size()) + " objects but there are " +
-                         std::to_string(estimates.size()) + " estimates");
-    CLUTTEREST_CHECK(push_counts.size() == estimates.size(),
-                     "push context: " + std::to_string(push_counts.size()) +
-                         " push counts for " + std::to_string(estimates.size()) + " estimates");
+                     "push context: uncertainty map has " + std::to_string(uncertainty.objects.size()) +
+                         " objects but there are " + std::to_string(estimates.size()) + " estimates");
+    CLUTTEREST_CHECK(push_counts.size() == estimates.size(), "push context: " + std::to_string(push_counts.size()) +
+                                                                 " push counts for " +
+                                                                 std::to_string(estimates.size()) + " estimates");
   }
 };
 
@@ -60,22 +59,28 @@ concept InteractionStrategy = requires(const S s, const PushContext& ctx) {
 };
 
 enum class StopReason {
-  none,             ///< not stopped
-  all_certain,      ///< every object's uncertainty is below the threshold
-  total_budget,     ///< the total push budget is used up
-  no_candidates,    ///< no object may be pushed any more (per-object budgets, empty footprints)
-  no_feasible_push, ///< every candidate was rejected by the feasibility check
-  no_objects,       ///< the observation shows no object
+  none,              ///< not stopped
+  all_certain,       ///< every object's uncertainty is below the threshold
+  total_budget,      ///< the total push budget is used up
+  no_candidates,     ///< no object may be pushed any more (per-object budgets, empty footprints)
+  no_feasible_push,  ///< every candidate was rejected by the feasibility check
+  no_objects,        ///< the observation shows no object
 };
 
 inline const char* to_string(StopReason r) {
   switch (r) {
-    case StopReason::none: return "none";
-    case StopReason::all_certain: return "all_certain";
-    case StopReason::total_budget: return "total_budget";
-    case StopReason::no_candidates: return "no_candidates";
-    case StopReason::no_feasible_push: return "no_feasible_push";
-    case StopReason::no_objects: return "no_objects";
+    case StopReason::none:
+      return "none";
+    case StopReason::all_certain:
+      return "all_certain";
+    case StopReason::total_budget:
+      return "total_budget";
+    case StopReason::no_candidates:
+      return "no_candidates";
+    case StopReason::no_feasible_push:
+      return "no_feasible_push";
+    case StopReason::no_objects:
+      return "no_objects";
   }
   return "unknown";
 }

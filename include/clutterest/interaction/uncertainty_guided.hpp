@@ -43,9 +43,9 @@ struct UncertaintyGuidedPush {
     float distance = 0.15f;     ///< push length, metres
     float push_height = 0.02f;  ///< height of the pusher tip above the table, metres
     Reading reading = Reading::equations;
-    int max_candidates = 0;     ///< 0 = one candidate per eligible object
+    int max_candidates = 0;  ///< 0 = one candidate per eligible object
     Target target = Target::uncertainty;
-    int direction_tries = 64;   ///< Reading::random: redraws of a direction whose end leaves the grid
+    int direction_tries = 64;         ///< Reading::random: redraws of a direction whose end leaves the grid
     ExposurePush::Settings exposure;  ///< Reading::exposure (distance and push_height are this one's)
   };
   Settings settings;
@@ -55,8 +55,7 @@ struct UncertaintyGuidedPush {
   std::vector<Push> candidates(const PushContext& ctx) const {
     ctx.validate();
     CLUTTEREST_CHECK(settings.distance > 0.0f, "UncertaintyGuidedPush: distance must be positive");
-    CLUTTEREST_CHECK(settings.push_height >= 0.0f,
-                     "UncertaintyGuidedPush: push_height must be non-negative");
+    CLUTTEREST_CHECK(settings.push_height >= 0.0f, "UncertaintyGuidedPush: push_height must be non-negative");
     std::vector<std::size_t> order;
     for (std::size_t k = 0; k < ctx.estimates.size(); ++k) {
       if (uncertain_target(ctx, k)) order.push_back(k);
@@ -64,9 +63,8 @@ struct UncertaintyGuidedPush {
     const auto& objects = ctx.uncertainty.objects;
     Rng rng(ctx.seed);
     if (settings.target == Target::uncertainty) {
-      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return objects[a].mean > objects[b].mean;
-      });
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return objects[a].mean > objects[b].mean; });
     } else {
       for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);  // Fisher-Yates
     }
@@ -102,9 +100,10 @@ struct UncertaintyGuidedPush {
   /// Eq. (9) for object k of the map (either reading; not Reading::random, which draws, nor
   /// Reading::exposure, which needs the height map).
   Push push_for(const UncertaintyMap& map, std::size_t k) const {
-    CLUTTEREST_CHECK(settings.reading != Reading::random && settings.reading != Reading::exposure,
-                     "UncertaintyGuidedPush::push_for: Reading::random draws and Reading::exposure needs the height map; "
-                     "use candidates()");
+    CLUTTEREST_CHECK(
+        settings.reading != Reading::random && settings.reading != Reading::exposure,
+        "UncertaintyGuidedPush::push_for: Reading::random draws and Reading::exposure needs the height map; "
+        "use candidates()");
     return eq9(map, k, settings.reading == Reading::equations);
   }
 
@@ -112,8 +111,7 @@ struct UncertaintyGuidedPush {
   /// Eq. (9) (equations = true) or its Fig. 4 reading for object k.
   Push eq9(const UncertaintyMap& map, std::size_t k, bool eq) const {
     const ObjectFootprint& fp = map.objects.at(k);
-    CLUTTEREST_CHECK(!fp.empty(), "UncertaintyGuidedPush: object " + std::to_string(k) +
-                                      " has an empty footprint");
+    CLUTTEREST_CHECK(!fp.empty(), "UncertaintyGuidedPush: object " + std::to_string(k) + " has an empty footprint");
     const Vec2 from = map.grid.centre(eq ? fp.argmax : fp.argmin);
     const Vec2 to = map.grid.centre(eq ? fp.argmin : fp.argmax);
     // A uniform footprint has no gradient: push from the start through the object's centre.

@@ -38,8 +38,8 @@ inline void check_adam_settings(const AdamSettings& s) {
 
 /// The per-step constants of Adam step number t (t >= 1).
 struct AdamStepConstants {
-  float step_size;        ///< lr / (1 - beta1^t)
-  float bias2_sqrt;       ///< sqrt(1 - beta2^t)
+  float step_size;   ///< lr / (1 - beta1^t)
+  float bias2_sqrt;  ///< sqrt(1 - beta2^t)
 };
 inline AdamStepConstants adam_step_constants(const AdamSettings& s, long t) {
   const double bc1 = 1.0 - std::pow(static_cast<double>(s.beta1), static_cast<double>(t));
@@ -59,17 +59,17 @@ inline float fused(float a, float b, float c) {
 }
 }  // namespace detail
 
-inline void adam_update(float* x, const float* g, float* m, float* v, std::size_t n,
-                        const AdamSettings& s, const AdamStepConstants& c) {
+inline void adam_update(float* x, const float* g, float* m, float* v, std::size_t n, const AdamSettings& s,
+                        const AdamStepConstants& c) {
   const float b1 = s.beta1, b2 = s.beta2, a1 = 1.0f - s.beta1, a2 = 1.0f - s.beta2;
   const float wd = s.weight_decay;
   std::size_t i = 0;
 #if defined(__AVX2__) && defined(__FMA__)
   // 8 at a time; the same roundings as the scalar loop below, so that an element's result does
   // not depend on where it sits (the refiner compacts its proposals).
-  const __m256 vb1 = _mm256_set1_ps(b1), vb2 = _mm256_set1_ps(b2), va1 = _mm256_set1_ps(a1),
-               va2 = _mm256_set1_ps(a2), vwd = _mm256_set1_ps(wd), vstep = _mm256_set1_ps(c.step_size),
-               vbias2 = _mm256_set1_ps(c.bias2_sqrt), veps = _mm256_set1_ps(s.eps);
+  const __m256 vb1 = _mm256_set1_ps(b1), vb2 = _mm256_set1_ps(b2), va1 = _mm256_set1_ps(a1), va2 = _mm256_set1_ps(a2),
+               vwd = _mm256_set1_ps(wd), vstep = _mm256_set1_ps(c.step_size), vbias2 = _mm256_set1_ps(c.bias2_sqrt),
+               veps = _mm256_set1_ps(s.eps);
   for (; i + 8 <= n; i += 8) {
     const __m256 xi = _mm256_loadu_ps(x + i);
     __m256 gi = _mm256_loadu_ps(g + i);
@@ -115,8 +115,8 @@ class Adam {
       Tensor& p = *params_[k].tensor;
       CLUTTEREST_CHECK(p.grad.size() == p.value.size(),
                        "Adam: gradient of '" + params_[k].name + "' has the wrong size");
-      adam_update(p.value.data(), p.grad.data(), m_[k].data(), v_[k].data(),
-                  static_cast<std::size_t>(p.value.size()), settings, c);
+      adam_update(p.value.data(), p.grad.data(), m_[k].data(), v_[k].data(), static_cast<std::size_t>(p.value.size()),
+                  settings, c);
     }
   }
   void zero_grad() {

@@ -80,8 +80,7 @@ class HyperNetwork {
   /// a well-conditioned implicit and training learns per-object deviations from it.
   void init_head(std::uint64_t seed, const HyperInitSettings& s) {
     head.init(derive_seed(seed, 0), s.head_weight_gain);
-    head.b.value.col(0) = random_implicit_parameters(architecture.implicit, derive_seed(seed, 1),
-                                                     s.bias_std);
+    head.b.value.col(0) = random_implicit_parameters(architecture.implicit, derive_seed(seed, 1), s.bias_std);
   }
 
   bool empty() const { return encoder.layers.empty(); }
@@ -112,9 +111,9 @@ class HyperNetwork {
 
   /// Backward from dL/dparams (P x B); accumulates every parameter gradient; dL/dX if dX.
   void backward(const HyperNetworkCache& c, const Matrix& dparams, Matrix* dX = nullptr) {
-    CLUTTEREST_CHECK(c.trunk.size() == trunk.size() + 1 && dparams.rows() == head.out() &&
-                         dparams.cols() == c.trunk.back().cols(),
-                     "hyper-network backward: gradient does not match the forward pass");
+    CLUTTEREST_CHECK(
+        c.trunk.size() == trunk.size() + 1 && dparams.rows() == head.out() && dparams.cols() == c.trunk.back().cols(),
+        "hyper-network backward: gradient does not match the forward pass");
     Matrix d;
     head.backward(c.trunk.back(), dparams, &d);
     backward_features(c, d, dX);
@@ -122,9 +121,9 @@ class HyperNetwork {
   /// Backward from dL/dfeatures (head_inputs() x B) through the trunk and the encoder (the head
   /// untouched: a trainer may run it once for many feature batches).
   void backward_features(const HyperNetworkCache& c, Matrix d, Matrix* dX = nullptr) {
-    CLUTTEREST_CHECK(c.trunk.size() == trunk.size() + 1 && d.rows() == c.trunk.back().rows() &&
-                         d.cols() == c.trunk.back().cols(),
-                     "hyper-network backward: feature gradient does not match the forward pass");
+    CLUTTEREST_CHECK(
+        c.trunk.size() == trunk.size() + 1 && d.rows() == c.trunk.back().rows() && d.cols() == c.trunk.back().cols(),
+        "hyper-network backward: feature gradient does not match the forward pass");
     Matrix dprev;
     for (std::size_t k = trunk.size(); k-- > 0;) {
       relu_backward_inplace(d, c.trunk[k + 1]);
@@ -156,4 +155,3 @@ class HyperNetwork {
 };
 
 }  // namespace clutterest::nn
-

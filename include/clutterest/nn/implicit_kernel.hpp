@@ -30,8 +30,8 @@
 
 namespace clutterest::nn::kernel {
 
-inline constexpr int kHidden = 32;     ///< hidden width the kernel is built for
-inline constexpr int kMaxHidden = 8;   ///< at most this many hidden layers
+inline constexpr int kHidden = 32;    ///< hidden width the kernel is built for
+inline constexpr int kMaxHidden = 8;  ///< at most this many hidden layers
 
 /// True when the architecture is 3 -> 32 x k -> 1 (1 <= k <= kMaxHidden).
 inline bool supports(const ImplicitArchitecture& a) {
@@ -45,7 +45,7 @@ inline bool supports(const ImplicitArchitecture& a) {
 
 /// Per-object weights repacked for the kernel (scale folded into W, transposes for backward).
 struct PackedImplicit {
-  int hidden = 0;     ///< number of hidden layers (outputs of width 32)
+  int hidden = 0;  ///< number of hidden layers (outputs of width 32)
   float slope = 0.2f;
   std::vector<float> w_first, b_first, wt_first;  ///< 3 x 32 (i-major), 32, 32 x 3 (j-major)
   std::vector<float> w_mid, b_mid, wt_mid;        ///< (hidden - 1) x [32 x 32], x [32], x [32 x 32]
@@ -61,8 +61,7 @@ struct PackedImplicit {
 inline void repack(PackedImplicit& k, const ImplicitArchitecture& a, const float* p) {
   CLUTTEREST_CHECK(supports(a), "implicit kernel: unsupported architecture (3 -> 32 x k -> 1, k <= " +
                                     std::to_string(kMaxHidden) + ")");
-  CLUTTEREST_CHECK(a.leaky_slope >= 0.0f && a.leaky_slope < 1.0f,
-                   "implicit kernel: leaky slope must be in [0, 1)");
+  CLUTTEREST_CHECK(a.leaky_slope >= 0.0f && a.leaky_slope < 1.0f, "implicit kernel: leaky slope must be in [0, 1)");
   CLUTTEREST_CHECK(p != nullptr, "implicit kernel: no parameters");
   constexpr int H = kHidden;
   k.hidden = a.layers() - 1;
@@ -170,8 +169,8 @@ inline void run_block(const PackedImplicit& k, const float* xs, float* gs, float
   };
   dense_block<B, 3, H, J>(k.w_first.data(), k.b_first.data(), xs, hidden_epilogue(0));
   for (int l = 1; l <= last; ++l)
-    dense_block<B, H, H, J>(k.w_mid.data() + (l - 1) * H * H, k.b_mid.data() + (l - 1) * H,
-                            layer(l - 1), hidden_epilogue(l));
+    dense_block<B, H, H, J>(k.w_mid.data() + (l - 1) * H * H, k.b_mid.data() + (l - 1) * H, layer(l - 1),
+                            hidden_epilogue(l));
   V dz[kGroups];
   for (int p = 0; p < kGroups; ++p) {
     const V g = B::sigmoid(z[p]);
@@ -193,14 +192,13 @@ inline void run_block(const PackedImplicit& k, const float* xs, float* gs, float
   }
   for (int l = last; l >= 1; --l) {
     float* below = layer(l - 1);
-    dense_block<B, H, H, J>(k.wt_mid.data() + (l - 1) * H * H, nullptr, layer(l),
-                            [&](int c, auto& acc) {
-                              for (int j = 0; j < chunk_outputs<decltype(acc)>; ++j)
-                                for (int p = 0; p < kGroups; ++p) {
-                                  float* at = below + (c + j) * kBlock + p * kLanes;
-                                  B::store(at, B::leaky_back(acc[j][p], B::load(at), slope));
-                                }
-                            });
+    dense_block<B, H, H, J>(k.wt_mid.data() + (l - 1) * H * H, nullptr, layer(l), [&](int c, auto& acc) {
+      for (int j = 0; j < chunk_outputs<decltype(acc)>; ++j)
+        for (int p = 0; p < kGroups; ++p) {
+          float* at = below + (c + j) * kBlock + p * kLanes;
+          B::store(at, B::leaky_back(acc[j][p], B::load(at), slope));
+        }
+    });
   }
   dense_block<B, H, 3, 3>(k.wt_first.data(), nullptr, layer(0), [&](int, auto& acc) {
     for (int j = 0; j < 3; ++j)
@@ -220,8 +218,7 @@ inline void run(const PackedImplicit& k, const float* points, Eigen::Index n, fl
     const float* src = points + 3 * begin;
     if (m == kBlock) {
       for (int p = 0; p < kGroups; ++p)
-        B::deinterleave3(src + 3 * kLanes * p, xs + p * kLanes, xs + kBlock + p * kLanes,
-                         xs + 2 * kBlock + p * kLanes);
+        B::deinterleave3(src + 3 * kLanes * p, xs + p * kLanes, xs + kBlock + p * kLanes, xs + 2 * kBlock + p * kLanes);
     } else {
       for (int q = 0; q < m; ++q)
         for (int c = 0; c < 3; ++c) xs[c * kBlock + q] = src[3 * q + c];
@@ -244,4 +241,3 @@ inline void run(const PackedImplicit& k, const float* points, Eigen::Index n, fl
 }
 
 }  // namespace clutterest::nn::kernel
-

@@ -43,12 +43,10 @@ struct ImplicitArchitecture {
 
   void validate() const {
     CLUTTEREST_CHECK(widths.size() >= 2, "implicit architecture needs at least one layer");
-    for (int w : widths)
-      CLUTTEREST_CHECK(w > 0, "implicit architecture: widths must be positive");
-    CLUTTEREST_CHECK(widths.back() == 1, "implicit architecture: the output width must be 1, got " +
-                                             std::to_string(widths.back()));
-    CLUTTEREST_CHECK(leaky_slope >= 0.0f && leaky_slope < 1.0f,
-                     "implicit architecture: leaky slope must be in [0, 1)");
+    for (int w : widths) CLUTTEREST_CHECK(w > 0, "implicit architecture: widths must be positive");
+    CLUTTEREST_CHECK(widths.back() == 1,
+                     "implicit architecture: the output width must be 1, got " + std::to_string(widths.back()));
+    CLUTTEREST_CHECK(leaky_slope >= 0.0f && leaky_slope < 1.0f, "implicit architecture: leaky slope must be in [0, 1)");
   }
   bool operator==(const ImplicitArchitecture&) const = default;
 };
@@ -69,11 +67,10 @@ using RowMajorMutMap = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dy
 
 /// Forward pass of the implicit MLP with parameters `params` (layout above) over the query
 /// points X (in_0 x Q). Confidences land in cache.g.
-inline void implicit_forward(const ImplicitArchitecture& a, const float* params,
-                             const Eigen::Ref<const Matrix>& X, ImplicitCache& c) {
-  CLUTTEREST_CHECK(X.rows() == a.in(0), "implicit_forward: queries have " +
-                                            std::to_string(X.rows()) + " rows, the network takes " +
-                                            std::to_string(a.in(0)));
+inline void implicit_forward(const ImplicitArchitecture& a, const float* params, const Eigen::Ref<const Matrix>& X,
+                             ImplicitCache& c) {
+  CLUTTEREST_CHECK(X.rows() == a.in(0), "implicit_forward: queries have " + std::to_string(X.rows()) +
+                                            " rows, the network takes " + std::to_string(a.in(0)));
   const int L = a.layers();
   c.input.resize(static_cast<std::size_t>(L));
   c.pre.resize(static_cast<std::size_t>(L));
@@ -102,9 +99,8 @@ inline Eigen::RowVectorXf logit_gradient(const Eigen::RowVectorXf& dg, const Eig
 /// Backward pass from dL/dlogit (1 x Q). Accumulates dL/dparams into `dparams` (same layout as
 /// params; may be null) and writes dL/dX (in_0 x Q) into `dX` (may be null).
 /// For a loss on g, pass logit_gradient(dL/dg, cache.g); a BCE loss on logits gives g - y directly.
-inline void implicit_backward(const ImplicitArchitecture& a, const float* params,
-                              const ImplicitCache& c, const Eigen::RowVectorXf& dlogit,
-                              float* dparams, Matrix* dX) {
+inline void implicit_backward(const ImplicitArchitecture& a, const float* params, const ImplicitCache& c,
+                              const Eigen::RowVectorXf& dlogit, float* dparams, Matrix* dX) {
   const int L = a.layers();
   CLUTTEREST_CHECK(static_cast<int>(c.pre.size()) == L && dlogit.size() == c.g.size(),
                    "implicit_backward: cache and gradient do not match the forward pass");
@@ -137,8 +133,7 @@ inline void implicit_backward(const ImplicitArchitecture& a, const float* params
 
 /// Parameters of a plain (non-hyper) implicit MLP with HyperPCR-like initialisation, for tests
 /// and benchmarks: W ~ N(0, 2 / in), s = 1, b ~ N(0, bias_std^2). Seeded.
-inline Vector random_implicit_parameters(const ImplicitArchitecture& a, std::uint64_t seed,
-                                         float bias_std = 0.1f) {
+inline Vector random_implicit_parameters(const ImplicitArchitecture& a, std::uint64_t seed, float bias_std = 0.1f) {
   a.validate();
   Rng rng(seed);
   Vector p(a.parameter_count());
@@ -155,4 +150,3 @@ inline Vector random_implicit_parameters(const ImplicitArchitecture& a, std::uin
 }
 
 }  // namespace clutterest::nn
-

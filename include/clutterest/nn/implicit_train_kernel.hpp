@@ -188,8 +188,8 @@ inline void row_sums(const float* d, std::size_t ds, int nb, float* out) {
 }
 
 /// dparams of layer l (in x out, W at w_off) += the gradient from G and db (header comment, 2).
-inline void add_layer_gradient(const float* params, float* dparams, Eigen::Index w_off, int in,
-                               int out, const float* G, const float* db) {
+inline void add_layer_gradient(const float* params, float* dparams, Eigen::Index w_off, int in, int out, const float* G,
+                               const float* db) {
   const float* W = params + w_off;
   const float* s = W + in * out;
   float* dW = dparams + w_off;
@@ -211,36 +211,36 @@ inline void add_layer_gradient(const float* params, float* dparams, Eigen::Index
 /// Working memory of train_forward and train_backward, owned by the caller and reused: sized by
 /// the first call, it allocates again only for more queries or hidden layers.
 struct TrainKernelBuffers {
-  Eigen::Index queries = 0;  ///< n of the last train_forward (0: none yet)
-  int blocks = 0;            ///< ceil(n / kBlock)
-  int hidden = 0;            ///< hidden layers of the last train_forward
-  bool activations = false;  ///< acts holds the last train_forward's outputs (not yet deltas)
-  detail::AlignedFloats xs;    ///< blocks x [3 x kBlock]: the queries, SoA, zero padded
-  detail::AlignedFloats acts;  ///< hidden x blocks x [32 x kBlock]: outputs, then deltas
-  detail::AlignedFloats dz;    ///< blocks x kBlock: dL/dlogit, zero padded
+  Eigen::Index queries = 0;                  ///< n of the last train_forward (0: none yet)
+  int blocks = 0;                            ///< ceil(n / kBlock)
+  int hidden = 0;                            ///< hidden layers of the last train_forward
+  bool activations = false;                  ///< acts holds the last train_forward's outputs (not yet deltas)
+  detail::AlignedFloats xs;                  ///< blocks x [3 x kBlock]: the queries, SoA, zero padded
+  detail::AlignedFloats acts;                ///< hidden x blocks x [32 x kBlock]: outputs, then deltas
+  detail::AlignedFloats dz;                  ///< blocks x kBlock: dL/dlogit, zero padded
   std::array<float, kHidden * kHidden> G{};  ///< one layer's G
   std::array<float, kHidden> db{};           ///< one layer's sum of deltas
 
   float* x_block(int b) { return xs.data() + static_cast<std::size_t>(b) * 3 * kBlock; }
   float* act(int l, int b) {
-    return acts.data() + (static_cast<std::size_t>(l) * static_cast<std::size_t>(blocks) +
-                          static_cast<std::size_t>(b)) * kHidden * kBlock;
+    return acts.data() +
+           (static_cast<std::size_t>(l) * static_cast<std::size_t>(blocks) + static_cast<std::size_t>(b)) * kHidden *
+               kBlock;
   }
 };
 
 /// Logits (n) of the packed network for n queries (3 x n, column-major like Cloud); keeps the
 /// activations in `w` for train_backward.
 template <class B>
-inline void train_forward(const PackedImplicit& k, const float* queries, Eigen::Index n,
-                          TrainKernelBuffers& w, float* logits) {
+inline void train_forward(const PackedImplicit& k, const float* queries, Eigen::Index n, TrainKernelBuffers& w,
+                          float* logits) {
   using V = typename B::V;
   static_assert(B::lanes == kLanes && B::groups == kGroups, "train_forward: a backend of the training layout");
   constexpr int H = kHidden;
   constexpr int J = TrainTiles<B>::dense;
   const std::size_t mid = static_cast<std::size_t>(k.hidden - 1);
-  CLUTTEREST_CHECK(k.hidden >= 1 && k.hidden <= kMaxHidden && k.w_first.size() == 3 * H &&
-                       k.b_first.size() == H && k.w_mid.size() == mid * H * H &&
-                       k.b_mid.size() == mid * H && k.w_last.size() == H,
+  CLUTTEREST_CHECK(k.hidden >= 1 && k.hidden <= kMaxHidden && k.w_first.size() == 3 * H && k.b_first.size() == H &&
+                       k.w_mid.size() == mid * H * H && k.b_mid.size() == mid * H && k.w_last.size() == H,
                    "train_forward: the packed network is not a 3 -> 32 x k -> 1 implicit");
   CLUTTEREST_CHECK(n > 0, "train_forward: no queries (n = " + std::to_string(n) + ")");
   CLUTTEREST_CHECK(queries != nullptr && logits != nullptr, "train_forward: null queries or logits");
@@ -281,8 +281,8 @@ inline void train_forward(const PackedImplicit& k, const float* queries, Eigen::
     };
     dense_block<B, 3, H, J>(k.w_first.data(), k.b_first.data(), xs, epilogue(0));
     for (int l = 1; l <= last; ++l)
-      dense_block<B, H, H, J>(k.w_mid.data() + (l - 1) * H * H, k.b_mid.data() + (l - 1) * H,
-                              w.act(l - 1, b), epilogue(l));
+      dense_block<B, H, H, J>(k.w_mid.data() + (l - 1) * H * H, k.b_mid.data() + (l - 1) * H, w.act(l - 1, b),
+                              epilogue(l));
     alignas(64) float zs[kBlock];
     for (int p = 0; p < kGroups; ++p) B::store(zs + p * kLanes, z[p]);
     std::copy(zs, zs + m, logits + begin);
@@ -293,8 +293,8 @@ inline void train_forward(const PackedImplicit& k, const float* queries, Eigen::
 /// train_forward with the same packed network; params are its unpacked parameters. Once per
 /// train_forward: it overwrites the activations with deltas.
 template <class B>
-inline void train_backward(const PackedImplicit& k, const float* params, const float* dlogit,
-                           Eigen::Index n, TrainKernelBuffers& w, float* dparams) {
+inline void train_backward(const PackedImplicit& k, const float* params, const float* dlogit, Eigen::Index n,
+                           TrainKernelBuffers& w, float* dparams) {
   using V = typename B::V;
   static_assert(B::lanes == kLanes && B::groups == kGroups, "train_backward: a backend of the training layout");
   constexpr int H = kHidden;
@@ -302,13 +302,13 @@ inline void train_backward(const PackedImplicit& k, const float* params, const f
   CLUTTEREST_CHECK(w.queries > 0 && w.hidden >= 1,
                    "train_backward: the buffers hold no forward pass (call train_forward first)");
   CLUTTEREST_CHECK(n == w.queries, "train_backward: " + std::to_string(n) +
-                                       " logit gradients for a forward pass over " +
-                                       std::to_string(w.queries) + " queries");
+                                       " logit gradients for a forward pass over " + std::to_string(w.queries) +
+                                       " queries");
   CLUTTEREST_CHECK(w.activations,
                    "train_backward: an earlier train_backward consumed the activations (call train_forward again)");
-  CLUTTEREST_CHECK(k.hidden == w.hidden && k.w_last.size() == H &&
-                       k.wt_mid.size() == static_cast<std::size_t>(k.hidden - 1) * H * H,
-                   "train_backward: the packed network is not the one of the forward pass");
+  CLUTTEREST_CHECK(
+      k.hidden == w.hidden && k.w_last.size() == H && k.wt_mid.size() == static_cast<std::size_t>(k.hidden - 1) * H * H,
+      "train_backward: the packed network is not the one of the forward pass");
   CLUTTEREST_CHECK(params != nullptr && dlogit != nullptr && dparams != nullptr,
                    "train_backward: null parameters, gradient or output");
   w.activations = false;  // the deltas overwrite them below

@@ -138,8 +138,8 @@ struct Avx2 {
   static V gather_component(V a, V b, V c) {
     const V t = _mm256_blend_ps(_mm256_blend_ps(a, b, holds(C, 1)), c, holds(C, 2));
     // point k of component C sits in lane (3k + C) % 8
-    return _mm256_permutevar8x32_ps(t, _mm256_setr_epi32(C % 8, (3 + C) % 8, (6 + C) % 8, (9 + C) % 8,
-                                                         (12 + C) % 8, (15 + C) % 8, (18 + C) % 8, (21 + C) % 8));
+    return _mm256_permutevar8x32_ps(t, _mm256_setr_epi32(C % 8, (3 + C) % 8, (6 + C) % 8, (9 + C) % 8, (12 + C) % 8,
+                                                         (15 + C) % 8, (18 + C) % 8, (21 + C) % 8));
   }
   template <int C>
   static V spread_component(V x) {  // lane l <- point 3 (l - C) mod 8
@@ -212,8 +212,7 @@ struct Avx512 {
   }
   /// exp(x): x = n ln2 + r, exp(r) by the polynomial, times 2^n (scalef). ~1 ulp on the float range.
   static V exp(V x) {
-    x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(-88.3762626647949f)),
-                      _mm512_set1_ps(88.3762626647949f));
+    x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(-88.3762626647949f)), _mm512_set1_ps(88.3762626647949f));
     const V n = _mm512_roundscale_ps(_mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
                                      _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
     V r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x);

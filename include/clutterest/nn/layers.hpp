@@ -28,8 +28,7 @@ struct Tensor {
   Matrix grad;
 
   Tensor() = default;
-  Tensor(Eigen::Index rows, Eigen::Index cols)
-      : value(Matrix::Zero(rows, cols)), grad(Matrix::Zero(rows, cols)) {}
+  Tensor(Eigen::Index rows, Eigen::Index cols) : value(Matrix::Zero(rows, cols)), grad(Matrix::Zero(rows, cols)) {}
   void zero_grad() { grad.setZero(value.rows(), value.cols()); }
   Eigen::Index size() const { return value.size(); }
 };
@@ -56,11 +55,8 @@ void leaky_relu_inplace(Eigen::DenseBase<Derived>& x, float slope) {
 }
 /// In place: dx *= leaky_relu'(z), given the activation output h.
 template <class D1, class D2>
-void leaky_relu_backward_inplace(Eigen::DenseBase<D1>& d, const Eigen::DenseBase<D2>& h,
-                                 float slope) {
-  d = d.derived().binaryExpr(h.derived(), [slope](float g, float out) {
-    return out > 0.0f ? g : g * slope;
-  });
+void leaky_relu_backward_inplace(Eigen::DenseBase<D1>& d, const Eigen::DenseBase<D2>& h, float slope) {
+  d = d.derived().binaryExpr(h.derived(), [slope](float g, float out) { return out > 0.0f ? g : g * slope; });
 }
 template <class Derived>
 void relu_inplace(Eigen::DenseBase<Derived>& x) {
@@ -89,8 +85,8 @@ struct Dense {
 
   Dense() = default;
   Dense(int in, int out) : W(out, in), b(out, 1) {
-    CLUTTEREST_CHECK(in > 0 && out > 0, "Dense: sizes must be positive, got " +
-                                            std::to_string(in) + " -> " + std::to_string(out));
+    CLUTTEREST_CHECK(in > 0 && out > 0,
+                     "Dense: sizes must be positive, got " + std::to_string(in) + " -> " + std::to_string(out));
   }
 
   int in() const { return static_cast<int>(W.value.cols()); }
@@ -100,8 +96,7 @@ struct Dense {
   void init(std::uint64_t seed, float gain = 1.41421356f) {
     Rng rng(seed);
     const double std = gain / std::sqrt(static_cast<double>(in()));
-    for (Eigen::Index i = 0; i < W.value.size(); ++i)
-      W.value.data()[i] = static_cast<float>(rng.normal(0.0, std));
+    for (Eigen::Index i = 0; i < W.value.size(); ++i) W.value.data()[i] = static_cast<float>(rng.normal(0.0, std));
     b.value.setZero();
   }
 
@@ -135,4 +130,3 @@ struct Dense {
 };
 
 }  // namespace clutterest::nn
-

@@ -136,8 +136,8 @@ class Reader {
   }
   bool done() const { return pos_ == n_; }
   [[noreturn]] void malformed(const std::string& why) const {
-    throw Error(what_ + ": malformed model payload (" + why + " at byte " +
-                std::to_string(kModelHeaderSize + pos_) + ")");
+    throw Error(what_ + ": malformed model payload (" + why + " at byte " + std::to_string(kModelHeaderSize + pos_) +
+                ")");
   }
 
  private:
@@ -192,13 +192,12 @@ inline ModelFile parse_model(const std::vector<std::uint8_t>& b, const std::stri
   if (n >= 8 && std::memcmp(b.data(), kModelMagic, 8) != 0)
     throw Error(what + ": not a clutterest model file (bad magic)");
   if (n < kModelHeaderSize + kModelTrailerSize)
-    throw Error(what + ": model file is truncated (" + std::to_string(n) +
-                " bytes, shorter than the header)");
+    throw Error(what + ": model file is truncated (" + std::to_string(n) + " bytes, shorter than the header)");
   detail::Reader h(b.data() + 8, kModelHeaderSize - 8, what);
   const std::uint32_t version = h.u32();
   if (version != kModelVersion)
-    throw Error(what + ": unsupported model file version " + std::to_string(version) +
-                " (this build reads version " + std::to_string(kModelVersion) + ")");
+    throw Error(what + ": unsupported model file version " + std::to_string(version) + " (this build reads version " +
+                std::to_string(kModelVersion) + ")");
   h.u32();  // reserved
   const std::uint64_t payload = h.u64();
   if (payload > n || n - kModelHeaderSize - kModelTrailerSize < payload)
@@ -271,8 +270,7 @@ inline NetworkRecord make_record(const std::string& name, const HyperNetwork& ne
 
 /// Builds the network a record describes. Throws "wrong architecture" when the record's tensors
 /// do not match its architecture, or when `expected` is given and differs from it.
-inline HyperNetwork network_from_record(const NetworkRecord& r,
-                                        const HyperNetworkArchitecture* expected = nullptr) {
+inline HyperNetwork network_from_record(const NetworkRecord& r, const HyperNetworkArchitecture* expected = nullptr) {
   const std::string who = "network '" + r.name + "'";
   if (expected && !(*expected == r.architecture))
     throw Error(who + ": wrong architecture (the file's architecture differs from the expected one)");
@@ -299,8 +297,7 @@ inline HyperNetwork network_from_record(const NetworkRecord& r,
   if (expected_values != stored_values)
     throw Error(who + ": wrong architecture (the architecture has " +
                 std::to_string(static_cast<long long>(std::min(expected_values, 9e18))) +
-                " parameters, the file holds " +
-                std::to_string(static_cast<long long>(stored_values)) + ")");
+                " parameters, the file holds " + std::to_string(static_cast<long long>(stored_values)) + ")");
   HyperNetwork net(r.architecture, 1);
   auto params = net.parameters();
   if (params.size() != r.tensors.size())
@@ -312,8 +309,8 @@ inline HyperNetwork network_from_record(const NetworkRecord& r,
     if (name != params[k].name || value.rows() != t.value.rows() || value.cols() != t.value.cols())
       throw Error(who + ": wrong architecture (tensor " + std::to_string(k) + " is '" + name + "' " +
                   std::to_string(value.rows()) + " x " + std::to_string(value.cols()) + ", expected '" +
-                  params[k].name + "' " + std::to_string(t.value.rows()) + " x " +
-                  std::to_string(t.value.cols()) + ")");
+                  params[k].name + "' " + std::to_string(t.value.rows()) + " x " + std::to_string(t.value.cols()) +
+                  ")");
     if (!value.allFinite()) throw Error(who + ": tensor '" + name + "' contains NaN or infinity");
     t.value = value;
   }
@@ -327,4 +324,3 @@ inline HyperNetwork load_network(const ModelFile& m, const std::string& name,
 }
 
 }  // namespace clutterest::nn
-

@@ -43,8 +43,7 @@ inline Normalization compute_normalization(const Cloud& object_points,
                                            float table_z = std::numeric_limits<float>::quiet_NaN(),
                                            const NormalizationSettings& s = {}) {
   check_cloud(object_points, "compute_normalization: cloud");
-  CLUTTEREST_CHECK(s.fill > 0.0f && s.min_scale > 0.0f,
-                   "compute_normalization: fill and min_scale must be positive");
+  CLUTTEREST_CHECK(s.fill > 0.0f && s.min_scale > 0.0f, "compute_normalization: fill and min_scale must be positive");
   Vec3 lo = object_points.rowwise().minCoeff();
   const Vec3 hi = object_points.rowwise().maxCoeff();
   if (s.extend_to_table && std::isfinite(table_z) && table_z < lo.z()) lo.z() = table_z;

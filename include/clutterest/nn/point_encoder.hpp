@@ -17,7 +17,7 @@
 namespace clutterest::nn {
 
 struct PointEncoderArchitecture {
-  int in_channels = 3;               ///< per-point input channels (xyz, plus optional features)
+  int in_channels = 3;                    ///< per-point input channels (xyz, plus optional features)
   std::vector<int> widths{64, 128, 256};  ///< per-point layer widths; the last is the feature size
 
   int feature_size() const { return widths.empty() ? in_channels : widths.back(); }
@@ -36,15 +36,13 @@ inline std::vector<Eigen::Index> uniform_offsets(Eigen::Index objects, Eigen::In
   return o;
 }
 
-inline void check_offsets(const std::vector<Eigen::Index>& offsets, Eigen::Index columns,
-                          const std::string& who) {
+inline void check_offsets(const std::vector<Eigen::Index>& offsets, Eigen::Index columns, const std::string& who) {
   CLUTTEREST_CHECK(offsets.size() >= 2, who + ": offsets need at least 2 entries (one object)");
   CLUTTEREST_CHECK(offsets.front() == 0 && offsets.back() == columns,
-                   who + ": offsets must start at 0 and end at the number of points (" +
-                       std::to_string(columns) + ")");
+                   who + ": offsets must start at 0 and end at the number of points (" + std::to_string(columns) + ")");
   for (std::size_t b = 0; b + 1 < offsets.size(); ++b)
-    CLUTTEREST_CHECK(offsets[b + 1] > offsets[b], who + ": object " + std::to_string(b) +
-                                                      " has no points (offsets must increase)");
+    CLUTTEREST_CHECK(offsets[b + 1] > offsets[b],
+                     who + ": object " + std::to_string(b) + " has no points (offsets must increase)");
 }
 
 struct PointEncoderCache {
@@ -71,9 +69,9 @@ class PointEncoder {
 
   /// Global features (F x B) of the objects whose points are the columns of X (C_in x N_total).
   Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, PointEncoderCache& c) const {
-    CLUTTEREST_CHECK(X.rows() == architecture.in_channels,
-                     "point encoder: input has " + std::to_string(X.rows()) +
-                         " channels, the encoder takes " + std::to_string(architecture.in_channels));
+    CLUTTEREST_CHECK(X.rows() == architecture.in_channels, "point encoder: input has " + std::to_string(X.rows()) +
+                                                               " channels, the encoder takes " +
+                                                               std::to_string(architecture.in_channels));
     CLUTTEREST_CHECK(X.allFinite(), "point encoder: input contains NaN or infinite values");
     check_offsets(offsets, X.cols(), "point encoder");
     c.offsets = offsets;
@@ -113,8 +111,7 @@ class PointEncoder {
   /// Only the argmax points receive a gradient, so the MLP's backward runs over those columns
   /// alone (the other columns contribute exact zeros): at most F x B of the N points.
   void backward(const PointEncoderCache& c, const Matrix& dF, Matrix* dX) {
-    CLUTTEREST_CHECK(c.act.size() == layers.size() + 1 && dF.rows() == c.argmax.rows() &&
-                         dF.cols() == c.argmax.cols(),
+    CLUTTEREST_CHECK(c.act.size() == layers.size() + 1 && dF.rows() == c.argmax.rows() && dF.cols() == c.argmax.cols(),
                      "point encoder backward: gradient does not match the forward pass");
     const Eigen::Index n = c.act.back().cols();
     std::vector<int> slot(static_cast<std::size_t>(n), -1);
@@ -134,8 +131,7 @@ class PointEncoder {
     };
     Matrix d = Matrix::Zero(c.act.back().rows(), m);
     for (Eigen::Index b = 0; b < dF.cols(); ++b)
-      for (Eigen::Index f = 0; f < dF.rows(); ++f)
-        d(f, slot[static_cast<std::size_t>(c.argmax(f, b))]) += dF(f, b);
+      for (Eigen::Index f = 0; f < dF.rows(); ++f) d(f, slot[static_cast<std::size_t>(c.argmax(f, b))]) += dF(f, b);
     Matrix out = gather(c.act.back()), dprev;
     for (std::size_t k = layers.size(); k-- > 0;) {
       relu_backward_inplace(d, out);
@@ -154,10 +150,8 @@ class PointEncoder {
     for (auto& l : layers) l.zero_grad();
   }
   void collect(std::vector<NamedTensor>& out, const std::string& prefix) {
-    for (std::size_t k = 0; k < layers.size(); ++k)
-      layers[k].collect(out, prefix + "." + std::to_string(k));
+    for (std::size_t k = 0; k < layers.size(); ++k) layers[k].collect(out, prefix + "." + std::to_string(k));
   }
 };
 
 }  // namespace clutterest::nn
-

@@ -90,8 +90,8 @@ inline std::vector<TriangleMesh> revolved_wedges(const std::vector<std::vector<V
       for (int j = 0; j <= steps_per_sector; ++j) {
         const double a = 2.0 * 3.14159265358979323846 * (s * steps_per_sector + j) / total;
         for (const Vec2& rz : band) {
-          pts.col(k++) = Vec3(static_cast<float>(rz.x() * std::cos(a)),
-                              static_cast<float>(rz.x() * std::sin(a)), rz.y());
+          pts.col(k++) =
+              Vec3(static_cast<float>(rz.x() * std::cos(a)), static_cast<float>(rz.x() * std::sin(a)), rz.y());
         }
       }
       parts.push_back(convex_hull(pts));
@@ -152,8 +152,8 @@ inline ObjectModel make_mug() {
   // closed surfaces (body, handle) that overlap only inside the wall.
   const float R = 0.040f, H = 0.082f, t = 0.004f, tb = 0.006f;
   const int segments = 48;
-  const TriangleMesh body = make_revolved(
-      {Vec2(0, 0), Vec2(R, 0), Vec2(R, H), Vec2(R - t, H), Vec2(R - t, tb), Vec2(0, tb)}, segments);
+  const TriangleMesh body =
+      make_revolved({Vec2(0, 0), Vec2(R, 0), Vec2(R, H), Vec2(R - t, H), Vec2(R - t, tb), Vec2(0, tb)}, segments);
   const float xc = R - 0.003f, zc = 0.046f, ax = 0.030f, az = 0.024f, rt = 0.0055f;
   const int handle_samples = 17, handle_segments = 16;
   std::vector<Vec3> centers;
@@ -196,10 +196,12 @@ inline TriangleMesh banana_tube(float chord, float sagitta, float radius, int sa
     // Denser near the tips (Chebyshev spacing); sample (samples - 1) / 2 is the middle.
     const double u = 0.5 - 0.5 * std::cos(3.14159265358979323846 * i / (samples - 1));
     const double beta = -half + 2.0 * half * u;
-    centers.emplace_back(static_cast<float>(rc * std::sin(beta)), static_cast<float>(rc * (std::cos(beta) - std::cos(half))), 0.0f);
+    centers.emplace_back(static_cast<float>(rc * std::sin(beta)),
+                         static_cast<float>(rc * (std::cos(beta) - std::cos(half))), 0.0f);
     const double w = std::abs(2.0 * u - 1.0);
-    radii.push_back((i == 0 || i + 1 == samples) ? 0.0f
-                                                 : static_cast<float>(radius * std::sqrt(std::max(0.0, 1.0 - std::pow(w, 4.0)))));
+    radii.push_back((i == 0 || i + 1 == samples)
+                        ? 0.0f
+                        : static_cast<float>(radius * std::sqrt(std::max(0.0, 1.0 - std::pow(w, 4.0)))));
   }
   return make_swept_tube(centers, radii, segments, Vec3::UnitZ());
 }

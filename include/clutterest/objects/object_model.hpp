@@ -11,11 +11,11 @@
 namespace clutterest {
 
 struct ObjectModel {
-  std::string name;                      ///< e.g. "cracker_box"
-  std::string category;                  ///< box, cylinder, bottle, fruit, banana, bowl, mug, external
-  TriangleMesh mesh;                     ///< watertight, metres, object frame
-  float mass = 0.1f;                     ///< kg
-  bool concave = false;                  ///< true when the mesh is not its own convex hull (bowl, mug)
+  std::string name;                        ///< e.g. "cracker_box"
+  std::string category;                    ///< box, cylinder, bottle, fruit, banana, bowl, mug, external
+  TriangleMesh mesh;                       ///< watertight, metres, object frame
+  float mass = 0.1f;                       ///< kg
+  bool concave = false;                    ///< true when the mesh is not its own convex hull (bowl, mug)
   std::vector<TriangleMesh> convex_parts;  ///< convex decomposition for physics (one part = the hull)
 };
 

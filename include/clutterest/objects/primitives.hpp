@@ -26,8 +26,8 @@ inline TriangleMesh stitch_rings(const std::vector<std::vector<Vec3>>& rings) {
   for (std::size_t i = 0; i < rings.size(); ++i) {
     const std::size_t s = rings[i].size();
     const bool end = i == 0 || i + 1 == rings.size();
-    CLUTTEREST_CHECK(s == 1 ? end : s >= 3, "stitch_rings: ring " + std::to_string(i) +
-                                                " must have >= 3 vertices (poles only at the ends)");
+    CLUTTEREST_CHECK(s == 1 ? end : s >= 3,
+                     "stitch_rings: ring " + std::to_string(i) + " must have >= 3 vertices (poles only at the ends)");
     if (s > 1) {
       CLUTTEREST_CHECK(m == 0 || m == s, "stitch_rings: rings must have the same vertex count");
       m = s;
@@ -91,16 +91,14 @@ inline TriangleMesh stitch_rings(const std::vector<std::vector<Vec3>>& rings) {
 }
 
 inline void check_segments(int segments, const char* who) {
-  CLUTTEREST_CHECK(segments >= 3, std::string(who) + ": segments must be >= 3, got " +
-                                      std::to_string(segments));
+  CLUTTEREST_CHECK(segments >= 3, std::string(who) + ": segments must be >= 3, got " + std::to_string(segments));
 }
 
 }  // namespace detail
 
 /// Axis-aligned box of edge lengths `size`, centred at the origin (8 vertices, 12 faces).
 inline TriangleMesh make_box(const Vec3& size) {
-  CLUTTEREST_CHECK(size.allFinite() && (size.array() > 0.0f).all(),
-                   "make_box: size must be positive and finite");
+  CLUTTEREST_CHECK(size.allFinite() && (size.array() > 0.0f).all(), "make_box: size must be positive and finite");
   const Vec3 h = 0.5f * size;
   TriangleMesh m;
   m.vertices.resize(3, 8);
@@ -109,7 +107,7 @@ inline TriangleMesh make_box(const Vec3& size) {
   }
   m.faces.resize(3, 12);
   m.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 7, 6, 4, 6, 3, 7,            //
+      2, 3, 5, 7, 1, 5, 7, 6, 4, 6, 3, 7,         //
       3, 1, 7, 6, 5, 4, 3, 7, 6, 2, 7, 5;
   return m;
 }
@@ -136,8 +134,8 @@ inline TriangleMesh make_loft(const std::vector<LoftSection>& sections, int segm
   std::vector<std::vector<Vec3>> rings;
   for (std::size_t i = 0; i < sections.size(); ++i) {
     const LoftSection& s = sections[i];
-    CLUTTEREST_CHECK(std::isfinite(s.z) && std::isfinite(s.rx) && std::isfinite(s.ry) &&
-                         std::isfinite(s.cx) && std::isfinite(s.cy) && s.exponent > 0.0f,
+    CLUTTEREST_CHECK(std::isfinite(s.z) && std::isfinite(s.rx) && std::isfinite(s.ry) && std::isfinite(s.cx) &&
+                         std::isfinite(s.cy) && s.exponent > 0.0f,
                      "make_loft: section " + std::to_string(i) + " is not finite");
     const bool end = i == 0 || i + 1 == sections.size();
     if (s.rx == 0.0f && s.ry == 0.0f) {
@@ -145,8 +143,7 @@ inline TriangleMesh make_loft(const std::vector<LoftSection>& sections, int segm
       rings.push_back({Vec3(s.cx, s.cy, s.z)});
       continue;
     }
-    CLUTTEREST_CHECK(s.rx > 0.0f && s.ry > 0.0f,
-                     "make_loft: section " + std::to_string(i) + " radii must be positive");
+    CLUTTEREST_CHECK(s.rx > 0.0f && s.ry > 0.0f, "make_loft: section " + std::to_string(i) + " radii must be positive");
     std::vector<Vec3> ring(static_cast<std::size_t>(segments));
     for (int j = 0; j < segments; ++j) {
       const double a = 2.0 * 3.14159265358979323846 * j / segments;

@@ -39,9 +39,8 @@ inline ChamferResult chamfer_distance_pcl(const ::pcl::PointCloud<::pcl::PointXY
   ::pcl::KdTreeFLANN<::pcl::PointXYZ> tree_a, tree_b;  // exact search (epsilon 0)
   tree_a.setInputCloud(a);
   tree_b.setInputCloud(b);
-  return detail::combine_directed(
-      detail::directed_distance_pcl(*a, detail::spatial_order(ca), tree_b),
-      detail::directed_distance_pcl(*b, detail::spatial_order(cb), tree_a));
+  return detail::combine_directed(detail::directed_distance_pcl(*a, detail::spatial_order(ca), tree_b),
+                                  detail::directed_distance_pcl(*b, detail::spatial_order(cb), tree_a));
 }
 
 /// Symmetric Chamfer distance between clouds `a` and `b` through PCL's kd-tree.

@@ -25,8 +25,7 @@ inline ::pcl::PointCloud<::pcl::PointXYZ>::Ptr to_pcl(const Cloud& cloud) {
 
 /// The points of a PCL cloud, row by row. With `skip_non_finite`, points with a NaN or infinite
 /// coordinate (PCL's "invalid" points of organised clouds) are left out; otherwise kept as is.
-inline Cloud from_pcl(const ::pcl::PointCloud<::pcl::PointXYZ>& cloud,
-                      bool skip_non_finite = false) {
+inline Cloud from_pcl(const ::pcl::PointCloud<::pcl::PointXYZ>& cloud, bool skip_non_finite = false) {
   Cloud out(3, static_cast<Eigen::Index>(cloud.size()));
   Eigen::Index n = 0;
   for (const ::pcl::PointXYZ& p : cloud) {

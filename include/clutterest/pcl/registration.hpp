@@ -9,7 +9,6 @@
 // the last stage; `fitness` is PCL's getFitnessScore within the last stage's distance (m^2).
 // Deterministic: exact kd-tree search (clutterest's, pcl/search.hpp), no random sampling.
 
-
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
@@ -39,8 +38,7 @@ inline void check_registration_input(const Cloud& source, const Cloud& target, c
   CLUTTEREST_CHECK(guess.matrix().allFinite(), std::string(who) + ": initial guess is not finite");
   CLUTTEREST_CHECK(!stages.empty(), std::string(who) + ": needs at least one correspondence distance");
   for (float d : stages)
-    CLUTTEREST_CHECK(d > 0.0f && std::isfinite(d),
-                     std::string(who) + ": correspondence distances must be positive");
+    CLUTTEREST_CHECK(d > 0.0f && std::isfinite(d), std::string(who) + ": correspondence distances must be positive");
 }
 
 struct NoInputHook {
@@ -52,8 +50,7 @@ struct NoInputHook {
 /// the clouds are set (GICP: hand it the target's cached covariances).
 template <class PclReg, class Hook = NoInputHook>
 RegistrationResult run_stages(PclReg& reg, const Cloud& source, const Cloud& target, const Pose& guess,
-                              const std::vector<float>& stages, Hook&& after_inputs = {},
-                              bool similarity = false) {
+                              const std::vector<float>& stages, Hook&& after_inputs = {}, bool similarity = false) {
   // Our kd-tree instead of FLANN's (pcl/search.hpp): same neighbours, no OpenMP region per query.
   reg.setSearchMethodSource(std::make_shared<PclNanoflannSearch>());
   reg.setSearchMethodTarget(std::make_shared<PclNanoflannSearch>());
@@ -147,16 +144,15 @@ class GicpCovarianceCache {
 struct IcpRegistration {
   struct Settings {
     std::vector<float> max_correspondence_distances = {0.02f, 0.008f, 0.004f};  ///< m, per stage
-    int max_iterations = 50;                  ///< per stage
-    double transformation_epsilon = 1e-10;    ///< squared change of the transform
-    double euclidean_fitness_epsilon = 1e-10; ///< change of the mean squared error, m^2
-    bool reciprocal = false;                  ///< only mutual nearest neighbours
+    int max_iterations = 50;                                                    ///< per stage
+    double transformation_epsilon = 1e-10;                                      ///< squared change of the transform
+    double euclidean_fitness_epsilon = 1e-10;  ///< change of the mean squared error, m^2
+    bool reciprocal = false;                   ///< only mutual nearest neighbours
   };
   Settings settings;
 
   RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
-    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances,
-                                     "IcpRegistration");
+    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances, "IcpRegistration");
     CLUTTEREST_CHECK(settings.max_iterations >= 1, "IcpRegistration: max_iterations must be >= 1");
     ::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> icp;
     icp.setMaximumIterations(settings.max_iterations);
@@ -196,11 +192,11 @@ struct ScaledIcpRegistration {
 struct GicpRegistration {
   struct Settings {
     std::vector<float> max_correspondence_distances = {0.02f, 0.008f, 0.004f};  ///< m, per stage
-    int max_iterations = 50;               ///< per stage
-    int covariance_neighbors = 20;         ///< k for the per-point covariances
+    int max_iterations = 50;                                                    ///< per stage
+    int covariance_neighbors = 20;                                              ///< k for the per-point covariances
     double transformation_epsilon = 1e-10;
     double rotation_epsilon = 1e-10;
-    int max_optimizer_iterations = 20;     ///< BFGS iterations per ICP iteration
+    int max_optimizer_iterations = 20;  ///< BFGS iterations per ICP iteration
     /// BFGS stops when the cost gradient falls below these (PCL's defaults, 1e-2, stop at once
     /// in metres: the gradients of a millimetre misalignment are far smaller).
     double translation_gradient_tolerance = 1e-10;
@@ -211,14 +207,12 @@ struct GicpRegistration {
   std::shared_ptr<detail::GicpCovarianceCache> cache = std::make_shared<detail::GicpCovarianceCache>();
 
   RegistrationResult align(const Cloud& source, const Cloud& target, const Pose& guess) const {
-    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances,
-                                     "GicpRegistration");
-    CLUTTEREST_CHECK(settings.max_iterations >= 1 && settings.covariance_neighbors >= 3 &&
-                         settings.max_optimizer_iterations >= 1,
-                     "GicpRegistration: need max_iterations >= 1, covariance_neighbors >= 3, "
-                     "max_optimizer_iterations >= 1");
-    CLUTTEREST_CHECK(source.cols() >= settings.covariance_neighbors &&
-                         target.cols() >= settings.covariance_neighbors,
+    detail::check_registration_input(source, target, guess, settings.max_correspondence_distances, "GicpRegistration");
+    CLUTTEREST_CHECK(
+        settings.max_iterations >= 1 && settings.covariance_neighbors >= 3 && settings.max_optimizer_iterations >= 1,
+        "GicpRegistration: need max_iterations >= 1, covariance_neighbors >= 3, "
+        "max_optimizer_iterations >= 1");
+    CLUTTEREST_CHECK(source.cols() >= settings.covariance_neighbors && target.cols() >= settings.covariance_neighbors,
                      "GicpRegistration: clouds need at least covariance_neighbors (" +
                          std::to_string(settings.covariance_neighbors) + ") points");
     detail::PclGicp gicp;
@@ -230,14 +224,12 @@ struct GicpRegistration {
     gicp.setTranslationGradientTolerance(settings.translation_gradient_tolerance);
     gicp.setRotationGradientTolerance(settings.rotation_gradient_tolerance);
     if (!cache) return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances);
-    return detail::run_stages(gicp, source, target, guess, settings.max_correspondence_distances,
-                              [&](detail::PclGicp& g) {
-                                const int k = settings.covariance_neighbors;
-                                g.setTargetCovariances(
-                                    cache->get(target, k, [&] { return g.covariances_of(g.getInputTarget()); }));
-                                g.setSourceCovariances(
-                                    cache->get(source, k, [&] { return g.covariances_of(g.getInputSource()); }));
-                              });
+    return detail::run_stages(
+        gicp, source, target, guess, settings.max_correspondence_distances, [&](detail::PclGicp& g) {
+          const int k = settings.covariance_neighbors;
+          g.setTargetCovariances(cache->get(target, k, [&] { return g.covariances_of(g.getInputTarget()); }));
+          g.setSourceCovariances(cache->get(source, k, [&] { return g.covariances_of(g.getInputSource()); }));
+        });
   }
 };
 
@@ -278,4 +270,3 @@ static_assert(Registration<GicpRegistration>);
 static_assert(Registration<TrackingRegistration>);
 
 }  // namespace clutterest
-

@@ -72,34 +72,34 @@ namespace clutterest {
 
 struct DepthSegmentationSettings {
   // ---- input
-  float min_depth = 0.05f;             ///< m: depth at or below is no return
-  float max_depth = 10.0f;             ///< m: depth beyond is ignored
+  float min_depth = 0.05f;  ///< m: depth at or below is no return
+  float max_depth = 10.0f;  ///< m: depth beyond is ignored
   // ---- the table (RANSAC plane)
-  int plane_stride = 4;                ///< px: RANSAC sees every k-th pixel in u and v
-  float plane_distance = 0.004f;       ///< m: RANSAC inlier distance
-  float plane_max_tilt = 0.5f;         ///< rad: largest angle of the plane's normal to the camera axis
-  int plane_iterations = 200;          ///< RANSAC iterations
-  float plane_min_inliers = 0.1f;      ///< share of the sampled valid pixels the plane must hold
-  float min_height = 0.006f;           ///< m: object points are at least this above the plane
+  int plane_stride = 4;            ///< px: RANSAC sees every k-th pixel in u and v
+  float plane_distance = 0.004f;   ///< m: RANSAC inlier distance
+  float plane_max_tilt = 0.5f;     ///< rad: largest angle of the plane's normal to the camera axis
+  int plane_iterations = 200;      ///< RANSAC iterations
+  float plane_min_inliers = 0.1f;  ///< share of the sampled valid pixels the plane must hold
+  float min_height = 0.006f;       ///< m: object points are at least this above the plane
   // ---- depth smoothing of the objects' crop (pcl::MedianFilter, then pcl::FastBilateralFilter)
-  int median_window = 5;               ///< px: median window, 0 = off
-  float median_max_move = 0.01f;       ///< m: the median moves no depth further than this
-  float bilateral_sigma_s = 3.0f;      ///< px: bilateral spatial sigma, 0 = off
-  float bilateral_sigma_r = 0.005f;    ///< m: bilateral range sigma
+  int median_window = 5;             ///< px: median window, 0 = off
+  float median_max_move = 0.01f;     ///< m: the median moves no depth further than this
+  float bilateral_sigma_s = 3.0f;    ///< px: bilateral spatial sigma, 0 = off
+  float bilateral_sigma_r = 0.005f;  ///< m: bilateral range sigma
   // ---- normals (integral images)
-  float normal_smoothing = 6.0f;       ///< px: integral-image window (scaled with depth)
-  float max_depth_change = 0.01f;      ///< relative depth step that ends a smoothing window
+  float normal_smoothing = 6.0f;   ///< px: integral-image window (scaled with depth)
+  float max_depth_change = 0.01f;  ///< relative depth step that ends a smoothing window
   // ---- region growing
-  int neighbours = 10;                 ///< k nearest neighbours of region growing
-  float smoothness_angle = 0.07f;      ///< rad: largest normal angle between neighbours of a region
-  float curvature = 0.05f;             ///< surface variation above which a point seeds no growth
-  int min_region_points = 30;          ///< points: smaller regions are left to the cleanup
+  int neighbours = 10;             ///< k nearest neighbours of region growing
+  float smoothness_angle = 0.07f;  ///< rad: largest normal angle between neighbours of a region
+  float curvature = 0.05f;         ///< surface variation above which a point seeds no growth
+  int min_region_points = 30;      ///< points: smaller regions are left to the cleanup
   // ---- cleanup and merging
-  float fill_distance = 0.005f;        ///< m: largest 3D step between neighbour pixels that touch
-  int min_patch_pixels = 40;           ///< px: smaller patches join a touching patch before merging
-  int min_contact = 3;                 ///< px: touching pixel pairs that make two patches adjacent
-  float concavity_tolerance = 0.09f;   ///< rad: LCCP merges concave joints with normals closer than this
-  int min_segment_pixels = 150;        ///< px: smaller final segments are dropped (id 0)
+  float fill_distance = 0.005f;       ///< m: largest 3D step between neighbour pixels that touch
+  int min_patch_pixels = 40;          ///< px: smaller patches join a touching patch before merging
+  int min_contact = 3;                ///< px: touching pixel pairs that make two patches adjacent
+  float concavity_tolerance = 0.09f;  ///< rad: LCCP merges concave joints with normals closer than this
+  int min_segment_pixels = 150;       ///< px: smaller final segments are dropped (id 0)
 
   /// Throws clutterest::Error naming the first bad field.
   void validate() const {
@@ -119,8 +119,9 @@ struct DepthSegmentationSettings {
                      "DepthSegmentationSettings: median_window must be in [0, 15] px");
     CLUTTEREST_CHECK(median_max_move > 0 && std::isfinite(median_max_move),
                      "DepthSegmentationSettings: median_max_move must be positive");
-    CLUTTEREST_CHECK(bilateral_sigma_s >= 0 && bilateral_sigma_s <= 50 && bilateral_sigma_r > 0 && std::isfinite(bilateral_sigma_r),
-                     "DepthSegmentationSettings: need bilateral_sigma_s in [0, 50] px and bilateral_sigma_r > 0");
+    CLUTTEREST_CHECK(
+        bilateral_sigma_s >= 0 && bilateral_sigma_s <= 50 && bilateral_sigma_r > 0 && std::isfinite(bilateral_sigma_r),
+        "DepthSegmentationSettings: need bilateral_sigma_s in [0, 50] px and bilateral_sigma_r > 0");
     CLUTTEREST_CHECK(normal_smoothing >= 1 && std::isfinite(normal_smoothing),
                      "DepthSegmentationSettings: normal_smoothing must be >= 1 px");
     CLUTTEREST_CHECK(max_depth_change > 0 && std::isfinite(max_depth_change),
@@ -128,7 +129,8 @@ struct DepthSegmentationSettings {
     CLUTTEREST_CHECK(neighbours >= 3, "DepthSegmentationSettings: neighbours must be >= 3");
     CLUTTEREST_CHECK(smoothness_angle > 0 && smoothness_angle < 3.1416f,
                      "DepthSegmentationSettings: smoothness_angle must be in (0, pi) rad");
-    CLUTTEREST_CHECK(curvature > 0 && std::isfinite(curvature), "DepthSegmentationSettings: curvature must be positive");
+    CLUTTEREST_CHECK(curvature > 0 && std::isfinite(curvature),
+                     "DepthSegmentationSettings: curvature must be positive");
     CLUTTEREST_CHECK(min_region_points >= 1, "DepthSegmentationSettings: min_region_points must be >= 1");
     CLUTTEREST_CHECK(fill_distance > 0 && std::isfinite(fill_distance),
                      "DepthSegmentationSettings: fill_distance must be positive");
@@ -142,11 +144,11 @@ struct DepthSegmentationSettings {
 
 /// What the segmenter found, beyond the mask.
 struct DepthSegmentation {
-  InstanceMask mask;                       ///< 0 = table / background, 1..N objects by decreasing size
+  InstanceMask mask;  ///< 0 = table / background, 1..N objects by decreasing size
   bool table_found = false;
   Eigen::Vector4f plane = Eigen::Vector4f::Zero();  ///< camera frame, n . p + d = 0, n towards the camera
-  int regions = 0;                         ///< regions of the region growing (before cleanup)
-  int objects = 0;                         ///< N
+  int regions = 0;                                  ///< regions of the region growing (before cleanup)
+  int objects = 0;                                  ///< N
 };
 
 class PclDepthSegmenter {
@@ -185,7 +187,9 @@ class PclDepthSegmenter {
     for (int v = 0; v + 1 < H; ++v) {
       for (int u = 0; u + 1 < W; ++u) {
         const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
-        if (!(above[i] && above[i + 1] && above[i + static_cast<std::size_t>(W)] && above[i + static_cast<std::size_t>(W) + 1])) continue;
+        if (!(above[i] && above[i + 1] && above[i + static_cast<std::size_t>(W)] &&
+              above[i + static_cast<std::size_t>(W) + 1]))
+          continue;
         u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u + 1), v1 = std::max(v1, v + 1);
       }
     }
@@ -195,8 +199,8 @@ class PclDepthSegmenter {
     u1 = std::min(W - 1, u1 + margin), v1 = std::min(H - 1, v1 + margin);
     const int w = u1 - u0 + 1, h = v1 - v0 + 1;
     // The crop's depth smoothed (off by default), then its object pixels: above on the smoothed depth.
-    const auto cloud = pcl_detail::smooth_depth(pcl_detail::crop(*full, u0, v0, w, h), s.median_window, s.median_max_move,
-                                                s.bilateral_sigma_s, s.bilateral_sigma_r);
+    const auto cloud = pcl_detail::smooth_depth(pcl_detail::crop(*full, u0, v0, w, h), s.median_window,
+                                                s.median_max_move, s.bilateral_sigma_s, s.bilateral_sigma_r);
     std::vector<std::uint8_t> object(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
     for (std::size_t i = 0; i < object.size(); ++i) {
       const ::pcl::PointXYZ& p = (*cloud)[i];
@@ -254,7 +258,8 @@ class PclDepthSegmenter {
         static_cast<float>(inliers.indices.size()) < s.plane_min_inliers * static_cast<float>(sample->size())) {
       return false;
     }
-    Eigen::Vector4f plane(coefficients.values[0], coefficients.values[1], coefficients.values[2], coefficients.values[3]);
+    Eigen::Vector4f plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                          coefficients.values[3]);
     const float norm = plane.head<3>().norm();
     if (!(norm > 0) || !plane.allFinite()) return false;
     plane /= norm;
@@ -266,7 +271,8 @@ class PclDepthSegmenter {
 
   /// Integral-image normals (covariance method: it also gives the curvature region growing sorts
   /// its seeds by) at the object pixels; NaN elsewhere.
-  ::pcl::PointCloud<::pcl::Normal>::Ptr estimate_normals(const Cloud::Ptr& cloud, const std::vector<std::uint8_t>& object) const {
+  ::pcl::PointCloud<::pcl::Normal>::Ptr estimate_normals(const Cloud::Ptr& cloud,
+                                                         const std::vector<std::uint8_t>& object) const {
     auto indices = std::make_shared<::pcl::Indices>();
     for (std::size_t i = 0; i < object.size(); ++i) {
       if (object[i]) indices->push_back(static_cast<::pcl::index_t>(i));
@@ -281,8 +287,10 @@ class PclDepthSegmenter {
     ne.setIndices(indices);
     ne.compute(part);
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    auto normals = std::make_shared<::pcl::PointCloud<::pcl::Normal>>(cloud->width, cloud->height, ::pcl::Normal(nan, nan, nan, nan));
-    for (std::size_t k = 0; k < indices->size() && k < part.size(); ++k) (*normals)[static_cast<std::size_t>((*indices)[k])] = part[k];
+    auto normals = std::make_shared<::pcl::PointCloud<::pcl::Normal>>(cloud->width, cloud->height,
+                                                                      ::pcl::Normal(nan, nan, nan, nan));
+    for (std::size_t k = 0; k < indices->size() && k < part.size(); ++k)
+      (*normals)[static_cast<std::size_t>((*indices)[k])] = part[k];
     return normals;
   }
 
@@ -293,7 +301,8 @@ class PclDepthSegmenter {
     auto indices = std::make_shared<::pcl::Indices>();
     for (std::size_t i = 0; i < cloud->size(); ++i) {
       const ::pcl::Normal& n = (*normals)[i];
-      if (object[i] && std::isfinite(n.normal_x) && std::isfinite(n.curvature)) indices->push_back(static_cast<::pcl::index_t>(i));
+      if (object[i] && std::isfinite(n.normal_x) && std::isfinite(n.curvature))
+        indices->push_back(static_cast<::pcl::index_t>(i));
     }
     if (indices->size() < static_cast<std::size_t>(s.neighbours) + 1) return 0;
     ::pcl::RegionGrowing<::pcl::PointXYZ, ::pcl::Normal> rg;
@@ -317,8 +326,8 @@ class PclDepthSegmenter {
 
   /// pcl::LCCPSegmentation over the patch graph: touching patches whose connection is convex (or
   /// concave by less than the tolerance) become one segment; labels become segment labels.
-  void merge_convex(const Cloud& cloud, const ::pcl::PointCloud<::pcl::Normal>& normals, std::vector<std::uint32_t>& labels,
-                    std::uint32_t num_patches) const {
+  void merge_convex(const Cloud& cloud, const ::pcl::PointCloud<::pcl::Normal>& normals,
+                    std::vector<std::uint32_t>& labels, std::uint32_t num_patches) const {
     const Settings& s = settings_;
     const auto patches = pcl_detail::patch_supervoxels(labels, cloud, normals, num_patches);
     const auto adjacency = pcl_detail::patch_adjacency(labels, cloud, s.fill_distance, s.min_contact);

@@ -27,7 +27,9 @@ concept ProposalOptimizer = requires(const O o, typename O::State& s, Cloud& x, 
 /// skipping): compact(state, keep) keeps the state of proposals keep[0], keep[1], ... in that order.
 template <class O>
 concept CompactableOptimizer = ProposalOptimizer<O> &&
-    requires(const O o, typename O::State& s, const std::vector<Eigen::Index>& keep) { o.compact(s, keep); };
+    requires(const O o, typename O::State& s, const std::vector<Eigen::Index>& keep) {
+  o.compact(s, keep);
+};
 
 namespace detail {
 inline Cloud gather_columns(const Cloud& c, const std::vector<Eigen::Index>& keep) {
@@ -67,8 +69,8 @@ struct AdamOptimizer {
   void step(State& s, Cloud& x, const Cloud& g) const {
     const nn::AdamSettings a = adam_settings();
     ++s.t;
-    nn::adam_update(x.data(), g.data(), s.m.data(), s.v.data(), static_cast<std::size_t>(x.size()),
-                    a, nn::adam_step_constants(a, s.t));
+    nn::adam_update(x.data(), g.data(), s.m.data(), s.v.data(), static_cast<std::size_t>(x.size()), a,
+                    nn::adam_step_constants(a, s.t));
   }
   void compact(State& s, const std::vector<Eigen::Index>& keep) const {
     s.m = detail::gather_columns(s.m, keep);
@@ -146,8 +148,8 @@ struct OptimizerChoice : Choice<Ts...> {
   template <class O>
   static typename O::State& state_of(const O&, State& s) {
     auto* p = std::get_if<typename O::State>(&s);
-    CLUTTEREST_CHECK(p != nullptr, "OptimizerChoice: the state was made by another optimiser than '" +
-                                       std::string(O::name) + "'");
+    CLUTTEREST_CHECK(p != nullptr,
+                     "OptimizerChoice: the state was made by another optimiser than '" + std::string(O::name) + "'");
     return *p;
   }
 };

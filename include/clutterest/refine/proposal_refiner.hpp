@@ -32,7 +32,7 @@ struct RefinerSettings {
   int iterations = 20;
   float max_uncertainty = 0.2f;  ///< accept when 1 - g < max_uncertainty
   Keep keep = Keep::final;
-  bool clamp = true;             ///< clamp proposals to [box_min, box_max] (initial and each step)
+  bool clamp = true;  ///< clamp proposals to [box_min, box_max] (initial and each step)
   Vec3 box_min = Vec3::Constant(-0.6f);
   Vec3 box_max = Vec3::Constant(0.6f);
   /// Convergence skipping (0 = off): a proposal whose step was shorter than this for
@@ -43,10 +43,10 @@ struct RefinerSettings {
 };
 
 struct RefineResult {
-  Cloud points;         ///< accepted proposals (3 x M)
-  Scalars uncertainty;  ///< their uncertainty 1 - g (M)
-  Cloud proposals;      ///< all proposals after the last iteration (3 x N)
-  Scalars confidence;   ///< g at those proposals (N)
+  Cloud points;                          ///< accepted proposals (3 x M)
+  Scalars uncertainty;                   ///< their uncertainty 1 - g (M)
+  Cloud proposals;                       ///< all proposals after the last iteration (3 x N)
+  Scalars confidence;                    ///< g at those proposals (N)
   Eigen::Index proposal_iterations = 0;  ///< gradient evaluations (N x iterations without skipping)
 };
 
@@ -63,8 +63,8 @@ struct ProposalRefiner {
     check_settings();
     Cloud x;
     sampler.sample(settings.proposals, seed, x);
-    CLUTTEREST_CHECK(x.cols() == settings.proposals, "ProposalRefiner: sampler returned " +
-                                                         std::to_string(x.cols()) + " proposals");
+    CLUTTEREST_CHECK(x.cols() == settings.proposals,
+                     "ProposalRefiner: sampler returned " + std::to_string(x.cols()) + " proposals");
     return refine_from(f, std::move(x));
   }
 
@@ -79,9 +79,8 @@ struct ProposalRefiner {
     typename Optimizer::State state = optimizer.init(x);
     Scalars g(n);
     Cloud dg(3, n), grad(3, n);
-    const Eigen::Index capacity = settings.keep == Keep::every_iteration
-                                      ? n * static_cast<Eigen::Index>(settings.iterations + 1)
-                                      : n;
+    const Eigen::Index capacity =
+        settings.keep == Keep::every_iteration ? n * static_cast<Eigen::Index>(settings.iterations + 1) : n;
     RefineResult r;
     r.points.resize(3, capacity);
     r.uncertainty.resize(capacity);
@@ -190,9 +189,9 @@ struct ProposalRefiner {
                      "ProposalRefiner: max_uncertainty must be in (0, 1]");
     CLUTTEREST_CHECK(!settings.clamp || (settings.box_min.array() < settings.box_max.array()).all(),
                      "ProposalRefiner: clamp box must have box_min < box_max on every axis");
-    CLUTTEREST_CHECK(std::isfinite(settings.converged_step) && settings.converged_step >= 0.0f &&
-                         settings.converged_patience >= 1,
-                     "ProposalRefiner: converged_step must be >= 0 (0 = off), converged_patience >= 1");
+    CLUTTEREST_CHECK(
+        std::isfinite(settings.converged_step) && settings.converged_step >= 0.0f && settings.converged_patience >= 1,
+        "ProposalRefiner: converged_step must be >= 0 (0 = off), converged_patience >= 1");
   }
   void clamp(Cloud& x) const {
     for (Eigen::Index i = 0; i < x.cols(); ++i)

@@ -26,16 +26,13 @@ struct GaussianSampler {
   Settings settings;
 
   void sample(Eigen::Index n, std::uint64_t seed, Cloud& out) const {
-    CLUTTEREST_CHECK(n > 0, "GaussianSampler: proposal count must be positive, got " +
-                                std::to_string(n));
-    CLUTTEREST_CHECK(settings.mean.allFinite() && (settings.sigma.array() >= 0.0f).all() &&
-                         settings.sigma.allFinite(),
+    CLUTTEREST_CHECK(n > 0, "GaussianSampler: proposal count must be positive, got " + std::to_string(n));
+    CLUTTEREST_CHECK(settings.mean.allFinite() && (settings.sigma.array() >= 0.0f).all() && settings.sigma.allFinite(),
                      "GaussianSampler: mean must be finite and sigma finite and >= 0");
     Rng rng(seed);
     out.resize(3, n);
     for (Eigen::Index i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k)
-        out(k, i) = static_cast<float>(rng.normal(settings.mean[k], settings.sigma[k]));
+      for (int k = 0; k < 3; ++k) out(k, i) = static_cast<float>(rng.normal(settings.mean[k], settings.sigma[k]));
   }
   Cloud sample(Eigen::Index n, std::uint64_t seed) const {
     Cloud out;

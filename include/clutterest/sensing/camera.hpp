@@ -44,8 +44,7 @@ struct Camera {
     CLUTTEREST_CHECK(k.width > 0 && k.height > 0, "camera image size must be positive");
     CLUTTEREST_CHECK(k.fx > 0 && k.fy > 0 && std::isfinite(k.fx) && std::isfinite(k.fy),
                      "camera focal lengths must be positive and finite");
-    CLUTTEREST_CHECK(std::isfinite(k.cx) && std::isfinite(k.cy),
-                     "camera principal point must be finite");
+    CLUTTEREST_CHECK(std::isfinite(k.cx) && std::isfinite(k.cy), "camera principal point must be finite");
     CLUTTEREST_CHECK(camera_to_world.matrix().allFinite(), "camera pose must be finite");
   }
 
@@ -58,19 +57,17 @@ struct Camera {
   /// Pixel coordinates (u, v) and depth of a camera-frame point.
   Vec3 project(const Vec3& p_camera) const {
     const auto& k = intrinsics;
-    return Vec3(k.fx * p_camera.x() / p_camera.z() + k.cx, k.fy * p_camera.y() / p_camera.z() + k.cy,
-                p_camera.z());
+    return Vec3(k.fx * p_camera.x() / p_camera.z() + k.cx, k.fy * p_camera.y() / p_camera.z() + k.cy, p_camera.z());
   }
 };
 
 /// World-frame points of all pixels with depth > 0 and, when `mask` is given, mask == instance.
-inline Cloud depth_to_cloud(const DepthImage& depth, const Camera& camera,
-                            const InstanceMask* mask = nullptr, std::uint16_t instance = 0) {
+inline Cloud depth_to_cloud(const DepthImage& depth, const Camera& camera, const InstanceMask* mask = nullptr,
+                            std::uint16_t instance = 0) {
   camera.validate();
   CLUTTEREST_CHECK(depth.width == camera.intrinsics.width && depth.height == camera.intrinsics.height,
-                   "depth image size " + std::to_string(depth.width) + " x " +
-                       std::to_string(depth.height) + " does not match the camera's " +
-                       std::to_string(camera.intrinsics.width) + " x " +
+                   "depth image size " + std::to_string(depth.width) + " x " + std::to_string(depth.height) +
+                       " does not match the camera's " + std::to_string(camera.intrinsics.width) + " x " +
                        std::to_string(camera.intrinsics.height));
   if (mask) {
     CLUTTEREST_CHECK(mask->width == depth.width && mask->height == depth.height,
@@ -82,8 +79,7 @@ inline Cloud depth_to_cloud(const DepthImage& depth, const Camera& camera,
       const float d = depth(u, v);
       if (!(d > 0.0f) || !std::isfinite(d)) continue;
       if (mask && (*mask)(u, v) != instance) continue;
-      pts.push_back(camera.camera_to_world * camera.unproject(static_cast<float>(u),
-                                                              static_cast<float>(v), d));
+      pts.push_back(camera.camera_to_world * camera.unproject(static_cast<float>(u), static_cast<float>(v), d));
     }
   }
   Cloud out(3, static_cast<Eigen::Index>(pts.size()));

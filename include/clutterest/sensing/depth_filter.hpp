@@ -22,8 +22,8 @@ struct SegmentDepthFilter {
   float min_depth = 0.0f;  ///< m: depths at or below are invalid (no return)
 
   void validate() const {
-    CLUTTEREST_CHECK(radius >= 0 && radius <= 32, "SegmentDepthFilter: radius must be in [0, 32] px, got " +
-                                                      std::to_string(radius));
+    CLUTTEREST_CHECK(radius >= 0 && radius <= 32,
+                     "SegmentDepthFilter: radius must be in [0, 32] px, got " + std::to_string(radius));
     CLUTTEREST_CHECK(max_step > 0 && std::isfinite(max_step), "SegmentDepthFilter: max_step must be positive");
     CLUTTEREST_CHECK(min_depth >= 0 && std::isfinite(min_depth), "SegmentDepthFilter: min_depth must be >= 0");
   }

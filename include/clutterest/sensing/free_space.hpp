@@ -28,10 +28,14 @@ enum class Space : std::uint8_t {
 
 inline const char* to_string(Space s) {
   switch (s) {
-    case Space::free: return "free";
-    case Space::surface: return "surface";
-    case Space::hidden: return "hidden";
-    default: return "unknown";
+    case Space::free:
+      return "free";
+    case Space::surface:
+      return "surface";
+    case Space::hidden:
+      return "hidden";
+    default:
+      return "unknown";
   }
 }
 

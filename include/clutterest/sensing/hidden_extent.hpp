@@ -39,11 +39,11 @@ struct HiddenExtentSettings {
 };
 
 struct HiddenExtent {
-  std::size_t pixels = 0;     ///< mask pixels of the object with a depth return
-  std::size_t boundary = 0;   ///< of those, pixels with a neighbour that is not the object
-  std::size_t rim = 0;        ///< of those, pixels with a nearer neighbour (the occluded rim)
-  std::size_t reached = 0;    ///< occluder pixels of the hidden extent
-  Cloud top;                  ///< hypothesis points at the rim's depth (world frame)
+  std::size_t pixels = 0;    ///< mask pixels of the object with a depth return
+  std::size_t boundary = 0;  ///< of those, pixels with a neighbour that is not the object
+  std::size_t rim = 0;       ///< of those, pixels with a nearer neighbour (the occluded rim)
+  std::size_t reached = 0;   ///< occluder pixels of the hidden extent
+  Cloud top;                 ///< hypothesis points at the rim's depth (world frame)
 
   /// Share of the object's outline that an occluder draws; 0 when it has no outline.
   double rim_fraction() const { return boundary ? static_cast<double>(rim) / static_cast<double>(boundary) : 0.0; }
@@ -58,9 +58,10 @@ inline HiddenExtent hidden_extent(const Observation& obs, int instance, const Hi
                    "hidden_extent: depth image " + std::to_string(w) + " x " + std::to_string(h) +
                        " does not match the camera's " + std::to_string(obs.camera.intrinsics.width) + " x " +
                        std::to_string(obs.camera.intrinsics.height));
-  CLUTTEREST_CHECK(obs.mask.width == w && obs.mask.height == h, "hidden_extent: mask size does not match the depth image");
-  CLUTTEREST_CHECK(instance >= 1 && instance <= 65535, "hidden_extent: instance must be in [1, 65535], got " +
-                                                           std::to_string(instance));
+  CLUTTEREST_CHECK(obs.mask.width == w && obs.mask.height == h,
+                   "hidden_extent: mask size does not match the depth image");
+  CLUTTEREST_CHECK(instance >= 1 && instance <= 65535,
+                   "hidden_extent: instance must be in [1, 65535], got " + std::to_string(instance));
   auto depth_at = [&](int u, int v) {
     const float d = obs.depth(u, v);
     return d > 0.0f && std::isfinite(d) ? d : 0.0f;

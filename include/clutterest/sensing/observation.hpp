@@ -8,9 +8,9 @@
 namespace clutterest {
 
 struct Observation {
-  DepthImage depth;     ///< metres along the optical axis, 0 = no return
-  InstanceMask mask;    ///< 0 = background, 1..N = objects (ids need not be stable across frames)
-  ColorImage color;     ///< may be empty
+  DepthImage depth;   ///< metres along the optical axis, 0 = no return
+  InstanceMask mask;  ///< 0 = background, 1..N = objects (ids need not be stable across frames)
+  ColorImage color;   ///< may be empty
   Camera camera;
 };
 

@@ -27,20 +27,20 @@
 namespace clutterest {
 
 struct RenderSettings {
-  bool render_table = true;          ///< the table: the square |x|, |y| <= half extent at z = 0, id 0
-  float table_half_extent = 0.6f;    ///< metres
-  Rgb background{24, 24, 32};        ///< colour where nothing is hit (depth 0, id 0)
+  bool render_table = true;        ///< the table: the square |x|, |y| <= half extent at z = 0, id 0
+  float table_half_extent = 0.6f;  ///< metres
+  Rgb background{24, 24, 32};      ///< colour where nothing is hit (depth 0, id 0)
   Rgb table_color{150, 140, 125};
-  Vec3 light_dir{0.3f, -0.2f, 1.0f}; ///< world frame, towards the light (normalised here)
-  float ambient = 0.35f;             ///< shade = ambient + (1 - ambient) * max(0, n . l)
-  float near_plane = 0.01f;          ///< metres; geometry closer to the camera is clipped away
-  bool cull_back_faces = true;       ///< skip faces seen from behind (closed, outward meshes)
+  Vec3 light_dir{0.3f, -0.2f, 1.0f};  ///< world frame, towards the light (normalised here)
+  float ambient = 0.35f;              ///< shade = ambient + (1 - ambient) * max(0, n . l)
+  float near_plane = 0.01f;           ///< metres; geometry closer to the camera is clipped away
+  bool cull_back_faces = true;        ///< skip faces seen from behind (closed, outward meshes)
 };
 
 struct RenderedFrame {
-  DepthImage depth;    ///< z in the camera frame (metres), 0 where nothing is hit
-  InstanceMask mask;   ///< mesh k -> k + 1; table and background -> 0
-  ColorImage color;    ///< flat-shaded
+  DepthImage depth;   ///< z in the camera frame (metres), 0 where nothing is hit
+  InstanceMask mask;  ///< mesh k -> k + 1; table and background -> 0
+  ColorImage color;   ///< flat-shaded
 };
 
 /// A distinct, deterministic colour for instance k (golden-ratio hue steps).
@@ -52,12 +52,36 @@ inline Rgb instance_color(std::size_t k) {
   const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   double r = v, g = t, b = p;
   switch (i % 6) {
-    case 0: r = v; g = t; b = p; break;
-    case 1: r = q; g = v; b = p; break;
-    case 2: r = p; g = v; b = t; break;
-    case 3: r = p; g = q; b = v; break;
-    case 4: r = t; g = p; b = v; break;
-    default: r = v; g = p; b = q; break;
+    case 0:
+      r = v;
+      g = t;
+      b = p;
+      break;
+    case 1:
+      r = q;
+      g = v;
+      b = p;
+      break;
+    case 2:
+      r = p;
+      g = v;
+      b = t;
+      break;
+    case 3:
+      r = p;
+      g = q;
+      b = v;
+      break;
+    case 4:
+      r = t;
+      g = p;
+      b = v;
+      break;
+    default:
+      r = v;
+      g = p;
+      b = q;
+      break;
   }
   auto byte = [](double x) { return static_cast<std::uint8_t>(std::lround(255.0 * x)); };
   return Rgb{byte(r), byte(g), byte(b)};
@@ -92,8 +116,7 @@ class FrameRasterizer {
   void draw(const TriangleMesh& mesh, std::uint16_t id, Rgb color) {
     const Cloud cam = (r_ * mesh.vertices).colwise() + t_;
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-      draw_triangle(cam.col(mesh.faces(0, f)), cam.col(mesh.faces(1, f)), cam.col(mesh.faces(2, f)), id,
-                    color);
+      draw_triangle(cam.col(mesh.faces(0, f)), cam.col(mesh.faces(1, f)), cam.col(mesh.faces(2, f)), id, color);
     }
   }
 
@@ -119,7 +142,7 @@ class FrameRasterizer {
   void draw_triangle(const Vec3& a, const Vec3& b, const Vec3& c, std::uint16_t id, Rgb color) {
     const V3d pa = a.cast<double>(), pb = b.cast<double>(), pc = c.cast<double>();
     const V3d n = (pb - pa).cross(pc - pa);
-    const double h = n.dot(pa);  // plane n . p = h; h < 0: the front side faces the camera
+    const double h = n.dot(pa);          // plane n . p = h; h < 0: the front side faces the camera
     if (!(std::abs(h) > 1e-18)) return;  // edge-on (plane through the camera centre) or degenerate
     if (settings_.cull_back_faces && h > 0.0) return;
 
@@ -178,8 +201,8 @@ class FrameRasterizer {
 
   static constexpr std::int64_t kSub = 4096;  // sub-pixel steps (12 bits)
 
-  void fill(std::array<std::int64_t, 2> p0, std::array<std::int64_t, 2> p1, std::array<std::int64_t, 2> p2,
-            double A, double B, double C, std::uint16_t id, Rgb color) {
+  void fill(std::array<std::int64_t, 2> p0, std::array<std::int64_t, 2> p1, std::array<std::int64_t, 2> p2, double A,
+            double B, double C, std::uint16_t id, Rgb color) {
     std::int64_t area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
     if (area == 0) return;
     if (area < 0) std::swap(p1, p2);

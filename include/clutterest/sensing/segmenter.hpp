@@ -26,8 +26,8 @@ struct GivenMasks {
   InstanceMask operator()(const Observation& obs) const {
     CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
                      "GivenMasks: the observation's mask is " + std::to_string(obs.mask.width) + " x " +
-                         std::to_string(obs.mask.height) + ", its depth " + std::to_string(obs.depth.width) +
-                         " x " + std::to_string(obs.depth.height));
+                         std::to_string(obs.mask.height) + ", its depth " + std::to_string(obs.depth.width) + " x " +
+                         std::to_string(obs.depth.height));
     return obs.mask;
   }
 };

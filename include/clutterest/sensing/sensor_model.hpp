@@ -131,7 +131,8 @@ inline void mark_edges(const DepthImage& in, int r, double threshold, std::vecto
       const float z = in(u, v);
       if (!has_return(z)) continue;
       float m = inf;
-      for (int b = std::max(0, v - r); b <= std::min(h - 1, v + r); ++b) m = std::min(m, rows[static_cast<std::size_t>(b) * w + u]);
+      for (int b = std::max(0, v - r); b <= std::min(h - 1, v + r); ++b)
+        m = std::min(m, rows[static_cast<std::size_t>(b) * w + u]);
       if (m < z - threshold) lost[static_cast<std::size_t>(v) * w + u] = 1;
     }
   }

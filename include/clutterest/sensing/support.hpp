@@ -27,12 +27,12 @@
 namespace clutterest {
 
 struct SupportSettings {
-  bool enabled = true;       ///< the explorer lifts completions onto their support (InteractiveExplorer)
-  int ring = 4;              ///< pixels around the mask that count as its surroundings
-  float below = 0.005f;      ///< m: candidates lie at least this far below the object's lowest observed point
-  float coverage = 0.5f;     ///< share of the candidates that must reach the support height
-  int min_points = 20;       ///< fewer candidates: the table
-  float table_z = 0.0f;      ///< m, the table top (world z)
+  bool enabled = true;    ///< the explorer lifts completions onto their support (InteractiveExplorer)
+  int ring = 4;           ///< pixels around the mask that count as its surroundings
+  float below = 0.005f;   ///< m: candidates lie at least this far below the object's lowest observed point
+  float coverage = 0.5f;  ///< share of the candidates that must reach the support height
+  int min_points = 20;    ///< fewer candidates: the table
+  float table_z = 0.0f;   ///< m, the table top (world z)
 
   void validate() const {
     CLUTTEREST_CHECK(ring >= 1 && ring <= 64, "SupportSettings: ring must be in [1, 64] pixels");
@@ -64,7 +64,9 @@ inline SupportEstimate support_height(const Observation& obs, int instance, cons
     return d > 0.0f && std::isfinite(d);
   };
   auto height = [&](int u, int v) {
-    return (obs.camera.camera_to_world * obs.camera.unproject(static_cast<float>(u), static_cast<float>(v), obs.depth(u, v))).z();
+    return (obs.camera.camera_to_world *
+            obs.camera.unproject(static_cast<float>(u), static_cast<float>(v), obs.depth(u, v)))
+        .z();
   };
   const auto id = static_cast<std::uint16_t>(instance);
   // The object's lowest observed point and its bounding box in the image.
@@ -81,7 +83,8 @@ inline SupportEstimate support_height(const Observation& obs, int instance, cons
   if (u1 < 0) return out;  // not seen: nothing to say
   // The ring: pixels within `ring` (Chebyshev) of the mask, not the object's.
   const int r = s.ring;
-  const int bu0 = std::max(0, u0 - r), bu1 = std::min(w - 1, u1 + r), bv0 = std::max(0, v0 - r), bv1 = std::min(h - 1, v1 + r);
+  const int bu0 = std::max(0, u0 - r), bu1 = std::min(w - 1, u1 + r), bv0 = std::max(0, v0 - r),
+            bv1 = std::min(h - 1, v1 + r);
   const int bw = bu1 - bu0 + 1, bh = bv1 - bv0 + 1;
   std::vector<std::uint8_t> near(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 0);
   for (int v = v0; v <= v1; ++v)
@@ -89,12 +92,14 @@ inline SupportEstimate support_height(const Observation& obs, int instance, cons
       if (obs.mask(u, v) != id) continue;
       for (int b = std::max(bv0, v - r); b <= std::min(bv1, v + r); ++b)
         for (int a = std::max(bu0, u - r); a <= std::min(bu1, u + r); ++a)
-          near[static_cast<std::size_t>(b - bv0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(a - bu0)] = 1;
+          near[static_cast<std::size_t>(b - bv0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(a - bu0)] =
+              1;
     }
   std::vector<float> low;
   for (int v = bv0; v <= bv1; ++v)
     for (int u = bu0; u <= bu1; ++u) {
-      if (!near[static_cast<std::size_t>(v - bv0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - bu0)]) continue;
+      if (!near[static_cast<std::size_t>(v - bv0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - bu0)])
+        continue;
       if (obs.mask(u, v) == id || !valid(u, v)) continue;
       ++out.ring_points;
       const float z = height(u, v);

@@ -38,8 +38,7 @@ inline PrismSurface extruded_prism(const DepthImage& depth, const Image<std::uin
     for (int u = 0; u < m.width; ++u) {
       if (!m(u, v)) continue;
       const float d = depth(u, v);
-      Vec3 p = camera.camera_to_world *
-               camera.unproject(static_cast<float>(u), static_cast<float>(v), d);
+      Vec3 p = camera.camera_to_world * camera.unproject(static_cast<float>(u), static_cast<float>(v), d);
       p.z() = std::max(p.z(), settings.table_z);
       b.add(p, PrismPart::top, 0.0f);
       if (settings.bottom) b.add(Vec3(p.x(), p.y(), settings.table_z), PrismPart::bottom, 1.0f);
@@ -53,9 +52,8 @@ inline PrismSurface extruded_prism(const DepthImage& depth, const Image<std::uin
 }
 
 /// Same, with the mask given as an instance mask and the object's instance id.
-inline PrismSurface extruded_prism(const DepthImage& depth, const InstanceMask& mask,
-                                   std::uint16_t instance, const Camera& camera,
-                                   const PrismSettings& settings = {}) {
+inline PrismSurface extruded_prism(const DepthImage& depth, const InstanceMask& mask, std::uint16_t instance,
+                                   const Camera& camera, const PrismSettings& settings = {}) {
   CLUTTEREST_CHECK(mask.width == depth.width && mask.height == depth.height,
                    "extruded_prism: instance mask size does not match the depth image");
   Image<std::uint8_t> m(mask.width, mask.height, 0);

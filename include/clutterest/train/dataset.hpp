@@ -75,7 +75,8 @@ inline void save_views(const std::string& path, const std::vector<PreparedView>&
     detail::put(f, v.normalization.scale);
     f.write(reinterpret_cast<const char*>(v.factors.data()), 3 * sizeof(float));
     detail::put(f, static_cast<std::uint64_t>(v.prism.cols()));
-    f.write(reinterpret_cast<const char*>(v.prism.data()), static_cast<std::streamsize>(v.prism.size() * sizeof(float)));
+    f.write(reinterpret_cast<const char*>(v.prism.data()),
+            static_cast<std::streamsize>(v.prism.size() * sizeof(float)));
     f.write(reinterpret_cast<const char*>(v.visible.data()), static_cast<std::streamsize>(v.visible.size()));
   }
   CLUTTEREST_CHECK(f.good(), "save_views: writing '" + path + "' failed");

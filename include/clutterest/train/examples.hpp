@@ -36,11 +36,11 @@ struct PreparedView {
   int object = -1;
   std::string category;
   Vec3 deformation = Vec3::Ones();
-  Pose pose = Pose::Identity();     ///< deformed object -> world (View::pose)
+  Pose pose = Pose::Identity();  ///< deformed object -> world (View::pose)
   Pose world_to_object = Pose::Identity();
   nn::Normalization normalization;
-  Vec3 factors = Vec3::Ones();      ///< true scale factors (normalised units)
-  Cloud prism;                      ///< stored subsample of the prism, normalised units
+  Vec3 factors = Vec3::Ones();  ///< true scale factors (normalised units)
+  Cloud prism;                  ///< stored subsample of the prism, normalised units
   std::vector<std::uint8_t> visible;
 
   /// The true surface in the normalised frame (object frame, then normalisation).
@@ -58,11 +58,11 @@ enum class ShellUnits { normalised, metres };
 
 struct ExampleSettings {
   PrismInputSettings input;
-  int stored_top = 768;            ///< prism points kept per view (top / inferred)
+  int stored_top = 768;  ///< prism points kept per view (top / inferred)
   int stored_inferred = 768;
   ShapeQuerySettings shape_queries = default_shape_queries();
   ScaleQuerySettings scale_queries = default_scale_queries();
-  float factor_noise = 0.05f;      ///< log-normal noise on the factors used to un-scale (robustness)
+  float factor_noise = 0.05f;  ///< log-normal noise on the factors used to un-scale (robustness)
   ShellUnits shell_units = ShellUnits::normalised;
 
   static ShapeQuerySettings default_shape_queries() {
@@ -80,16 +80,15 @@ struct ExampleSettings {
 };
 
 /// True scale factors: full extents of the true mesh in the object frame / normalisation scale.
-inline Vec3 true_scale_factors(const TriangleMesh& world_mesh, const ObjectFrame& frame,
-                               const nn::Normalization& n) {
+inline Vec3 true_scale_factors(const TriangleMesh& world_mesh, const ObjectFrame& frame, const nn::Normalization& n) {
   const Cloud v = transform(frame.to_object(), world_mesh.vertices);
   return (v.rowwise().maxCoeff() - v.rowwise().minCoeff()) / n.scale;
 }
 
 /// Prepares a view (partial cloud, true mesh) for training; deterministic for a seed.
-inline PreparedView prepare_view(const Cloud& partial_world, const TriangleMesh& true_world_mesh,
-                                 int object, const std::string& category, const Vec3& deformation,
-                                 const Pose& pose, const ExampleSettings& s, std::uint64_t seed) {
+inline PreparedView prepare_view(const Cloud& partial_world, const TriangleMesh& true_world_mesh, int object,
+                                 const std::string& category, const Vec3& deformation, const Pose& pose,
+                                 const ExampleSettings& s, std::uint64_t seed) {
   const ObjectFrame frame = object_frame(partial_world);
   const NormalizedPrism np = normalized_prism(partial_world, frame, s.input);
   PreparedView p;

@@ -26,10 +26,10 @@ struct LabeledQueries {
 };
 
 struct ShapeQuerySettings {
-  int uniform = 512;           ///< uniform in the box [volume_min, volume_max]
-  int near_surface = 512;      ///< true surface sample + N(0, near_sigma^2) per axis
-  int on_surface = 256;        ///< exactly on the true surface (label 1)
-  int near_guide = 256;        ///< guide point + N(0, guide_sigma^2) per axis (if guides given)
+  int uniform = 512;                 ///< uniform in the box [volume_min, volume_max]
+  int near_surface = 512;            ///< true surface sample + N(0, near_sigma^2) per axis
+  int on_surface = 256;              ///< exactly on the true surface (label 1)
+  int near_guide = 256;              ///< guide point + N(0, guide_sigma^2) per axis (if guides given)
   float surface_threshold = 0.005f;  ///< label 1 within this distance (units: see label_scale)
   /// Per-axis factors applied to queries and mesh before the distance is measured (1 = the
   /// queries' own units).
@@ -39,9 +39,7 @@ struct ShapeQuerySettings {
   Vec3 volume_min = Vec3::Constant(-1.0f);
   Vec3 volume_max = Vec3::Constant(1.0f);
 
-  int total(bool with_guides) const {
-    return uniform + near_surface + on_surface + (with_guides ? near_guide : 0);
-  }
+  int total(bool with_guides) const { return uniform + near_surface + on_surface + (with_guides ? near_guide : 0); }
   void validate() const {
     CLUTTEREST_CHECK(uniform >= 0 && near_surface >= 0 && on_surface >= 0 && near_guide >= 0,
                      "shape queries: counts must be >= 0");
@@ -62,8 +60,8 @@ inline float surface_label(const MeshDistanceGrid& grid, const Vec3& p, float th
 /// Shape queries and labels for the true surface `mesh` (already in the normalised frame).
 /// `guides` (3 x G, may be empty) are the points near which extra queries are drawn; queries
 /// outside the volume are clamped into it. Deterministic for a seed.
-inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guides,
-                                    const ShapeQuerySettings& s, std::uint64_t seed) {
+inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guides, const ShapeQuerySettings& s,
+                                    std::uint64_t seed) {
   s.validate();
   check_mesh(mesh, "shape_queries: mesh");
   const bool with_guides = guides.cols() > 0 && s.near_guide > 0;
@@ -79,8 +77,7 @@ inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guide
   };
   int k = 0;
   for (int i = 0; i < s.uniform; ++i, ++k) {
-    for (int a = 0; a < 3; ++a)
-      out.points(a, k) = static_cast<float>(rng.uniform(s.volume_min[a], s.volume_max[a]));
+    for (int a = 0; a < 3; ++a) out.points(a, k) = static_cast<float>(rng.uniform(s.volume_min[a], s.volume_max[a]));
   }
   const Cloud surface = sample_surface(mesh, s.near_surface + s.on_surface, rng());
   for (int i = 0; i < s.near_surface; ++i, ++k) out.points.col(k) = surface.col(i) + gauss(s.near_sigma);
@@ -92,8 +89,7 @@ inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guide
       out.points.col(k) = guides.col(g) + gauss(s.guide_sigma);
     }
   }
-  for (int i = 0; i < q; ++i)
-    out.points.col(i) = out.points.col(i).cwiseMax(s.volume_min).cwiseMin(s.volume_max);
+  for (int i = 0; i < q; ++i) out.points.col(i) = out.points.col(i).cwiseMax(s.volume_min).cwiseMin(s.volume_max);
   const bool rescale = (s.label_scale.array() != 1.0f).any();
   TriangleMesh labelled;
   if (rescale) {
@@ -103,13 +99,13 @@ inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guide
   const MeshDistanceGrid grid(rescale ? labelled : mesh, 2.0f * s.surface_threshold);
   for (int i = 0; i < q; ++i) {
     // On-surface samples are labelled by construction (unless clamping moved them).
-    out.labels[i] = (i >= on_begin && i < on_begin + s.on_surface &&
-                     (out.points.col(i).array() > s.volume_min.array()).all() &&
-                     (out.points.col(i).array() < s.volume_max.array()).all())
-                        ? 1.0f
-                        : surface_label(grid, rescale ? Vec3(s.label_scale.cwiseProduct(out.points.col(i)))
-                                                              : Vec3(out.points.col(i)),
-                                        s.surface_threshold);
+    out.labels[i] =
+        (i >= on_begin && i < on_begin + s.on_surface && (out.points.col(i).array() > s.volume_min.array()).all() &&
+         (out.points.col(i).array() < s.volume_max.array()).all())
+            ? 1.0f
+            : surface_label(grid,
+                            rescale ? Vec3(s.label_scale.cwiseProduct(out.points.col(i))) : Vec3(out.points.col(i)),
+                            s.surface_threshold);
   }
   return out;
 }
@@ -118,18 +114,16 @@ inline LabeledQueries shape_queries(const TriangleMesh& mesh, const Cloud& guide
 /// IoU of the scaled bounding boxes: prod(min(a, b)) / (prod(a) + prod(b) - prod(min(a, b))).
 /// Exact for boxes; for other shapes it is a lower bound of the solid IoU (Eq. 2).
 inline float scaled_iou(const Vec3& a, const Vec3& b) {
-  CLUTTEREST_CHECK((a.array() > 0.0f).all() && (b.array() > 0.0f).all(),
-                   "scaled_iou: scale factors must be positive");
-  const double inter = static_cast<double>(std::min(a.x(), b.x())) * std::min(a.y(), b.y()) *
-                       std::min(a.z(), b.z());
+  CLUTTEREST_CHECK((a.array() > 0.0f).all() && (b.array() > 0.0f).all(), "scaled_iou: scale factors must be positive");
+  const double inter = static_cast<double>(std::min(a.x(), b.x())) * std::min(a.y(), b.y()) * std::min(a.z(), b.z());
   const double va = static_cast<double>(a.x()) * a.y() * a.z();
   const double vb = static_cast<double>(b.x()) * b.y() * b.z();
   return static_cast<float>(inter / (va + vb - inter));
 }
 
 struct ScaleQuerySettings {
-  int near = 192;          ///< truth * exp(N(0, near_sigma^2)) per axis
-  int wide = 64;           ///< uniform in [factor_min, factor_max] per axis
+  int near = 192;  ///< truth * exp(N(0, near_sigma^2)) per axis
+  int wide = 64;   ///< uniform in [factor_min, factor_max] per axis
   float near_sigma = 0.15f;
   float factor_min = 0.02f;
   float factor_max = 1.0f;
@@ -137,10 +131,8 @@ struct ScaleQuerySettings {
 
   void validate() const {
     CLUTTEREST_CHECK(near >= 0 && wide >= 0 && near + wide > 0, "scale queries: counts must be >= 0");
-    CLUTTEREST_CHECK(factor_min > 0.0f && factor_max > factor_min,
-                     "scale queries: need 0 < factor_min < factor_max");
-    CLUTTEREST_CHECK(iou_threshold > 0.0f && iou_threshold <= 1.0f,
-                     "scale queries: iou_threshold must be in (0, 1]");
+    CLUTTEREST_CHECK(factor_min > 0.0f && factor_max > factor_min, "scale queries: need 0 < factor_min < factor_max");
+    CLUTTEREST_CHECK(iou_threshold > 0.0f && iou_threshold <= 1.0f, "scale queries: iou_threshold must be in (0, 1]");
   }
 };
 

@@ -41,8 +41,8 @@ struct TrainingExample {
 
 struct TrainerSettings {
   nn::AdamSettings adam{1e-4f, 0.9f, 0.999f, 1e-8f, 0.0f};  ///< the paper's lr 1e-4
-  int shards = 8;           ///< fixed split of a batch (determinism does not depend on threads)
-  int threads = 2;          ///< worker threads (0 = all cores)
+  int shards = 8;                ///< fixed split of a batch (determinism does not depend on threads)
+  int threads = 2;               ///< worker threads (0 = all cores)
   float positive_weight = 1.0f;  ///< BCE weight of label-1 queries (class balance)
   /// > 0: the batch gradient is scaled down to this global L2 norm when it is larger (a guard
   /// against the rare spike that sends the multiplicative HyperPCR layers into a dead state).
@@ -62,9 +62,9 @@ struct TrainerSettings {
 
 /// BCE statistics of a batch.
 struct BatchLoss {
-  double loss = 0.0;      ///< mean over examples of the mean (weighted) BCE over queries
-  double accuracy = 0.0;  ///< mean share of queries classified right at g = 0.5
-  double grad_norm = 0.0; ///< step(): global L2 norm of the batch gradient, before clipping
+  double loss = 0.0;       ///< mean over examples of the mean (weighted) BCE over queries
+  double accuracy = 0.0;   ///< mean share of queries classified right at g = 0.5
+  double grad_norm = 0.0;  ///< step(): global L2 norm of the batch gradient, before clipping
 };
 
 namespace detail {
@@ -91,12 +91,10 @@ inline std::pair<double, double> bce_on_logits(const float* logit, Eigen::Index 
 }
 
 /// The same on a row of logits; resizes dlogit to it.
-inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, const Scalars& y,
-                                               float positive_weight, double batch,
-                                               Eigen::RowVectorXf* dlogit) {
+inline std::pair<double, double> bce_on_logits(const Eigen::RowVectorXf& logit, const Scalars& y, float positive_weight,
+                                               double batch, Eigen::RowVectorXf* dlogit) {
   if (dlogit) dlogit->resize(logit.size());
-  return bce_on_logits(logit.data(), logit.size(), y, positive_weight, batch,
-                       dlogit ? dlogit->data() : nullptr);
+  return bce_on_logits(logit.data(), logit.size(), y, positive_weight, batch, dlogit ? dlogit->data() : nullptr);
 }
 
 }  // namespace detail
@@ -187,8 +185,8 @@ class HyperTrainer {
       auto g = Eigen::Map<Eigen::VectorXf>(master[ch.tensor].tensor->grad.data() + ch.begin, ch.size);
       if (ch.tensor + heads < master.size()) {
         auto shard = [&](int s) {
-          return Eigen::Map<const Eigen::VectorXf>(rp[static_cast<std::size_t>(s)][ch.tensor].tensor->grad.data() + ch.begin,
-                                                   ch.size);
+          return Eigen::Map<const Eigen::VectorXf>(
+              rp[static_cast<std::size_t>(s)][ch.tensor].tensor->grad.data() + ch.begin, ch.size);
         };
         g = shard(0);
         for (int s = 1; s < shards; ++s) g += shard(s);
@@ -221,9 +219,8 @@ class HyperTrainer {
     std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
     nn::HyperNetwork& n = const_cast<nn::HyperNetwork&>(net);  // forward only; no grads touched
     std::vector<TrainerShardBuffers> work(static_cast<std::size_t>(shards));
-    parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
-      shard_loss[s] = run(n, work[s], batch, shard_range(batch.size(), shards, s));
-    });
+    parallel_for(static_cast<std::size_t>(shards), settings.threads,
+                 [&](std::size_t s) { shard_loss[s] = run(n, work[s], batch, shard_range(batch.size(), shards, s)); });
     BatchLoss total;
     for (const auto& l : shard_loss) {
       total.loss += l.loss;
@@ -267,15 +264,13 @@ class HyperTrainer {
     auto params = net.parameters();
     std::uint64_t n = 0;
     f.read(reinterpret_cast<char*>(&n), sizeof(n));
-    CLUTTEREST_CHECK(f.good() && n == params.size(),
-                     "trainer: checkpoint '" + path + "' has a different architecture");
+    CLUTTEREST_CHECK(f.good() && n == params.size(), "trainer: checkpoint '" + path + "' has a different architecture");
     for (std::size_t k = 0; k < params.size(); ++k) {
       for (nn::Matrix* m : {&params[k].tensor->value, &m_[k], &v_[k]}) {
         std::uint64_t sz = 0;
         f.read(reinterpret_cast<char*>(&sz), sizeof(sz));
         CLUTTEREST_CHECK(f.good() && sz == static_cast<std::uint64_t>(m->size()),
-                         "trainer: checkpoint '" + path + "' does not match tensor '" +
-                             params[k].name + "'");
+                         "trainer: checkpoint '" + path + "' does not match tensor '" + params[k].name + "'");
         f.read(reinterpret_cast<char*>(m->data()), static_cast<std::streamsize>(sz * sizeof(float)));
       }
     }
@@ -308,16 +303,14 @@ class HyperTrainer {
     for (std::size_t i = lo; i < hi; ++i) {
       const TrainingExample& e = *batch[i];
       CLUTTEREST_CHECK(e.input.rows() == channels && e.input.cols() > 0 && e.input.allFinite(),
-                       "trainer: example input must be " + std::to_string(channels) +
-                           " x N (N > 0), finite");
+                       "trainer: example input must be " + std::to_string(channels) + " x N (N > 0), finite");
       CLUTTEREST_CHECK(e.queries.cols() > 0 && e.labels.size() == e.queries.cols(),
                        "trainer: example needs queries with one label each");
       total += e.input.cols();
       offsets.push_back(total);
     }
     w.X.resize(channels, total);
-    for (std::size_t i = lo; i < hi; ++i)
-      w.X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
+    for (std::size_t i = lo; i < hi; ++i) w.X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
     // The encoder and the trunk of `r`, the head of the master network (replicas do not copy it).
     nn::HyperNetworkCache& cache = w.cache;
     r.features(w.X, offsets, cache);
@@ -334,21 +327,20 @@ class HyperTrainer {
       const Eigen::Index b = static_cast<Eigen::Index>(i - lo);
       const TrainingExample& e = *batch[i];
       if (fused) {
-        const BatchLoss l = run_kernel(ia, w, e, params.col(b).data(), batch.size(),
-                                       train ? dparams.col(b).data() : nullptr);
+        const BatchLoss l =
+            run_kernel(ia, w, e, params.col(b).data(), batch.size(), train ? dparams.col(b).data() : nullptr);
         out.loss += l.loss;
         out.accuracy += l.accuracy;
         continue;
       }
       nn::implicit_forward(r.architecture.implicit, params.col(b).data(), e.queries, ic);
       const auto [l, acc] = detail::bce_on_logits(ic.logit, e.labels, settings.positive_weight,
-                                                  static_cast<double>(batch.size()),
-                                                  train ? &dlogit : nullptr);
+                                                  static_cast<double>(batch.size()), train ? &dlogit : nullptr);
       out.loss += l;
       out.accuracy += acc;
       if (train)
-        nn::implicit_backward(r.architecture.implicit, params.col(b).data(), ic, dlogit,
-                              dparams.col(b).data(), nullptr);
+        nn::implicit_backward(r.architecture.implicit, params.col(b).data(), ic, dlogit, dparams.col(b).data(),
+                              nullptr);
     }
     if (train) {
       // This shard owns columns [lo, hi) of the head buffers; step() reduces them.
@@ -384,7 +376,7 @@ class HyperTrainer {
     return out;
   }
 
-  static constexpr int kBlocks = 8;             // row blocks of the head's gradient product
+  static constexpr int kBlocks = 8;              // row blocks of the head's gradient product
   static constexpr Eigen::Index kChunk = 65536;  // elements per chunk of the reduction and Adam
   struct Chunk {
     std::size_t tensor = 0;
@@ -400,4 +392,3 @@ class HyperTrainer {
 };
 
 }  // namespace clutterest
-

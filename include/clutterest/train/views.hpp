@@ -28,19 +28,19 @@
 namespace clutterest {
 
 struct ViewSettings {
-  float deformation_sigma = 0.1f;   ///< scale factor per axis = clamp(1 + N(0, sigma^2))
+  float deformation_sigma = 0.1f;  ///< scale factor per axis = clamp(1 + N(0, sigma^2))
   float deformation_min = 0.75f;
   float deformation_max = 1.3f;
-  float workspace_half = 0.3f;      ///< target centre uniform in [-h, h]^2 (world x, y)
+  float workspace_half = 0.3f;  ///< target centre uniform in [-h, h]^2 (world x, y)
   int min_neighbors = 0;
   int max_neighbors = 6;
-  float neighbor_near = 0.45f;      ///< neighbour distance = (r_target + r_neighbour) * U(near, far)
+  float neighbor_near = 0.45f;  ///< neighbour distance = (r_target + r_neighbour) * U(near, far)
   float neighbor_far = 1.15f;
-  float depth_noise = 0.001f;       ///< depth noise sigma, metres
-  int min_points = 60;              ///< minimum visible points of the target
+  float depth_noise = 0.001f;          ///< depth noise sigma, metres
+  int min_points = 60;                 ///< minimum visible points of the target
   float min_visible_fraction = 0.25f;  ///< visible pixels with / without neighbours
-  float height_cell = 0.004f;       ///< cell of the placement height field, metres
-  int max_attempts = 20;            ///< re-draws (with derived seeds) when a view is rejected
+  float height_cell = 0.004f;          ///< cell of the placement height field, metres
+  int max_attempts = 20;               ///< re-draws (with derived seeds) when a view is rejected
   Camera camera = Camera::top_down();
   RenderSettings render;
 
@@ -52,7 +52,7 @@ struct ViewSettings {
   float camera_offset = 0.3f;
   float focal_scale_min = 1.0f, focal_scale_max = 1.0f;
   float noise_free_probability = 0.0f;  ///< exact depth
-  float depth_noise_max = 0.0f;      ///< > depth_noise: sigma ~ U(depth_noise, depth_noise_max)
+  float depth_noise_max = 0.0f;         ///< > depth_noise: sigma ~ U(depth_noise, depth_noise_max)
   /// A heap instead: heap_min..heap_max neighbours at (r_t + r_n) U(heap_near, heap_far); each
   /// is placed before the target with probability under_probability (the target then lies on
   /// it); the target may keep as little as heap_min_visible of its pixels.
@@ -106,17 +106,17 @@ struct ViewSettings {
 /// One rendered view of a target object.
 struct View {
   std::uint64_t seed = 0;
-  int object = -1;                 ///< index in the object list
+  int object = -1;  ///< index in the object list
   std::string name, category;
-  Vec3 deformation = Vec3::Ones(); ///< anisotropic scale applied in the object's own frame
-  Pose pose = Pose::Identity();    ///< deformed object frame -> world
-  TriangleMesh mesh;               ///< the true (deformed, posed) target surface, world frame
+  Vec3 deformation = Vec3::Ones();      ///< anisotropic scale applied in the object's own frame
+  Pose pose = Pose::Identity();         ///< deformed object frame -> world
+  TriangleMesh mesh;                    ///< the true (deformed, posed) target surface, world frame
   std::vector<TriangleMesh> neighbors;  ///< world frame
-  Cloud partial;                   ///< visible target points, world frame (with depth noise)
-  Camera camera;                   ///< the crop of the top-down camera that was rendered
-  DepthImage depth;                ///< noisy depth of the crop
-  InstanceMask mask;               ///< 1 = target, 2.. = neighbours, 0 = table/background
-  float visible_fraction = 1.0f;   ///< target pixels with neighbours / without
+  Cloud partial;                        ///< visible target points, world frame (with depth noise)
+  Camera camera;                        ///< the crop of the top-down camera that was rendered
+  DepthImage depth;                     ///< noisy depth of the crop
+  InstanceMask mask;                    ///< 1 = target, 2.. = neighbours, 0 = table/background
+  float visible_fraction = 1.0f;        ///< target pixels with neighbours / without
 };
 
 namespace detail {
@@ -140,8 +140,7 @@ inline Vec3 volume_centroid(const TriangleMesh& m) {
 /// Uniform direction on the unit sphere.
 inline Vec3 random_direction(Rng& rng) {
   for (;;) {
-    const Vec3 v(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()),
-                 static_cast<float>(rng.normal()));
+    const Vec3 v(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()), static_cast<float>(rng.normal()));
     const float n = v.norm();
     if (n > 1e-6f) return v / n;
   }
@@ -182,8 +181,7 @@ inline Mat3 resting_rotation(const TriangleMesh& mesh, const TriangleMesh& hull,
     const Vec3 proj = com - (n.dot(com) - off) * n;
     bool stable = false;
     for (Eigen::Index f = 0; f < hull.num_faces() && !stable; ++f) {
-      if (normals.col(f).dot(n) > 0.9999f && std::abs(plane_offset(f) - off) < 1e-5f && inside(f, proj))
-        stable = true;
+      if (normals.col(f).dot(n) > 0.9999f && std::abs(plane_offset(f) - off) < 1e-5f && inside(f, proj)) stable = true;
     }
     if (stable) {
       down = n;
@@ -260,17 +258,17 @@ struct HeightField {
 
 /// A deformed object in a resting orientation, lowest point at z = 0, footprint centred at 0.
 struct RestingObject {
-  TriangleMesh mesh;       ///< world orientation, centred in x, y, bottom at z = 0
-  Pose pose;               ///< deformed object frame -> that placement
+  TriangleMesh mesh;  ///< world orientation, centred in x, y, bottom at z = 0
+  Pose pose;          ///< deformed object frame -> that placement
   Vec3 deformation;
-  float radius = 0.0f;     ///< circumscribed radius of the footprint
+  float radius = 0.0f;  ///< circumscribed radius of the footprint
 };
 
 inline RestingObject rest_object(const ObjectModel& model, const ViewSettings& s, Rng& rng) {
   RestingObject r;
   for (int k = 0; k < 3; ++k)
-    r.deformation[k] = std::clamp(static_cast<float>(1.0 + rng.normal(0.0, s.deformation_sigma)),
-                                  s.deformation_min, s.deformation_max);
+    r.deformation[k] = std::clamp(static_cast<float>(1.0 + rng.normal(0.0, s.deformation_sigma)), s.deformation_min,
+                                  s.deformation_max);
   const TriangleMesh deformed = scaled(model.mesh, r.deformation);
   Mat3 rot;
   if (s.upright_probability > 0.0f && rng.uniform() < s.upright_probability) {
@@ -333,8 +331,8 @@ inline std::size_t count_instance(const InstanceMask& m, std::uint16_t id) {
 
 /// One view of a random target from `objects`, deterministic for `seed` (see the file comment).
 /// `target` >= 0 forces the target object. Throws when no acceptable view is found.
-inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSettings& s,
-                        std::uint64_t seed, int target = -1) {
+inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSettings& s, std::uint64_t seed,
+                        int target = -1) {
   CLUTTEREST_CHECK(!objects.empty(), "sample_view: no objects");
   CLUTTEREST_CHECK(target < static_cast<int>(objects.size()),
                    "sample_view: target index " + std::to_string(target) + " out of range");
@@ -344,13 +342,13 @@ inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSetti
                    "sample_view: need 0 < neighbor_near <= neighbor_far");
   CLUTTEREST_CHECK(s.workspace_half >= 0.0f && s.height_cell > 0.0f && s.max_attempts >= 1,
                    "sample_view: invalid workspace, height cell or attempts");
-  CLUTTEREST_CHECK(s.heap_min_neighbors >= 0 && s.heap_max_neighbors >= s.heap_min_neighbors &&
-                       s.heap_near > 0.0f && s.heap_far >= s.heap_near,
+  CLUTTEREST_CHECK(s.heap_min_neighbors >= 0 && s.heap_max_neighbors >= s.heap_min_neighbors && s.heap_near > 0.0f &&
+                       s.heap_far >= s.heap_near,
                    "sample_view: need 0 <= heap_min_neighbors <= heap_max_neighbors, 0 < heap_near <= heap_far");
-  CLUTTEREST_CHECK(s.camera_height_max <= 0.0f ||
-                       (s.camera_height_min > 0.0f && s.camera_height_max >= s.camera_height_min &&
-                        s.focal_scale_min > 0.0f && s.focal_scale_max >= s.focal_scale_min),
-                   "sample_view: need 0 < camera_height_min <= camera_height_max, 0 < focal_scale_min <= focal_scale_max");
+  CLUTTEREST_CHECK(
+      s.camera_height_max <= 0.0f || (s.camera_height_min > 0.0f && s.camera_height_max >= s.camera_height_min &&
+                                      s.focal_scale_min > 0.0f && s.focal_scale_max >= s.focal_scale_min),
+      "sample_view: need 0 < camera_height_min <= camera_height_max, 0 < focal_scale_min <= focal_scale_max");
   CLUTTEREST_CHECK(s.depth_noise >= 0.0f, "sample_view: depth_noise must be >= 0");
   for (int attempt = 0; attempt < s.max_attempts; ++attempt) {
     Rng rng(derive_seed(seed, static_cast<std::uint64_t>(attempt)));

@@ -20,22 +20,18 @@
 namespace clutterest {
 
 template <class F>
-concept UncertaintyFusion = requires(const F f, const ShapeEstimate& shape,
-                                     const ScaleEstimate& scale) {
+concept UncertaintyFusion = requires(const F f, const ShapeEstimate& shape, const ScaleEstimate& scale) {
   { f.fuse(shape, scale) } -> std::convertible_to<Scalars>;
 };
 
 namespace detail {
-inline void check_fusion_input(const ShapeEstimate& shape, const ScaleEstimate& scale,
-                               const char* who) {
+inline void check_fusion_input(const ShapeEstimate& shape, const ScaleEstimate& scale, const char* who) {
   CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(),
-                   std::string(who) + ": shape has " + std::to_string(shape.points.cols()) +
-                       " points but " + std::to_string(shape.uncertainty.size()) +
-                       " uncertainties");
+                   std::string(who) + ": shape has " + std::to_string(shape.points.cols()) + " points but " +
+                       std::to_string(shape.uncertainty.size()) + " uncertainties");
   CLUTTEREST_CHECK(shape.points.allFinite() && shape.uncertainty.allFinite(),
                    std::string(who) + ": shape contains NaN or infinite values");
-  CLUTTEREST_CHECK(std::isfinite(scale.uncertainty),
-                   std::string(who) + ": scale uncertainty is not finite");
+  CLUTTEREST_CHECK(std::isfinite(scale.uncertainty), std::string(who) + ": scale uncertainty is not finite");
 }
 }  // namespace detail
 
@@ -103,8 +99,7 @@ struct LinearFusion {
     // scalar cwiseMax/cwiseMin.
     Scalars out(shape.uncertainty.size());
     for (Eigen::Index i = 0; i < out.size(); ++i) {
-      out[i] = std::clamp(lambda * shape.uncertainty[i] + (1.0f - lambda) * scale.uncertainty,
-                          0.0f, 1.0f);
+      out[i] = std::clamp(lambda * shape.uncertainty[i] + (1.0f - lambda) * scale.uncertainty, 0.0f, 1.0f);
     }
     return out;
   }

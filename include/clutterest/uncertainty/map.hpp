@@ -30,23 +30,21 @@ namespace clutterest {
 
 /// The map's pixel grid over the workspace.
 struct MapGrid {
-  int width = 500;           ///< pixels along +x
-  int height = 500;          ///< pixels along -y
-  float resolution = 0.002f; ///< metres per pixel
-  float x_min = -0.5f;       ///< world x of the left edge
-  float y_max = 0.5f;        ///< world y of the top edge
+  int width = 500;            ///< pixels along +x
+  int height = 500;           ///< pixels along -y
+  float resolution = 0.002f;  ///< metres per pixel
+  float x_min = -0.5f;        ///< world x of the left edge
+  float y_max = 0.5f;         ///< world y of the top edge
 
   float x_max() const { return x_min + static_cast<float>(width) * resolution; }
   float y_min() const { return y_max - static_cast<float>(height) * resolution; }
   int size() const { return width * height; }
 
   void validate() const {
-    CLUTTEREST_CHECK(width > 0 && height > 0, "map grid size must be positive, got " +
-                                                  std::to_string(width) + " x " +
-                                                  std::to_string(height));
+    CLUTTEREST_CHECK(width > 0 && height > 0,
+                     "map grid size must be positive, got " + std::to_string(width) + " x " + std::to_string(height));
     CLUTTEREST_CHECK(resolution > 0.0f && std::isfinite(resolution),
-                     "map grid resolution must be positive and finite, got " +
-                         std::to_string(resolution));
+                     "map grid resolution must be positive and finite, got " + std::to_string(resolution));
     CLUTTEREST_CHECK(std::isfinite(x_min) && std::isfinite(y_max), "map grid origin must be finite");
   }
 
@@ -80,8 +78,8 @@ struct MapGrid {
 /// The observed height map and instance map.
 struct HeightMap {
   MapGrid grid;
-  Image<float> height;          ///< metres above the table; NaN where no point was observed
-  Image<std::uint16_t> instance;///< 0 = table / unknown, k = estimates[k - 1] (highest point's object)
+  Image<float> height;            ///< metres above the table; NaN where no point was observed
+  Image<std::uint16_t> instance;  ///< 0 = table / unknown, k = estimates[k - 1] (highest point's object)
 
   bool observed(int u, int v) const { return !std::isnan(height(u, v)); }
 };
@@ -91,11 +89,11 @@ struct ObjectFootprint {
   std::vector<int> pixels;         ///< linear indices v * width + u, ascending
   std::vector<float> uncertainty;  ///< per pixel: the fused values there combined (PixelRule), raised where unseen
   std::vector<std::uint8_t> seen;  ///< per pixel: 1 when the camera saw this object there
-  float mean = 1.0f;  ///< mean over the pixels; 1 (unknown) when the footprint is empty
+  float mean = 1.0f;               ///< mean over the pixels; 1 (unknown) when the footprint is empty
   float max = 1.0f;
   float min = 1.0f;
-  int argmax = -1;    ///< linear pixel index of the maximum (first in scan order on ties)
-  int argmin = -1;    ///< linear pixel index of the minimum (first in scan order on ties)
+  int argmax = -1;  ///< linear pixel index of the maximum (first in scan order on ties)
+  int argmin = -1;  ///< linear pixel index of the minimum (first in scan order on ties)
 
   bool empty() const { return pixels.empty(); }
 };
@@ -106,8 +104,8 @@ enum class PixelRule : std::uint8_t { max, mean };
 /// The uncertainty map: per pixel, the highest uncertainty of any object there.
 struct UncertaintyMap {
   MapGrid grid;
-  Image<float> uncertainty;      ///< 0 where no object projects
-  Image<std::uint16_t> owner;    ///< 0 = none, k = estimates[k - 1] (the object of the maximum)
+  Image<float> uncertainty;              ///< 0 where no object projects
+  Image<std::uint16_t> owner;            ///< 0 = none, k = estimates[k - 1] (the object of the maximum)
   std::vector<ObjectFootprint> objects;  ///< one per estimate, same order
 
   /// Per-object mean uncertainty (the quantity of Eq. (8) and of the stop rule).
@@ -173,8 +171,8 @@ void finish_footprint(UncertaintyMap& m, ObjectFootprint& fp, std::uint16_t labe
 struct MapBuilder {
   struct Settings {
     MapGrid grid;
-    int splat_radius = 1;        ///< each completed point marks a (2r+1)^2 pixel square
-    float unseen_raise = 0.5f;   ///< fraction of the way to 1 that unseen pixels are raised
+    int splat_radius = 1;       ///< each completed point marks a (2r+1)^2 pixel square
+    float unseen_raise = 0.5f;  ///< fraction of the way to 1 that unseen pixels are raised
     /// How the points that land on one pixel combine: the highest value (the conservative
     /// reading) or their mean (docs/uncertainty.md: one stray proposal does not paint its
     /// whole column).
@@ -215,9 +213,9 @@ struct MapBuilder {
   /// ObjectEstimate::instance; ids without an estimate (and the background) get label 0.
   HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates) const {
     CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
-                     "MapBuilder::heights: instance mask is " + std::to_string(obs.mask.width) +
-                         " x " + std::to_string(obs.mask.height) + " but depth is " +
-                         std::to_string(obs.depth.width) + " x " + std::to_string(obs.depth.height));
+                     "MapBuilder::heights: instance mask is " + std::to_string(obs.mask.width) + " x " +
+                         std::to_string(obs.mask.height) + " but depth is " + std::to_string(obs.depth.width) + " x " +
+                         std::to_string(obs.depth.height));
     std::unordered_map<int, std::uint16_t> label_of;
     for (std::size_t k = 0; k < estimates.size(); ++k) {
       label_of[estimates[k].instance] = static_cast<std::uint16_t>(k + 1);
@@ -240,16 +238,13 @@ struct MapBuilder {
   /// Projects each estimate's completed points (and its hidden extent, ObjectEstimate::hidden)
   /// with their fused uncertainties (per pixel combined by Settings::pixel), applies the unseen-pixel rule
   /// against `observed`, and summarises each object.
-  UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates,
-                             const HeightMap& observed) const {
+  UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates, const HeightMap& observed) const {
     const MapGrid& g = settings.grid;
     g.validate();
     CLUTTEREST_CHECK(settings.splat_radius >= 0 && settings.splat_radius < 50,
-                     "MapBuilder: splat_radius must be in [0, 50), got " +
-                         std::to_string(settings.splat_radius));
+                     "MapBuilder: splat_radius must be in [0, 50), got " + std::to_string(settings.splat_radius));
     CLUTTEREST_CHECK(settings.unseen_raise >= 0.0f && settings.unseen_raise <= 1.0f,
-                     "MapBuilder: unseen_raise must be in [0, 1], got " +
-                         std::to_string(settings.unseen_raise));
+                     "MapBuilder: unseen_raise must be in [0, 1], got " + std::to_string(settings.unseen_raise));
     CLUTTEREST_CHECK(settings.seen_tolerance >= 0 && settings.seen_tolerance < 50,
                      "MapBuilder: seen_tolerance must be in [0, 50), got " + std::to_string(settings.seen_tolerance));
     CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
@@ -283,9 +278,8 @@ struct MapBuilder {
         // The unseen-pixel rule is judged at the point's own pixel, then the value is splatted:
         // the splat ring must not turn into "unseen" table pixels.
         const float c = std::clamp(f, 0.0f, 1.0f);
-        const float val = seen_near(observed.instance, u0, v0, label, settings.seen_tolerance)
-                              ? c
-                              : 1.0f - (1.0f - c) * keep;
+        const float val =
+            seen_near(observed.instance, u0, v0, label, settings.seen_tolerance) ? c : 1.0f - (1.0f - c) * keep;
         for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v) {
           for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) {
             float& s = scratch(u, v);

@@ -40,17 +40,17 @@ struct RememberedSurface {
   std::vector<std::uint16_t> views;
 
   void validate(const std::string& name) const {
-    CLUTTEREST_CHECK(views.size() == static_cast<std::size_t>(points.cols()),
-                     name + ": " + std::to_string(points.cols()) + " points but " +
-                         std::to_string(views.size()) + " view counts");
+    CLUTTEREST_CHECK(
+        views.size() == static_cast<std::size_t>(points.cols()),
+        name + ": " + std::to_string(points.cols()) + " points but " + std::to_string(views.size()) + " view counts");
   }
 };
 
 struct MemoryMapBuilder {
   struct Settings {
-    MapBuilder::Settings map;   ///< grid, splat radius, unseen_raise (as MapBuilder)
-    float view_decay = 0.25f;   ///< per further view, u *= 1 - view_decay
-    int max_views = 4;          ///< views beyond this do not lower u further
+    MapBuilder::Settings map;  ///< grid, splat radius, unseen_raise (as MapBuilder)
+    float view_decay = 0.25f;  ///< per further view, u *= 1 - view_decay
+    int max_views = 4;         ///< views beyond this do not lower u further
   };
   Settings settings;
 
@@ -65,17 +65,16 @@ struct MemoryMapBuilder {
                              const std::vector<RememberedSurface>& remembered = {}) const {
     const MapGrid& g = settings.map.grid;
     g.validate();
-    CLUTTEREST_CHECK(settings.map.splat_radius >= 0 && settings.map.splat_radius < 50,
-                     "MemoryMapBuilder: splat_radius must be in [0, 50), got " +
-                         std::to_string(settings.map.splat_radius));
+    CLUTTEREST_CHECK(
+        settings.map.splat_radius >= 0 && settings.map.splat_radius < 50,
+        "MemoryMapBuilder: splat_radius must be in [0, 50), got " + std::to_string(settings.map.splat_radius));
     CLUTTEREST_CHECK(settings.map.seen_tolerance >= 0 && settings.map.seen_tolerance < 50,
                      "MemoryMapBuilder: seen_tolerance must be in [0, 50)");
-    CLUTTEREST_CHECK(settings.map.unseen_raise >= 0.0f && settings.map.unseen_raise <= 1.0f,
-                     "MemoryMapBuilder: unseen_raise must be in [0, 1], got " +
-                         std::to_string(settings.map.unseen_raise));
+    CLUTTEREST_CHECK(
+        settings.map.unseen_raise >= 0.0f && settings.map.unseen_raise <= 1.0f,
+        "MemoryMapBuilder: unseen_raise must be in [0, 1], got " + std::to_string(settings.map.unseen_raise));
     CLUTTEREST_CHECK(settings.view_decay >= 0.0f && settings.view_decay < 1.0f,
-                     "MemoryMapBuilder: view_decay must be in [0, 1), got " +
-                         std::to_string(settings.view_decay));
+                     "MemoryMapBuilder: view_decay must be in [0, 1), got " + std::to_string(settings.view_decay));
     CLUTTEREST_CHECK(settings.max_views >= 1, "MemoryMapBuilder: max_views must be >= 1");
     CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
                          observed.instance.width == g.width && observed.instance.height == g.height,
@@ -90,10 +89,10 @@ struct MemoryMapBuilder {
     m.owner = Image<std::uint16_t>(g.width, g.height, 0);
     m.objects.resize(estimates.size());
 
-    Image<float> scratch(g.width, g.height, 0.0f);        // per-pixel max or sum
-    Image<int> hits(g.width, g.height, 0);                // points splatted there, 0 = untouched
+    Image<float> scratch(g.width, g.height, 0.0f);  // per-pixel max or sum
+    Image<int> hits(g.width, g.height, 0);          // points splatted there, 0 = untouched
     const bool mean_rule = settings.map.pixel == PixelRule::mean;
-    Image<std::uint16_t> views(g.width, g.height, 0);     // per-pixel max remembered views
+    Image<std::uint16_t> views(g.width, g.height, 0);  // per-pixel max remembered views
     std::vector<int> touched, viewed;
     const int r = settings.map.splat_radius;
     const float keep = 1.0f - settings.map.unseen_raise;

@@ -41,22 +41,22 @@ struct PhysicsSettings {
   double time_step = 1.0 / 240.0;  ///< seconds, fixed (one Bullet step per call, no substeps)
   int solver_iterations = 20;
   double gravity = 9.81;
-  double friction = 0.6;             ///< object-object and object-table Coulomb friction
-  double rolling_friction = 0.002;   ///< stops cans and fruit rolling forever
+  double friction = 0.6;            ///< object-object and object-table Coulomb friction
+  double rolling_friction = 0.002;  ///< stops cans and fruit rolling forever
   double spinning_friction = 0.002;
   double restitution = 0.0;
   double linear_damping = 0.05;
   double angular_damping = 0.15;
-  double collision_margin = 0.001;   ///< metres, around every convex hull
+  double collision_margin = 0.001;  ///< metres, around every convex hull
   /// Convex parts with more vertices are thinned (farthest-point subset of the part's vertices,
   /// so the physics hull lies inside the rendered mesh; ~1 mm error on a 64-vertex sphere).
   int max_hull_vertices = 64;
   /// Hulls with at most this many vertices get Bullet's polyhedral (SAT + clipping) contacts:
   /// stable face contacts for boxes; costly for round hulls, which use GJK manifolds.
   int polyhedral_max_vertices = 16;
-  double sleep_linear = 0.01;        ///< m/s: slower than this counts as at rest
-  double sleep_angular = 0.1;        ///< rad/s
-  int rest_steps = 24;               ///< window (steps): no net motion over it -> settled (put to sleep)
+  double sleep_linear = 0.01;  ///< m/s: slower than this counts as at rest
+  double sleep_angular = 0.1;  ///< rad/s
+  int rest_steps = 24;         ///< window (steps): no net motion over it -> settled (put to sleep)
   /// Seconds below the sleep thresholds before Bullet itself puts a body to sleep (sets Bullet's
   /// process-wide gDeactivationTime, default 2 s there): resting objects stop costing time.
   /// Worlds that run at the same time (threads) must agree on it.
@@ -72,23 +72,23 @@ struct Ur5Settings {
   /// reach the far half of a 1 m table (the UR5 reaches ~0.85 m). At 0.7 m the camera's view
   /// cone is only 0.32 m wide, so the folded arm at home is out of view (checked at start-up).
   Pose3d base = default_base();
-  double tool_length = 0.12;   ///< m: flange -> tool tip (a closed gripper's fingertip)
-  double tool_width = 0.015;   ///< m: square cross-section of the fingertip box
-  double tool_mass = 0.3;      ///< kg, added to the last link
+  double tool_length = 0.12;  ///< m: flange -> tool tip (a closed gripper's fingertip)
+  double tool_width = 0.015;  ///< m: square cross-section of the fingertip box
+  double tool_mass = 0.3;     ///< kg, added to the last link
   Eigen::Vector3d home_tip = Eigen::Vector3d(-0.25, -0.30, 0.60);  ///< tool tip at home, world
   std::array<double, 6> max_torque = {150, 150, 150, 28, 28, 28};  ///< N m (UR5 ratings)
-  double position_gain = 0.2;  ///< motor kp (fraction of the position error removed per step)
-  double velocity_gain = 1.0;  ///< motor kd (velocity feed-forward tracking)
-  double tool_speed = 0.25;    ///< m/s (mean) along the push sweep
-  double travel_speed = 0.5;   ///< m/s (mean) descending to and lifting from the push height
-  double joint_speed = 2.0;    ///< rad/s (mean, fastest joint) for joint-space moves
-  double approach_height = 0.20;   ///< m: tool tip height above the table while travelling
+  double position_gain = 0.2;        ///< motor kp (fraction of the position error removed per step)
+  double velocity_gain = 1.0;        ///< motor kd (velocity feed-forward tracking)
+  double tool_speed = 0.25;          ///< m/s (mean) along the push sweep
+  double travel_speed = 0.5;         ///< m/s (mean) descending to and lifting from the push height
+  double joint_speed = 2.0;          ///< rad/s (mean, fastest joint) for joint-space moves
+  double approach_height = 0.20;     ///< m: tool tip height above the table while travelling
   double approach_clearance = 0.05;  ///< m above the highest object when that is higher
-  double min_push_height = 0.01;   ///< m: Push::start.z is clamped to [min, max]
+  double min_push_height = 0.01;     ///< m: Push::start.z is clamped to [min, max]
   double max_push_height = 0.15;
-  double backoff_step = 0.025;  ///< m: when the tool lands on an object, retry this far back...
-  double max_backoff = 0.10;    ///< m: ...up to this far behind the requested start
-  double backoff_lift = 0.04;   ///< m: rise above the contact before stepping back
+  double backoff_step = 0.025;        ///< m: when the tool lands on an object, retry this far back...
+  double max_backoff = 0.10;          ///< m: ...up to this far behind the requested start
+  double backoff_lift = 0.04;         ///< m: rise above the contact before stepping back
   double position_tolerance = 0.005;  ///< m: tool tip error that counts as arrived
   double max_tracking_error = 0.03;   ///< m: a larger tip error after the settle time -> failed
   int max_settle_steps = 240;         ///< steps allowed to converge at the end of a segment
@@ -116,23 +116,23 @@ enum class DropMode {
 /// walls are removed and the heap settles again, so objects stack and lean. Spread drops: objects
 /// fall at random positions over an open `region` square and mostly lie side by side.
 struct ClutterSettings {
-  int num_objects = 20;         ///< easy / normal / hard: 10 / 15 / 20
+  int num_objects = 20;  ///< easy / normal / hard: 10 / 15 / 20
   DropMode mode = DropMode::bin;
-  double region = 0.35;         ///< m: inner side of the bin, or side of the spread region
-  double drop_height = 0.22;    ///< m: release height of the object's centre (bin drops)
-  double wall_height = 0.40;    ///< m: height of the temporary walls (bin drops)
-  double wall_thickness = 0.02; ///< m
+  double region = 0.35;          ///< m: inner side of the bin, or side of the spread region
+  double drop_height = 0.22;     ///< m: release height of the object's centre (bin drops)
+  double wall_height = 0.40;     ///< m: height of the temporary walls (bin drops)
+  double wall_thickness = 0.02;  ///< m
   /// m/s: 0 removes the walls at once; > 0 sinks them into the table at this speed, starting
   /// level with the heap's top, so the heap spreads gradually instead of collapsing.
   double wall_lowering_speed = 0.0;
-  double drop_gap = 0.02;       ///< m: at least this gap above what lies below at release
+  double drop_gap = 0.02;  ///< m: at least this gap above what lies below at release
   /// Bin drops: the walls that stay once the heap has settled in the bin (bit k: +x, -x, +y, -y;
   /// 0 = none, the default), lowered to `kept_wall_height`. They are static, collide with the
   /// objects (not the arm) and are seen by the camera as table (mask 0).
   unsigned kept_walls = 0;
   double kept_wall_height = 0.10;  ///< m
-  int max_steps_per_drop = 480;   ///< steps to wait for a dropped object to come to rest
-  int max_final_steps = 960;      ///< steps for the whole heap to settle at the end
+  int max_steps_per_drop = 480;    ///< steps to wait for a dropped object to come to rest
+  int max_final_steps = 960;       ///< steps for the whole heap to settle at the end
 
   static ClutterSettings easy() { return bin(10, kBinSide); }
   static ClutterSettings normal() { return bin(15, kBinSide); }
@@ -185,26 +185,26 @@ struct SettleReport {
 };
 
 struct SceneReport {
-  bool settled = false;              ///< false: the step limit ran out (flag, not an error)
-  int steps = 0;                     ///< simulation steps used
-  int drops_unsettled = 0;           ///< drops whose wait ran out before the heap was at rest
+  bool settled = false;     ///< false: the step limit ran out (flag, not an error)
+  int steps = 0;            ///< simulation steps used
+  int drops_unsettled = 0;  ///< drops whose wait ran out before the heap was at rest
   double wall_seconds = 0.0;
-  double cpu_seconds = 0.0;          ///< CPU time of the generating thread (robust on a loaded machine)
-  int objects_off_table = 0;         ///< objects that left the workspace while dropping
-  std::vector<int> model_indices;    ///< object i is models[model_indices[i]]
-  std::string message;               ///< what did not go as planned, empty otherwise
+  double cpu_seconds = 0.0;        ///< CPU time of the generating thread (robust on a loaded machine)
+  int objects_off_table = 0;       ///< objects that left the workspace while dropping
+  std::vector<int> model_indices;  ///< object i is models[model_indices[i]]
+  std::string message;             ///< what did not go as planned, empty otherwise
 };
 
 /// What the last execute() did, for logs and tests.
 struct PushRecord {
   PushOutcome outcome;
   Push requested;
-  Vec3 start = Vec3::Zero();   ///< where the sweep actually began (after backing off)
+  Vec3 start = Vec3::Zero();  ///< where the sweep actually began (after backing off)
   Vec3 end = Vec3::Zero();
-  int backoffs = 0;            ///< times the descent hit an object and moved back
-  int steps = 0;               ///< simulation steps of the whole motion
+  int backoffs = 0;  ///< times the descent hit an object and moved back
+  int steps = 0;     ///< simulation steps of the whole motion
   double wall_seconds = 0.0;
-  double cpu_seconds = 0.0;    ///< CPU time of the pushing thread
+  double cpu_seconds = 0.0;          ///< CPU time of the pushing thread
   std::vector<Vec3> tip_trajectory;  ///< simulated tool tip, every 4th step
 };
 
@@ -217,9 +217,9 @@ struct WorldSettings {
   /// The depth sensor observe() applies to the exact rendering (docs/sensor.md); frame k of a
   /// scene generated with seed s draws from derive_seed(derive_seed(derive_seed(noise_seed, s), k), 1).
   SensorModel sensor = SensorModel::exact();
-  float depth_noise = 0.0f;       ///< m: sigma of additive Gaussian depth noise, after the sensor (0 = none)
-  std::uint64_t noise_seed = 0;   ///< frame k's additive noise uses derive_seed(noise_seed, k)
-  float workspace_half = 0.5f;    ///< m: the table / workspace is [-h, h]^2
+  float depth_noise = 0.0f;      ///< m: sigma of additive Gaussian depth noise, after the sensor (0 = none)
+  std::uint64_t noise_seed = 0;  ///< frame k's additive noise uses derive_seed(noise_seed, k)
+  float workspace_half = 0.5f;   ///< m: the table / workspace is [-h, h]^2
 };
 
 class BulletWorld {
@@ -246,8 +246,7 @@ class BulletWorld {
   /// Clears the world, then drops `clutter.num_objects` random objects from `models` one by one
   /// (bin or spread drops, see ClutterSettings) and settles each (the paper's Sec. IV).
   /// Same seed -> bit-identical scene.
-  SceneReport generate(const std::vector<ObjectModel>& models, const ClutterSettings& clutter,
-                       std::uint64_t seed);
+  SceneReport generate(const std::vector<ObjectModel>& models, const ClutterSettings& clutter, std::uint64_t seed);
 
   // ---- the World concept ----
   /// Top-down RGB-D frame of the objects on the table (mask id k + 1 = object k), rendered
@@ -259,27 +258,27 @@ class BulletWorld {
   // ---- ground truth and state ----
   int num_objects() const;
   const ObjectModel& model(int i) const;
-  Pose pose(int i) const;                      ///< object frame -> world
+  Pose pose(int i) const;  ///< object frame -> world
   std::vector<Pose> poses() const;
-  TriangleMesh world_mesh(int i) const;        ///< model mesh at the current pose
+  TriangleMesh world_mesh(int i) const;  ///< model mesh at the current pose
   std::vector<TriangleMesh> world_meshes() const;
-  bool off_table(int i) const;                 ///< left the workspace (removed from the simulation)
+  bool off_table(int i) const;  ///< left the workspace (removed from the simulation)
   int num_off_table() const;
-  std::vector<int> on_table() const;           ///< indices of the objects still on the table
+  std::vector<int> on_table() const;  ///< indices of the objects still on the table
 
   const PushRecord& last_push() const;
-  int pushes_executed() const;                 ///< execute() calls with status executed
+  int pushes_executed() const;  ///< execute() calls with status executed
 
   // ---- the arm ----
   bool has_arm() const;
   const Ur5Kinematics& kinematics() const;
-  Joints arm_joints() const;                   ///< simulated joint angles
+  Joints arm_joints() const;  ///< simulated joint angles
   Joints home_joints() const;
   /// The arm's reach from home, for the push checks (clutterest_bullet/ur5_reach.hpp): the plan
   /// execute() makes before it moves, without moving. Requires an arm.
   Ur5ReachCheck reach_check() const;
-  Pose3d flange_pose() const;                  ///< world, from the simulated links (not FK)
-  Pose3d tool_tip_pose() const;                ///< world, from the simulated links
+  Pose3d flange_pose() const;    ///< world, from the simulated links (not FK)
+  Pose3d tool_tip_pose() const;  ///< world, from the simulated links
   /// World pose of DH frame i (0 = base ... 6 = flange) from the simulated links.
   Pose3d arm_frame(int i) const;
   /// Places the arm at `q` instantly (zero velocity, motor targets = q).
@@ -291,7 +290,7 @@ class BulletWorld {
 
   // ---- simulation ----
   void step(int n = 1);
-  double time() const;   ///< simulated seconds since the last clear()
+  double time() const;  ///< simulated seconds since the last clear()
   long long steps() const;
   const Settings& settings() const;
 

@@ -49,8 +49,8 @@ inline Pose3d dh_transform(double theta, double d, double a, double alpha) {
   const double ca = std::cos(alpha), sa = std::sin(alpha);
   Pose3d t = Pose3d::Identity();
   t.matrix() << ct, -st * ca, st * sa, a * ct,  //
-      st, ct * ca, -ct * sa, a * st,             //
-      0, sa, ca, d,                              //
+      st, ct * ca, -ct * sa, a * st,            //
+      0, sa, ca, d,                             //
       0, 0, 0, 1;
   return t;
 }
@@ -66,8 +66,8 @@ struct IkResult {
   bool ok = false;
   Joints q = Joints::Zero();
   double position_error = std::numeric_limits<double>::infinity();  ///< |FK(q) - target|, metres
-  int solutions = 0;       ///< analytic solutions found (before the joint-limit filter)
-  std::string message;     ///< why it failed, empty on success
+  int solutions = 0;    ///< analytic solutions found (before the joint-limit filter)
+  std::string message;  ///< why it failed, empty on success
 };
 
 class Ur5Kinematics {
@@ -98,8 +98,7 @@ class Ur5Kinematics {
   Pose3d forward(const Joints& q) const { return frames(q)[6]; }
 
   bool within_limits(const Joints& q) const {
-    return (q.array() >= settings.lower.array() - 1e-12).all() &&
-           (q.array() <= settings.upper.array() + 1e-12).all();
+    return (q.array() >= settings.lower.array() - 1e-12).all() && (q.array() <= settings.upper.array() + 1e-12).all();
   }
 
   /// All analytic solutions (each joint wrapped to (-pi, pi]) for a base -> flange pose, up to 8.
@@ -146,8 +145,7 @@ class Ur5Kinematics {
         if (std::abs(c3) > 1.0 + 1e-9) continue;
         const double a3c = std::acos(std::clamp(c3, -1.0, 1.0));
         for (const double t3 : {a3c, -a3c}) {
-          const double t2 = std::atan2(p13.y(), p13.x()) -
-                            std::atan2(a3 * std::sin(t3), a2 + a3 * std::cos(t3));
+          const double t2 = std::atan2(p13.y(), p13.x()) - std::atan2(a3 * std::sin(t3), a2 + a3 * std::cos(t3));
           const double t234 = std::atan2(t14.linear()(1, 0), t14.linear()(0, 0));
           const double t4 = t234 - t2 - t3;
           Joints q;

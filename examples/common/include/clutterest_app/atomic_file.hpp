@@ -17,8 +17,7 @@ namespace clutterest_app {
 
 /// Calls `write(tmp_path)`, which must create the file at tmp_path, then renames it to `path`.
 /// On failure (exception or missing file) the temporary is removed and clutterest::Error thrown.
-inline void write_atomic(const std::string& path,
-                         const std::function<void(const std::string& tmp_path)>& write) {
+inline void write_atomic(const std::string& path, const std::function<void(const std::string& tmp_path)>& write) {
   CLUTTEREST_CHECK(!path.empty(), "output path is empty");
   namespace fs = std::filesystem;
   const fs::path target(path);

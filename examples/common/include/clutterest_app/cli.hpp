@@ -29,8 +29,7 @@ inline bool parse_args(CLI::App& app, int argc, char** argv) {
 
 template <class F>
 int run_main(int argc, char** argv, F&& body) {
-  const std::string name =
-      argc > 0 && argv && argv[0] ? std::filesystem::path(argv[0]).filename().string() : "program";
+  const std::string name = argc > 0 && argv && argv[0] ? std::filesystem::path(argv[0]).filename().string() : "program";
   try {
     return body(argc, argv);
   } catch (const CLI::ParseError& e) {

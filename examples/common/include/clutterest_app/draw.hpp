@@ -48,15 +48,26 @@ inline Rgb instance_color(std::uint16_t id) {
   const float c = v * s, x = c * (1.0f - std::abs(std::fmod(h, 2.0f) - 1.0f)), m = v - c;
   float r = 0, g = 0, b = 0;
   switch (static_cast<int>(h)) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
   }
-  return {static_cast<std::uint8_t>(std::lround(255 * (r + m))),
-          static_cast<std::uint8_t>(std::lround(255 * (g + m))),
+  return {static_cast<std::uint8_t>(std::lround(255 * (r + m))), static_cast<std::uint8_t>(std::lround(255 * (g + m))),
           static_cast<std::uint8_t>(std::lround(255 * (b + m)))};
 }
 
@@ -88,21 +99,22 @@ inline void draw_disc(ColorImage& img, float x, float y, float radius, Rgb c) {
 }
 
 /// Line from (x0, y0) to (x1, y1) (pixel coordinates) of the given thickness.
-inline void draw_line(ColorImage& img, float x0, float y0, float x1, float y1, Rgb c,
-                      float thickness = 1.0f) {
+inline void draw_line(ColorImage& img, float x0, float y0, float x1, float y1, Rgb c, float thickness = 1.0f) {
   const float len = std::hypot(x1 - x0, y1 - y0);
   const int n = std::max(1, static_cast<int>(std::ceil(len * 2.0f)));
   for (int i = 0; i <= n; ++i) {
     const float t = static_cast<float>(i) / static_cast<float>(n);
     const float x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
-    if (thickness <= 1.0f) set_pixel(img, static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)), c);
-    else draw_disc(img, x, y, 0.5f * thickness, c);
+    if (thickness <= 1.0f)
+      set_pixel(img, static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)), c);
+    else
+      draw_disc(img, x, y, 0.5f * thickness, c);
   }
 }
 
 /// Arrow from (x0, y0) to (x1, y1) with a head of `head` pixels.
-inline void draw_arrow(ColorImage& img, float x0, float y0, float x1, float y1, Rgb c,
-                       float thickness = 3.0f, float head = 14.0f) {
+inline void draw_arrow(ColorImage& img, float x0, float y0, float x1, float y1, Rgb c, float thickness = 3.0f,
+                       float head = 14.0f) {
   draw_line(img, x0, y0, x1, y1, c, thickness);
   const float len = std::hypot(x1 - x0, y1 - y0);
   if (len < 1e-3f) return;
@@ -143,8 +155,7 @@ inline void draw_push(ColorImage& img, const clutterest::MapGrid& g, const clutt
 
 /// The uncertainty map in [0, 1] through the colormap (no object: dark), with an optional push
 /// drawn as a red arrow from its start to its end and a white dot at the start.
-inline ColorImage render_uncertainty_map(const clutterest::UncertaintyMap& m,
-                                         const clutterest::Push* push = nullptr) {
+inline ColorImage render_uncertainty_map(const clutterest::UncertaintyMap& m, const clutterest::Push* push = nullptr) {
   ColorImage out(m.uncertainty.width, m.uncertainty.height);
   for (std::size_t i = 0; i < m.uncertainty.data.size(); ++i) {
     out.data[i] = m.owner.data[i] == 0 ? Rgb{20, 20, 20} : colormap(m.uncertainty.data[i]);

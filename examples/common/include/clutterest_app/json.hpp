@@ -101,9 +101,9 @@ inline clutterest::Pose pose_from_json(const json& j, const std::string& where) 
   CLUTTEREST_CHECK((m.row(3) - Eigen::RowVector4f(0, 0, 0, 1)).norm() < 1e-6f,
                    where + ": last row must be [0, 0, 0, 1]");
   const clutterest::Mat3 r = m.block<3, 3>(0, 0);
-  CLUTTEREST_CHECK((r.transpose() * r - clutterest::Mat3::Identity()).norm() < 1e-3f &&
-                       std::abs(r.determinant() - 1.0f) < 1e-3f,
-                   where + ": rotation is not orthonormal with determinant +1");
+  CLUTTEREST_CHECK(
+      (r.transpose() * r - clutterest::Mat3::Identity()).norm() < 1e-3f && std::abs(r.determinant() - 1.0f) < 1e-3f,
+      where + ": rotation is not orthonormal with determinant +1");
   clutterest::Pose p = clutterest::Pose::Identity();
   p.linear() = r;
   p.translation() = m.block<3, 1>(0, 3);
@@ -136,8 +136,13 @@ inline clutterest::Camera camera_from_json(const json& j, const std::string& whe
 
 inline json to_json(const clutterest::Camera& c) {
   const auto& k = c.intrinsics;
-  return json{{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy},
-              {"cx", k.cx},       {"cy", k.cy},         {"camera_to_world", to_json(c.camera_to_world)}};
+  return json{{"width", k.width},
+              {"height", k.height},
+              {"fx", k.fx},
+              {"fy", k.fy},
+              {"cx", k.cx},
+              {"cy", k.cy},
+              {"camera_to_world", to_json(c.camera_to_world)}};
 }
 
 inline json to_json(const clutterest::Push& p) {
@@ -151,8 +156,7 @@ inline json to_json(const clutterest::Push& p) {
 inline clutterest::Push push_from_json(const json& j, const std::string& where = "push") {
   CLUTTEREST_CHECK(j.is_object(), where + " must be a JSON object");
   clutterest::Push p;
-  CLUTTEREST_CHECK(j.contains("start") && j.contains("direction"),
-                   where + ": needs \"start\" and \"direction\"");
+  CLUTTEREST_CHECK(j.contains("start") && j.contains("direction"), where + ": needs \"start\" and \"direction\"");
   p.start = vec3_from_json(j.at("start"), where + ".start");
   p.direction = vec3_from_json(j.at("direction"), where + ".direction");
   p.distance = static_cast<float>(get_number(j, "distance", where));

@@ -38,7 +38,8 @@ inline TriangleMesh read_obj_mesh(const std::string& path) {
   config.vertex_color = false;
   tinyobj::ObjReader reader;
   const bool ok = reader.ParseFromFile(path, config);
-  CLUTTEREST_CHECK(ok, "not a valid .obj file: " + (reader.Error().empty() ? std::string("parse error") : reader.Error()));
+  CLUTTEREST_CHECK(ok,
+                   "not a valid .obj file: " + (reader.Error().empty() ? std::string("parse error") : reader.Error()));
   const auto& positions = reader.GetAttrib().vertices;
   const long nv = static_cast<long>(positions.size() / 3);
   std::vector<int> remap(static_cast<std::size_t>(nv), -1);
@@ -54,8 +55,8 @@ inline TriangleMesh read_obj_mesh(const std::string& path) {
         const unsigned corner[3] = {0, k, k + 1};
         for (int c = 0; c < 3; ++c) {
           const int vi = shape.mesh.indices[offset + corner[c]].vertex_index;
-          CLUTTEREST_CHECK(vi >= 0 && vi < nv, "face vertex index " + std::to_string(vi + 1) +
-                                                   " is outside the " + std::to_string(nv) + " vertices");
+          CLUTTEREST_CHECK(vi >= 0 && vi < nv, "face vertex index " + std::to_string(vi + 1) + " is outside the " +
+                                                   std::to_string(nv) + " vertices");
           if (remap[static_cast<std::size_t>(vi)] < 0) {
             remap[static_cast<std::size_t>(vi)] = static_cast<int>(used.size());
             used.push_back(vi);

@@ -27,9 +27,9 @@
 
 namespace clutterest_app {
 
-using Strategy = clutterest::StrategyChoice<clutterest::NoPush, clutterest::UncertaintyGuidedPush,
-                                            clutterest::RandomPush, clutterest::ExposurePush,
-                                            clutterest::MemoryGuidedPush>;
+using Strategy =
+    clutterest::StrategyChoice<clutterest::NoPush, clutterest::UncertaintyGuidedPush, clutterest::RandomPush,
+                               clutterest::ExposurePush, clutterest::MemoryGuidedPush>;
 /// The arm's reach, the last check of every program that knows its arm (the simulated UR5's,
 /// clutterest_bullet's Ur5ReachCheck): empty, it passes every push.
 struct ArmReach {
@@ -39,13 +39,16 @@ struct ArmReach {
   /// Checks with a copy of `c`.
   template <clutterest::PushChecker C>
   void set(C c) {
-    reach = [c = std::move(c)](const clutterest::Push& p, const clutterest::PushContext& ctx) { return c.check(p, ctx); };
+    reach = [c = std::move(c)](const clutterest::Push& p, const clutterest::PushContext& ctx) {
+      return c.check(p, ctx);
+    };
   }
 };
 
 /// The programs' feasibility check: the flag's check, then the keep-out disk, then the arm's reach.
 struct Checker {
-  clutterest::CheckerChoice<clutterest::PushFeasibility, clutterest::HeightMapClearance, clutterest::WorkspaceClip> first;
+  clutterest::CheckerChoice<clutterest::PushFeasibility, clutterest::HeightMapClearance, clutterest::WorkspaceClip>
+      first;
   clutterest::KeepOutDisk keep_out;
   ArmReach reach;
   clutterest::FeasibilityResult check(const clutterest::Push& p, const clutterest::PushContext& ctx) const {

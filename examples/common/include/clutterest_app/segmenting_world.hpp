@@ -26,7 +26,7 @@ struct SegmentingWorld {
   S segmenter;
   double min_iou = 0.5;
   std::optional<clutterest::SegmentDepthFilter> depth_filter;  ///< smooth the depth inside each segment
-  std::vector<std::vector<int>> object_of_segment;  ///< per observation: segment id -> world id (0 = none)
+  std::vector<std::vector<int>> object_of_segment;             ///< per observation: segment id -> world id (0 = none)
 
   clutterest::Observation observe() {
     clutterest::Observation obs = world.observe();

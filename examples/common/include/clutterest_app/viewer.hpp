@@ -23,7 +23,7 @@ namespace clutterest_app {
 struct ViewerObject {
   int id = 0;
   std::string name;
-  clutterest::TriangleMesh mesh;  ///< object frame; empty: no wireframe
+  clutterest::TriangleMesh mesh;                                ///< object frame; empty: no wireframe
   double cd_before = std::numeric_limits<double>::quiet_NaN();  ///< metres
   double cd_after = std::numeric_limits<double>::quiet_NaN();
 };
@@ -32,12 +32,12 @@ struct ViewerObject {
 struct ViewerEpisode {
   std::string title;
   std::span<const clutterest::ExplorationStep> steps;
-  std::vector<ViewerObject> objects;                  ///< the truth (may be empty)
-  std::vector<std::vector<int>> object_of;            ///< per step, per estimate: index into objects or -1; empty: instance - 1
-  std::vector<std::vector<clutterest::Pose>> poses;   ///< per step, per object (wireframes); empty: none
-  std::vector<std::vector<std::uint8_t>> off;         ///< per step, per object: off the table (not drawn)
-  std::vector<std::vector<double>> visible;           ///< per step, per object: visible fraction
-  std::vector<std::vector<clutterest::Vec3>> paths;   ///< per step: the pusher's actual path (empty: as planned)
+  std::vector<ViewerObject> objects;        ///< the truth (may be empty)
+  std::vector<std::vector<int>> object_of;  ///< per step, per estimate: index into objects or -1; empty: instance - 1
+  std::vector<std::vector<clutterest::Pose>> poses;  ///< per step, per object (wireframes); empty: none
+  std::vector<std::vector<std::uint8_t>> off;        ///< per step, per object: off the table (not drawn)
+  std::vector<std::vector<double>> visible;          ///< per step, per object: visible fraction
+  std::vector<std::vector<clutterest::Vec3>> paths;  ///< per step: the pusher's actual path (empty: as planned)
 };
 
 struct ViewerSettings {
@@ -86,9 +86,9 @@ nlohmann::json read_viewer_data(const std::string& page);
 
 /// What write_viewer wrote.
 struct ViewerFiles {
-  std::string html;     ///< path of viewer.html
+  std::string html;       ///< path of viewer.html
   std::size_t bytes = 0;  ///< its size
-  std::string warning;  ///< "" or why the page cannot draw (three.js not found)
+  std::string warning;    ///< "" or why the page cannot draw (three.js not found)
 };
 
 /// Writes <dir>/<settings.file_name> and copies three.min.js and OrbitControls.js into <dir>/viewer_files/.

@@ -19,14 +19,14 @@ namespace clutterest_experiment {
 /// `threshold` and `total`) on the scenes of `column` (a difficulty or "pooled").
 struct PushEffects {
   int pushes = 0, executed = 0;
-  int targeted = 0;                ///< pushes with a known target still on the table after
+  int targeted = 0;                                  ///< pushes with a known target still on the table after
   double visible_before = 0.0, visible_after = 0.0;  ///< the target's visible fraction
   double cd_before = 0.0, cd_after = 0.0;            ///< m, the target's CD
-  double moved = 0.0;              ///< objects moved per push
-  double shift = 0.0;              ///< m, the checker's shift of the start
-  int shifted = 0;                 ///< pushes whose start the checker moved
-  int mean_tied = 0;               ///< pushes whose target tied with another at Eq. (8)'s arg-max
-  double max_ties = 0.0, min_ties = 0.0;  ///< pixels at the target's maximum / minimum
+  double moved = 0.0;                                ///< objects moved per push
+  double shift = 0.0;                                ///< m, the checker's shift of the start
+  int shifted = 0;                                   ///< pushes whose start the checker moved
+  int mean_tied = 0;                                 ///< pushes whose target tied with another at Eq. (8)'s arg-max
+  double max_ties = 0.0, min_ties = 0.0;             ///< pixels at the target's maximum / minimum
 };
 
 PushEffects push_effects(const SweepData& d, const std::string& method, const std::string& column, float threshold,

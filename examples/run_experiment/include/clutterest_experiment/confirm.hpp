@@ -26,31 +26,31 @@ struct Protocol {
     int scenes = 0;
   };
   struct Comparison {
-    std::string a, b;                 ///< A - B
-    std::vector<std::string> columns; ///< "pooled" (every part) or a difficulty
+    std::string a, b;                  ///< A - B
+    std::vector<std::string> columns;  ///< "pooled" (every part) or a difficulty
   };
   std::string name;
   std::uint64_t seed = 0;
   std::vector<Part> parts;
   std::vector<std::string> methods;
-  std::vector<int> budgets;            ///< k: total push budgets, the stop rule off
+  std::vector<int> budgets;  ///< k: total push budgets, the stop rule off
   int per_object = 2;
   std::string estimator = "learned";
-  std::string model_digest;            ///< fnv1a of the model file the protocol was written for
+  std::string model_digest;  ///< fnv1a of the model file the protocol was written for
   double alpha = 0.05;
-  Comparison primary;                  ///< at primary_k, column "pooled"
+  Comparison primary;  ///< at primary_k, column "pooled"
   int primary_k = 6;
-  std::string best;                    ///< our best strategy with memory (target: vs random-memory); "" none
-  std::string reference;               ///< its memory twin's baseline, e.g. random-memory
-  double best_reduction = 0.25;        ///< target: best >= 25 % lower CD than reference (challenging)
-  double hard_reduction = 0.55;        ///< target: best >= 55 % lower than no interaction (hard)
-  double hard_motions = 6.3;           ///< ... at <= this many motions
-  std::vector<Comparison> secondary;   ///< reported at every k, Holm over k
+  std::string best;                   ///< our best strategy with memory (target: vs random-memory); "" none
+  std::string reference;              ///< its memory twin's baseline, e.g. random-memory
+  double best_reduction = 0.25;       ///< target: best >= 25 % lower CD than reference (challenging)
+  double hard_reduction = 0.55;       ///< target: best >= 55 % lower than no interaction (hard)
+  double hard_motions = 6.3;          ///< ... at <= this many motions
+  std::vector<Comparison> secondary;  ///< reported at every k, Holm over k
   /// The dose-response (dose.hpp): target "A - B's slope on occlusion is below zero, its interval too".
   struct Dose {
     std::string a, b;
     int k = 0;
-    std::vector<std::string> levels;   ///< parts' difficulties, least to most occluded
+    std::vector<std::string> levels;  ///< parts' difficulties, least to most occluded
   };
   std::optional<Dose> dose;
 
@@ -68,13 +68,13 @@ struct PairedTest {
   std::string a, b, column;
   int k = 0;
   std::size_t scenes = 0;
-  clutterest::Interval diff;          ///< pooled CD of A - B (m), 95 % bootstrap interval
-  clutterest::Interval holm_diff;     ///< the same at the Holm level of its rank among the budgets
+  clutterest::Interval diff;       ///< pooled CD of A - B (m), 95 % bootstrap interval
+  clutterest::Interval holm_diff;  ///< the same at the Holm level of its rank among the budgets
   double holm_level = 0.95;
-  double cd_a = 0.0, cd_b = 0.0;      ///< pooled CD (m)
+  double cd_a = 0.0, cd_b = 0.0;  ///< pooled CD (m)
   double motions_a = 0.0, motions_b = 0.0;
   clutterest::SignedRankTest wilcoxon;  ///< on the per-scene differences of the pooled CD
-  double p_holm = 0.0;                ///< Wilcoxon p after Holm over the budgets
+  double p_holm = 0.0;                  ///< Wilcoxon p after Holm over the budgets
   double reduction() const { return cd_b > 0.0 ? (cd_b - cd_a) / cd_b : 0.0; }
 };
 

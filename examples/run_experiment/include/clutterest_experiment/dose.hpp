@@ -18,18 +18,18 @@ struct DoseResponse {
   struct Level {
     std::string difficulty;
     std::size_t scenes = 0;
-    double occlusion = 0.0;          ///< mean over its scenes
-    clutterest::Interval diff;       ///< pooled CD of A - B (m), paired, 95 %
-    double cd_b = 0.0;               ///< pooled CD of B (m)
+    double occlusion = 0.0;     ///< mean over its scenes
+    clutterest::Interval diff;  ///< pooled CD of A - B (m), paired, 95 %
+    double cd_b = 0.0;          ///< pooled CD of B (m)
   };
   std::string a, b;
   int k = 0;
   std::vector<Level> levels;
-  std::vector<double> occlusion;     ///< per scene
-  std::vector<double> diff_mm;       ///< per scene: A - B, mm
-  std::vector<int> level_of;         ///< per scene: index into levels
-  clutterest::LinearFit fit;         ///< diff_mm = intercept + slope * occlusion
-  clutterest::Interval slope;        ///< mm per unit occlusion, 95 %
+  std::vector<double> occlusion;  ///< per scene
+  std::vector<double> diff_mm;    ///< per scene: A - B, mm
+  std::vector<int> level_of;      ///< per scene: index into levels
+  clutterest::LinearFit fit;      ///< diff_mm = intercept + slope * occlusion
+  clutterest::Interval slope;     ///< mm per unit occlusion, 95 %
 };
 
 /// A - B at budget k over the scenes of `levels` (difficulties, in the order given) where both ran.

@@ -82,8 +82,7 @@ void isolated_scores(const W& world, const clutterest::Camera& camera, EstimateF
     if (world.off_table(k)) continue;
     const clutterest::ObjectModel& m = world.model(k);
     const Pose pose = world.pose(k);
-    const clutterest::RenderedFrame f =
-        clutterest::render(camera, {clutterest::transformed(m.mesh, pose)}, {}, rs);
+    const clutterest::RenderedFrame f = clutterest::render(camera, {clutterest::transformed(m.mesh, pose)}, {}, rs);
     clutterest::Observation obs;
     obs.camera = camera;
     obs.depth = f.depth;
@@ -94,8 +93,9 @@ void isolated_scores(const W& world, const clutterest::Camera& camera, EstimateF
     const Cloud truth = clutterest::transform(
         pose, clutterest::sample_surface(m.mesh, settings.truth_points,
                                          clutterest::derive_seed(settings.truth_seed, static_cast<std::uint64_t>(k))));
-    const Cloud est_n = clutterest::resample(c, settings.truth_points,
-                                             clutterest::derive_seed(settings.truth_seed ^ 0x150ull, static_cast<std::uint64_t>(k)));
+    const Cloud est_n =
+        clutterest::resample(c, settings.truth_points,
+                             clutterest::derive_seed(settings.truth_seed ^ 0x150ull, static_cast<std::uint64_t>(k)));
     const clutterest::ChamferResult r = clutterest::chamfer_distance(est_n, truth, settings.chamfer_threads);
     cd[static_cast<std::size_t>(k)] = r.mean;
     cd_sq[static_cast<std::size_t>(k)] = r.mean_squared;
@@ -122,7 +122,8 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
     rec.categories.push_back(m.category);
     meshes.push_back(m.mesh);
     const clutterest::ChamferResult f = clutterest::oracle_floor(
-        m.mesh, settings.truth_points, clutterest::derive_seed(settings.truth_seed ^ 0xf100full, static_cast<std::uint64_t>(k)),
+        m.mesh, settings.truth_points,
+        clutterest::derive_seed(settings.truth_seed ^ 0xf100full, static_cast<std::uint64_t>(k)),
         settings.chamfer_threads);
     rec.floor_cd.push_back(f.mean);
     rec.floor_cd_sq.push_back(f.mean_squared);
@@ -142,7 +143,8 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
       settings.viewer_dir.empty() ? explorer.run(rw) : explorer.run(rw, [&](const clutterest::ExplorationStep& st) {
         std::vector<clutterest::Vec3> path;
         if constexpr (requires { world.last_push().tip_trajectory; })
-          if (st.push && st.outcome) path = clutterest_app::sweep_path(world.last_push().tip_trajectory, st.push->start.z());
+          if (st.push && st.outcome)
+            path = clutterest_app::sweep_path(world.last_push().tip_trajectory, st.push->start.z());
         paths.push_back(std::move(path));
       });
   rec.physics_seconds = rw.execute_seconds;
@@ -156,10 +158,8 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
     sr.means = st.object_uncertainty;
     sr.pushable.resize(st.estimates.size());
     for (std::size_t e = 0; e < st.estimates.size(); ++e) {
-      sr.pushable[e] = st.push_counts[e] < explorer.settings.budget.per_object &&
-                               !st.uncertainty.objects[e].empty()
-                           ? 1
-                           : 0;
+      sr.pushable[e] =
+          st.push_counts[e] < explorer.settings.budget.per_object && !st.uncertainty.objects[e].empty() ? 1 : 0;
     }
     sr.candidates = static_cast<int>(st.candidates.size());
     sr.stop = clutterest::to_string(st.stop);
@@ -190,7 +190,8 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
     for (int k = 0; k < n; ++k) {
       const std::size_t ks = static_cast<std::size_t>(k);
       clutterest_app::ViewerObject obj{k, rec.names[ks], meshes[ks]};
-      if (rec.evaluated[ks]) obj.cd_before = rec.steps.front().objects[ks].cd, obj.cd_after = rec.steps.back().objects[ks].cd;
+      if (rec.evaluated[ks])
+        obj.cd_before = rec.steps.front().objects[ks].cd, obj.cd_after = rec.steps.back().objects[ks].cd;
       view.objects.push_back(std::move(obj));
     }
     view.poses = rw.poses;

@@ -11,8 +11,8 @@
 
 namespace clutterest_experiment {
 
-using nlohmann::json;
 using clutterest_app::number_or_null;
+using nlohmann::json;
 
 /// An episode with where it came from.
 struct EpisodeFile {

@@ -22,7 +22,7 @@ struct Method {
   std::string strategy;  ///< none | random | guided | guided-fig4 | exposure | memory-guided
   bool region = false;   ///< RandomPush starting anywhere in the object's region
   bool memory = false;
-  std::string twin;      ///< the same strategy with the other memory setting; empty when none
+  std::string twin;  ///< the same strategy with the other memory setting; empty when none
 };
 const std::vector<Method>& method_table();
 /// The row of `name`; throws clutterest::Error naming every method when there is none.

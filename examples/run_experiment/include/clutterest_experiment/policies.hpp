@@ -36,7 +36,8 @@ using clutterest_app::Strategy;
 /// The explorer of every method (policies: clutterest_app/policies.hpp): with memory.enabled =
 /// false (the paper's methods) its run() is InteractiveExplorer::run; the "-memory" methods track
 /// objects with PCL GICP + ICP.
-using Explorer = clutterest::MemoryExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker, clutterest::TrackingRegistration>;
+using Explorer =
+    clutterest::MemoryExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker, clutterest::TrackingRegistration>;
 
 /// The strategy of a method (names.hpp's table): baseline never pushes; guided-fig4 reads the
 /// paper's Fig. 4 caption (start at the minimum, push towards the maximum); the paper's random
@@ -58,12 +59,14 @@ inline Strategy make_strategy(const std::string& method) {
 /// strategies: RandomPush filters by the threshold only with only_uncertain).
 inline ThresholdRule threshold_rule(const Strategy& s) {
   if (s.holds<clutterest::UncertaintyGuidedPush>())  // a random order of the targets changes with the threshold's set
-    return s.get<clutterest::UncertaintyGuidedPush>().settings.target == clutterest::UncertaintyGuidedPush::Target::random
+    return s.get<clutterest::UncertaintyGuidedPush>().settings.target ==
+                   clutterest::UncertaintyGuidedPush::Target::random
                ? ThresholdRule::dependent
                : ThresholdRule::sorted_prefix;
   if (s.holds<clutterest::MemoryGuidedPush>()) return ThresholdRule::dependent;  // ordered by unseen value, not by mean
   if (s.holds<clutterest::RandomPush>())
-    return s.get<clutterest::RandomPush>().settings.only_uncertain ? ThresholdRule::dependent : ThresholdRule::independent;
+    return s.get<clutterest::RandomPush>().settings.only_uncertain ? ThresholdRule::dependent
+                                                                   : ThresholdRule::independent;
   return ThresholdRule::independent;
 }
 
@@ -97,15 +100,12 @@ inline Checker make_checker(const std::string& name, const clutterest::Vec2& bas
 inline int stop_step(const EpisodeRecord& rec, float threshold, int total) {
   CLUTTEREST_CHECK(!rec.steps.empty(), "stop_step: the episode has no steps");
   CLUTTEREST_CHECK(rec.rule != ThresholdRule::dependent || threshold == rec.threshold,
-                   "stop_step: method '" + rec.method +
-                       "' depends on the threshold; it was recorded at " +
+                   "stop_step: method '" + rec.method + "' depends on the threshold; it was recorded at " +
                        std::to_string(rec.threshold) + ", not " + std::to_string(threshold));
-  CLUTTEREST_CHECK(threshold >= rec.threshold,
-                   "stop_step: threshold " + std::to_string(threshold) +
-                       " is below the recorded run's " + std::to_string(rec.threshold));
-  CLUTTEREST_CHECK(total >= 0 && total <= rec.total,
-                   "stop_step: total budget " + std::to_string(total) + " is outside [0, " +
-                       std::to_string(rec.total) + "]");
+  CLUTTEREST_CHECK(threshold >= rec.threshold, "stop_step: threshold " + std::to_string(threshold) +
+                                                   " is below the recorded run's " + std::to_string(rec.threshold));
+  CLUTTEREST_CHECK(total >= 0 && total <= rec.total, "stop_step: total budget " + std::to_string(total) +
+                                                         " is outside [0, " + std::to_string(rec.total) + "]");
   clutterest::PushBudget budget;
   budget.total = total;
   budget.threshold = threshold;

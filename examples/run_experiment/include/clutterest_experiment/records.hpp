@@ -36,11 +36,11 @@ enum class ThresholdRule {
 const char* to_string(ThresholdRule r);
 
 struct EpisodeSettings {
-  Eigen::Index truth_points = 16384; ///< points sampled on each true mesh (estimates resampled to it)
-  std::uint64_t truth_seed = 0;      ///< object k's samples: derive_seed(truth_seed, k)
-  double missing_cap = 0.10;         ///< m: see ScoringSettings
-  double better_tolerance = 1e-4;    ///< m: see ScoringSettings
-  bool visibility = true;            ///< measure every object's visible fraction at every step
+  Eigen::Index truth_points = 16384;  ///< points sampled on each true mesh (estimates resampled to it)
+  std::uint64_t truth_seed = 0;       ///< object k's samples: derive_seed(truth_seed, k)
+  double missing_cap = 0.10;          ///< m: see ScoringSettings
+  double better_tolerance = 1e-4;     ///< m: see ScoringSettings
+  bool visibility = true;             ///< measure every object's visible fraction at every step
   ThresholdRule rule = ThresholdRule::independent;
   int chamfer_threads = 1;
   /// Non-empty: run_episode also writes the episode's viewer page <viewer_dir>/<viewer_name>
@@ -55,32 +55,32 @@ struct EpisodeSettings {
 struct ObjectStep {
   double cd = std::numeric_limits<double>::quiet_NaN();     ///< m, chamfer mean (or the penalty)
   double cd_sq = std::numeric_limits<double>::quiet_NaN();  ///< m^2, chamfer mean squared
-  bool visible = false;    ///< an estimate covers it in this observation
-  bool off_table = false;  ///< it has left the table (scores its step-0 CD)
+  bool visible = false;                                     ///< an estimate covers it in this observation
+  bool off_table = false;                                   ///< it has left the table (scores its step-0 CD)
   clutterest::ScoreState state = clutterest::ScoreState::missing;
   double visible_fraction = std::numeric_limits<double>::quiet_NaN();  ///< eval/occlusion.hpp
-  float uncertainty = std::numeric_limits<float>::quiet_NaN();  ///< its estimate's mean (visible only)
+  float uncertainty = std::numeric_limits<float>::quiet_NaN();         ///< its estimate's mean (visible only)
 };
 
 /// One perception-action cycle, reduced to what evaluation and the prefix rule need.
 struct StepRecord {
-  std::vector<ObjectStep> objects;  ///< one per true object
-  std::vector<float> means;         ///< per estimate: mean uncertainty (Eq. (8), stop rule)
-  std::vector<std::uint8_t> pushable;  ///< per estimate: budget left and a non-empty footprint
-  int accepted = -1;                ///< index of the executed candidate in the ranked list
-  int candidates = 0;               ///< length of the ranked list
-  std::string stop = "none";        ///< the recorded run's stop reason at this step
+  std::vector<ObjectStep> objects;       ///< one per true object
+  std::vector<float> means;              ///< per estimate: mean uncertainty (Eq. (8), stop rule)
+  std::vector<std::uint8_t> pushable;    ///< per estimate: budget left and a non-empty footprint
+  int accepted = -1;                     ///< index of the executed candidate in the ranked list
+  int candidates = 0;                    ///< length of the ranked list
+  std::string stop = "none";             ///< the recorded run's stop reason at this step
   std::optional<clutterest::Push> push;  ///< the push sent (after the feasibility check)
-  std::string status;               ///< the world's outcome ("" when no push)
-  int pushed_off = 0;               ///< objects that left the table during this push
-  int fallbacks = 0;                ///< estimates that were the shape estimator's fallback (the prism)
+  std::string status;                    ///< the world's outcome ("" when no push)
+  int pushed_off = 0;                    ///< objects that left the table during this push
+  int fallbacks = 0;                     ///< estimates that were the shape estimator's fallback (the prism)
   // What the push did (docs/reproduction.md, "Where the advantage comes from"); defaults when no push.
-  int target = -1;         ///< the true object the push was aimed at (its estimate's mask id - 1), -1 unknown
-  float shift = 0.0f;      ///< m: how far the checker moved the sent push's start back
-  int moved = -1;          ///< objects that moved (> 5 mm or > 5 degrees) before the next observation; -1 no push
-  int mean_ties = 0;       ///< other pushable estimates whose mean uncertainty equals the target's (Eq. (8) ties)
-  int max_ties = 0;        ///< pixels of the target's footprint at its maximum uncertainty (Eq. (9) start), 0 no push
-  int min_ties = 0;        ///< ... at its minimum (Eq. (9) direction)
+  int target = -1;     ///< the true object the push was aimed at (its estimate's mask id - 1), -1 unknown
+  float shift = 0.0f;  ///< m: how far the checker moved the sent push's start back
+  int moved = -1;      ///< objects that moved (> 5 mm or > 5 degrees) before the next observation; -1 no push
+  int mean_ties = 0;   ///< other pushable estimates whose mean uncertainty equals the target's (Eq. (8) ties)
+  int max_ties = 0;    ///< pixels of the target's footprint at its maximum uncertainty (Eq. (9) start), 0 no push
+  int min_ties = 0;    ///< ... at its minimum (Eq. (9) direction)
   double scene_cd = std::numeric_limits<double>::quiet_NaN();  ///< m: all estimates vs all truth
   double scene_cd_sq = std::numeric_limits<double>::quiet_NaN();
 };
@@ -113,14 +113,14 @@ struct EpisodeRecord {
 /// Per evaluated object: CD before (step 0) and after (the stop step), and the motions.
 struct Outcome {
   std::vector<double> before, after, before_sq, after_sq;  ///< per evaluated object
-  std::vector<double> isolated;  ///< per evaluated object (NaN when not computed)
-  std::vector<double> floor;     ///< per evaluated object: the oracle floor (m)
-  std::vector<std::uint8_t> visible_start;  ///< per evaluated object: estimated in the first view
-  std::vector<int> objects;  ///< their true-object indices
-  int stop = 0;              ///< the stop step
-  int motions = 0;           ///< pushes sent to the world (= stop)
-  int executed = 0;          ///< of which the world executed
-  int off_table = 0;         ///< evaluated objects off the table at the stop step
+  std::vector<double> isolated;                            ///< per evaluated object (NaN when not computed)
+  std::vector<double> floor;                               ///< per evaluated object: the oracle floor (m)
+  std::vector<std::uint8_t> visible_start;                 ///< per evaluated object: estimated in the first view
+  std::vector<int> objects;                                ///< their true-object indices
+  int stop = 0;                                            ///< the stop step
+  int motions = 0;                                         ///< pushes sent to the world (= stop)
+  int executed = 0;                                        ///< of which the world executed
+  int off_table = 0;                                       ///< evaluated objects off the table at the stop step
 };
 
 /// The outcome of the recorded run cut at `threshold` and `total` (stop_step).

@@ -25,34 +25,34 @@
 
 namespace clutterest_experiment {
 
-using nlohmann::json;
 using clutterest_app::number_or_null;
+using nlohmann::json;
 
 struct SweepSettings {
   std::vector<std::string> difficulties = dense_difficulties();
   std::vector<std::string> methods = all_methods();
   std::vector<float> thresholds = {0.15f, 0.2f, 0.25f};  ///< stop-rule thresholds (Table I)
-  int scenes = 20;                 ///< per difficulty (the default sweep: 41.8 min on 2 cores, docs/reproduction/history.md)
+  int scenes = 20;  ///< per difficulty (the default sweep: 41.8 min on 2 cores, docs/reproduction/history.md)
   std::uint64_t seed = 1;
-  int threads = 2;                 ///< episodes in parallel
-  std::string objects_dir;         ///< "" = the procedural YCB catalogue
+  int threads = 2;          ///< episodes in parallel
+  std::string objects_dir;  ///< "" = the procedural YCB catalogue
   std::string out = "experiment_out";
-  std::string estimator = "learned"; ///< learned (default, docs/reproduction.md) | paper | prism
-  std::string model;               ///< model file for "learned"
+  std::string estimator = "learned";  ///< learned (default, docs/reproduction.md) | paper | prism
+  std::string model;                  ///< model file for "learned"
   std::string checker = "heightmap";  ///< heightmap | workspace
-  int per_object = 2;              ///< the paper: 2 pushes per object
-  int total = 10;                  ///< the paper: 10 pushes in all
-  int num_objects = 0;             ///< > 0: overrides the difficulty's object count (tests)
+  int per_object = 2;                 ///< the paper: 2 pushes per object
+  int total = 10;                     ///< the paper: 10 pushes in all
+  int num_objects = 0;                ///< > 0: overrides the difficulty's object count (tests)
   int shard_index = 0, shard_count = 1;
   Eigen::Index truth_points = 16384;
-  bool reuse_estimates = true;     ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
-  bool hidden_extent = true;       ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
-  bool support = true;             ///< completions rest on their support (sensing/support.hpp)
-  float dead_radius = 0.15f;       ///< the arm's unreachable disk under its base (make_checker), metres
+  bool reuse_estimates = true;        ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
+  bool hidden_extent = true;          ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
+  bool support = true;                ///< completions rest on their support (sensing/support.hpp)
+  float dead_radius = 0.15f;          ///< the arm's unreachable disk under its base (make_checker), metres
   std::string fusion = "radial-exp";  ///< radial-exp (Eq. 7) | linear | max
   std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
-  float memory_voxel = 0.001f;     ///< accumulation voxel of the -memory methods, metres
-  bool isolated = true;            ///< also score every object estimated alone (the separation bound)
+  float memory_voxel = 0.001f;        ///< accumulation voxel of the -memory methods, metres
+  bool isolated = true;               ///< also score every object estimated alone (the separation bound)
   bool progress = true;
   /// Also write every episode's viewer page, <out>/viewer/<difficulty>_scene_NNN_<method>.html
   /// (one viewer_files/ beside them all; docs/viewer.md). Output only: not part of the run key.
@@ -76,10 +76,10 @@ json run_config(const SweepSettings& s);
 struct WorkItem {
   std::string difficulty;
   int scene = 0;
-  std::string method;      ///< a push method, or "baseline" (no pushes)
-  float threshold = 0.0f;  ///< the threshold the episode runs at
+  std::string method;          ///< a push method, or "baseline" (no pushes)
+  float threshold = 0.0f;      ///< the threshold the episode runs at
   bool per_threshold = false;  ///< the method depends on the threshold: file name carries it
-  bool rerun = false;  ///< also rerun the scene's step 0 without pushes (one item per scene)
+  bool rerun = false;          ///< also rerun the scene's step 0 without pushes (one item per scene)
 
   /// <out>/episodes/<difficulty>/scene_NNN/<method>[_tX].json
   std::string path(const std::string& out) const;

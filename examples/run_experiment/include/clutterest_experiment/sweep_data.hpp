@@ -12,7 +12,7 @@ namespace clutterest_experiment {
 
 /// All episodes of a sweep, by difficulty and scene.
 struct SweepData {
-  json config;                          ///< config.json of the (first) source directory
+  json config;  ///< config.json of the (first) source directory
   std::vector<float> thresholds;
   std::string key;
   /// [difficulty][scene][method or method_tX] -> episode
@@ -31,8 +31,8 @@ SweepData load_sweep(const std::vector<std::string>& dirs, const std::string& in
 const EpisodeRecord* baseline_of(const std::map<std::string, EpisodeFile>& methods);
 
 /// One method's episode of a scene at a threshold (nullptr when not run).
-const EpisodeRecord* record_of(const std::map<std::string, EpisodeFile>& methods,
-                               const std::string& method, float threshold);
+const EpisodeRecord* record_of(const std::map<std::string, EpisodeFile>& methods, const std::string& method,
+                               float threshold);
 
 /// The outcome of `method` on a scene at `threshold` and `total` (Baseline: no push).
 Outcome scene_outcome(const EpisodeRecord& rec, const std::string& method, float threshold, int total);

@@ -24,8 +24,7 @@ const Row* find_row(const std::vector<Row>& rows, const std::string& diff, const
 double reduction(double a, double b);
 
 /// The whole of tables.md.
-std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows,
-                            const std::vector<std::string>& methods, int total,
-                            const std::vector<CurvePoint>& curve);
+std::string tables_markdown(const SweepData& d, const std::vector<Row>& rows, const std::vector<std::string>& methods,
+                            int total, const std::vector<CurvePoint>& curve);
 
 }  // namespace clutterest_experiment

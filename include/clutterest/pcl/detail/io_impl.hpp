@@ -28,16 +28,14 @@ namespace detail {
 
 inline void check_readable_file(const std::string& path, const char* what) {
   std::error_code ec;
-  CLUTTEREST_CHECK(std::filesystem::exists(path, ec),
-                   std::string(what) + ": '" + path + "': no such file");
+  CLUTTEREST_CHECK(std::filesystem::exists(path, ec), std::string(what) + ": '" + path + "': no such file");
   CLUTTEREST_CHECK(std::filesystem::is_regular_file(path, ec),
                    std::string(what) + ": '" + path + "': not a regular file");
   const auto size = std::filesystem::file_size(path, ec);
   CLUTTEREST_CHECK(!ec && size > 0, std::string(what) + ": '" + path + "': empty file");
 }
 
-inline const ::pcl::PCLPointField* find_field(const ::pcl::PCLPointCloud2& blob,
-                                              const std::string& name) {
+inline const ::pcl::PCLPointField* find_field(const ::pcl::PCLPointCloud2& blob, const std::string& name) {
   for (const auto& f : blob.fields) {
     if (f.name == name) return &f;
   }
@@ -45,43 +43,57 @@ inline const ::pcl::PCLPointField* find_field(const ::pcl::PCLPointCloud2& blob,
 }
 
 // Value of a numeric field of point (row, col), whatever its stored type.
-inline double field_value(const ::pcl::PCLPointCloud2& blob, const ::pcl::PCLPointField& f,
-                          std::size_t row, std::size_t col) {
+inline double field_value(const ::pcl::PCLPointCloud2& blob, const ::pcl::PCLPointField& f, std::size_t row,
+                          std::size_t col) {
   const std::uint8_t* p = blob.data.data() + row * blob.row_step + col * blob.point_step + f.offset;
   auto get = [p](auto v) {
     std::memcpy(&v, p, sizeof(v));
     return static_cast<double>(v);
   };
   switch (f.datatype) {
-    case ::pcl::PCLPointField::INT8: return get(std::int8_t{});
-    case ::pcl::PCLPointField::UINT8: return get(std::uint8_t{});
-    case ::pcl::PCLPointField::INT16: return get(std::int16_t{});
-    case ::pcl::PCLPointField::UINT16: return get(std::uint16_t{});
-    case ::pcl::PCLPointField::INT32: return get(std::int32_t{});
-    case ::pcl::PCLPointField::UINT32: return get(std::uint32_t{});
-    case ::pcl::PCLPointField::FLOAT32: return get(float{});
-    case ::pcl::PCLPointField::FLOAT64: return get(double{});
-    default: return std::nan("");
+    case ::pcl::PCLPointField::INT8:
+      return get(std::int8_t{});
+    case ::pcl::PCLPointField::UINT8:
+      return get(std::uint8_t{});
+    case ::pcl::PCLPointField::INT16:
+      return get(std::int16_t{});
+    case ::pcl::PCLPointField::UINT16:
+      return get(std::uint16_t{});
+    case ::pcl::PCLPointField::INT32:
+      return get(std::int32_t{});
+    case ::pcl::PCLPointField::UINT32:
+      return get(std::uint32_t{});
+    case ::pcl::PCLPointField::FLOAT32:
+      return get(float{});
+    case ::pcl::PCLPointField::FLOAT64:
+      return get(double{});
+    default:
+      return std::nan("");
   }
 }
 
 inline std::size_t field_size(std::uint8_t datatype) {
   switch (datatype) {
     case ::pcl::PCLPointField::INT8:
-    case ::pcl::PCLPointField::UINT8: return 1;
+    case ::pcl::PCLPointField::UINT8:
+      return 1;
     case ::pcl::PCLPointField::INT16:
-    case ::pcl::PCLPointField::UINT16: return 2;
+    case ::pcl::PCLPointField::UINT16:
+      return 2;
     case ::pcl::PCLPointField::INT32:
     case ::pcl::PCLPointField::UINT32:
-    case ::pcl::PCLPointField::FLOAT32: return 4;
-    case ::pcl::PCLPointField::FLOAT64: return 8;
-    default: return 0;
+    case ::pcl::PCLPointField::FLOAT32:
+      return 4;
+    case ::pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
 // x, y, z (and optionally `scalar`) of every point of a parsed file, validated.
-inline CloudWithScalars blob_to_cloud(const ::pcl::PCLPointCloud2& blob, const std::string& path,
-                                      const char* what, const std::string& scalar) {
+inline CloudWithScalars blob_to_cloud(const ::pcl::PCLPointCloud2& blob, const std::string& path, const char* what,
+                                      const std::string& scalar) {
   const std::string where = std::string(what) + ": '" + path + "': ";
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   CLUTTEREST_CHECK(n > 0, where + "contains no points");
@@ -93,8 +105,7 @@ inline CloudWithScalars blob_to_cloud(const ::pcl::PCLPointCloud2& blob, const s
     CLUTTEREST_CHECK(f != nullptr, where + "has no field '" + name + "'");
     const std::size_t size = field_size(f->datatype);
     CLUTTEREST_CHECK(size > 0, where + "field '" + name + "' has an unsupported type");
-    CLUTTEREST_CHECK(f->offset + size <= blob.point_step,
-                     where + "field '" + name + "' lies outside the point record");
+    CLUTTEREST_CHECK(f->offset + size <= blob.point_step, where + "field '" + name + "' lies outside the point record");
     fields.push_back(f);
   }
   CLUTTEREST_CHECK(blob.row_step >= static_cast<std::size_t>(blob.width) * blob.point_step &&
@@ -121,14 +132,13 @@ inline CloudWithScalars blob_to_cloud(const ::pcl::PCLPointCloud2& blob, const s
     }
   }
   CLUTTEREST_CHECK(bad == 0, where + std::to_string(bad) + " of " + std::to_string(n) +
-                                 " points have NaN or infinite values (first: point " +
-                                 std::to_string(first_bad) + ")");
+                                 " points have NaN or infinite values (first: point " + std::to_string(first_bad) +
+                                 ")");
   return out;
 }
 
 // An unorganised PCLPointCloud2 with float32 fields x, y, z (and `scalar`).
-inline ::pcl::PCLPointCloud2 cloud_to_blob(const Cloud& cloud, const Scalars* values,
-                                           const std::string& scalar) {
+inline ::pcl::PCLPointCloud2 cloud_to_blob(const Cloud& cloud, const Scalars* values, const std::string& scalar) {
   ::pcl::PCLPointCloud2 blob;
   std::vector<std::string> names = {"x", "y", "z"};
   if (values) names.push_back(scalar);
@@ -221,8 +231,7 @@ inline void check_pcd_file(const std::string& path, const char* what) {
     }
   }
   CLUTTEREST_CHECK(!data.empty(), where + "not a PCD file (no DATA line)");
-  CLUTTEREST_CHECK(!fields.empty() && sizes.size() == fields.size() &&
-                       types.size() == fields.size() &&
+  CLUTTEREST_CHECK(!fields.empty() && sizes.size() == fields.size() && types.size() == fields.size() &&
                        (counts.empty() || counts.size() == fields.size()),
                    where + "FIELDS, SIZE, TYPE and COUNT do not match");
   if (counts.empty()) counts.assign(fields.size(), 1);
@@ -232,8 +241,7 @@ inline void check_pcd_file(const std::string& path, const char* what) {
                      where + "field '" + fields[k] + "' has an invalid SIZE");
     CLUTTEREST_CHECK(types[k] == "F" || types[k] == "I" || types[k] == "U",
                      where + "field '" + fields[k] + "' has an invalid TYPE");
-    CLUTTEREST_CHECK(counts[k] >= 1 && counts[k] < (1 << 20),
-                     where + "field '" + fields[k] + "' has an invalid COUNT");
+    CLUTTEREST_CHECK(counts[k] >= 1 && counts[k] < (1 << 20), where + "field '" + fields[k] + "' has an invalid COUNT");
     point_bytes += sizes[k] * counts[k];
     values_per_point += counts[k];
   }
@@ -242,8 +250,7 @@ inline void check_pcd_file(const std::string& path, const char* what) {
                      where + "has no field '" + axis + "'");
   }
   CLUTTEREST_CHECK(points != 0 && width != 0, where + "contains no points");
-  CLUTTEREST_CHECK(width > 0 && height > 0 && points > 0 && width * height == points &&
-                       points < (1L << 32),
+  CLUTTEREST_CHECK(width > 0 && height > 0 && points > 0 && width * height == points && points < (1L << 32),
                    where + "WIDTH x HEIGHT does not match POINTS");
   std::error_code ec;
   const auto file_size = static_cast<long>(std::filesystem::file_size(path, ec));
@@ -253,8 +260,7 @@ inline void check_pcd_file(const std::string& path, const char* what) {
     CLUTTEREST_CHECK(body >= points * point_bytes, truncated);
   } else if (data == "binary_compressed") {
     std::uint32_t sizes_hdr[2] = {0, 0};
-    CLUTTEREST_CHECK(body >= 8 && in.read(reinterpret_cast<char*>(sizes_hdr), 8).good(),
-                     truncated);
+    CLUTTEREST_CHECK(body >= 8 && in.read(reinterpret_cast<char*>(sizes_hdr), 8).good(), truncated);
     CLUTTEREST_CHECK(body - 8 >= static_cast<long>(sizes_hdr[0]), truncated);
     CLUTTEREST_CHECK(static_cast<long>(sizes_hdr[1]) == points * point_bytes,
                      where + "compressed data size does not match the header");
@@ -265,10 +271,9 @@ inline void check_pcd_file(const std::string& path, const char* what) {
       long tokens = 0;
       for (std::string t; ss >> t;) ++tokens;
       if (tokens == 0) continue;
-      CLUTTEREST_CHECK(tokens == values_per_point,
-                       where + "data line " + std::to_string(lines + 1) + " has " +
-                           std::to_string(tokens) + " values, expected " +
-                           std::to_string(values_per_point));
+      CLUTTEREST_CHECK(tokens == values_per_point, where + "data line " + std::to_string(lines + 1) + " has " +
+                                                       std::to_string(tokens) + " values, expected " +
+                                                       std::to_string(values_per_point));
       ++lines;
     }
     CLUTTEREST_CHECK(lines == points, truncated);
@@ -296,15 +301,15 @@ int call_pcl(const std::string& where, F&& f) {
 
 // Binary PLY through PCL's PLYWriter; ASCII PLY written here, because PCL 1.13's ASCII PLY
 // writer ignores its precision argument (6 digits: floats do not read back exactly).
-inline void write_ply_file(const std::string& path, const Cloud& cloud, const Scalars* values,
-                           const std::string& field, FileEncoding encoding, const char* what) {
+inline void write_ply_file(const std::string& path, const Cloud& cloud, const Scalars* values, const std::string& field,
+                           FileEncoding encoding, const char* what) {
   const std::string where = std::string(what) + ": could not write '" + path + "': ";
   if (encoding == FileEncoding::binary) {
     const ::pcl::PCLPointCloud2 blob = cloud_to_blob(cloud, values, field);
     ::pcl::PLYWriter writer;
     const int rc = call_pcl(where, [&] {
-      return writer.writeBinary(path, blob, Eigen::Vector4f::Zero(),
-                                Eigen::Quaternionf::Identity(), false);  // no camera element
+      return writer.writeBinary(path, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(),
+                                false);  // no camera element
     });
     CLUTTEREST_CHECK(rc >= 0, where + "PCL reported an error");
     return;

@@ -31,16 +31,16 @@ namespace clutterest::pcl_detail {
 /// Camera-frame organised cloud of `depth` (width x height); NaN where the depth is not in
 /// (min_depth, max_depth] or not finite.
 inline ::pcl::PointCloud<::pcl::PointXYZ>::Ptr organised_cloud(const DepthImage& depth, const Camera& camera,
-                                                             float min_depth, float max_depth) {
-  auto cloud = std::make_shared<::pcl::PointCloud<::pcl::PointXYZ>>(
-      static_cast<std::uint32_t>(depth.width), static_cast<std::uint32_t>(depth.height));
+                                                               float min_depth, float max_depth) {
+  auto cloud = std::make_shared<::pcl::PointCloud<::pcl::PointXYZ>>(static_cast<std::uint32_t>(depth.width),
+                                                                    static_cast<std::uint32_t>(depth.height));
   const float nan = std::numeric_limits<float>::quiet_NaN();
   bool dense = true;
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
       const float d = depth(u, v);
-      ::pcl::PointXYZ& p = cloud->at(static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width) +
-                                     static_cast<std::size_t>(u));
+      ::pcl::PointXYZ& p =
+          cloud->at(static_cast<std::size_t>(v) * static_cast<std::size_t>(depth.width) + static_cast<std::size_t>(u));
       if (std::isfinite(d) && d > min_depth && d <= max_depth) {
         const Vec3 q = camera.unproject(static_cast<float>(u), static_cast<float>(v), d);
         p = ::pcl::PointXYZ(q.x(), q.y(), q.z());
@@ -114,8 +114,8 @@ inline int drop_small(std::vector<std::uint32_t>& labels, std::uint32_t num_labe
 /// only; x and y are scaled with it, so every point stays on its pixel's ray. Missing points stay
 /// missing (the bilateral filter gives them a depth of its own, which is dropped).
 inline ::pcl::PointCloud<::pcl::PointXYZ>::Ptr smooth_depth(const ::pcl::PointCloud<::pcl::PointXYZ>::Ptr& cloud,
-                                                          int median_window, float median_max_move, float sigma_s,
-                                                          float sigma_r) {
+                                                            int median_window, float median_max_move, float sigma_s,
+                                                            float sigma_r) {
   auto out = std::make_shared<::pcl::PointCloud<::pcl::PointXYZ>>(*cloud);
   if (median_window >= 2) {
     ::pcl::MedianFilter<::pcl::PointXYZ> median;
@@ -148,7 +148,7 @@ inline ::pcl::PointCloud<::pcl::PointXYZ>::Ptr smooth_depth(const ::pcl::PointCl
 
 /// The w x h window of `cloud` at (u0, v0), organised.
 inline ::pcl::PointCloud<::pcl::PointXYZ>::Ptr crop(const ::pcl::PointCloud<::pcl::PointXYZ>& cloud, int u0, int v0,
-                                                  int w, int h) {
+                                                    int w, int h) {
   auto out = std::make_shared<::pcl::PointCloud<::pcl::PointXYZ>>(static_cast<std::uint32_t>(w),
                                                                   static_cast<std::uint32_t>(h));
   for (int v = 0; v < h; ++v) {
@@ -204,7 +204,8 @@ inline std::multimap<std::uint32_t, std::uint32_t> patch_adjacency(const std::ve
 inline std::map<std::uint32_t, ::pcl::Supervoxel<::pcl::PointXYZ>::Ptr> patch_supervoxels(
     const std::vector<std::uint32_t>& labels, const ::pcl::PointCloud<::pcl::PointXYZ>& cloud,
     const ::pcl::PointCloud<::pcl::Normal>& normals, std::uint32_t num_labels) {
-  std::vector<Eigen::Vector3d> sum_p(num_labels + 1, Eigen::Vector3d::Zero()), sum_n(num_labels + 1, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> sum_p(num_labels + 1, Eigen::Vector3d::Zero()),
+      sum_n(num_labels + 1, Eigen::Vector3d::Zero());
   std::vector<int> count(num_labels + 1, 0);
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const std::uint32_t l = labels[i];
