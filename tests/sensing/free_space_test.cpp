@@ -18,6 +18,20 @@ Space label_of(const Vec3& p, const DepthImage& d, const Camera& cam, FreeSpaceS
   c.col(0) = p;
   return classify_space(c, d, cam, s).front();
 }
+// The flat table with a 0.2 m high block seen on pixels [300, 340)^2 (depth 0.8) and a hole
+// without returns on [100, 110)^2.
+DepthImage block_and_hole(const Camera& cam) {
+  DepthImage d = flat_table(cam);
+  for (int v = 300; v < 340; ++v)
+    for (int u = 300; u < 340; ++u) d(u, v) = 0.8f;
+  for (int v = 100; v < 110; ++v)
+    for (int u = 100; u < 110; ++u) d(u, v) = 0.0f;
+  return d;
+}
+// The world point on pixel (u, v)'s ray at height z.
+Vec3 on_ray(const Camera& cam, int u, int v, float z) {
+  return Vec3(cam.camera_to_world * cam.unproject(static_cast<float>(u), static_cast<float>(v), 1.0f - z));
+}
 }  // namespace
 
 TEST_CASE("free space: exact labels over an empty table", "[free_space]") {
@@ -35,15 +49,8 @@ TEST_CASE("free space: exact labels over an empty table", "[free_space]") {
 
 TEST_CASE("free space: depth edges and missing returns are not evidence of free space", "[free_space]") {
   const Camera cam = Camera::top_down();
-  DepthImage d = flat_table(cam);
-  // A 0.2 m high block seen on pixels [300, 340)^2 (depth 0.8), and a hole without returns.
-  for (int v = 300; v < 340; ++v)
-    for (int u = 300; u < 340; ++u) d(u, v) = 0.8f;
-  for (int v = 100; v < 110; ++v)
-    for (int u = 100; u < 110; ++u) d(u, v) = 0.0f;
-  auto at = [&](int u, int v, float z) {  // world point on pixel (u, v)'s ray at height z
-    return Vec3(cam.camera_to_world * cam.unproject(static_cast<float>(u), static_cast<float>(v), 1.0f - z));
-  };
+  const DepthImage d = block_and_hole(cam);
+  auto at = [&](int u, int v, float z) { return on_ray(cam, u, v, z); };
   CHECK(label_of(at(320, 320, 0.1f), d, cam) == Space::hidden);  // under the block's top
   CHECK(label_of(at(320, 320, 0.25f), d, cam) == Space::free);   // above it
   CHECK(label_of(at(320, 320, 0.2f), d, cam) == Space::surface);
@@ -107,4 +114,25 @@ TEST_CASE("free space: bad inputs are refused", "[free_space]") {
   p(0, 1) = std::numeric_limits<float>::quiet_NaN();
   CHECK_THROWS_AS(classify_space(p, d, cam), Error);
   CHECK(classify_space(Cloud(3, 0), d, cam).empty());
+}
+
+TEST_CASE("free space: the strict window (the memory's) never calls an edge, a hole or the border free",
+          "[free_space]") {
+  const Camera cam = Camera::top_down();
+  const DepthImage d = block_and_hole(cam);
+  auto at = [&](int u, int v, float z) { return on_ray(cam, u, v, z); };
+  FreeSpaceSettings strict;
+  strict.rule = WindowRule::strict;
+  // A depth edge: unknown for the free-space rule, surface (no claim) for the strict rule.
+  CHECK(label_of(at(299, 320, 0.1f), d, cam) == Space::unknown);
+  CHECK(label_of(at(299, 320, 0.1f), d, cam, strict) == Space::surface);
+  // Beside a hole: the free-space rule skips the missing returns, the strict rule does not.
+  CHECK(label_of(at(110, 105, 0.1f), d, cam) == Space::free);
+  CHECK(label_of(at(110, 105, 0.1f), d, cam, strict) == Space::surface);
+  // On the image's border: the window leaves the image.
+  CHECK(label_of(at(0, 240, 0.1f), d, cam) == Space::free);
+  CHECK(label_of(at(0, 240, 0.1f), d, cam, strict) == Space::unknown);
+  // Away from all of them both rules agree.
+  for (const Vec3& p : {at(320, 320, 0.25f), at(320, 320, 0.1f), at(320, 320, 0.2f), at(200, 200, 0.1f)})
+    CHECK(label_of(p, d, cam, strict) == label_of(p, d, cam));
 }

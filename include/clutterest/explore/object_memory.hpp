@@ -305,8 +305,8 @@ class ObjectMemory {
       const Vec3 q = transform * Vec3(source.col(i));
       bool keep = p.tree->nearest(q).squared_distance <= r2;
       if (!keep) {
-        const Visibility vis = t.last_frame->visibility(q, f.visibility_tolerance);
-        keep = vis == Visibility::visible || vis == Visibility::seen_through;
+        const Space vis = t.last_frame->visibility(q, f.visibility_tolerance);
+        keep = vis == Space::surface || vis == Space::free;
       }
       if (keep) out.col(n++) = source.col(i);
     }
@@ -334,12 +334,12 @@ class ObjectMemory {
         cost += static_cast<double>(n.squared_distance / r2);
         continue;
       }
-      const Visibility vis = t.last_frame->visibility(q, f.visibility_tolerance);
-      if (vis == Visibility::occluded || vis == Visibility::unknown) {
+      const Space vis = t.last_frame->visibility(q, f.visibility_tolerance);
+      if (vis == Space::hidden || vis == Space::unknown) {
         ++c.fresh;
       } else {
         cost += 1.0;
-        if (vis == Visibility::seen_through) ++contradicting;
+        if (vis == Space::free) ++contradicting;
       }
     }
     const Eigen::Index expected = c.points - c.fresh;

@@ -12,6 +12,7 @@
 
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
+#include "clutterest/sensing/free_space.hpp"
 #include "clutterest/sensing/observation.hpp"
 #include "clutterest/uncertainty/map.hpp"
 
@@ -69,17 +70,10 @@ inline std::vector<Cloud> view_clouds(const std::vector<PartialView>& views) {
 
 // ---- visibility in a depth frame -------------------------------------------------------------
 
-/// What a camera frame says about a world point p (camera depth z of p, observed depth D at its
-/// pixel, tolerance tol):
-enum class Visibility : std::uint8_t {
-  unknown,       ///< outside the image, behind the camera, or no depth return at its pixel
-  occluded,      ///< D < z - tol: something in front of p hid it
-  visible,       ///< |D - z| <= tol: the camera saw a surface at p
-  seen_through,  ///< D > z + tol at the pixel and its 8 neighbours: the camera saw past p, so
-                 ///< nothing was at p (free space)
-};
-
-/// One observation's depth image and camera, kept for visibility tests.
+/// One observation's depth image and camera, kept for the memory's visibility tests: what the
+/// frame says of a world point is sensing/free_space.hpp's classification (hidden = something in
+/// front of it hid it; surface = the camera saw a surface there; free = the camera saw past it)
+/// with the strict window rule (an edge is never called free).
 struct DepthFrame {
   DepthImage depth;
   Camera camera;
@@ -93,30 +87,20 @@ struct DepthFrame {
                      "DepthFrame: depth image size does not match the camera");
   }
 
-  Visibility visibility(const Vec3& p_world, float tol) const {
-    const Vec3 p = world_to_camera * p_world;
-    if (!(p.z() > 1e-6f)) return Visibility::unknown;
-    const Vec3 px = camera.project(p);
-    const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
-    if (!depth.contains(u, v)) return Visibility::unknown;
-    const float d = depth(u, v);
-    if (!(d > 0.0f)) return Visibility::unknown;
-    if (d < p.z() - tol) return Visibility::occluded;
-    if (d <= p.z() + tol) return Visibility::visible;
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
-        if (!depth.contains(u + du, v + dv)) return Visibility::unknown;
-        const float n = depth(u + du, v + dv);
-        if (!(n > p.z() + tol)) return Visibility::visible;  // an edge: do not claim free space
-      }
-    return Visibility::seen_through;
+  /// The label of `p_world`, with `tol` (m) as the surface margin and the 3 x 3 strict window.
+  Space visibility(const Vec3& p_world, float tol) const {
+    FreeSpaceSettings s;
+    s.margin = tol;
+    s.window = 1;
+    s.rule = WindowRule::strict;
+    return classify_point(world_to_camera * p_world, depth, camera, s);
   }
 
   /// Share of `points` that this frame sees through (0 for an empty cloud).
   float seen_through_fraction(const Cloud& points, float tol) const {
     if (points.cols() == 0) return 0.0f;
     Eigen::Index n = 0;
-    for (Eigen::Index i = 0; i < points.cols(); ++i) n += visibility(points.col(i), tol) == Visibility::seen_through;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) n += visibility(points.col(i), tol) == Space::free;
     return static_cast<float>(n) / static_cast<float>(points.cols());
   }
 };

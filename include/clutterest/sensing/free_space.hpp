@@ -39,18 +39,67 @@ inline const char* to_string(Space s) {
   }
 }
 
+/// How the window around a point's pixel decides between "free" and a depth edge.
+enum class WindowRule : std::uint8_t {
+  /// The free-space rule's: window pixels outside the image or without a return are no evidence
+  /// either way (skipped); a window pixel that saw the point's depth or nearer makes it unknown.
+  lenient,
+  /// The memory's (explore/object_memory.hpp): a window pixel outside the image makes the point
+  /// unknown; one without a return, or one that saw the point's depth or nearer, makes it surface
+  /// (an edge: never claim free space there).
+  strict,
+};
+
 struct FreeSpaceSettings {
   float margin = 0.004f;  ///< m along the ray: |point depth - observed depth| <= margin is "surface"
   /// Pixels around the point's pixel that must all agree before a point is called free (0: its
   /// own pixel only; 1: the 3 x 3 block). Guards depth edges, where the nearest pixel may see the
   /// table beside an object's rim while the point lies just inside the rim.
   int window = 1;
+  WindowRule rule = WindowRule::lenient;
 
   void validate() const {
     CLUTTEREST_CHECK(margin >= 0.0f && std::isfinite(margin), "FreeSpaceSettings: margin must be >= 0 and finite");
     CLUTTEREST_CHECK(window >= 0 && window <= 16, "FreeSpaceSettings: window must be in [0, 16]");
   }
 };
+
+/// The label of one point `pc` in the camera frame against `depth` seen by `camera` (sizes and
+/// settings checked by the caller: classify_space, DepthFrame).
+inline Space classify_point(const Vec3& pc, const DepthImage& depth, const Camera& camera,
+                            const FreeSpaceSettings& settings) {
+  auto observed = [&](long u, long v) {
+    const float d = depth(static_cast<int>(u), static_cast<int>(v));
+    return d > 0.0f && std::isfinite(d) ? d : 0.0f;
+  };
+  auto inside = [&](long u, long v) { return u >= 0 && v >= 0 && u < depth.width && v < depth.height; };
+  if (!(pc.z() > 0.0f)) return Space::unknown;
+  const Vec3 uvz = camera.project(pc);
+  const long u = std::lround(uvz.x()), v = std::lround(uvz.y());
+  if (!inside(u, v)) return Space::unknown;
+  const float d = observed(u, v);
+  if (d == 0.0f) return Space::unknown;
+  if (pc.z() > d + settings.margin) return Space::hidden;
+  if (!(pc.z() < d - settings.margin)) return Space::surface;
+  const bool strict = settings.rule == WindowRule::strict;
+  const Space edge = strict ? Space::surface : Space::unknown;
+  // Free only if every pixel of the window saw beyond the point too.
+  for (long dv = -settings.window; dv <= settings.window; ++dv)
+    for (long du = -settings.window; du <= settings.window; ++du) {
+      const long x = u + du, y = v + dv;
+      if (!inside(x, y)) {
+        if (strict) return Space::unknown;
+        continue;
+      }
+      const float n = observed(x, y);
+      if (n == 0.0f) {
+        if (strict) return edge;
+        continue;  // no return there: no evidence either way
+      }
+      if (!(pc.z() < n - settings.margin)) return edge;  // part of the window saw the point's depth or nearer
+    }
+  return Space::free;
+}
 
 /// The label of every column of `points` (world frame) against `depth` seen by `camera`.
 inline std::vector<Space> classify_space(const Cloud& points, const DepthImage& depth, const Camera& camera,
@@ -63,39 +112,9 @@ inline std::vector<Space> classify_space(const Cloud& points, const DepthImage& 
                        std::to_string(camera.intrinsics.height));
   CLUTTEREST_CHECK(points.allFinite(), "classify_space: points must be finite");
   const Pose to_camera = camera.camera_to_world.inverse(Eigen::Isometry);
-  auto observed = [&](int u, int v) {
-    const float d = depth(u, v);
-    return d > 0.0f && std::isfinite(d) ? d : 0.0f;
-  };
-  std::vector<Space> out(static_cast<std::size_t>(points.cols()), Space::unknown);
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    const Vec3 pc = to_camera * Vec3(points.col(i));
-    if (!(pc.z() > 0.0f)) continue;
-    const Vec3 uvz = camera.project(pc);
-    const long u = std::lround(uvz.x()), v = std::lround(uvz.y());
-    if (u < 0 || v < 0 || u >= depth.width || v >= depth.height) continue;
-    const float d = observed(static_cast<int>(u), static_cast<int>(v));
-    if (d == 0.0f) continue;
-    Space s = Space::surface;
-    if (pc.z() > d + settings.margin) {
-      s = Space::hidden;
-    } else if (pc.z() < d - settings.margin) {
-      s = Space::free;  // only if every pixel of the window saw beyond the point too
-      for (long dv = -settings.window; dv <= settings.window && s == Space::free; ++dv) {
-        for (long du = -settings.window; du <= settings.window; ++du) {
-          const long x = u + du, y = v + dv;
-          if (x < 0 || y < 0 || x >= depth.width || y >= depth.height) continue;
-          const float n = observed(static_cast<int>(x), static_cast<int>(y));
-          if (n == 0.0f) continue;  // no return there: no evidence either way
-          if (!(pc.z() < n - settings.margin)) {
-            s = Space::unknown;  // a depth edge: part of the window saw the point's depth or nearer
-            break;
-          }
-        }
-      }
-    }
-    out[static_cast<std::size_t>(i)] = s;
-  }
+  std::vector<Space> out(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    out[static_cast<std::size_t>(i)] = classify_point(to_camera * Vec3(points.col(i)), depth, camera, settings);
   return out;
 }
 
