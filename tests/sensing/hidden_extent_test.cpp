@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include "clutterest/core/error.hpp"
 #include "clutterest/estimate/passthrough.hpp"
 #include "clutterest/explore/explorer.hpp"
@@ -80,15 +82,17 @@ TEST_CASE("hidden extent: never into observed free space, never under a lower ne
   CHECK(sparse.top.cols() == 10);
 }
 
-TEST_CASE("hidden extent: extend_hidden adds the extent as a prism with its uncertainty", "[hidden_extent]") {
+TEST_CASE("hidden extent: hidden_prism and concat_shapes add the extent as a prism with its uncertainty",
+          "[hidden_extent]") {
   const Observation o = scene(25, 0.90f);
   ShapeEstimate shape;
   shape.points.resize(3, 2);
   shape.points.col(0) = Vec3(-0.1f, 0.0f, 0.05f);
   shape.points.col(1) = Vec3(-0.1f, 0.0f, 0.001f);
   shape.uncertainty = Scalars::Constant(2, 0.1f);
-  const Eigen::Index added = extend_hidden(shape, o, 1, every_pixel(0.025f), 0.9f);
-  REQUIRE(added == 80);
+  const ShapeEstimate h = hidden_prism(hidden_extent(o, 1, every_pixel(0.025f)), 0.001f, 0.9f);
+  REQUIRE(h.points.cols() == 80);
+  shape = concat_shapes(shape, h);
   REQUIRE(shape.points.cols() == 82);
   CHECK(shape.uncertainty[0] == 0.1f);
   for (Eigen::Index i = 2; i < 42; ++i) CHECK(shape.points(2, i) == Approx(0.05f).margin(1e-5));
@@ -97,10 +101,8 @@ TEST_CASE("hidden extent: extend_hidden adds the extent as a prism with its unce
     CHECK(shape.points(0, i) == shape.points(0, i - 40));
   }
   for (Eigen::Index i = 2; i < 82; ++i) CHECK(shape.uncertainty[i] == 0.9f);
-  // Nothing hidden: nothing added, nothing changed.
-  ShapeEstimate same = shape;
-  CHECK(extend_hidden(same, scene(25, 0.97f), 1, every_pixel(0.025f), 0.9f) == 0);
-  CHECK(same.points == shape.points);
+  // Nothing hidden: an empty prism.
+  CHECK(hidden_prism(hidden_extent(scene(25, 0.97f), 1, every_pixel(0.025f)), 0.001f, 0.9f).points.cols() == 0);
 }
 
 TEST_CASE("hidden extent: bad inputs are refused", "[hidden_extent]") {
@@ -114,10 +116,9 @@ TEST_CASE("hidden extent: bad inputs are refused", "[hidden_extent]") {
   CHECK_THROWS_AS(hidden_extent(o, 1, bad), Error);
   o.mask = InstanceMask(10, 10, 0);
   CHECK_THROWS_WITH(hidden_extent(o, 1, {}), Catch::Contains("mask size"));
-  ShapeEstimate s;
-  s.points = Cloud::Zero(3, 2);
-  s.uncertainty = Scalars::Zero(1);
-  CHECK_THROWS_AS(extend_hidden(s, scene(25, 0.9f), 1, {}, 0.5f), Error);
+  const HiddenExtent he = hidden_extent(scene(25, 0.9f), 1, {});
+  CHECK_THROWS_AS(hidden_prism(he, 0.0f, 1.5f), Error);
+  CHECK_THROWS_AS(hidden_prism(he, std::numeric_limits<float>::quiet_NaN(), 0.5f), Error);
 }
 
 TEST_CASE("hidden extent: the explorer joins it to the shape or keeps it for the map by the rim share",
@@ -132,10 +133,17 @@ TEST_CASE("hidden extent: the explorer joins it to the shape or keeps it for the
   REQUIRE(objs.size() == 2);
   REQUIRE(objs[0].instance == 1);
   std::vector<ObjectEstimate> joined = objs, kept = objs, off = objs;
-  ex.settings.complete_min_rim = 0.5f;  // 0.5 >= 0.5: amodal completion
+  ex.settings.join_hidden_min_rim = 0.5f;  // 0.5 >= 0.5: amodal completion
   ex.complete(joined, {0, 1}, o);
-  ex.settings.complete_min_rim = 0.6f;  // the map's only
+  ex.settings.join_hidden_min_rim = 0.6f;  // the map's only
   ex.complete(kept, {0, 1}, o);
+  std::vector<ObjectEstimate> never = objs;
+  ex.settings.join_hidden_min_rim.reset();  // unset: never part of the shape
+  ex.complete(never, {0, 1}, o);
+  ex.settings.join_hidden_min_rim = 1.5f;
+  std::vector<ObjectEstimate> bad = objs;
+  CHECK_THROWS_WITH(ex.complete(bad, {0, 1}, o), Catch::Contains("join_hidden_min_rim"));
+  ex.settings.join_hidden_min_rim = 0.3f;
   ex.settings.extend_hidden = false;
   ex.complete(off, {0, 1}, o);
   const Eigen::Index seen = off[0].shape.points.cols();
@@ -145,6 +153,8 @@ TEST_CASE("hidden extent: the explorer joins it to the shape or keeps it for the
   CHECK(kept[0].shape.points.cols() == seen);
   REQUIRE(kept[0].hidden.cols() == 80);
   CHECK(kept[0].hidden_fused.size() == 80);
+  CHECK(never[0].shape.points.cols() == seen);
+  CHECK(never[0].hidden == kept[0].hidden);
   // One fusion over the object with its extent, split: the same values either way.
   CHECK(kept[0].fused.isApprox(joined[0].fused.head(seen)));
   CHECK(kept[0].hidden_fused.isApprox(joined[0].fused.tail(80)));

@@ -19,6 +19,7 @@
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/estimate/estimate.hpp"
+#include "clutterest/explore/completion.hpp"
 #include "clutterest/explore/exploration_step.hpp"
 #include "clutterest/explore/partial_views.hpp"
 #include "clutterest/explore/world.hpp"
@@ -31,68 +32,6 @@
 #include "clutterest/uncertainty/map.hpp"
 
 namespace clutterest {
-
-/// The free-space rule (sensing/free_space.hpp): removes the completed points that the
-/// observation shows to be empty (the camera saw a surface beyond them), with their U_shape.
-/// Returns the number removed. An estimate that would lose every point is left as it is.
-inline Eigen::Index carve_free_space(ShapeEstimate& shape, const Observation& obs, const FreeSpaceSettings& settings) {
-  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(), "carve_free_space: need one uncertainty per point");
-  if (shape.points.cols() == 0) return 0;
-  const std::vector<Eigen::Index> keep = outside_free_space(shape.points, obs.depth, obs.camera, settings);
-  const Eigen::Index removed = shape.points.cols() - static_cast<Eigen::Index>(keep.size());
-  if (removed == 0 || keep.empty()) return 0;
-  Cloud p(3, static_cast<Eigen::Index>(keep.size()));
-  Scalars u(static_cast<Eigen::Index>(keep.size()));
-  for (std::size_t j = 0; j < keep.size(); ++j) {
-    p.col(static_cast<Eigen::Index>(j)) = shape.points.col(keep[j]);
-    u[static_cast<Eigen::Index>(j)] = shape.uncertainty[keep[j]];
-  }
-  shape.points = std::move(p);
-  shape.uncertainty = std::move(u);
-  return removed;
-}
-
-/// The hidden extent of one object as a prism (sensing/hidden_extent.hpp): its top continued
-/// under the occluders and a copy of it at `bottom` (the shape's lowest height), every point with
-/// U_shape = `uncertainty`. These points lie in hidden space by construction: where the camera
-/// cannot tell whether the object goes on.
-inline ShapeEstimate hidden_prism(const HiddenExtent& he, float bottom, float uncertainty) {
-  CLUTTEREST_CHECK(uncertainty >= 0.0f && uncertainty <= 1.0f, "hidden_prism: uncertainty must be in [0, 1]");
-  CLUTTEREST_CHECK(std::isfinite(bottom), "hidden_prism: bottom must be finite");
-  const Eigen::Index n = he.top.cols();
-  ShapeEstimate h;
-  h.points.resize(3, 2 * n);
-  h.points.leftCols(n) = he.top;
-  h.points.rightCols(n) = he.top;
-  h.points.rightCols(n).row(2).setConstant(bottom);
-  h.uncertainty = Scalars::Constant(2 * n, uncertainty);
-  return h;
-}
-
-/// `a` followed by `b` (points and their uncertainties).
-inline ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& b) {
-  ShapeEstimate c;
-  c.points.resize(3, a.points.cols() + b.points.cols());
-  c.points << a.points, b.points;
-  c.uncertainty.resize(a.uncertainty.size() + b.uncertainty.size());
-  c.uncertainty << a.uncertainty, b.uncertainty;
-  c.fallback = a.fallback || b.fallback;
-  c.accepted = a.accepted + b.accepted;
-  c.proposal_iterations = a.proposal_iterations + b.proposal_iterations;
-  return c;
-}
-
-/// Amodal completion of `shape` from the observation: appends the hidden extent of mask id
-/// `instance` as a prism (hidden_prism). Returns the number of points added.
-inline Eigen::Index extend_hidden(ShapeEstimate& shape, const Observation& obs, int instance,
-                                  const HiddenExtentSettings& settings, float uncertainty) {
-  CLUTTEREST_CHECK(shape.uncertainty.size() == shape.points.cols(), "extend_hidden: need one uncertainty per point");
-  if (shape.points.cols() == 0) return 0;
-  const ShapeEstimate h =
-      hidden_prism(hidden_extent(obs, instance, settings), shape.points.row(2).minCoeff(), uncertainty);
-  if (h.points.cols() > 0) shape = concat_shapes(shape, h);
-  return h.points.cols();
-}
 
 /// The default per-step callback of InteractiveExplorer::run: does nothing.
 /// A shape estimator that also reads the view its partial cloud came from (the known-objects
@@ -129,17 +68,17 @@ struct InteractiveExplorer {
     float match_iou = 0.3f;       ///< see match_objects
     float match_distance = 0.2f;  ///< metres
     bool keep_maps = true;        ///< keep every step's map images in the record
-    /// Remove completed points in observed free space before fusion (carve_free_space).
+    /// Remove completed points in observed free space before fusion (remove_free_space_points).
     bool carve_free_space = true;
     FreeSpaceSettings free_space;
     /// The hidden extent under occluders (docs/uncertainty.md): fused with the shape (Eq. 7) and
     /// projected onto the map; part of the estimate itself (amodal completion) when at least
-    /// `complete_min_rim` of the object's outline is drawn by occluders, else only in
-    /// ObjectEstimate::hidden (the map's, not the score's).
+    /// `join_hidden_min_rim` of the object's outline is drawn by occluders (never when unset),
+    /// else only in ObjectEstimate::hidden (the map's, not the score's).
     bool extend_hidden = true;
     HiddenExtentSettings hidden;
     float hidden_uncertainty = 1.0f;  ///< U_shape of the hidden-extent points
-    float complete_min_rim = 0.3f;
+    std::optional<float> join_hidden_min_rim = 0.3f;
     /// run(): a push the world did not execute (unreachable, collision, failed, rejected) is not
     /// chosen again: a later candidate starting within avoid_distance (metres) of it with a
     /// direction within acos(avoid_cos) of its direction is refused. Compared twice: the candidate
@@ -158,8 +97,8 @@ struct InteractiveExplorer {
       hidden.validate();
       CLUTTEREST_CHECK(hidden_uncertainty >= 0.0f && hidden_uncertainty <= 1.0f,
                        "explorer: hidden_uncertainty must be in [0, 1]");
-      CLUTTEREST_CHECK(complete_min_rim >= 0.0f && complete_min_rim <= 2.0f,
-                       "explorer: complete_min_rim must be in [0, 2] (above 1: never in the shape)");
+      CLUTTEREST_CHECK(!join_hidden_min_rim || (*join_hidden_min_rim >= 0.0f && *join_hidden_min_rim <= 1.0f),
+                       "explorer: join_hidden_min_rim must be in [0, 1] (unset: never in the shape)");
       CLUTTEREST_CHECK(std::isfinite(avoid_distance) && avoid_cos >= -1.0f && avoid_cos <= 1.0f,
                        "explorer: need a finite avoid_distance and avoid_cos in [-1, 1]");
     }
@@ -193,13 +132,16 @@ struct InteractiveExplorer {
                 const Observation& obs) const {
     CLUTTEREST_CHECK(keys.size() == objects.size(), "explorer: need one seed key per object");
     settings.validate();
-    parallel_for(objects.size(), settings.threads, [&](std::size_t i) {
-      ObjectEstimate& e = objects[i];
-      const std::uint64_t s = derive_seed(settings.seed, keys[i]);
-      e.scale = scale.estimate(e.partial, e.frame, derive_seed(s, 0));
-      e.shape = estimate_shape(shape, e, derive_seed(s, 1), obs);
-      finish(e, obs);
-    });
+    parallel_for(objects.size(), settings.threads,
+                 [&](std::size_t i) { complete_object(objects[i], derive_seed(settings.seed, keys[i]), obs); });
+  }
+
+  /// Steps 2-4 for one segmented object (partial cloud and frame set), seeded with `seed`:
+  /// scale, shape, then finish(). Both explorers' perception runs it.
+  void complete_object(ObjectEstimate& e, std::uint64_t seed, const Observation& obs) const {
+    e.scale = scale.estimate(e.partial, e.frame, derive_seed(seed, 0));
+    e.shape = estimate_shape(shape, e, derive_seed(seed, 1), obs);
+    finish(e, obs);
   }
 
   /// After estimation, per object: the support (when enabled), the free-space rule, the hidden
@@ -209,7 +151,7 @@ struct InteractiveExplorer {
       const SupportEstimate sup = support_height(obs, e.instance, settings.support);
       if (sup.on_object) rest_on_support(e.shape.points, sup.z);
     }
-    if (settings.carve_free_space) carve_free_space(e.shape, obs, settings.free_space);
+    if (settings.carve_free_space) remove_free_space_points(e.shape, obs, settings.free_space);
     e.hidden.resize(3, 0);
     e.hidden_fused.resize(0);
     if (settings.extend_hidden && e.shape.points.cols() > 0) {
@@ -219,7 +161,7 @@ struct InteractiveExplorer {
         // Eq. (7) over the object with its hidden extent (one centre, one radius), then split.
         ShapeEstimate all = concat_shapes(e.shape, h);
         Scalars fused = fusion.fuse(all, e.scale);
-        if (he.rim_fraction() >= settings.complete_min_rim) {
+        if (settings.join_hidden_min_rim && he.rim_fraction() >= *settings.join_hidden_min_rim) {
           e.shape = std::move(all);
           e.fused = std::move(fused);
         } else {

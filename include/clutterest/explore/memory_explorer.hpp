@@ -69,11 +69,8 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
     }
     parallel_for(rec.estimates.size(), s.threads, [&](std::size_t i) {  // as Base::complete: one seed per track
       ObjectEstimate& e = rec.estimates[i];
-      const std::uint64_t seed = derive_seed(s.seed, static_cast<std::uint64_t>(rec.tracks[i]));
       e.frame = object_frame(e.partial);
-      e.scale = this->scale.estimate(e.partial, e.frame, derive_seed(seed, 0));
-      e.shape = estimate_shape(this->shape, e, derive_seed(seed, 1), obs);
-      this->finish(e, obs);
+      this->complete_object(e, derive_seed(s.seed, static_cast<std::uint64_t>(rec.tracks[i])), obs);
     });
     MemoryMapBuilder builder;
     builder.settings.map = s.map;
