@@ -74,12 +74,13 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/clutterestConfigVersion.c
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${PROJECT_BINARY_DIR}/clutterestConfig.cmake
   ${PROJECT_BINARY_DIR}/clutterestConfigVersion.cmake DESTINATION ${clutterest_cmake_dir})
-# The programs find it here relative to their bin/ (examples/common/include/clutterest_app/default_model.hpp).
+# The programs find it here relative to their bin/ (apps/common/include/clutterest_app/default_model.hpp).
 install(FILES models/default.clt DESTINATION ${CMAKE_INSTALL_DATADIR}/clutterest/models OPTIONAL)
 
 # ---- our programs -----------------------------------------------------------------------------
 if(CLUTTEREST_BUILD_EXAMPLES)
-  add_subdirectory(examples)
+  add_subdirectory(apps)      # the programs, their support library and the Bullet adapter
+  add_subdirectory(examples)  # the numbered user examples
 endif()
 if(CLUTTEREST_BUILD_TESTS)
   enable_testing()

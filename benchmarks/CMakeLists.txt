@@ -7,7 +7,7 @@ foreach(src IN LISTS bench_sources)
   if(name MATCHES "_pcl$" AND TARGET clutterest::pcl)
     set(libs clutterest::pcl)
   elseif(name MATCHES "_bullet$" OR name STREQUAL "bench_segmentation")
-    # A simulated scene (the whole loop; a frame to segment): needs the examples (Bullet adapter, estimators).
+    # A simulated scene (the whole loop; a frame to segment): needs the programs (apps/: Bullet adapter, estimators).
     if(NOT TARGET clutterest_bullet OR NOT TARGET clutterest_app)
       continue()
     endif()

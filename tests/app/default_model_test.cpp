@@ -175,7 +175,7 @@ TEST_CASE("lookup: folders (the plot scripts) under the prefix, then the source 
   // The real query: the build tree's programs have no prefix, so they use the source tree's scripts.
   const DataLookup real = locate_data(plot_scripts_query());
   REQUIRE(real.found());
-  CHECK(real.path == fs::path(CLUTTEREST_SOURCE_DIR) / "examples" / "run_experiment" / "plots");
+  CHECK(real.path == fs::path(CLUTTEREST_SOURCE_DIR) / "apps" / "run_experiment" / "plots");
 }
 
 TEST_CASE("lookup: the programs' model query reads CLUTTEREST_MODEL and the running executable") {

@@ -1,4 +1,4 @@
-// End-to-end check of examples/plan_push: inputs rendered from a scripted scene, the program run
+// End-to-end check of apps/plan_push: inputs rendered from a scripted scene, the program run
 // as a process, its outputs read back. Needs the plan_push target built (it is part of `all`).
 
 #include <catch2/catch.hpp>
@@ -28,7 +28,7 @@ inline std::string unique_name(const std::string& dir, const char* what) {
   static int counter = 0;
   return dir + "/" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt";
 }
-const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/plan_push/plan_push";
+const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/apps/plan_push/plan_push";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/plan_push";
 
 void write_inputs(const std::string& dir, const Observation& obs) {

@@ -1,4 +1,4 @@
-// The layering of docs/architecture.md, checked against every #include of include/ and examples/.
+// The layering of docs/architecture.md, checked against every #include of include/, apps/ and examples/.
 // The tables "Core modules" and "Program layers" are the input: a unit may include itself and
 // the units its last column names (in backticks), nothing else.
 #include <catch2/catch.hpp>
@@ -208,10 +208,11 @@ TEST_CASE("layering: the tables of docs/architecture.md cover every module and h
   CHECK(cycle.empty());
 }
 
-TEST_CASE("layering: every #include of include/ and examples/ is an edge the tables allow", "[layering]") {
+TEST_CASE("layering: every #include of include/, apps/ and examples/ is an edge the tables allow", "[layering]") {
   const std::vector<Unit> units = parse_layers(read_text(kRoot / "docs/architecture.md"));
   std::vector<SourceFile> files = sources_under(kRoot, "include");
   for (SourceFile& f : sources_under(kRoot, "examples")) files.push_back(std::move(f));
+  for (SourceFile& f : sources_under(kRoot, "apps")) files.push_back(std::move(f));
   REQUIRE(files.size() > 100);
   for (const SourceFile& f : files) {
     INFO(f.path << " belongs to no unit of the tables");
@@ -229,9 +230,8 @@ TEST_CASE("layering: the check fails on an edge outside the table, a cycle and a
       {"include/clutterest/core/extra.hpp", "  #  include <clutterest/nn/layers.hpp>\n#include <Eigen/Core>\n"},
       {"include/clutterest/nn/extra.hpp", "#include \"../core/types.hpp\"\n#include \"local.hpp\"\n"},
       {"include/clutterest/sensing/extra.hpp", "#include \"clutterest/nowhere/x.hpp\"\n"},
-      {"examples/common/src/extra.cpp", "#include \"clutterest_bullet/bullet_world.hpp\"\n"},
-      {"examples/bullet/src/fine.cpp",
-       "#include \"clutterest/explore/world.hpp\"\n#include <btBulletDynamicsCommon.h>\n"},
+      {"apps/common/src/extra.cpp", "#include \"clutterest_bullet/bullet_world.hpp\"\n"},
+      {"apps/bullet/src/fine.cpp", "#include \"clutterest/explore/world.hpp\"\n#include <btBulletDynamicsCommon.h>\n"},
   };
   const std::vector<std::string> bad = violations(injected, units);
   INFO(joined(bad));

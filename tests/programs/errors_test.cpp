@@ -22,7 +22,7 @@ inline std::string unique_name(const std::string& dir, const char* what) {
   static int counter = 0;
   return dir + "/" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt";
 }
-const std::string kBin = std::string(CLUTTEREST_BINARY_DIR) + "/examples/";
+const std::string kBin = std::string(CLUTTEREST_BINARY_DIR) + "/apps/";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/errors";
 
 std::string slurp(const std::string& path) {

@@ -15,7 +15,7 @@
 
 namespace eval_segmentation_test {
 namespace fs = std::filesystem;
-const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/eval_segmentation/eval_segmentation";
+const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/apps/eval_segmentation/eval_segmentation";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/eval_segmentation";
 
 int run(const std::string& args, const std::string& tag) {

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 using clutterest_app::json;
 
 namespace eval_shapes_test {
-const std::string kExeEval = std::string(CLUTTEREST_BINARY_DIR) + "/examples/eval_shapes/eval_shapes";
+const std::string kExeEval = std::string(CLUTTEREST_BINARY_DIR) + "/apps/eval_shapes/eval_shapes";
 const std::string kDirEval = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/eval_shapes";
 const std::string kModelEval = std::string(CLUTTEREST_SOURCE_DIR) + "/models/default.clt";
 

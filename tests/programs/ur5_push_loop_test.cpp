@@ -1,4 +1,4 @@
-// End-to-end check of examples/ur5_push_loop (README command 1) on a small easy scene with the
+// End-to-end check of apps/ur5_push_loop (README command 1) on a small easy scene with the
 // shipped model: run as a process, its summary.json and files read back; same seed, same run;
 // bad input ends with one line on stderr and a non-zero exit. Needs the ur5_push_loop target
 // built (it is part of `all`).
@@ -28,7 +28,7 @@ inline std::string unique_name(const std::string& dir, const char* what) {
   static int counter = 0;
   return dir + "/" + what + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".txt";
 }
-const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/examples/ur5_push_loop/ur5_push_loop";
+const std::string kExe = std::string(CLUTTEREST_BINARY_DIR) + "/apps/ur5_push_loop/ur5_push_loop";
 const std::string kDir = std::string(CLUTTEREST_BINARY_DIR) + "/test_out/ur5_push_loop";
 const std::string kModel = std::string(CLUTTEREST_SOURCE_DIR) + "/models/default.clt";
 

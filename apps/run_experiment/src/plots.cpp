@@ -1,5 +1,5 @@
 // The report's figures (plots.hpp): the data files are written here, the figures drawn by the
-// scripts in examples/run_experiment/plots (installed as <prefix>/share/clutterest/plots).
+// scripts in apps/run_experiment/plots (installed as <prefix>/share/clutterest/plots).
 #include "clutterest_experiment/plots.hpp"
 
 #include <cstdlib>
@@ -53,7 +53,7 @@ std::string plot_scripts_dir() {
     CLUTTEREST_CHECK(fs::is_regular_file(fs::path(dir) / f, ec),
                      "the gnuplot script '" + (fs::path(dir) / f).string() +
                          "' is missing (the figures' scripts are read from <prefix>/share/clutterest/plots or the "
-                         "source tree's examples/run_experiment/plots); run with --no-plots to skip the figures");
+                         "source tree's apps/run_experiment/plots); run with --no-plots to skip the figures");
   }
   return dir;
 }

@@ -159,7 +159,7 @@ int run(int argc, char** argv) {
                                                               {"train_clip", std::to_string(o.clip)},
                                                               {"train_shell", std::to_string(o.shell)},
                                                               {"train_shell_units", o.shell_units},
-                                                              {"trainer", "examples/train_model"}};
+                                                              {"trainer", "apps/train_model"}};
     };
     auto save_all = [&] {
       shape.save_checkpoint(shape_ckpt + ".tmp");

@@ -1,6 +1,6 @@
 // PNG reading and writing through Debian's stb (declared in clutterest_app/png.hpp). stb's
 // implementation is compiled here only; its own warnings are silenced for this file by
-// examples/common/CMakeLists.txt.
+// apps/common/CMakeLists.txt.
 #include "clutterest_app/png.hpp"
 
 #include <cstdlib>

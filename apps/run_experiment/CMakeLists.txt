@@ -2,7 +2,7 @@
 # clutterest_experiment (a static library, not installed): the sweep, its episodes and the report,
 # compiled once for the program and its test (tests/programs/run_experiment_test.cpp). The figures'
 # gnuplot scripts (plots/) are read at run time: installed under <prefix>/share/clutterest/plots
-# (examples/CMakeLists.txt), found as clutterest_app/default_model.hpp says.
+# (apps/CMakeLists.txt), found as clutterest_app/default_model.hpp says.
 if(TARGET clutterest_bullet)
   add_library(clutterest_experiment STATIC
     src/names.cpp src/episode.cpp src/episode_file.cpp src/sweep.cpp src/run_sweep.cpp

@@ -37,7 +37,7 @@
 #include "clutterest_app/png.hpp"
 #include "clutterest_app/viewer.hpp"
 #include "inputs.hpp"
-// With the Bullet adapter on the include path (examples/plan_push/CMakeLists.txt): the UR5's reach.
+// With the Bullet adapter on the include path (apps/plan_push/CMakeLists.txt): the UR5's reach.
 #if __has_include("clutterest_bullet/ur5_reach.hpp")
 #define CLUTTEREST_PLAN_PUSH_BULLET 1
 #include "clutterest_bullet/bullet_world.hpp"

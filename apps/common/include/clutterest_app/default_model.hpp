@@ -4,7 +4,7 @@
 // the folder above the executable's bin/), then the source tree's models/default.clt
 // (build_paths.hpp). A file named by --model or CLUTTEREST_MODEL is used or reported missing,
 // never searched past. run_experiment's plot scripts: the prefix's share/clutterest/plots, then
-// the source tree's examples/run_experiment/plots.
+// the source tree's apps/run_experiment/plots.
 
 #include <cstdlib>
 #include <filesystem>

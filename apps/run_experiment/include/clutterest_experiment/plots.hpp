@@ -1,7 +1,7 @@
 #pragma once
 // The report's figures (Fig. 7: CD and better rate by difficulty; Fig. 9: per challenging scene;
 // CD against motions): data files under <out>/plots, drawn by the gnuplot scripts in
-// examples/run_experiment/plots, which take their files and labels as gnuplot variables (-e).
+// apps/run_experiment/plots, which take their files and labels as gnuplot variables (-e).
 
 #include <string>
 #include <vector>
@@ -11,7 +11,7 @@
 namespace clutterest_experiment {
 
 /// The folder of the gnuplot scripts (style.gp, fig7.gp, fig9.gp, tradeoff.gp): the install
-/// prefix's share/clutterest/plots, else the source tree's examples/run_experiment/plots
+/// prefix's share/clutterest/plots, else the source tree's apps/run_experiment/plots
 /// (clutterest_app/default_model.hpp). Throws clutterest::Error naming the places looked at, or
 /// the first script that is missing.
 std::string plot_scripts_dir();
