@@ -152,3 +152,33 @@ TEST_CASE("choice: an optimiser choice steps and compacts exactly as the chosen 
   auto state = gd_choice.init(x);
   CHECK_THROWS_WITH(adam_choice.step(state, x, x), Catch::Contains("made by another optimiser"));
 }
+
+namespace {
+// A strategy that does not say how its candidates depend on the threshold: a StrategyChoice does
+// not take it (the programs' choice could not replay it by the right rule).
+struct Undeclared {
+  static constexpr std::string_view name = "undeclared";
+  std::vector<Push> candidates(const PushContext&) const { return {}; }
+};
+template <class... Ts>
+concept ChoosableStrategies = requires {
+  typename StrategyChoice<Ts...>;
+};
+}  // namespace
+
+TEST_CASE("strategy choice: every strategy declares its threshold dependence, the choice reports the chosen one's",
+          "[choice]") {
+  STATIC_REQUIRE(InteractionStrategy<Undeclared>);
+  STATIC_REQUIRE_FALSE(DeclaresThresholdDependence<Undeclared>);
+  STATIC_REQUIRE_FALSE(ChoosableStrategies<NoPush, Undeclared>);
+  STATIC_REQUIRE(ChoosableStrategies<NoPush, RandomPush>);
+  CHECK(Strategy("none").threshold_dependence() == ThresholdDependence::independent);
+  CHECK(Strategy("guided").threshold_dependence() == ThresholdDependence::sorted_prefix);
+  CHECK(Strategy("random").threshold_dependence() == ThresholdDependence::independent);
+  UncertaintyGuidedPush random_order;
+  random_order.settings.target = UncertaintyGuidedPush::Target::random;
+  CHECK(Strategy(random_order).threshold_dependence() == ThresholdDependence::dependent);
+  RandomPush uncertain_only;
+  uncertain_only.settings.only_uncertain = true;
+  CHECK(Strategy(uncertain_only).threshold_dependence() == ThresholdDependence::dependent);
+}

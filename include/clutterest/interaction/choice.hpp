@@ -21,13 +21,20 @@ namespace clutterest {
 struct NoPush {
   static constexpr std::string_view name = "none";
   std::vector<Push> candidates(const PushContext&) const { return {}; }
+  ThresholdDependence threshold_dependence() const { return ThresholdDependence::independent; }
 };
 
+/// Every strategy of the choice says how its candidates depend on the threshold (no default).
 template <InteractionStrategy... Ts>
+  requires(DeclaresThresholdDependence<Ts>&&...)
 struct StrategyChoice : Choice<Ts...> {
   using Choice<Ts...>::Choice;
   std::vector<Push> candidates(const PushContext& ctx) const {
     return this->visit([&](const auto& s) -> std::vector<Push> { return s.candidates(ctx); });
+  }
+  /// The chosen strategy's own answer (with its settings).
+  ThresholdDependence threshold_dependence() const {
+    return this->visit([](const auto& s) { return s.threshold_dependence(); });
   }
 };
 

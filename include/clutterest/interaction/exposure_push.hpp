@@ -70,6 +70,9 @@ struct ExposurePush {
     return true;
   }
 
+  /// Every pushable object is scored by what a push would reveal; the threshold plays no part.
+  ThresholdDependence threshold_dependence() const { return ThresholdDependence::independent; }
+
   std::vector<Push> candidates(const PushContext& ctx) const {
     std::vector<Push> out;
     for (const Scored& s : scored(ctx)) out.push_back(s.push);

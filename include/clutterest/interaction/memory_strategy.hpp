@@ -49,6 +49,9 @@ struct MemoryGuidedPush {
     return v;
   }
 
+  /// Targets above the threshold, ordered by their unseen value rather than their mean.
+  ThresholdDependence threshold_dependence() const { return ThresholdDependence::dependent; }
+
   std::vector<Push> candidates(const PushContext& ctx) const {
     ctx.validate();
     CLUTTEREST_CHECK(settings.distance > 0.0f, "MemoryGuidedPush: distance must be positive");

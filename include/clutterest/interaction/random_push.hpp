@@ -50,6 +50,11 @@ struct RandomPush {
   };
   Settings settings;
 
+  /// Drawn among the objects above the threshold only with only_uncertain.
+  ThresholdDependence threshold_dependence() const {
+    return settings.only_uncertain ? ThresholdDependence::dependent : ThresholdDependence::independent;
+  }
+
   std::vector<Push> candidates(const PushContext& ctx) const {
     ctx.validate();
     CLUTTEREST_CHECK(settings.distance > 0.0f, "RandomPush: distance must be positive");

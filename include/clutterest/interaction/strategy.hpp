@@ -58,6 +58,21 @@ concept InteractionStrategy = requires(const S s, const PushContext& ctx) {
   { s.candidates(ctx) } -> std::convertible_to<std::vector<Push>>;
 };
 
+/// How a strategy's candidates depend on the stop rule's threshold: what decides whether a run
+/// recorded at one threshold can be replayed at another (run_experiment's prefix rule).
+enum class ThresholdDependence : std::uint8_t {
+  independent,    ///< the candidates ignore the threshold
+  sorted_prefix,  ///< the objects above it, by decreasing mean: a higher threshold keeps a prefix
+  dependent,      ///< anything else: one run per threshold
+};
+
+/// A strategy that says how its candidates depend on the threshold. The programs' run-time choice
+/// (StrategyChoice) takes only such strategies, so a new one cannot be replayed by a wrong rule.
+template <class S>
+concept DeclaresThresholdDependence = requires(const S s) {
+  { s.threshold_dependence() } -> std::same_as<ThresholdDependence>;
+};
+
 enum class StopReason {
   none,              ///< not stopped
   all_certain,       ///< every object's uncertainty is below the threshold

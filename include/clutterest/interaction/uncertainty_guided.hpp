@@ -50,6 +50,12 @@ struct UncertaintyGuidedPush {
   };
   Settings settings;
 
+  /// Eq. (8): the objects above the threshold by decreasing mean; a random order of them
+  /// (Target::random) changes with the set the threshold leaves.
+  ThresholdDependence threshold_dependence() const {
+    return settings.target == Target::random ? ThresholdDependence::dependent : ThresholdDependence::sorted_prefix;
+  }
+
   /// One candidate per uncertain, pushable object, by decreasing mean uncertainty (Eq. (8));
   /// the first one is the paper's choice.
   std::vector<Push> candidates(const PushContext& ctx) const {

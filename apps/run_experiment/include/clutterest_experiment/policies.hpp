@@ -55,20 +55,9 @@ inline Strategy make_strategy(const std::string& method) {
   return s;
 }
 
-/// How a strategy's candidates depend on the threshold (checked against the code of the
-/// strategies: RandomPush filters by the threshold only with only_uncertain).
-inline ThresholdRule threshold_rule(const Strategy& s) {
-  if (s.holds<clutterest::UncertaintyGuidedPush>())  // a random order of the targets changes with the threshold's set
-    return s.get<clutterest::UncertaintyGuidedPush>().settings.target ==
-                   clutterest::UncertaintyGuidedPush::Target::random
-               ? ThresholdRule::dependent
-               : ThresholdRule::sorted_prefix;
-  if (s.holds<clutterest::MemoryGuidedPush>()) return ThresholdRule::dependent;  // ordered by unseen value, not by mean
-  if (s.holds<clutterest::RandomPush>())
-    return s.get<clutterest::RandomPush>().settings.only_uncertain ? ThresholdRule::dependent
-                                                                   : ThresholdRule::independent;
-  return ThresholdRule::independent;
-}
+/// How a strategy's candidates depend on the threshold: the strategy's own declaration
+/// (StrategyChoice takes no strategy without one).
+inline ThresholdRule threshold_rule(const Strategy& s) { return s.threshold_dependence(); }
 
 /// The feasibility check of every method: the height-map clearance (or the workspace clip), then
 /// the arm's dead zone: the overhead UR5 cannot reach the table under its own base, so a push whose

@@ -14,6 +14,7 @@
 
 #include "clutterest/core/timing.hpp"
 #include "clutterest/core/types.hpp"
+#include "clutterest/interaction/strategy.hpp"
 #include "clutterest/eval/scoring.hpp"
 #include "clutterest/explore/world.hpp"
 #include "clutterest/interaction/strategy.hpp"
@@ -27,11 +28,9 @@ using clutterest::Pose;
 using clutterest::GroundTruthWorld;
 
 /// How a strategy's choices depend on the stop rule's threshold (see "Prefix rule").
-enum class ThresholdRule {
-  independent,    ///< candidates ignore the threshold (RandomPush, ExposurePush)
-  sorted_prefix,  ///< uncertain objects by decreasing mean (UncertaintyGuidedPush)
-  dependent,      ///< anything else: one run per threshold
-};
+/// How a method's candidates depend on the threshold: each strategy declares it
+/// (clutterest::ThresholdDependence, interaction/strategy.hpp).
+using ThresholdRule = clutterest::ThresholdDependence;
 
 const char* to_string(ThresholdRule r);
 
