@@ -34,6 +34,7 @@
 #include "clutterest_app/draw.hpp"
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/policies.hpp"
+#include "clutterest_app/policy_flags.hpp"
 #include "clutterest_app/png.hpp"
 #include "clutterest_app/viewer.hpp"
 #include "inputs.hpp"
@@ -74,25 +75,13 @@ int run(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, clutterest_app::estimator_help())
-      ->check(CLI::IsMember(estimator_names()))
-      ->capture_default_str();
-  app.add_option("--model", o.model,
-                 "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
-                 "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
-  app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
-      ->check(CLI::IsMember(strategy_flags()))
-      ->capture_default_str();
-  app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
-      ->check(CLI::IsMember(checker_flags()))
-      ->capture_default_str();
+  add_policy_flags(
+      app,
+      {.estimator = o.estimator, .model = o.model, .strategy = o.strategy, .checker = o.checker, .fusion = o.fusion});
   app.add_option("--arm", o.arm,
                  "ur5: refuse pushes out of the reach of the simulated UR5's mount "
                  "(docs/bullet.md; needs the Bullet adapter), none: no reach check")
       ->check(CLI::IsMember({"ur5", "none"}))
-      ->capture_default_str();
-  app.add_option("--fusion", o.fusion, "radial-exp (Eq. 7), linear or max")
-      ->check(CLI::IsMember(fusion_flags()))
       ->capture_default_str();
   app.add_option("--depth-scale", o.depth_scale, "metres per depth unit")->capture_default_str();
   app.add_option("--seed", o.seed, "random seed")->capture_default_str();

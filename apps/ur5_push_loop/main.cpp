@@ -36,6 +36,7 @@
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/policies.hpp"
+#include "clutterest_app/policy_flags.hpp"
 #include "clutterest_app/png.hpp"
 #include "clutterest_app/segmenting_world.hpp"
 #include "clutterest_app/viewer.hpp"
@@ -61,23 +62,11 @@ int run(int argc, char** argv) {
   app.add_option("--num-objects", o.objects, "override the scene's object count")->capture_default_str();
   app.add_option("--seed", o.seed, "scene and estimation seed")->capture_default_str();
   app.add_option("--out", o.out, "output directory (created)")->capture_default_str();
-  app.add_option("--estimator", o.estimator, clutterest_app::estimator_help())
-      ->check(CLI::IsMember(estimator_names()))
-      ->capture_default_str();
-  app.add_option("--model", o.model,
-                 "model file (.clt) with networks 'shape' and 'scale' (default: $CLUTTEREST_MODEL, "
-                 "else <prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
-  app.add_option("--strategy", o.strategy, "guided (Eq. 8-9), guided-fig4, random, exposure, memory-guided or none")
-      ->check(CLI::IsMember(strategy_flags()))
-      ->capture_default_str();
-  app.add_option("--checker", o.checker, "fcl, fcl-shapes, heightmap or workspace")
-      ->check(CLI::IsMember(checker_flags()))
-      ->capture_default_str();
+  add_policy_flags(
+      app,
+      {.estimator = o.estimator, .model = o.model, .strategy = o.strategy, .checker = o.checker, .fusion = o.fusion});
   bool no_support = false;
   app.add_flag("--no-support", no_support, "completions keep their bottoms at the table (sensing/support.hpp)");
-  app.add_option("--fusion", o.fusion, "radial-exp (Eq. 7), linear or max")
-      ->check(CLI::IsMember(fusion_flags()))
-      ->capture_default_str();
   app.add_option("--objects", o.mesh_dir, "directory of .obj meshes to use instead of the catalogue")
       ->check(CLI::ExistingDirectory);
   app.add_option("--threshold", o.threshold, "stop when every object's uncertainty is below this")

@@ -1,6 +1,6 @@
 // Example 02: your own push strategy in the library's perception-action loop.
 //
-//   custom_strategy
+//   custom_strategy [away-from-neighbour | guided | random]
 //
 // A strategy turns what the robot currently believes (per-object estimates, the top-down height
 // and uncertainty maps, pushes so far) into a ranked list of candidate pushes; the explorer
@@ -8,22 +8,38 @@
 // stop rule. This strategy singulates: the most uncertain object slides sideways out of line
 // with its nearest neighbour (a push across the line joining their centres, started beside the
 // object, so the pusher never descends between touching objects). The world is ScriptedWorld:
-// boxes ray-cast by a top-down camera and moved by the pusher, no physics engine. Prints every
-// push chosen and why the loop stopped.
+// boxes ray-cast by a top-down camera and moved by the pusher, no physics engine. Prints the
+// strategies on offer, every push chosen and why the loop stopped.
+//
+// Chosen at run time beside the library's strategies (a StrategyChoice, core/choice.hpp), the
+// strategy needs a `name`, optionally a `label`, and says how its candidates depend on the stop
+// rule's threshold. In this project's programs the same three declarations and one entry in the
+// type list of `clutterest_app::StrategyOf` (apps/common/include/clutterest_app/policies.hpp)
+// give it `--strategy` in ur5_push_loop and plan_push, and the methods X and X-memory in
+// run_experiment, with their help texts and report labels (docs/architecture.md).
 
 #include <clutterest/estimate/passthrough.hpp>
 #include <clutterest/explore/explorer.hpp>
 #include <clutterest/explore/scripted_world.hpp>
+#include <clutterest/interaction/choice.hpp>
+#include <clutterest/interaction/random_push.hpp>
+#include <clutterest/interaction/uncertainty_guided.hpp>
 
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <string_view>
 using namespace clutterest;
 
 struct AwayFromNeighbourPush {
+  static constexpr std::string_view name = "away-from-neighbour";  // its flag
+  static constexpr std::string_view label = "singulate sideways (example 02)";
   float distance = 0.10f;   // push length, metres
   float height = 0.02f;     // pusher tip above the table, metres
   float clearance = 0.02f;  // the push starts this far outside the object's footprint
+
+  // The objects above the threshold by decreasing mean: a higher threshold keeps a prefix.
+  ThresholdDependence threshold_dependence() const { return ThresholdDependence::sorted_prefix; }
 
   std::vector<Push> candidates(const PushContext& ctx) const {
     ctx.validate();
@@ -54,15 +70,19 @@ struct AwayFromNeighbourPush {
 };
 static_assert(InteractionStrategy<AwayFromNeighbourPush>);
 
-int main() {
+using Strategy = StrategyChoice<AwayFromNeighbourPush, UncertaintyGuidedPush, RandomPush>;
+
+int main(int argc, char** argv) try {
+  std::printf("strategies: %s\n", Strategy::help().c_str());
+  const Strategy strategy(argc > 1 ? argv[1] : "away-from-neighbour");  // an unknown name: an error listing them
   // Three boxes touching in a row, 5 cm tall, at the table centre.
   ScriptedWorld world({ScriptedObject::box({-0.04f, 0.0f}, {0.04f, 0.04f, 0.05f}),
                        ScriptedObject::box({0.0f, 0.0f}, {0.04f, 0.06f, 0.05f}),
                        ScriptedObject::box({0.04f, 0.0f}, {0.04f, 0.04f, 0.05f})});
   // Shape, scale, fusion, strategy, feasibility check. The passthrough estimators need no model
   // (example 01 shows the learned ones); HeightMapClearance moves a push start off any object.
-  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, AwayFromNeighbourPush, HeightMapClearance>
-      ex;
+  InteractiveExplorer<PassthroughShape, PassthroughScale, RadialExpFusion, Strategy, HeightMapClearance> ex;
+  ex.strategy = strategy;
   ex.settings.budget.per_object = 1;  // push every object once at most
   ex.settings.seed = 1;
   const ExplorationResult r = ex.run(world);
@@ -78,4 +98,7 @@ int main() {
   std::printf("stop: %s after %d pushes (%d executed)\n", to_string(r.stop), r.pushes, r.executed);
   for (const ScriptedObject& o : world.objects) std::printf("box now at (%.3f, %.3f)\n", o.centre.x(), o.centre.y());
   return 0;
+} catch (const Error& e) {
+  std::fprintf(stderr, "custom_strategy: error: %s\n", e.what());
+  return 1;
 }

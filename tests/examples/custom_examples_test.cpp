@@ -9,6 +9,11 @@ TEST_CASE("02_custom_strategy pushes every box once and singulates the row", "[e
   const example_test::Output r = example_test::run("02_custom_strategy", "custom_strategy");
   INFO(r.out);
   REQUIRE(r.code == 0);
+  // The choice lists its strategies with the library's, presets included.
+  const std::vector<std::string> offer = example_test::lines_starting(r.out, "strategies: ");
+  REQUIRE(offer.size() == 1);
+  CHECK(offer[0].find("away-from-neighbour (singulate sideways (example 02))") != std::string::npos);
+  CHECK(offer[0].find("guided-fig4") != std::string::npos);
   const std::vector<std::string> pushes = example_test::lines_starting(r.out, "push ");
   REQUIRE(pushes.size() == 3);  // one per object (per-object budget 1), then no candidates
   std::set<int> tracks;
@@ -23,6 +28,9 @@ TEST_CASE("02_custom_strategy pushes every box once and singulates the row", "[e
     CHECK((std::abs(v[3]) < 0.5 && std::abs(v[4]) < 0.5));
   }
   CHECK(tracks.size() == 3);
+  const example_test::Output bad = example_test::run("02_custom_strategy", "custom_strategy", "away");
+  CHECK(bad.code == 1);
+  CHECK(bad.out.find("unknown policy 'away'") != std::string::npos);
   CHECK(example_test::lines_starting(r.out, "stop: no_candidates after 3 pushes (3 executed)").size() == 1);
   // The boxes started touching in a row (centres 4 cm apart); now every pair is apart by more
   // than the sum of their half-diagonals (2.9 and 3.6 cm): no two touch.

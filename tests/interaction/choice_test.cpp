@@ -39,12 +39,49 @@ bool same_pushes(const std::vector<Push>& a, const std::vector<Push>& b) {
 }
 }  // namespace
 
+namespace {
+struct Alpha {
+  static constexpr std::string_view name = "alpha";
+  static constexpr std::string_view label = "the alpha policy";
+  int k = 1;
+  static std::vector<Preset<Alpha>> presets() {
+    return {{"alpha-3", "alpha with k = 3", [](Alpha& a) { a.k = 3; }},
+            {"alpha-5", "alpha with k = 5", [](Alpha& a) { a.k = 5; }}};
+  }
+};
+struct Beta {  // no label, no presets
+  static constexpr std::string_view name = "beta";
+};
+}  // namespace
+
+TEST_CASE("choice: presets are names of their own, after their policy, in every derived list", "[choice]") {
+  using C = Choice<Beta, Alpha>;
+  const std::vector<ChoiceEntry> e = C::entries();
+  REQUIRE(e.size() == 4);
+  CHECK(C::flags() == std::vector<std::string>{"beta", "alpha", "alpha-3", "alpha-5"});
+  CHECK(C::names() == "beta, alpha, alpha-3 or alpha-5");
+  CHECK(C::help() == "beta, alpha (the alpha policy), alpha-3 (alpha with k = 3), alpha-5 (alpha with k = 5)");
+  CHECK(e[0].label == "beta");  // the name when no label is declared
+  CHECK((e[2].policy == "alpha" && e[2].index == 1 && e[2].preset));
+  CHECK_FALSE(e[1].preset);
+  CHECK(C("alpha").get<Alpha>().k == 1);
+  const C c("alpha-5");
+  CHECK(c.get<Alpha>().k == 5);
+  CHECK(c.name() == "alpha");  // the policy's name
+  CHECK(C("alpha-3").get<Alpha>().k == 3);
+  CHECK_THROWS_WITH(C("alpha-4"), Catch::Contains("unknown policy 'alpha-4'") &&
+                                      Catch::Contains("expected beta, alpha, alpha-3 or alpha-5"));
+}
+
 TEST_CASE("choice: by name, the accepted names in the error, the chosen policy's settings", "[choice]") {
-  CHECK(Strategy::names() == "none, guided or random");
+  CHECK(Strategy::flags() == std::vector<std::string>{"none", "guided", "guided-fig4", "guided-random-aim",
+                                                      "random-target", "random-target-fig4", "random-target-random-aim",
+                                                      "guided-exposure-aim", "random", "random-region"});
   CHECK(Strategy("random").name() == "random");
   CHECK(Strategy().name() == "none");  // the first alternative by default
-  CHECK_THROWS_WITH(Strategy("guidd"),
-                    Catch::Contains("unknown policy 'guidd'") && Catch::Contains("expected none, guided or random"));
+  CHECK_THROWS_WITH(Strategy("guidd"), Catch::Contains("unknown policy 'guidd'") &&
+                                           Catch::Contains("expected none, guided, guided-fig4") &&
+                                           Catch::Contains("random or random-region"));
   Strategy s("guided");
   CHECK(s.holds<UncertaintyGuidedPush>());
   s.get<UncertaintyGuidedPush>().settings.distance = 0.05f;

@@ -303,7 +303,6 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
     CHECK(tw.twin == m.name);  // symmetric
     CHECK(tw.memory != m.memory);
     CHECK(tw.strategy == m.strategy);
-    CHECK(tw.region == m.region);
     CHECK((m.memory ? m.name == tw.name + "-memory" : tw.name == m.name + "-memory"));
     // The same strategy and settings, so that the pair differs by the memory alone.
     const Strategy a = make_strategy(m.name), b = make_strategy(tw.name);
@@ -344,10 +343,80 @@ TEST_CASE("methods: one table, every strategy with and without memory under its 
     CHECK(threshold_rule(st) == rule);
   }
   CHECK(make_strategy("baseline").holds<NoPush>());
+  // The labels the reports print, as they were when the table was written by hand.
+  const std::pair<const char*, const char*> labels[] = {
+      {"baseline", "Baseline (no push)"},
+      {"random", "RandomPush"},
+      {"guided-memory", "UncertaintyGuidedPush + memory"},
+      {"exposure", "ExposurePush (new)"},
+      {"memory-guided", "MemoryGuidedPush + memory"},
+      {"guided-fig4", "UncertaintyGuidedPush, Fig. 4 reading"},
+      {"random-region-memory", "RandomPush, start anywhere in the heap + memory"},
+      {"guided-random-aim", "Eq. (8) target, random aim"},
+      {"random-target-random-aim", "random target, random aim (guided's eligibility)"},
+      {"guided-exposure-aim-memory", "Eq. (8) target, exposure aim (ours) + memory"}};
+  for (const auto& [m, label] : labels) CHECK(method_label(m) == label);
+  CHECK(t.size() == 22);
   CHECK_THROWS_WITH(find_method("guided-memroy"),
                     Catch::Contains("unknown method 'guided-memroy'") && Catch::Contains("random-region-memory"));
   CHECK_THROWS_AS(uses_memory("bogus"), Error);
   CHECK(memory_twin("guided") == "guided-memory");
+}
+
+namespace {
+// A strategy only this test knows, with a preset: one entry in the programs' type list must give
+// it flags, help, methods with their memory twins, labels and its own stop-rule replay.
+struct SidestepPush {
+  static constexpr std::string_view name = "test-sidestep";
+  static constexpr std::string_view label = "Sidestep (test only)";
+  struct Settings {
+    float distance = 0.15f;
+  };
+  Settings settings;
+  static std::vector<Preset<SidestepPush>> presets() {
+    return {
+        {"test-sidestep-short", "Sidestep, 5 cm (test only)", [](SidestepPush& p) { p.settings.distance = 0.05f; }}};
+  }
+  std::vector<Push> candidates(const PushContext&) const { return {}; }
+  ThresholdDependence threshold_dependence() const { return ThresholdDependence::dependent; }
+};
+}  // namespace
+
+TEST_CASE("methods: a new strategy reaches every program's flags, help and methods through one type-list entry") {
+  using Extended = clutterest_app::StrategyOf<SidestepPush>;
+  const std::vector<std::string> flags = Extended::flags();
+  const std::vector<std::string> programs = clutterest_app::strategy_flags();
+  REQUIRE(flags.size() == programs.size() + 2);
+  CHECK(std::equal(programs.begin(), programs.end(), flags.begin()));  // the others unchanged, in order
+  CHECK(flags[flags.size() - 2] == "test-sidestep");
+  CHECK(flags.back() == "test-sidestep-short");
+  CHECK_THAT(Extended::help(), Catch::Contains("test-sidestep-short (Sidestep, 5 cm (test only))"));
+  CHECK_THROWS_WITH(Extended("test-sidestp"), Catch::Contains("test-sidestep-short"));
+  const Extended s("test-sidestep-short");
+  REQUIRE(s.holds<SidestepPush>());
+  CHECK(s.get<SidestepPush>().settings.distance == 0.05f);
+  CHECK(threshold_rule(Strategy("none")) == ThresholdRule::independent);
+  CHECK(Extended("test-sidestep").threshold_dependence() == ThresholdRule::dependent);  // its own declaration
+
+  const std::vector<Method> t = MethodsOf<Extended>::table();
+  const std::vector<Method>& base = method_table();
+  REQUIRE(t.size() == base.size() + 4);
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    CHECK(t[i].name == base[i].name);
+    CHECK(t[i].label == base[i].label);
+  }
+  const Method* m[4] = {&t[base.size()], &t[base.size() + 1], &t[base.size() + 2], &t[base.size() + 3]};
+  CHECK(m[0]->name == "test-sidestep");
+  CHECK(m[0]->label == "Sidestep (test only)");
+  CHECK_FALSE(m[0]->memory);
+  CHECK(m[0]->twin == "test-sidestep-memory");
+  CHECK(m[1]->name == "test-sidestep-memory");
+  CHECK(m[1]->label == "Sidestep (test only) + memory");
+  CHECK(m[1]->memory);
+  CHECK(m[1]->strategy == "test-sidestep");
+  CHECK(m[2]->name == "test-sidestep-short");
+  CHECK(m[3]->twin == "test-sidestep-short");
+  CHECK(Extended(m[3]->strategy).get<SidestepPush>().settings.distance == 0.05f);
 }
 
 // ---- tiny Bullet sweeps ----

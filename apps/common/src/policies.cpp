@@ -4,54 +4,20 @@
 
 namespace clutterest_app {
 
-std::vector<std::string> strategy_flags() {
-  return {"none",
-          "guided",
-          "guided-fig4",
-          "random",
-          "exposure",
-          "memory-guided",
-          "guided-random-aim",
-          "random-target",
-          "random-target-fig4",
-          "random-target-random-aim",
-          "guided-exposure-aim"};
-}
-std::vector<std::string> checker_flags() { return {"fcl", "fcl-shapes", "heightmap", "workspace"}; }
-std::vector<std::string> fusion_flags() { return {"radial-exp", "linear", "max"}; }
+using FirstCheck = decltype(Checker::first);
 
-Strategy make_strategy(const std::string& flag) {
-  using G = clutterest::UncertaintyGuidedPush;
-  // The guided push and its controls (docs/reproduction.md, "Where the advantage comes from"):
-  // {flag, target, reading}.
-  struct Variant {
-    const char* flag;
-    G::Target target;
-    G::Reading reading;
-  };
-  static constexpr Variant variants[] = {
-      {"guided-fig4", G::Target::uncertainty, G::Reading::figure4},
-      {"guided-random-aim", G::Target::uncertainty, G::Reading::random},
-      {"random-target", G::Target::random, G::Reading::equations},
-      {"random-target-fig4", G::Target::random, G::Reading::figure4},
-      {"random-target-random-aim", G::Target::random, G::Reading::random},
-      {"guided-exposure-aim", G::Target::uncertainty, G::Reading::exposure},  // ours (docs/strategies.md)
-  };
-  for (const Variant& v : variants) {
-    if (flag != v.flag) continue;
-    Strategy s("guided");
-    s.get<G>().settings.target = v.target;
-    s.get<G>().settings.reading = v.reading;
-    return s;
-  }
-  return Strategy(flag);
-}
+std::vector<std::string> strategy_flags() { return Strategy::flags(); }
+std::vector<std::string> checker_flags() { return FirstCheck::flags(); }
+std::vector<std::string> fusion_flags() { return Fusion::flags(); }
+std::string strategy_help() { return Strategy::help(); }
+std::string checker_help() { return FirstCheck::help(); }
+std::string fusion_help() { return Fusion::help(); }
+
+Strategy make_strategy(const std::string& flag) { return Strategy(flag); }
 
 Checker make_checker(const std::string& flag) {
   Checker c;
-  c.first = decltype(c.first)(flag == "fcl-shapes" ? std::string("fcl") : flag);
-  if (flag == "fcl-shapes")
-    c.first.get<clutterest::PushFeasibility>().settings.scene = clutterest::PushFeasibility::Scene::estimated_shapes;
+  c.first = FirstCheck(flag);
   return c;
 }
 

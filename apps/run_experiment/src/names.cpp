@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "clutterest/core/error.hpp"
+#include "clutterest_app/policies.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 
 namespace clutterest_experiment {
@@ -14,44 +15,7 @@ const std::vector<std::string>& dense_difficulties() {
   return d;
 }
 const std::vector<Method>& method_table() {
-  // {name, label, strategy, region, memory, twin}
-  static const std::vector<Method> t = {
-      {"baseline", "Baseline (no push)", "none", false, false, ""},
-      {"random", "RandomPush", "random", false, false, "random-memory"},
-      {"guided", "UncertaintyGuidedPush", "guided", false, false, "guided-memory"},
-      {"exposure", "ExposurePush (new)", "exposure", false, false, "exposure-memory"},
-      {"guided-memory", "UncertaintyGuidedPush + memory", "guided", false, true, "guided"},
-      {"exposure-memory", "ExposurePush + memory", "exposure", false, true, "exposure"},
-      {"memory-guided", "MemoryGuidedPush + memory", "memory-guided", false, true, ""},
-      {"guided-fig4", "UncertaintyGuidedPush, Fig. 4 reading", "guided-fig4", false, false, "guided-fig4-memory"},
-      {"random-region", "RandomPush, start anywhere in the heap", "random", true, false, "random-region-memory"},
-      {"random-memory", "RandomPush + memory", "random", false, true, "random"},
-      {"guided-fig4-memory", "UncertaintyGuidedPush, Fig. 4 reading + memory", "guided-fig4", false, true,
-       "guided-fig4"},
-      {"random-region-memory", "RandomPush, start anywhere in the heap + memory", "random", true, true,
-       "random-region"},
-      // The 2 x 2 (x 3 aims) of "Where the advantage comes from": Eq. (8) or a random order of the
-      // same targets, crossed with Eq. (9), its Fig. 4 reading or a random aim on the target.
-      {"guided-random-aim", "Eq. (8) target, random aim", "guided-random-aim", false, false,
-       "guided-random-aim-memory"},
-      {"random-target", "random target, Eq. (9) aim", "random-target", false, false, "random-target-memory"},
-      {"random-target-fig4", "random target, Fig. 4 aim", "random-target-fig4", false, false,
-       "random-target-fig4-memory"},
-      {"random-target-random-aim", "random target, random aim (guided's eligibility)", "random-target-random-aim",
-       false, false, "random-target-random-aim-memory"},
-      {"guided-random-aim-memory", "Eq. (8) target, random aim + memory", "guided-random-aim", false, true,
-       "guided-random-aim"},
-      {"random-target-memory", "random target, Eq. (9) aim + memory", "random-target", false, true, "random-target"},
-      {"random-target-fig4-memory", "random target, Fig. 4 aim + memory", "random-target-fig4", false, true,
-       "random-target-fig4"},
-      {"random-target-random-aim-memory", "random target, random aim (guided's eligibility) + memory",
-       "random-target-random-aim", false, true, "random-target-random-aim"},
-      // Ours: the Eq. (8) target, pushed where ExposurePush predicts the most is revealed.
-      {"guided-exposure-aim", "Eq. (8) target, exposure aim (ours)", "guided-exposure-aim", false, false,
-       "guided-exposure-aim-memory"},
-      {"guided-exposure-aim-memory", "Eq. (8) target, exposure aim (ours) + memory", "guided-exposure-aim", false, true,
-       "guided-exposure-aim"},
-  };
+  static const std::vector<Method> t = MethodsOf<clutterest_app::Strategy>::table();
   return t;
 }
 

@@ -28,6 +28,7 @@
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/choice.hpp"
 #include "clutterest/interaction/feasibility.hpp"
 #include "clutterest/interaction/strategy.hpp"
 #include "clutterest/uncertainty/map.hpp"
@@ -58,6 +59,12 @@ struct PushFeasibility {
     float min_distance = 0.03f;
   };
   Settings settings;
+
+  static constexpr std::string_view label = "FCL against the height map";
+  static std::vector<Preset<PushFeasibility>> presets() {
+    return {{"fcl-shapes", "FCL against the estimated shapes",
+             [](PushFeasibility& p) { p.settings.scene = Scene::estimated_shapes; }}};
+  }
 
   /// The full answer: the feasibility result plus what the sweep touches.
   struct Report {

@@ -20,6 +20,7 @@ namespace clutterest {
 /// The paper's Baseline: never pushes.
 struct NoPush {
   static constexpr std::string_view name = "none";
+  static constexpr std::string_view label = "Baseline (no push)";
   std::vector<Push> candidates(const PushContext&) const { return {}; }
   ThresholdDependence threshold_dependence() const { return ThresholdDependence::independent; }
 };

@@ -30,6 +30,7 @@ namespace clutterest {
 
 struct ExposurePush {
   static constexpr std::string_view name = "exposure";  ///< its name in a Choice (core/choice.hpp)
+  static constexpr std::string_view label = "ExposurePush (new)";
   struct Settings {
     float distance = 0.15f;           ///< push length, metres (same as the paper's)
     float push_height = 0.02f;        ///< pusher tip height, metres

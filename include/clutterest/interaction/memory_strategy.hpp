@@ -26,6 +26,9 @@ namespace clutterest {
 
 struct MemoryGuidedPush {
   static constexpr std::string_view name = "memory-guided";  ///< its name in a Choice (core/choice.hpp)
+  static constexpr std::string_view label = "MemoryGuidedPush";
+  /// Its value reads what earlier views saw: the experiments run it with the memory only.
+  static constexpr bool needs_memory = true;
   struct Settings {
     float distance = 0.15f;     ///< push length, metres
     float push_height = 0.02f;  ///< pusher tip height above the table, metres

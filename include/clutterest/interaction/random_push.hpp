@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/choice.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/interaction/strategy.hpp"
 
@@ -49,6 +50,12 @@ struct RandomPush {
     int direction_tries = 64;     ///< redraws of a direction whose end leaves the grid
   };
   Settings settings;
+
+  static constexpr std::string_view label = "RandomPush";
+  static std::vector<Preset<RandomPush>> presets() {
+    return {{"random-region", "RandomPush, start anywhere in the heap",
+             [](RandomPush& p) { p.settings.start = Start::region; }}};
+  }
 
   /// Drawn among the objects above the threshold only with only_uncertain.
   ThresholdDependence threshold_dependence() const {

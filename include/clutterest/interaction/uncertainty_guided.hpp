@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/choice.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/interaction/exposure_push.hpp"
 #include "clutterest/interaction/random_push.hpp"
@@ -49,6 +50,29 @@ struct UncertaintyGuidedPush {
     ExposurePush::Settings exposure;  ///< Reading::exposure (distance and push_height are this one's)
   };
   Settings settings;
+
+  static constexpr std::string_view label = "UncertaintyGuidedPush";
+  /// The other reading of the paper and the controls of the 2 x 2 (file comment), by name.
+  static std::vector<Preset<UncertaintyGuidedPush>> presets() {
+    using P = UncertaintyGuidedPush;
+    return {
+        {"guided-fig4", "UncertaintyGuidedPush, Fig. 4 reading", [](P& p) { p.settings.reading = Reading::figure4; }},
+        {"guided-random-aim", "Eq. (8) target, random aim", [](P& p) { p.settings.reading = Reading::random; }},
+        {"random-target", "random target, Eq. (9) aim", [](P& p) { p.settings.target = Target::random; }},
+        {"random-target-fig4", "random target, Fig. 4 aim",
+         [](P& p) {
+           p.settings.target = Target::random;
+           p.settings.reading = Reading::figure4;
+         }},
+        {"random-target-random-aim", "random target, random aim (guided's eligibility)",
+         [](P& p) {
+           p.settings.target = Target::random;
+           p.settings.reading = Reading::random;
+         }},
+        {"guided-exposure-aim", "Eq. (8) target, exposure aim (ours)",
+         [](P& p) { p.settings.reading = Reading::exposure; }},
+    };
+  }
 
   /// Eq. (8): the objects above the threshold by decreasing mean; a random order of them
   /// (Target::random) changes with the set the threshold leaves.

@@ -59,6 +59,7 @@ inline RadialGeometry radial_geometry(const Cloud& points) {
 /// wrong scale moves the rim most. Output is clamped to [0, 1].
 struct RadialExpFusion {
   static constexpr std::string_view name = "radial-exp";  ///< its name in a Choice (core/choice.hpp)
+  static constexpr std::string_view label = "Eq. (7)";
   struct Settings {
     float lambda = 0.8f;  ///< weight of the shape term (the paper: 0.8)
   };

@@ -1,13 +1,11 @@
 #pragma once
 // The policies every program chooses by flag (core/choice.hpp), defined once: the interaction
 // strategy, the feasibility check (then a keep-out disk, e.g. under the arm's base, then the
-// arm's reach) and the
-// uncertainty fusion, and the explorer built from them with the run-time estimators
-// (estimators.hpp).
-//
-//   --strategy none | guided | guided-fig4 | random | exposure | memory-guided
-//   --checker  fcl | fcl-shapes | heightmap | workspace
-//   --fusion   radial-exp (Eq. 7) | linear | max
+// arm's reach) and the uncertainty fusion, and the explorer built from them with the run-time
+// estimators (estimators.hpp). Each program's flag values, help text and errors come from the
+// choice's entries (its policies and their presets); run_experiment's methods too
+// (clutterest_experiment/names.hpp). A new strategy reaches every program through one entry in
+// StrategyOf's list.
 
 #include <functional>
 #include <string>
@@ -27,9 +25,13 @@
 
 namespace clutterest_app {
 
-using Strategy =
+/// The programs' strategies; `Extra` is for tests (a test-only strategy through every derived
+/// table).
+template <class... Extra>
+using StrategyOf =
     clutterest::StrategyChoice<clutterest::NoPush, clutterest::UncertaintyGuidedPush, clutterest::RandomPush,
-                               clutterest::ExposurePush, clutterest::MemoryGuidedPush>;
+                               clutterest::ExposurePush, clutterest::MemoryGuidedPush, Extra...>;
+using Strategy = StrategyOf<>;
 /// The arm's reach, the last check of every program that knows its arm (the simulated UR5's,
 /// clutterest_bullet's Ur5ReachCheck): empty, it passes every push.
 struct ArmReach {
@@ -62,13 +64,17 @@ using Fusion = clutterest::FusionChoice<clutterest::RadialExpFusion, clutterest:
 /// same policies).
 using Explorer = clutterest::InteractiveExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker>;
 
-/// The flag values of each point (for CLI::IsMember and --help).
+/// The flag values of each point (for CLI::IsMember), in the choices' entry order.
 std::vector<std::string> strategy_flags();
 std::vector<std::string> checker_flags();
 std::vector<std::string> fusion_flags();
+/// The help text of each point's flag: every value with its label.
+std::string strategy_help();
+std::string checker_help();
+std::string fusion_help();
 
-/// A strategy by flag: a policy name, or guided-fig4 (the guided push with the paper's Fig. 4
-/// reading of start and direction).
+/// A strategy by flag: a policy's name or one of its presets (guided-fig4: the guided push with the
+/// paper's Fig. 4 reading of start and direction; the controls of docs/reproduction.md).
 Strategy make_strategy(const std::string& flag);
 /// A checker by flag: fcl, fcl-shapes (FCL against the estimated shapes instead of the height
 /// map), heightmap or workspace; the keep-out disk is off (radius 0) and the reach empty (the

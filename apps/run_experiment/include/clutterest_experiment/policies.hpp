@@ -39,19 +39,14 @@ using clutterest_app::Strategy;
 using Explorer =
     clutterest::MemoryExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker, clutterest::TrackingRegistration>;
 
-/// The strategy of a method (names.hpp's table): baseline never pushes; guided-fig4 reads the
-/// paper's Fig. 4 caption (start at the minimum, push towards the maximum); the paper's random
-/// baseline always pushes: enough independent draws that one passes the feasibility check even in
-/// a pile (8 draws ran out on challenging scenes); random-region starts anywhere in the object's
-/// region. A method and its memory twin get the same strategy.
+/// The strategy of a method (names.hpp's table): its strategy flag (a policy or a preset:
+/// guided-fig4 reads the paper's Fig. 4 caption, random-region starts anywhere in the heap); the
+/// paper's random baseline always pushes: enough independent draws that one passes the
+/// feasibility check even in a pile (8 draws ran out on challenging scenes). A method and its
+/// memory twin get the same strategy.
 inline Strategy make_strategy(const std::string& method) {
-  const Method& m = find_method(method);
-  Strategy s = clutterest_app::make_strategy(m.strategy);
-  if (s.holds<clutterest::RandomPush>()) {
-    clutterest::RandomPush::Settings& r = s.get<clutterest::RandomPush>().settings;
-    r.num_candidates = 64;
-    if (m.region) r.start = clutterest::RandomPush::Start::region;
-  }
+  Strategy s = clutterest_app::make_strategy(find_method(method).strategy);
+  if (s.holds<clutterest::RandomPush>()) s.get<clutterest::RandomPush>().settings.num_candidates = 64;
   return s;
 }
 
