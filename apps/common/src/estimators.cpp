@@ -2,9 +2,14 @@
 
 #include "clutterest_app/estimators.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string_view>
+#include <type_traits>
 #include <utility>
 
+#include "clutterest/core/choice.hpp"
 #include "clutterest/estimate/known_objects.hpp"
 #include "clutterest/estimate/model_io.hpp"
 #include "clutterest/estimate/passthrough.hpp"
@@ -13,89 +18,178 @@
 
 namespace clutterest_app {
 
-struct Estimators::Impl {
-  std::shared_ptr<const clutterest::PrismScaleEstimator> prism_scale;
-  std::shared_ptr<const clutterest::PrismShapeEstimator> prism_shape;
-  std::shared_ptr<const clutterest::PrismGuidedScaleEstimator<>> learned_scale;
-  std::shared_ptr<const clutterest::PrismGuidedShapeEstimator<>> learned_shape;
-  using Known =
-      clutterest::KnownObjectsShapeEstimator<clutterest::IcpRegistration, clutterest::PrismGuidedShapeEstimator<>>;
-  std::shared_ptr<const Known> known_shape;  ///< "known": the catalogue's meshes, the learned one as fallback
+namespace {
+
+/// What an estimator needs to load.
+struct Inputs {
+  std::string model_path;
+  float converged_step = 0.0f;
+  std::vector<clutterest::TriangleMesh> catalogue;
 };
 
-namespace {
-struct Named {
-  const char* name;
-  const char* help;
+using Learned = clutterest::PrismGuidedShapeEstimator<>;
+using LearnedScale = clutterest::PrismGuidedScaleEstimator<>;
+
+// Each estimator: its name and label (the flag and its help), whether it reads a model file, what
+// `load` builds, and its scale and shape estimates. The loaded estimators are shared (copies of a
+// handle share the networks).
+
+/// A scale and a shape estimator, loaded.
+template <class Scale, class Shape>
+struct Loaded {
+  std::shared_ptr<const Scale> scale_est;
+  std::shared_ptr<const Shape> shape_est;
+  clutterest::ScaleEstimate scale(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                  std::uint64_t seed) const {
+    return scale_est->estimate(p, f, seed);
+  }
+  clutterest::ShapeEstimate shape(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                  const clutterest::ScaleEstimate& s, std::uint64_t seed,
+                                  const clutterest::Observation*) const {
+    return shape_est->estimate(p, f, s, seed);
+  }
 };
-constexpr Named kEstimators[] = {
-    {"learned", "the model's prism-guided networks, the default"},
-    {"paper", "the model with the paper's refinement, every iterate"},
-    {"paper-final", "the same, the final iterate only"},
-    {"prism", "the analytic prism field, no model"},
-    {"known", "the catalogue's meshes fitted to the view, the model where none fits"},
-    {"passthrough", "the observed points only"},
+
+/// The model file's networks, refined as prism-guided (the default) or as the paper states (its
+/// presets).
+struct LearnedEstimators : Loaded<LearnedScale, Learned> {
+  static constexpr std::string_view name = "learned";
+  static constexpr std::string_view label = "the model's prism-guided networks, the default";
+  static constexpr bool needs_model = true;
+  std::optional<clutterest::PaperRefinement> paper;
+  static std::vector<clutterest::Preset<LearnedEstimators>> presets() {
+    return {{"paper", "the model with the paper's refinement, every iterate",
+             [](LearnedEstimators& e) { e.paper = clutterest::PaperRefinement{}; }},
+            {"paper-final", "the same, the final iterate only", [](LearnedEstimators& e) {
+               clutterest::PaperRefinement r;
+               r.keep = clutterest::Keep::final;
+               e.paper = r;
+             }}};
+  }
+  void load(const Inputs& in, const std::string& flag) {
+    CLUTTEREST_CHECK(!in.model_path.empty(),
+                     "estimator '" + flag + "' needs a model file (--model, or models/default.clt)");
+    clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(in.model_path);
+    clutterest::HyperSource scale(std::move(m.scale)), shape(std::move(m.shape));
+    Learned s = paper ? clutterest::paper_shape_estimator(std::move(shape), *paper) : Learned(std::move(shape));
+    s.refiner.settings.converged_step = in.converged_step;
+    shape_est = std::make_shared<const Learned>(std::move(s));
+    scale_est = std::make_shared<const LearnedScale>(paper ? clutterest::paper_scale_estimator(std::move(scale), *paper)
+                                                           : LearnedScale(std::move(scale)));
+  }
 };
+
+struct PrismEstimators : Loaded<clutterest::PrismScaleEstimator, clutterest::PrismShapeEstimator> {
+  static constexpr std::string_view name = "prism";
+  static constexpr std::string_view label = "the analytic prism field, no model";
+  static constexpr bool needs_model = false;
+
+  void load(const Inputs&, const std::string&) {
+    scale_est = std::make_shared<const clutterest::PrismScaleEstimator>();
+    shape_est = std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
+  }
+};
+
+/// The catalogue's meshes fitted to the view; the learned estimator's scale, and its shape where
+/// no fit is good.
+struct KnownEstimators {
+  static constexpr std::string_view name = "known";
+  static constexpr std::string_view label = "the catalogue's meshes fitted to the view, the model where none fits";
+  static constexpr bool needs_model = true;
+  using Known = clutterest::KnownObjectsShapeEstimator<clutterest::IcpRegistration, Learned>;
+  LearnedEstimators learned;
+  std::shared_ptr<const Known> known;
+
+  void load(const Inputs& in, const std::string& flag) {
+    learned.load(in, flag);
+    std::vector<clutterest::TriangleMesh> catalogue = in.catalogue;
+    if (catalogue.empty())
+      for (clutterest::ObjectModel& o : clutterest::ycb_catalogue()) catalogue.push_back(std::move(o.mesh));
+    clutterest::IcpRegistration reg;
+    reg.settings.max_iterations = 20;
+    known = std::make_shared<const Known>(std::move(catalogue), reg, *learned.shape_est);
+  }
+  clutterest::ScaleEstimate scale(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                  std::uint64_t seed) const {
+    return learned.scale(p, f, seed);
+  }
+  clutterest::ShapeEstimate shape(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                  const clutterest::ScaleEstimate& s, std::uint64_t seed,
+                                  const clutterest::Observation* view) const {
+    return view ? known->estimate(p, f, s, seed, *view) : known->estimate(p, f, s, seed);
+  }
+};
+
+struct PassthroughEstimators {
+  static constexpr std::string_view name = "passthrough";
+  static constexpr std::string_view label = "the observed points only";
+  static constexpr bool needs_model = false;
+  void load(const Inputs&, const std::string&) {}
+  clutterest::ScaleEstimate scale(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                  std::uint64_t seed) const {
+    return clutterest::PassthroughScale{}.estimate(p, f, seed);
+  }
+  clutterest::ShapeEstimate shape(const clutterest::Cloud& p, const clutterest::ObjectFrame& f,
+                                  const clutterest::ScaleEstimate& s, std::uint64_t seed,
+                                  const clutterest::Observation*) const {
+    return clutterest::PassthroughShape{}.estimate(p, f, s, seed);
+  }
+};
+
+using EstimatorChoice = clutterest::Choice<LearnedEstimators, PrismEstimators, KnownEstimators, PassthroughEstimators>;
+
+std::vector<clutterest::ChoiceEntry> entries(bool with_passthrough) {
+  std::vector<clutterest::ChoiceEntry> out;
+  for (clutterest::ChoiceEntry& e : EstimatorChoice::entries())
+    if (with_passthrough || e.policy != PassthroughEstimators::name) out.push_back(std::move(e));
+  return out;
+}
+
+std::string name_list() {
+  std::string list;
+  for (const std::string& n : estimator_names()) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
 }  // namespace
+
+struct Estimators::Impl {
+  EstimatorChoice chosen;  ///< loaded
+};
 
 std::vector<std::string> estimator_names(bool with_passthrough) {
   std::vector<std::string> v;
-  for (const Named& n : kEstimators)
-    if (with_passthrough || std::string(n.name) != "passthrough") v.push_back(n.name);
+  for (const clutterest::ChoiceEntry& e : entries(with_passthrough)) v.push_back(e.name);
   return v;
 }
 
 std::string estimator_help(bool with_passthrough) {
   std::string h;
-  for (const Named& n : kEstimators)
-    if (with_passthrough || std::string(n.name) != "passthrough")
-      h += (h.empty() ? "" : "; ") + std::string(n.name) + ": " + n.help;
+  for (const clutterest::ChoiceEntry& e : entries(with_passthrough))
+    h += (h.empty() ? "" : "; ") + e.name + ": " + e.label;
   return h + " (docs/results.md)";
 }
 
 bool estimator_needs_model(const std::string& name) {
-  return name == "learned" || name == "paper" || name == "paper-final" || name == "known";
+  for (const clutterest::ChoiceEntry& e : EstimatorChoice::entries())
+    if (e.name == name)
+      return EstimatorChoice(name).visit([](const auto& p) { return std::decay_t<decltype(p)>::needs_model; });
+  return false;
 }
 
 Estimators Estimators::make(const std::string& name, const std::string& model_path, float converged_step,
                             std::vector<clutterest::TriangleMesh> catalogue) {
   CLUTTEREST_CHECK(std::isfinite(converged_step) && converged_step >= 0.0f,
                    "estimators: converged_step must be >= 0 (0 = off)");
+  const std::vector<std::string> names = estimator_names();
+  CLUTTEREST_CHECK(std::find(names.begin(), names.end(), name) != names.end(),
+                   "unknown estimator '" + name + "' (expected one of " + name_list() + ")");
+  auto impl = std::make_shared<Impl>();
+  impl->chosen = EstimatorChoice(name);
+  const Inputs in{model_path, converged_step, std::move(catalogue)};
+  std::visit([&](auto& p) { p.load(in, name); }, impl->chosen.policy);
   Estimators e;
   e.name = name;
-  auto impl = std::make_shared<Impl>();
-  if (name == "prism") {
-    impl->prism_scale = std::make_shared<const clutterest::PrismScaleEstimator>();
-    impl->prism_shape =
-        std::make_shared<const clutterest::PrismShapeEstimator>(clutterest::make_prism_shape_estimator());
-  } else if (estimator_needs_model(name)) {
-    CLUTTEREST_CHECK(!model_path.empty(),
-                     "estimator '" + name + "' needs a model file (--model, or models/default.clt)");
-    clutterest::PrismGuidedModel m = clutterest::load_prism_guided_model(model_path);
-    clutterest::HyperSource scale(std::move(m.scale)), shape(std::move(m.shape));
-    const bool paper = name == "paper" || name == "paper-final";
-    clutterest::PaperRefinement reading;
-    if (name == "paper-final") reading.keep = clutterest::Keep::final;
-    clutterest::PrismGuidedShapeEstimator<> shape_est =
-        paper ? clutterest::paper_shape_estimator(std::move(shape), reading)
-              : clutterest::PrismGuidedShapeEstimator<>(std::move(shape));
-    shape_est.refiner.settings.converged_step = converged_step;
-    if (name == "known") {
-      if (catalogue.empty())
-        for (clutterest::ObjectModel& o : clutterest::ycb_catalogue()) catalogue.push_back(std::move(o.mesh));
-      clutterest::IcpRegistration reg;
-      reg.settings.max_iterations = 20;
-      impl->known_shape = std::make_shared<const Impl::Known>(std::move(catalogue), reg, shape_est);
-    }
-    impl->learned_shape = std::make_shared<const clutterest::PrismGuidedShapeEstimator<>>(std::move(shape_est));
-    impl->learned_scale = paper ? std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(
-                                      clutterest::paper_scale_estimator(std::move(scale), reading))
-                                : std::make_shared<const clutterest::PrismGuidedScaleEstimator<>>(std::move(scale));
-  } else if (name != "passthrough") {
-    std::string list;
-    for (const std::string& n : estimator_names()) list += (list.empty() ? "" : ", ") + n;
-    throw clutterest::Error("unknown estimator '" + name + "' (expected one of " + list + ")");
-  }
   e.impl = std::move(impl);
   return e;
 }
@@ -106,10 +200,7 @@ clutterest::ScaleEstimate AnyScale::estimate(const clutterest::Cloud& p, const c
   if (cache) {
     if (auto hit = cache->scale(p)) return *hit;
   }
-  const Estimators::Impl& x = *est.impl;
-  clutterest::ScaleEstimate e = x.prism_scale     ? x.prism_scale->estimate(p, f, seed)
-                                : x.learned_scale ? x.learned_scale->estimate(p, f, seed)
-                                                  : clutterest::PassthroughScale{}.estimate(p, f, seed);
+  const clutterest::ScaleEstimate e = est.impl->chosen.visit([&](const auto& x) { return x.scale(p, f, seed); });
   if (cache) cache->put_scale(p, e);
   return e;
 }
@@ -121,12 +212,7 @@ clutterest::ShapeEstimate AnyShape::estimate(const clutterest::Cloud& p, const c
   if (cache) {
     if (auto hit = cache->shape(p, s)) return *hit;
   }
-  const Estimators::Impl& x = *est.impl;
-  clutterest::ShapeEstimate e =
-      x.prism_shape   ? x.prism_shape->estimate(p, f, s, seed)
-      : x.known_shape ? (view ? x.known_shape->estimate(p, f, s, seed, *view) : x.known_shape->estimate(p, f, s, seed))
-      : x.learned_shape ? x.learned_shape->estimate(p, f, s, seed)
-                        : clutterest::PassthroughShape{}.estimate(p, f, s, seed);
+  clutterest::ShapeEstimate e = est.impl->chosen.visit([&](const auto& x) { return x.shape(p, f, s, seed, view); });
   if (cache) cache->put_shape(p, s, e);
   return e;
 }

@@ -12,6 +12,8 @@
 //                fitted to the view (PCL's scaled ICP, the free-space rule), the best fit
 //                returned; the learned estimator where no fit is good (marked `fallback`)
 //   passthrough  the observed points only (no completion), for debugging
+// They are one run-time choice (core/choice.hpp, in estimators.cpp): paper and paper-final are
+// presets of learned, and the names, help texts and errors below come from the choice's entries.
 // With a cache (estimate_cache.hpp) an object whose partial cloud did not change keeps its
 // estimate. The estimators are compiled once, in clutterest_app's estimators.cpp: a program that
 // includes this header does not instantiate the networks and the refiner again.
