@@ -1,5 +1,5 @@
 #pragma once
-// ScaleEstimator (seed Eq. (2)-(6)): partial cloud -> anisotropic scale factors with U_scale.
+// ScaleEstimator (the paper's Eq. (2)-(6)): partial cloud -> anisotropic scale factors with U_scale.
 //
 // Scale factors alpha = (ax, ay, az) are in normalised units (nn/normalization.hpp): alpha_k is
 // the object's full extent along object-frame axis k divided by Normalization::scale. Training

@@ -1,6 +1,6 @@
 #pragma once
 // Voxel intersection-over-union of two shapes: solid volumes of closed meshes (what the scale
-// labels use: label 1 when IoU(alpha * Y_hat, Y) >= 0.75, seed Eq. 2) and occupied voxels of
+// labels use: label 1 when IoU(alpha * Y_hat, Y) >= 0.75, the paper's Eq. 2) and occupied voxels of
 // point clouds.
 //
 // Solids are voxelised on a regular grid by casting one ray along +z through the centre of every

@@ -1,5 +1,5 @@
 #pragma once
-// ProposalRefiner (seed Eq. (3)-(5)): draw N proposals, refine them by minimising
+// ProposalRefiner (the paper's Eq. (3)-(5)): draw N proposals, refine them by minimising
 // L = |1 - g(p)| with an optimiser policy for a fixed number of iterations, keep the proposals
 // whose uncertainty 1 - g is below a threshold. Used for shape points (ShapeEstimator) and for
 // scale factors (ScaleEstimator) alike.
