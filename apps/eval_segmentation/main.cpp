@@ -6,11 +6,16 @@
 //   eval_segmentation [--scenes N] [--seed S] [--difficulty hard] [--sensor exact|gaussian|realistic]
 //                     [--depth-noise M] [--json FILE] [--smoothness R] [--curvature C]
 //                     [--concavity R] [--min-height M] [--median PX] [--bilateral PX]
+//                     [--completion] [--claim-band PX]
+//
+// --completion (realistic sensor): the depth completion inside masks scored against the
+// renderer's exact depth of the same scene (completion.hpp).
 #include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +27,7 @@
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
+#include "completion.hpp"
 
 using namespace clutterest;
 using clutterest_app::json;
@@ -88,6 +94,14 @@ int run(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--json", json_path, "write the metrics as JSON");
+  bool completion = false;
+  int claim_band = 2;
+  app.add_flag("--completion", completion,
+               "with --sensor realistic: score the depth completion inside masks (sensing/depth_completion.hpp) "
+               "against the exact depth");
+  app.add_option("--claim-band", claim_band, "px: --completion's band with the segmenter's masks, 0 = none")
+      ->check(CLI::Range(0, 3))
+      ->capture_default_str();
   app.add_option("--smoothness", settings.smoothness_angle, "rad: region growing's smoothness angle")
       ->capture_default_str();
   app.add_option("--curvature", settings.curvature, "region growing's curvature threshold")->capture_default_str();
@@ -112,6 +126,14 @@ int run(int argc, char** argv) {
     world_settings.noise_seed = seed;
   }
   bullet::BulletWorld world(world_settings);
+  CLUTTEREST_CHECK(!completion || sensor == "realistic", "--completion needs --sensor realistic");
+  std::optional<bullet::BulletWorld> exact_world;  // the same scenes with the renderer's depth
+  if (completion) {
+    bullet::WorldSettings e = world_settings;
+    e.sensor = SensorModel::exact();
+    exact_world.emplace(e);
+  }
+  eval_segmentation::CompletionScore completed;
   SegmentationScore all, visible;
   json per_scene = json::array();
   double ms_total = 0.0;
@@ -135,6 +157,12 @@ int run(int argc, char** argv) {
     const SegmentationScore v = score_segmentation(seg.mask, obs.mask, counted);
     all += a;
     visible += v;
+    if (exact_world) {
+      exact_world->generate(models, clutter, s);
+      const Observation truth = exact_world->observe();
+      CLUTTEREST_CHECK(truth.mask.data == obs.mask.data, "eval_segmentation: the exact scene differs");
+      eval_segmentation::score_completion(obs.depth, truth.depth, obs.mask, seg.mask, claim_band, completed);
+    }
     per_scene.push_back({{"seed", s},
                          {"segments", seg.objects},
                          {"table_found", seg.table_found},
@@ -149,6 +177,7 @@ int run(int argc, char** argv) {
   print_row("all", all);
   print_row(">= 50 % vis", visible);
   std::printf("  segmentation %.1f ms per frame (mean)\n", ms_total / scenes);
+  if (completion) eval_segmentation::print(completed);
   if (!json_path.empty()) {
     const json j = {{"difficulty", difficulty},
                     {"sensor", sensor},
@@ -159,7 +188,8 @@ int run(int argc, char** argv) {
                     {"settings", to_json(settings)},
                     {"all", to_json(all)},
                     {"visible50", to_json(visible)},
-                    {"per_scene", per_scene}};
+                    {"per_scene", per_scene},
+                    {"completion", completion ? eval_segmentation::to_json(completed) : json(nullptr)}};
     clutterest_app::write_text_atomic(json_path, j.dump(2) + "\n");
   }
   return 0;
