@@ -38,6 +38,7 @@
 #include "clutterest_app/policies.hpp"
 #include "clutterest_app/policy_flags.hpp"
 #include "clutterest_app/png.hpp"
+#include "clutterest_app/processed_world.hpp"
 #include "clutterest_app/segmenting_world.hpp"
 #include "clutterest_app/viewer.hpp"
 #include "clutterest_bullet/ur5_reach.hpp"
@@ -80,12 +81,13 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"given", "auto"}))
       ->capture_default_str();
   app.add_option("--depth-filter", o.depth_filter,
-                 "with --segmentation auto: px radius of the depth smoothing inside "
-                 "each segment before estimation (sensing/depth_filter.hpp), 0 = off, -1 = 4 px with a noisy sensor, "
-                 "off with exact "
-                 "depth")
+                 "px radius of the depth smoothing inside each mask (given or auto) before estimation "
+                 "(sensing/depth_filter.hpp), 0 = off, -1 = 4 px with a noisy sensor, off with exact depth")
       ->check(CLI::Range(-1, 32))
       ->capture_default_str();
+  app.add_flag("--depth-completion", o.depth_completion,
+               "fill the pixels the sensor lost inside each mask from the surface seen around them, before the "
+               "filter (sensing/depth_completion.hpp)");
   app.add_option("--sensor", o.sensor,
                  "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))
@@ -179,18 +181,19 @@ int run(int argc, char** argv) {
     std::printf("\n");
     std::fflush(stdout);
   };
-  // --segmentation auto: the explorer sees the PCL segmenter's masks, computed from depth alone.
+  // A noisy sensor's frames are completed and smoothed inside their masks; with --segmentation
+  // auto the explorer sees the PCL segmenter's masks, computed from depth alone.
+  const bool noisy = !(ws.sensor.is_exact() && ws.depth_noise == 0);
+  ProcessedWorld<RecordingWorld<BulletWorld>> processed{
+      rec, DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion)};
   std::optional<SegmentingWorld<RecordingWorld<BulletWorld>, PclDepthSegmenter>> segmenting;
   if (o.segmentation == "auto") {
     segmenting.emplace(rec, PclDepthSegmenter{});
-    const int radius = o.depth_filter >= 0 ? o.depth_filter : (ws.sensor.is_exact() && ws.depth_noise == 0 ? 0 : 4);
-    if (radius > 0) {
-      segmenting->depth_filter.emplace();
-      segmenting->depth_filter->radius = radius;
-      segmenting->depth_filter->validate();
-    }
+    segmenting->processing = processed.processing;
   }
-  const ExplorationResult result = segmenting ? ex.run(*segmenting, on_step) : ex.run(rec, on_step);
+  const ExplorationResult result = segmenting                     ? ex.run(*segmenting, on_step)
+                                   : processed.processing.empty() ? ex.run(rec, on_step)
+                                                                  : ex.run(processed, on_step);
   const double loop_cpu = clutterest::process_cpu_seconds() - loop_cpu0;
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -227,6 +227,7 @@ json summary_json(const LoopRun& run, const Evaluation& ev) {
                     {"sensor", o.sensor},
                     {"segmentation", o.segmentation},
                     {"depth_filter", o.depth_filter},
+                    {"depth_completion", o.depth_completion},
                     {"threshold", o.threshold},
                     {"max_pushes", o.max_pushes},
                     {"per_object", o.per_object},

@@ -25,7 +25,8 @@ struct Options {
   std::string fusion = "radial-exp";   // radial-exp (Eq. 7) | linear | max
   std::string sensor = "exact";        // exact | realistic (docs/sensor.md)
   std::string segmentation = "given";  // given (the renderer's masks) | auto (PCL, from depth)
-  int depth_filter = -1;               // auto: px radius of the smoothing inside each segment (-1: 4 if noisy)
+  int depth_filter = -1;               // px radius of the smoothing inside each mask (-1: 4 if noisy)
+  bool depth_completion = false;       // fill lost pixels inside each mask (sensing/depth_completion.hpp)
   std::string mesh_dir;                // external .obj objects instead of the catalogue
   float threshold = 0.15f;
   int max_pushes = 10;

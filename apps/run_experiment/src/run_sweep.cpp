@@ -19,6 +19,7 @@
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/obj_loader.hpp"
+#include "clutterest_app/processed_world.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 #include "clutterest_bullet/ur5_reach.hpp"
 #include "clutterest_experiment/episode_file.hpp"
@@ -181,7 +182,9 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
     NoPushWorld<clutterest::bullet::BulletWorld> still{world};
     rerun = run_episode(again, still, es, "rerun");
   }
-  f.record = run_episode(ex, world, es, item.method);
+  clutterest_app::ProcessedWorld<BulletWorld> processed{world, depth_processing(s)};
+  f.record = processed.processing.empty() ? run_episode(ex, world, es, item.method)
+                                          : run_episode(ex, processed, es, item.method);
   if (rerun) {
     std::vector<double> b, a;
     double worst = 0.0;

@@ -21,6 +21,7 @@ void SweepSettings::validate() const {
   CLUTTEREST_CHECK(!difficulties.empty(), "sweep: no difficulty selected");
   for (const auto& d : difficulties) (void)difficulty_index(d);
   CLUTTEREST_CHECK(!methods.empty(), "sweep: no method selected");
+  CLUTTEREST_CHECK(depth_filter >= -1 && depth_filter <= 32, "sweep: depth_filter must be in [-1, 32] px");
   for (const auto& m : methods) (void)find_method(m);
   CLUTTEREST_CHECK(!thresholds.empty(), "sweep: no threshold given");
   for (float t : thresholds)
@@ -85,7 +86,10 @@ json run_config(const SweepSettings& s) {
   j["hidden_extent"] = s.hidden_extent;
   if (s.fusion != "radial-exp") j["fusion"] = s.fusion;  // absent: Eq. (7), as in sweeps before the flag
   if (s.sensor != "exact") j["sensor"] = s.sensor;       // absent: exact depth
-  if (s.support) j["support"] = true;                    // absent: bottoms at the table, as in sweeps before 2026-12-22
+  const clutterest::DepthProcessing dp = depth_processing(s);
+  if (!dp.empty())  // absent: the frames as the sensor gave them (realistic sweeps before 2026-12-23 too)
+    j["depth_processing"] = {{"filter", dp.filter ? dp.filter->radius : 0}, {"completion", dp.completion.has_value()}};
+  if (s.support) j["support"] = true;  // absent: bottoms at the table, as in sweeps before 2026-12-22
   std::vector<std::string> objs;
   if (!s.objects_dir.empty()) {
     for (const auto& e : fs::directory_iterator(s.objects_dir)) objs.push_back(e.path().filename().string());

@@ -4,8 +4,8 @@
 // the depth image), so the loop runs as it would on a real camera. For scoring, each observation
 // also keeps the map from a segment id to the world's own object id (the renderer's masks in
 // simulation): one-to-one by IoU >= 0.5 (eval/segmentation.hpp); 0 = the segment matches none.
-// With `depth_filter` set, the explorer also sees the depth smoothed inside each segment
-// (sensing/depth_filter.hpp), for a noisy sensor.
+// With `processing` set, the explorer also sees the depth completed and smoothed inside each
+// segment (sensing/depth_processing.hpp), for a noisy sensor.
 
 #include <cstdint>
 #include <optional>
@@ -14,7 +14,7 @@
 
 #include "clutterest/eval/segmentation.hpp"
 #include "clutterest/explore/world.hpp"
-#include "clutterest/sensing/depth_filter.hpp"
+#include "clutterest/sensing/depth_processing.hpp"
 #include "clutterest/sensing/segmenter.hpp"
 
 namespace clutterest_app {
@@ -25,15 +25,15 @@ struct SegmentingWorld {
   W& world;
   S segmenter;
   double min_iou = 0.5;
-  std::optional<clutterest::SegmentDepthFilter> depth_filter;  ///< smooth the depth inside each segment
-  std::vector<std::vector<int>> object_of_segment;             ///< per observation: segment id -> world id (0 = none)
+  clutterest::DepthProcessing processing;           ///< completion and smoothing inside each segment
+  std::vector<std::vector<int>> object_of_segment;  ///< per observation: segment id -> world id (0 = none)
 
   clutterest::Observation observe() {
     clutterest::Observation obs = world.observe();
     clutterest::InstanceMask segments = segmenter(obs);
     object_of_segment.push_back(clutterest::matched_truth_ids(segments, obs.mask, min_iou));
-    if (depth_filter) obs.depth = (*depth_filter)(obs.depth, segments);
     obs.mask = std::move(segments);
+    processing.apply(obs);
     return obs;
   }
   clutterest::PushOutcome execute(const clutterest::Push& push) { return world.execute(push); }

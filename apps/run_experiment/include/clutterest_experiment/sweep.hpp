@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "clutterest/core/types.hpp"
+#include "clutterest/sensing/depth_processing.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_experiment/names.hpp"
 
@@ -51,6 +52,8 @@ struct SweepSettings {
   float dead_radius = 0.15f;          ///< the arm's unreachable disk under its base (make_checker), metres
   std::string fusion = "radial-exp";  ///< radial-exp (Eq. 7) | linear | max
   std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
+  int depth_filter = -1;              ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
+  bool depth_completion = false;      ///< fill lost pixels inside the masks (sensing/depth_completion.hpp)
   float memory_voxel = 0.001f;        ///< accumulation voxel of the -memory methods, metres
   bool isolated = true;               ///< also score every object estimated alone (the separation bound)
   bool progress = true;
@@ -63,6 +66,11 @@ struct SweepSettings {
   /// The thresholds sorted, duplicates dropped.
   std::vector<float> sorted_thresholds() const;
 };
+
+/// The frames' processing of a sweep (--depth-filter, --depth-completion; noisy = not exact).
+inline clutterest::DepthProcessing depth_processing(const SweepSettings& s) {
+  return clutterest::DepthProcessing::for_sensor(s.sensor != "exact", s.depth_filter, s.depth_completion);
+}
 
 /// FNV-1a 64 of a string, hex.
 std::string fnv1a_hex(const std::string& s);
