@@ -1,5 +1,7 @@
 #include "clutterest_app/segmenting_world.hpp"
 
+#include "clutterest_app/processed_world.hpp"
+
 #include <catch2/catch.hpp>
 
 #include "clutterest/explore/scripted_world.hpp"
@@ -52,4 +54,47 @@ TEST_CASE("segmenting world: a segment overlapping two objects maps to the one i
   clutterest_app::SegmentingWorld<ScriptedWorld, decltype(merge_all)> world(scripted, merge_all);
   (void)world.observe();
   CHECK(world.object_of(0, 7) == 1);
+}
+
+TEST_CASE("processed world: a noisy frame is completed, then smoothed, inside its own masks; truth passes through",
+          "[app][segmentation]") {
+  ScriptedWorld scripted({ScriptedObject::box({-0.1f, 0.0f}, {0.12f, 0.12f, 0.1f}),
+                          ScriptedObject::box({0.12f, 0.05f}, {0.08f, 0.08f, 0.05f})});
+  // A world whose frames lose a pixel block inside box 1 and carry a ripple on every object pixel.
+  struct Lossy {
+    ScriptedWorld& inner;
+    Observation observe() {
+      Observation o = inner.observe();
+      int lost = 0;
+      for (std::size_t i = 0; i < o.depth.data.size(); ++i) {
+        if (o.mask.data[i] == 0) continue;
+        o.depth.data[i] += (i % 2 ? 0.002f : -0.002f);
+        const int u = static_cast<int>(i % static_cast<std::size_t>(o.depth.width));
+        if (o.mask.data[i] == 1 && u % 40 == 0 && lost < 30) o.depth.data[i] = 0.0f, ++lost;
+      }
+      return o;
+    }
+    PushOutcome execute(const Push& p) { return inner.execute(p); }
+  } lossy{scripted};
+  Lossy again{scripted};
+  const Observation raw = again.observe();
+  const DepthProcessing p = DepthProcessing::for_sensor(true, -1, true);
+  REQUIRE(p.filter);
+  CHECK(p.filter->radius == 4);  // the noisy sensor's default
+  REQUIRE(p.completion);
+  clutterest_app::ProcessedWorld<Lossy> world{lossy, p};
+  const Observation seen = world.observe();
+  Observation expected = raw;
+  DepthCompletionStats st;
+  (*p.completion)(expected.depth, expected.mask, &st);
+  CHECK(st.filled > 0);
+  expected.depth = (*p.filter)(expected.depth, expected.mask);
+  CHECK(seen.depth.data == expected.depth.data);
+  CHECK(seen.mask.data == raw.mask.data);
+  int changed = 0;
+  for (std::size_t i = 0; i < raw.depth.data.size(); ++i) changed += seen.depth.data[i] != raw.depth.data[i];
+  CHECK(changed > 100);
+  CHECK(DepthProcessing::for_sensor(false, -1, false).empty());  // exact depth: nothing
+  CHECK(DepthProcessing::for_sensor(false, 2, false).filter->radius == 2);
+  CHECK_THROWS_AS(DepthProcessing::for_sensor(true, 40, false), Error);
 }

@@ -285,6 +285,23 @@ TEST_CASE("sweep: work items, sharding and file names") {
   REQUIRE_THROWS_AS(s.validate(), Error);
 }
 
+TEST_CASE("sweep: a noisy sensor's frames are smoothed by default, and the run key says how") {
+  SweepSettings s;
+  CHECK(depth_processing(s).empty());  // exact depth: the frames as rendered
+  CHECK_FALSE(run_config(s).contains("depth_processing"));
+  s.sensor = "realistic";
+  const clutterest::DepthProcessing p = depth_processing(s);
+  REQUIRE(p.filter);
+  CHECK(p.filter->radius == 4);
+  CHECK_FALSE(p.completion);
+  CHECK(run_config(s).at("depth_processing") == json{{"filter", 4}, {"completion", false}});
+  s.depth_completion = true;
+  s.depth_filter = 0;
+  CHECK(run_config(s).at("depth_processing") == json{{"filter", 0}, {"completion", true}});
+  s.depth_filter = 40;
+  CHECK_THROWS_AS(s.validate(), Error);
+}
+
 TEST_CASE("methods: one table, every strategy with and without memory under its own name") {
   const auto& t = method_table();
   REQUIRE(all_methods().size() == t.size());
