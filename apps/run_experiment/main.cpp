@@ -27,6 +27,7 @@
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_experiment/confirm.hpp"
 #include "clutterest_app/policies.hpp"
+#include "clutterest_app/policy_flags.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest_experiment/report.hpp"
 #include "clutterest_experiment/sweep.hpp"
@@ -104,13 +105,7 @@ int main(int argc, char** argv) {
     app.add_option("--sensor", s.sensor, "depth sensor: exact or realistic (docs/sensor.md)")
         ->check(CLI::IsMember({"exact", "realistic"}))
         ->capture_default_str();
-    app.add_option("--depth-filter", s.depth_filter,
-                   "px radius of the depth smoothing inside each mask (sensing/depth_filter.hpp), 0 = off, -1 = 4 px "
-                   "with the realistic sensor, off with exact depth")
-        ->check(CLI::Range(-1, 32))
-        ->capture_default_str();
-    app.add_flag("--depth-completion", s.depth_completion,
-                 "fill the pixels the sensor lost inside each mask before the filter (sensing/depth_completion.hpp)");
+    clutterest_app::add_depth_flags(app, s.depth_filter, s.depth_completion);
     app.add_option("--fusion", s.fusion, "uncertainty fusion: radial-exp (Eq. 7), linear or max")
         ->check(CLI::IsMember(clutterest_app::fusion_flags()))
         ->capture_default_str();

@@ -80,14 +80,7 @@ int run(int argc, char** argv) {
                  "alone; docs/segmentation.md)")
       ->check(CLI::IsMember({"given", "auto"}))
       ->capture_default_str();
-  app.add_option("--depth-filter", o.depth_filter,
-                 "px radius of the depth smoothing inside each mask (given or auto) before estimation "
-                 "(sensing/depth_filter.hpp), 0 = off, -1 = 4 px with a noisy sensor, off with exact depth")
-      ->check(CLI::Range(-1, 32))
-      ->capture_default_str();
-  app.add_flag("--depth-completion", o.depth_completion,
-               "fill the pixels the sensor lost inside each mask from the surface seen around them, before the "
-               "filter (sensing/depth_completion.hpp)");
+  add_depth_flags(app, o.depth_filter, o.depth_completion);
   app.add_option("--sensor", o.sensor,
                  "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))
