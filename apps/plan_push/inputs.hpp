@@ -27,6 +27,7 @@ struct Options {
   std::string arm = "ur5";            // ur5 (the simulated mount's reach, when built with Bullet) | none
   std::string masks = "given";        // given (--mask) | auto (PCL from the depth image alone)
   int depth_filter = 0;               // px radius of the depth smoothing inside each mask, 0 = off
+  bool depth_completion = false;      // fill lost pixels inside each mask first (sensing/depth_completion.hpp)
   std::string fusion = "radial-exp";  // radial-exp (Eq. 7) | linear | max
   double depth_scale = 0.001;         // metres per depth unit
   std::uint64_t seed = 0;

@@ -27,7 +27,7 @@
 #include "clutterest/eval/segmentation.hpp"
 #include "clutterest/pcl/io.hpp"
 #include "clutterest/pcl/segmentation.hpp"
-#include "clutterest/sensing/depth_filter.hpp"
+#include "clutterest/sensing/depth_processing.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/default_model.hpp"
@@ -71,6 +71,9 @@ int run(int argc, char** argv) {
                  "estimation (sensing/depth_filter.hpp; 4 suits an active-stereo camera such as the D435), 0 = off")
       ->check(CLI::Range(0, 32))
       ->capture_default_str();
+  app.add_flag("--depth-completion", o.depth_completion,
+               "fill the pixels the camera lost inside each mask from the surface seen around them, before the "
+               "filter (sensing/depth_completion.hpp)");
   app.add_option("--camera", o.camera, "camera JSON (intrinsics + camera_to_world)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -105,11 +108,8 @@ int run(int argc, char** argv) {
     obs.mask = PclDepthSegmenter{}(obs);
     given_of = matched_truth_ids(obs.mask, given);
   }
-  if (o.depth_filter > 0) {
-    SegmentDepthFilter filter;
-    filter.radius = o.depth_filter;
-    obs.depth = filter(obs.depth, obs.mask);
-  }
+  DepthCompletionStats completed;  // completion, then smoothing, inside the masks
+  DepthProcessing::for_sensor(false, o.depth_filter, o.depth_completion, o.masks == "auto").apply(obs, &completed);
   CLUTTEREST_CHECK(o.truth_points >= 16, "--truth-points must be at least 16");
   const Truth truth = o.truth.empty() ? Truth{} : read_truth(o.truth);  // before any work: fail early
 
@@ -168,6 +168,8 @@ int run(int argc, char** argv) {
                {"fusion", o.fusion},
                {"masks", o.masks},
                {"depth_filter", o.depth_filter},
+               {"depth_completion",
+                o.depth_completion ? json{{"lost", completed.lost}, {"filled", completed.filled}} : json(nullptr)},
                {"estimator", o.estimator},
                {"model", learned ? o.model : ""},
                {"threshold", o.threshold},

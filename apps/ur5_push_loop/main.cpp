@@ -182,7 +182,7 @@ int run(int argc, char** argv) {
   std::optional<SegmentingWorld<RecordingWorld<BulletWorld>, PclDepthSegmenter>> segmenting;
   if (o.segmentation == "auto") {
     segmenting.emplace(rec, PclDepthSegmenter{});
-    segmenting->processing = processed.processing;
+    segmenting->processing = DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion, true);
   }
   const ExplorationResult result = segmenting                     ? ex.run(*segmenting, on_step)
                                    : processed.processing.empty() ? ex.run(rec, on_step)

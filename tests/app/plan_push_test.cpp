@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "clutterest/explore/scripted_world.hpp"
+#include "clutterest/sensing/sensor_model.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/png.hpp"
@@ -99,6 +100,36 @@ TEST_CASE("plan_push end to end on a scripted scene", "[explorer]") {
   REQUIRE(run(common + " --out " + out + "3 --threshold 1").code == 0);
   CHECK(read_json_file(out + "3/plan.json").at("push").is_null());
   CHECK(read_json_file(out + "3/plan.json").at("stop") == "all_certain");
+}
+
+TEST_CASE("plan_push from a real camera's files: depth in millimetres, intrinsics, no masks", "[explorer]") {
+  REQUIRE(fs::exists(kExe));
+  ScriptedWorld world({ScriptedObject::box({-0.1f, 0.0f}, {0.08f, 0.1f, 0.1f}, 0.3f),
+                       ScriptedObject::box({0.08f, 0.02f}, {0.07f, 0.07f, 0.06f}),
+                       ScriptedObject::cylinder({0.0f, 0.14f}, 0.05f, 0.09f)});
+  Observation obs = world.observe();
+  // What a D435 would have delivered: noise, quantisation, shadows, lost edges and walls.
+  obs.depth = apply_sensor(obs.depth, obs.camera, SensorModel::realsense_d435(), 11);
+  const std::string in = kDir + "/camera_in";
+  write_inputs(in, obs);
+  fs::remove(in + "/mask.png");  // a real camera has none
+  const std::string out = kDir + "/camera_out";
+  fs::remove_all(out);
+  const Run r =
+      run("--depth " + in + "/depth.png --camera " + in +
+          "/camera.json --masks auto --depth-completion --depth-filter 4 --estimator prism --arm none --threshold 0.05 "
+          "--threads 1 --out " +
+          out);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const json plan = read_json_file(out + "/plan.json");
+  CHECK(plan.at("objects").size() == 3);  // segmented from the depth alone
+  CHECK(plan.at("depth_filter") == 4);
+  CHECK(plan.at("depth_completion").at("lost").get<int>() > 0);
+  CHECK(plan.at("depth_completion").at("filled").get<int>() <= plan.at("depth_completion").at("lost").get<int>());
+  REQUIRE(plan.at("push").is_object());
+  CHECK(plan.at("checks").back().at("feasible") == true);
+  CHECK(fs::exists(out + "/viewer.html"));
 }
 
 TEST_CASE("plan_push: bad inputs end with one clear line and a non-zero exit", "[explorer]") {

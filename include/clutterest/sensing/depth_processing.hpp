@@ -31,15 +31,20 @@ struct DepthProcessing {
   }
 
   /// The programs' rule: completion when asked, the filter at `filter_radius` px (negative:
-  /// 4 px when the sensor is noisy, off for exact depth).
-  static DepthProcessing for_sensor(bool noisy, int filter_radius, bool complete) {
+  /// 4 px when the sensor is noisy, off for exact depth). Masks segmented from the depth leave
+  /// every lost pixel outside them: there the completion claims those within 1 px of one segment
+  /// (docs/sensor.md: 73 % of such claims are the segment's object on hard scenes).
+  static DepthProcessing for_sensor(bool noisy, int filter_radius, bool complete, bool segmented = false) {
     DepthProcessing p;
     const int radius = filter_radius >= 0 ? filter_radius : (noisy ? 4 : 0);
     if (radius > 0) {
       p.filter.emplace();
       p.filter->radius = radius;
     }
-    if (complete) p.completion.emplace();
+    if (complete) {
+      p.completion.emplace();
+      if (segmented) p.completion->band = 1;
+    }
     p.validate();
     return p;
   }
