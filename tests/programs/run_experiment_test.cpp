@@ -463,6 +463,21 @@ fs::path scratch(const std::string& name) {
 
 }  // namespace
 
+TEST_CASE("sweep: with a realistic sensor the push checks do not take its lost pixels for obstacles") {
+  const fs::path out = scratch("tiny_realistic");
+  SweepSettings s = tiny(out.string());
+  s.methods = {"random"};
+  s.sensor = "realistic";
+  s.isolated = false;
+  (void)run_sweep(s);
+  const json ep = clutterest_app::read_json_file((out / "episodes/easy/scene_000/random.json").string());
+  REQUIRE(ep.at("steps").size() >= 1);
+  // RandomPush draws 64 candidates over three objects: with lost pixels taken as obstacles
+  // (the height-map check's default for unknown cells) every one of them was refused.
+  CHECK(ep.at("steps")[0].at("stop") != "no_feasible_push");
+  CHECK(ep.at("steps")[0].at("push").is_object());
+}
+
 TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finished scene") {
   const fs::path out = scratch("tiny");
   SweepSettings s = tiny(out.string());

@@ -134,6 +134,8 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   ex.strategy = make_strategy(item.method);
   ex.checker = make_checker(s.checker, world.settings().arm.base.translation().head<2>().cast<float>(), s.dead_radius);
   ex.checker.reach.set(world.reach_check());
+  // A noisy camera's lost pixels are not obstacles, nor its table noise (as in ur5_push_loop).
+  clutterest_app::adapt_to_sensor(ex.checker, ws.sensor, world.settings().camera.camera_to_world.translation().z());
   ex.fusion = clutterest_app::make_fusion(s.fusion);
   ex.settings.budget.per_object = s.per_object;
   ex.settings.budget.total = item.method == "baseline" ? 0 : s.total;
