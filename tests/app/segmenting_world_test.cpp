@@ -56,7 +56,7 @@ TEST_CASE("segmenting world: a segment overlapping two objects maps to the one i
   CHECK(world.object_of(0, 7) == 1);
 }
 
-TEST_CASE("processed world: a noisy frame is completed, then smoothed, inside its own masks; truth passes through",
+TEST_CASE("processed world: a noisy frame is completed, then smoothed, inside its own masks, the truth passes through",
           "[app][segmentation]") {
   ScriptedWorld scripted({ScriptedObject::box({-0.1f, 0.0f}, {0.12f, 0.12f, 0.1f}),
                           ScriptedObject::box({0.12f, 0.05f}, {0.08f, 0.08f, 0.05f})});
