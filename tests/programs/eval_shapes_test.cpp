@@ -76,3 +76,42 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
   // Bad input: one line, exit 1.
   CHECK(eval_shapes_test::run("--occluded --scenes 0 --model " + kModelEval, "bad") == 1);
 }
+
+TEST_CASE("eval_shapes --calibration: reliability bins that add up, an ECE recomputed from them, the surface profile",
+          "[programs]") {
+  using namespace eval_shapes_test;
+  REQUIRE(fs::exists(kExeEval));
+  const std::string stem = kDirEval + "/calibration_" + std::to_string(::getpid());
+  REQUIRE(eval_shapes_test::run("--calibration --views 4 --seed 2000003 --threads 1 --model " + kModelEval +
+                                    " --json " + stem + ".json --png " + stem + ".png",
+                                "calibration") == 0);
+  CHECK(fs::file_size(stem + ".png") > 1000);
+  const json j = clutterest_app::read_json_file(stem + ".json");
+  CHECK(j.at("views") == 4);
+  CHECK(j.at("per_view").size() == 4);
+  for (const char* set :
+       {"shape_training_queries", "shape_refined_ours", "shape_refined_paper", "scale_training_queries"}) {
+    INFO(set);
+    const json& r = j.at("reliability").at(set);
+    const double count = r.at("count").get<double>();
+    REQUIRE(count > 0);
+    double n = 0.0, ece = 0.0;
+    for (const json& b : r.at("bins")) {
+      const double c = b.at("count").get<double>();
+      n += c;
+      if (c > 0)
+        ece += c / count * std::abs(b.at("positive_rate").get<double>() - b.at("mean_confidence").get<double>());
+    }
+    CHECK(n == count);                                             // every query in one bin
+    CHECK(r.at("ece").get<double>() == Approx(ece).margin(1e-9));  // ECE = sum of share x |rate - confidence|
+    CHECK((r.at("ece").get<double>() >= 0.0 && r.at("ece").get<double>() <= 1.0));
+  }
+  // The field says "surface" more on the surface than 10 mm off it.
+  const json& profile = j.at("surface_profile");
+  REQUIRE(profile.size() >= 2);
+  CHECK(profile.front().at("offset_mm") == 0.0);
+  CHECK(profile.front().at("mean_confidence").get<double>() > profile.back().at("mean_confidence").get<double>());
+  const json& paper = j.at("passing").at("paper");
+  CHECK((paper.at("views_passing").get<int>() >= 0 && paper.at("views_passing").get<int>() <= 4));
+  CHECK(eval_shapes_test::run("--calibration --views 0 --model " + kModelEval, "calibration_bad") == 1);
+}
