@@ -100,9 +100,9 @@ struct KnownEstimators {
   LearnedEstimators learned;
   std::shared_ptr<const Known> known;
 
-  void load(const Inputs& in, const std::string& flag) {
+  void load(Inputs& in, const std::string& flag) {
     learned.load(in, flag);
-    std::vector<clutterest::TriangleMesh> catalogue = in.catalogue;
+    std::vector<clutterest::TriangleMesh> catalogue = std::move(in.catalogue);
     if (catalogue.empty())
       for (clutterest::ObjectModel& o : clutterest::ycb_catalogue()) catalogue.push_back(std::move(o.mesh));
     clutterest::IcpRegistration reg;
@@ -186,7 +186,7 @@ Estimators Estimators::make(const std::string& name, const std::string& model_pa
                    "unknown estimator '" + name + "' (expected one of " + name_list() + ")");
   auto impl = std::make_shared<Impl>();
   impl->chosen = EstimatorChoice(name);
-  const Inputs in{model_path, converged_step, std::move(catalogue)};
+  Inputs in{model_path, converged_step, std::move(catalogue)};
   std::visit([&](auto& p) { p.load(in, name); }, impl->chosen.policy);
   Estimators e;
   e.name = name;

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,7 +64,7 @@ struct SegmentDepthCompletion {
     CLUTTEREST_CHECK(min_depth >= 0 && std::isfinite(min_depth), "SegmentDepthCompletion: min_depth must be >= 0");
   }
 
-  /// Completes `depth` in place of a copy; `mask` gains the claimed band pixels. `stats` (optional)
+  /// Completes `depth` in place; `mask` gains the claimed band pixels. `stats` (optional)
   /// counts what happened over all passes.
   void operator()(DepthImage& depth, InstanceMask& mask, DepthCompletionStats* stats = nullptr) const {
     validate();
@@ -77,6 +78,7 @@ struct SegmentDepthCompletion {
     const DepthImage observed = depth;  // the free-space test reads what the camera saw
     auto valid = [&](float d) { return std::isfinite(d) && d > min_depth; };
     std::vector<char> candidate(depth.data.size(), 0);
+    std::vector<double> angles;  // fit()'s scratch
     for (int v = 0; v < depth.height; ++v)
       for (int u = 0; u < depth.width; ++u) {
         if (valid(depth(u, v))) continue;
@@ -104,7 +106,7 @@ struct SegmentDepthCompletion {
             id = near_id;
           }
           float z = 0.0f;
-          const Fit f = fit(before, observed, mask_before, u, v, id, valid, z);
+          const Fit f = fit(before, observed, mask_before, u, v, id, valid, z, angles);
           if (f == Fit::none) continue;
           if (f == Fit::poor) {
             ++refused_fit;
@@ -131,8 +133,6 @@ struct SegmentDepthCompletion {
 
  private:
   enum class Fit { none, poor, good };
-  static constexpr double kPiD = 3.14159265358979323846;
-  mutable std::vector<double> angles_;  // scratch of fit()
 
   static std::size_t index(const DepthImage& d, int u, int v) {
     return static_cast<std::size_t>(v) * static_cast<std::size_t>(d.width) + static_cast<std::size_t>(u);
@@ -157,7 +157,7 @@ struct SegmentDepthCompletion {
   /// Fits 1/z = a + b du + c dv to segment `id`'s returns around (u, v); `z` = 1/a.
   template <class Valid>
   Fit fit(const DepthImage& depth, const DepthImage& observed, const InstanceMask& mask, int u, int v, std::uint16_t id,
-          Valid valid, float& z) const {
+          Valid valid, float& z, std::vector<double>& angle) const {
     // The nearest support pixel's depth gates the rest (a depth edge inside the object).
     float nearest = 0.0f;
     int best = std::numeric_limits<int>::max();
@@ -171,7 +171,6 @@ struct SegmentDepthCompletion {
     Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
     Eigen::Vector3d atb = Eigen::Vector3d::Zero();
     int n = 0;
-    std::vector<double>& angle = angles_;
     angle.clear();
     float lo = std::numeric_limits<float>::infinity(), hi = 0.0f;
     for (int y = std::max(0, v - radius); y <= std::min(depth.height - 1, v + radius); ++y)
@@ -194,7 +193,7 @@ struct SegmentDepthCompletion {
     // Inside the support (every half-plane through the pixel holds some of it), or at its edge
     // towards something nearer (an occluder the surface goes on under).
     std::sort(angle.begin(), angle.end());
-    double gap = angle.front() + 2.0 * kPiD - angle.back();
+    double gap = angle.front() + 2.0 * std::numbers::pi - angle.back();
     for (std::size_t i = 1; i < angle.size(); ++i) gap = std::max(gap, angle[i] - angle[i - 1]);
     bool occluder = false;
     double sq = 0.0;
@@ -213,7 +212,7 @@ struct SegmentDepthCompletion {
         const double r = w > 0.0 ? 1.0 / w - d : 1.0;
         sq += r * r;
       }
-    if (gap >= kPiD) {
+    if (gap >= std::numbers::pi) {
       // At the support's edge: only next to an occluder, and only `extend` px past what the
       // camera itself saw of this object (not past earlier fills).
       if (!occluder) return Fit::poor;
