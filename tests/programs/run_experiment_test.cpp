@@ -26,6 +26,7 @@
 #include "clutterest/estimate/passthrough.hpp"
 #include "clutterest/explore/scripted_world.hpp"
 #include "clutterest/objects/primitives.hpp"
+#include "clutterest_app/segmenting_world.hpp"
 
 using namespace clutterest;
 using namespace clutterest_experiment;
@@ -231,6 +232,84 @@ TEST_CASE("episode: every object on the table is scored, one without an estimate
   }
 }
 
+namespace {
+// A segmenter that renames the renderer's ids (true id t -> to[t], 0 = dropped): segments whose
+// truth is known exactly.
+struct RenamingSegmenter {
+  std::vector<std::uint16_t> to;
+  InstanceMask operator()(const Observation& obs) const {
+    InstanceMask m = obs.mask;
+    for (std::uint16_t& v : m.data) v = v < to.size() ? to[v] : 0;
+    return m;
+  }
+};
+
+EpisodeRecord run_segmented(std::vector<std::uint16_t> to) {
+  TestExplorer<RandomPush> ex;
+  ex.settings.budget.total = 0;  // step 0 alone: the estimates do not depend on the ids' order
+  ex.settings.seed = 7;
+  ex.settings.keep_maps = false;
+  TruthWorld w(cluster());
+  clutterest_app::SegmentingWorld<TruthWorld, RenamingSegmenter> seen{w, RenamingSegmenter{std::move(to)}};
+  static_assert(GroundTruthWorld<decltype(seen)>);
+  EpisodeSettings es;
+  es.truth_points = 256;
+  return run_episode(ex, seen, es, "test");
+}
+}  // namespace
+
+TEST_CASE("episode: with segmented masks each estimate scores as the object its segment matches") {
+  const EpisodeRecord direct = run(RandomPush{}, ThresholdRule::independent, 0.0f, 0);
+  REQUIRE(direct.steps.front().segments == -1);  // the renderer's masks: no segmentation counts
+  // Segments renumbered in reverse: every object keeps its own score.
+  const EpisodeRecord renamed = run_segmented({0, 4, 3, 2, 1});
+  const StepRecord &a = direct.steps.front(), &b = renamed.steps.front();
+  for (std::size_t k = 0; k < 4; ++k) {
+    CHECK(b.objects[k].visible);
+    CHECK(b.objects[k].cd == a.objects[k].cd);
+    CHECK(b.objects[k].cd_sq == a.objects[k].cd_sq);
+  }
+  CHECK(b.scene_cd == a.scene_cd);
+  CHECK(b.segments == 4);
+  CHECK(b.unmatched == 0);
+  CHECK(b.over_segmented == 0);
+  CHECK(b.under_segmented == 0);
+  // Objects 0 and 1 in one segment: it matches at most one of them, the other pays the penalty,
+  // and both count as merged; the untouched objects score as before.
+  const EpisodeRecord merged = run_segmented({0, 1, 1, 2, 3});
+  const StepRecord& c = merged.steps.front();
+  CHECK(c.segments == 3);
+  CHECK(c.under_segmented == 2);
+  CHECK((c.objects[0].visible ? 1 : 0) + (c.objects[1].visible ? 1 : 0) <= 1);
+  for (std::size_t k = 2; k < 4; ++k) CHECK(c.objects[k].cd == a.objects[k].cd);
+  // Object 3 dropped and a segment that matches nothing: the latter is the scene's points only.
+  const EpisodeRecord dropped = run_segmented({0, 1, 2, 3, 0});
+  const StepRecord& d = dropped.steps.front();
+  CHECK_FALSE(d.objects[3].visible);
+  CHECK(d.objects[3].state == ScoreState::missing);
+  CHECK(d.unmatched == 0);
+  // The counts through the episode file and back; out-of-range ones are refused.
+  EpisodeFile f;
+  f.record = merged;
+  const json j = to_json(f);
+  const StepRecord back = episode_from_json(j, "test").record.steps.front();
+  CHECK(back.segments == 3);
+  CHECK(back.under_segmented == 2);
+  CHECK(back.unmatched == c.unmatched);
+  f.record = direct;  // the renderer's masks: no counts written, none read
+  CHECK_FALSE(to_json(f)["steps"][0].contains("segmentation"));
+  CHECK(episode_from_json(to_json(f), "test").record.steps[0].segments == -1);
+  json bad = j;
+  bad["steps"][0]["segmentation"]["unmatched"] = 9;  // more than the segments
+  CHECK_THROWS_WITH(episode_from_json(bad, "test"), Catch::Contains("segmentation counts"));
+  CHECK(true_object(nullptr, 0, 3, 4) == 2);
+  const std::vector<std::vector<int>> map = {{0, 2, 0}};
+  CHECK(true_object(&map, 0, 1, 4) == 1);
+  CHECK(true_object(&map, 0, 2, 4) == -1);  // matches nothing
+  CHECK(true_object(&map, 0, 7, 4) == -1);  // not a segment of the view
+  CHECK_THROWS_AS(true_object(&map, 1, 1, 4), Error);
+}
+
 TEST_CASE("episode: prefix rule equals a direct run at a higher threshold (guided, sorted prefix)") {
   const EpisodeRecord full = run(UncertaintyGuidedPush{}, ThresholdRule::sorted_prefix, 0.0f, 4);
   const std::vector<float> probes = probe_thresholds(full);
@@ -300,6 +379,22 @@ TEST_CASE("sweep: a noisy sensor's frames are smoothed by default, and the run k
   CHECK(run_config(s).at("depth_processing") == json{{"filter", 0}, {"completion", true}});
   s.depth_filter = 40;
   CHECK_THROWS_AS(s.validate(), Error);
+}
+
+TEST_CASE("sweep: --segmentation auto enters the run key, and its masks claim a band for the completion") {
+  SweepSettings s;
+  CHECK_FALSE(run_config(s).contains("segmentation"));  // the renderer's masks, as in every earlier sweep
+  s.segmentation = "auto";
+  CHECK(run_config(s).at("segmentation") == "auto");
+  s.sensor = "realistic";
+  s.depth_completion = true;
+  const clutterest::DepthProcessing p = depth_processing(s);
+  REQUIRE(p.completion);
+  CHECK(p.completion->band == 1);
+  s.segmentation = "given";
+  CHECK(depth_processing(s).completion->band == 0);
+  s.segmentation = "pcl";
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("unknown segmentation 'pcl'"));
 }
 
 TEST_CASE("methods: one table, every strategy with and without memory under its own name") {

@@ -17,13 +17,28 @@ const char* to_string(ThresholdRule r) {
   return "unknown";
 }
 
+int true_object(const std::vector<std::vector<int>>* segments, std::size_t s, int instance, int num_objects) {
+  int k = instance - 1;
+  if (segments) {
+    CLUTTEREST_CHECK(s < segments->size(), "true_object: no segment map for view " + std::to_string(s));
+    const std::vector<int>& to = (*segments)[s];
+    k = instance >= 0 && static_cast<std::size_t>(instance) < to.size() ? to[static_cast<std::size_t>(instance)] - 1
+                                                                        : -1;
+  }
+  return k >= 0 && k < num_objects ? k : -1;
+}
+
 void score_steps(const clutterest::ExplorationResult& result, const clutterest::SceneScorer& scorer,
                  const std::vector<std::vector<Pose>>& poses, const std::vector<std::vector<std::uint8_t>>& off,
-                 const std::vector<std::vector<double>>& visible, EpisodeRecord& rec) {
+                 const std::vector<std::vector<double>>& visible, EpisodeRecord& rec,
+                 const std::vector<std::vector<int>>* segments) {
   const std::size_t n = scorer.num_objects();
   CLUTTEREST_CHECK(poses.size() == result.steps.size() && off.size() == result.steps.size(),
                    "score_steps: need one truth snapshot per step (" + std::to_string(result.steps.size()) +
                        " steps, " + std::to_string(poses.size()) + " snapshots)");
+  CLUTTEREST_CHECK(!segments || segments->size() == result.steps.size(),
+                   "score_steps: need one segment map per step (" + std::to_string(result.steps.size()) + " steps, " +
+                       std::to_string(segments ? segments->size() : 0) + " maps)");
   rec.evaluated.assign(n, 0);
   rec.visible_at_start.assign(n, 0);
   clutterest::StepScore first;
@@ -34,17 +49,21 @@ void score_steps(const clutterest::ExplorationResult& result, const clutterest::
                                                                      " objects, expected " + std::to_string(n));
     StepRecord& sr = rec.steps[s];
     sr.objects.assign(n, ObjectStep{});
-    std::vector<const Cloud*> est(n, nullptr);
+    std::vector<const Cloud*> est(n, nullptr), unmatched;
     for (std::size_t e = 0; e < st.estimates.size(); ++e) {
-      const int k = st.estimates[e].instance - 1;
-      if (k < 0 || static_cast<std::size_t>(k) >= n) continue;
       const clutterest::ObjectEstimate& oe = st.estimates[e];
-      est[static_cast<std::size_t>(k)] = oe.shape.points.cols() > 0 ? &oe.shape.points : &oe.partial;
+      const Cloud* points = oe.shape.points.cols() > 0 ? &oe.shape.points : &oe.partial;
+      const int k = true_object(segments, s, oe.instance, static_cast<int>(n));
+      if (k < 0) {
+        if (segments) unmatched.push_back(points);  // a segment without an object: scene points only
+        continue;
+      }
+      est[static_cast<std::size_t>(k)] = points;
       sr.objects[static_cast<std::size_t>(k)].visible = true;
       sr.objects[static_cast<std::size_t>(k)].uncertainty = st.object_uncertainty[e];
       sr.fallbacks += oe.shape.fallback ? 1 : 0;
     }
-    const clutterest::StepScore score = scorer.score(est, poses[s], off[s], s == 0 ? nullptr : &first);
+    const clutterest::StepScore score = scorer.score(est, poses[s], off[s], s == 0 ? nullptr : &first, unmatched);
     sr.scene_cd = score.scene_cd;
     sr.scene_cd_sq = score.scene_cd_sq;
     for (std::size_t k = 0; k < n; ++k) {

@@ -74,6 +74,11 @@ json to_json(const EpisodeFile& f) {
     }
     js["scene_cd"] = number_or_null(s.scene_cd);
     js["scene_cd_sq"] = number_or_null(s.scene_cd_sq);
+    if (s.segments >= 0)
+      js["segmentation"] = {{"segments", s.segments},
+                            {"unmatched", s.unmatched},
+                            {"over_segmented", s.over_segmented},
+                            {"under_segmented", s.under_segmented}};
     json cd = json::array(), cd_sq = json::array(), vis = json::array(), off = json::array(), state = json::array(),
          vf = json::array(), u = json::array();
     for (const ObjectStep& o : s.objects) {
@@ -176,6 +181,17 @@ EpisodeFile episode_from_json(const json& j, const std::string& where) {
                            s.moved <= static_cast<int>(n) && s.mean_ties >= 0 && s.max_ties >= 0 && s.min_ties >= 0 &&
                            std::isfinite(s.shift) && s.shift >= 0.0f,
                        where + ": a step's push record (target, moved, ties, shift) is out of range");
+      if (js.contains("segmentation")) {  // --segmentation auto only
+        const json& g = js.at("segmentation");
+        s.segments = g.at("segments").get<int>();
+        s.unmatched = g.at("unmatched").get<int>();
+        s.over_segmented = g.at("over_segmented").get<int>();
+        s.under_segmented = g.at("under_segmented").get<int>();
+        CLUTTEREST_CHECK(s.segments >= 0 && s.unmatched >= 0 && s.unmatched <= s.segments && s.over_segmented >= 0 &&
+                             s.over_segmented <= static_cast<int>(n) && s.under_segmented >= 0 &&
+                             s.under_segmented <= static_cast<int>(n),
+                         where + ": a step's segmentation counts are out of range");
+      }
       s.scene_cd = number_from(js.at("scene_cd"));
       s.scene_cd_sq = number_from(js.at("scene_cd_sq"));
       CLUTTEREST_CHECK(s.pushable.size() == s.means.size(), where + ": pushable/means sizes differ");

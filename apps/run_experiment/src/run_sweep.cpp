@@ -17,9 +17,11 @@
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/objects/catalogue.hpp"
+#include "clutterest/pcl/segmentation.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/processed_world.hpp"
+#include "clutterest_app/segmenting_world.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 #include "clutterest_bullet/ur5_reach.hpp"
 #include "clutterest_experiment/episode_file.hpp"
@@ -170,6 +172,23 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
         world, world.settings().camera, [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es,
         iso, iso_sq);
   }
+  // What the explorer sees: the world's frames, with --segmentation auto the segmenter's masks
+  // instead of the renderer's, completed and smoothed inside them (depth_processing); a fresh
+  // wrapper per run, so that each keeps its own views' segment maps.
+  const clutterest::DepthProcessing processing = depth_processing(s);
+  const auto seen = [&](auto&& run) {
+    if (s.segmentation == "auto") {
+      clutterest_app::SegmentingWorld<BulletWorld, clutterest::PclDepthSegmenter> w{world,
+                                                                                    clutterest::PclDepthSegmenter{}};
+      w.processing = processing;
+      return run(w);
+    }
+    if (!processing.empty()) {
+      clutterest_app::ProcessedWorld<BulletWorld> w{world, processing};
+      return run(w);
+    }
+    return run(world);
+  };
   // Rerun without pushes (before the episode moves anything): one more step with the push
   // withheld, no cache. Every object is seeded by its track, so the estimates must repeat
   // exactly: better rate 0 against the episode's step 0.
@@ -181,12 +200,12 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
     again.strategy = make_strategy("guided");
     again.settings.budget.total = 1;
     again.settings.budget.threshold = 0.0f;
-    NoPushWorld<clutterest::bullet::BulletWorld> still{world};
-    rerun = run_episode(again, still, es, "rerun");
+    rerun = seen([&](auto& w) {
+      NoPushWorld<std::remove_reference_t<decltype(w)>> still{w};
+      return run_episode(again, still, es, "rerun");
+    });
   }
-  clutterest_app::ProcessedWorld<BulletWorld> processed{world, depth_processing(s)};
-  f.record = processed.processing.empty() ? run_episode(ex, world, es, item.method)
-                                          : run_episode(ex, processed, es, item.method);
+  f.record = seen([&](auto& w) { return run_episode(ex, w, es, item.method); });
   if (rerun) {
     std::vector<double> b, a;
     double worst = 0.0;

@@ -34,6 +34,10 @@ void SweepSettings::validate() const {
   CLUTTEREST_CHECK(truth_points >= 1, "sweep: truth_points must be >= 1");
   CLUTTEREST_CHECK(memory_voxel > 0.0f && std::isfinite(memory_voxel),
                    "sweep: --memory-voxel must be a positive number of metres");
+  CLUTTEREST_CHECK(sensor == "exact" || sensor == "realistic",
+                   "unknown sensor '" + sensor + "' (expected exact or realistic)");
+  CLUTTEREST_CHECK(segmentation == "given" || segmentation == "auto",
+                   "unknown segmentation '" + segmentation + "' (expected given or auto)");
   CLUTTEREST_CHECK(checker == "heightmap" || checker == "workspace",
                    "unknown checker '" + checker + "' (expected heightmap or workspace)");
   const std::vector<std::string> names = clutterest_app::estimator_names(false);
@@ -84,8 +88,9 @@ json run_config(const SweepSettings& s) {
   j["memory_voxel"] = s.memory_voxel;
   j["random_candidates"] = 64;
   j["hidden_extent"] = s.hidden_extent;
-  if (s.fusion != "radial-exp") j["fusion"] = s.fusion;  // absent: Eq. (7), as in sweeps before the flag
-  if (s.sensor != "exact") j["sensor"] = s.sensor;       // absent: exact depth
+  if (s.fusion != "radial-exp") j["fusion"] = s.fusion;               // absent: Eq. (7), as in sweeps before the flag
+  if (s.sensor != "exact") j["sensor"] = s.sensor;                    // absent: exact depth
+  if (s.segmentation != "given") j["segmentation"] = s.segmentation;  // absent: the renderer's masks
   const clutterest::DepthProcessing dp = depth_processing(s);
   if (!dp.empty())  // absent: the frames as the sensor gave them (realistic sweeps before 2026-12-23 too)
     j["depth_processing"] = {{"filter", dp.filter ? dp.filter->radius : 0}, {"completion", dp.completion.has_value()}};

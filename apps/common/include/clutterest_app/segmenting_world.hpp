@@ -5,7 +5,9 @@
 // also keeps the map from a segment id to the world's own object id (the renderer's masks in
 // simulation): one-to-one by IoU >= 0.5 (eval/segmentation.hpp); 0 = the segment matches none.
 // With `processing` set, the explorer also sees the depth completed and smoothed inside each
-// segment (sensing/depth_processing.hpp), for a noisy sensor.
+// segment (sensing/depth_processing.hpp), for a noisy sensor. Per observation it also counts the
+// segmentation's errors against those masks (`scores`: over- and under-segmented objects,
+// segments that match nothing). Over a GroundTruthWorld it is one itself (the truth passes through).
 
 #include <cstdint>
 #include <optional>
@@ -25,18 +27,25 @@ struct SegmentingWorld {
   W& world;
   S segmenter;
   double min_iou = 0.5;
-  clutterest::DepthProcessing processing;           ///< completion and smoothing inside each segment
-  std::vector<std::vector<int>> object_of_segment;  ///< per observation: segment id -> world id (0 = none)
+  clutterest::DepthProcessing processing;             ///< completion and smoothing inside each segment
+  std::vector<std::vector<int>> object_of_segment;    ///< per observation: segment id -> world id (0 = none)
+  std::vector<clutterest::SegmentationScore> scores;  ///< per observation: the segments against the world's masks
 
   clutterest::Observation observe() {
     clutterest::Observation obs = world.observe();
     clutterest::InstanceMask segments = segmenter(obs);
     object_of_segment.push_back(clutterest::matched_truth_ids(segments, obs.mask, min_iou));
+    scores.push_back(clutterest::score_segmentation(segments, obs.mask));
     obs.mask = std::move(segments);
     processing.apply(obs);
     return obs;
   }
   clutterest::PushOutcome execute(const clutterest::Push& push) { return world.execute(push); }
+
+  int num_objects() const requires clutterest::GroundTruthWorld<W> { return world.num_objects(); }
+  const clutterest::ObjectModel& model(int i) const requires clutterest::GroundTruthWorld<W> { return world.model(i); }
+  clutterest::Pose pose(int i) const requires clutterest::GroundTruthWorld<W> { return world.pose(i); }
+  bool off_table(int i) const requires clutterest::GroundTruthWorld<W> { return world.off_table(i); }
 
   /// The world's id of segment `id` at observation `s` (0 = none).
   int object_of(std::size_t s, int id) const {

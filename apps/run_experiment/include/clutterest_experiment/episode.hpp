@@ -19,7 +19,10 @@
 //
 // Matching estimates to true objects uses the ground truth (evaluation may, the estimator may
 // not): the observation's mask id k + 1 is true object k (BulletWorld's convention), and an
-// estimate covers the object whose mask id it was built from.
+// estimate covers the object whose mask id it was built from. When a wrapper replaces the masks
+// with segments computed from depth alone (clutterest_app::SegmentingWorld), its per-view map
+// from segment to true object (IoU >= 0.5, one-to-one) says which object an estimate covers; a
+// segment that matches none is part of the scene's estimate but no object's (eval/scoring.hpp).
 //
 // Every object on the table when the episode starts is evaluated, visible or not (T of
 // Eq. (10)); `visible_at_start` marks those with an estimate in the first view, so that means
@@ -37,6 +40,7 @@
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/eval/scoring.hpp"
+#include "clutterest/eval/segmentation.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/sampling.hpp"
@@ -58,14 +62,43 @@ inline int moved_objects(const std::vector<Pose>& a, const std::vector<Pose>& b)
   }
   return moved;
 }
+
+/// Per view: segment id -> true object id + 1 (0 = none), from the first wrapper in the chain
+/// `w`, `w.world`, ... that replaced the masks (SegmentingWorld); nullptr when none did.
+template <class W>
+const std::vector<std::vector<int>>* segment_objects(const W& w) {
+  if constexpr (requires { w.object_of_segment; })
+    return &w.object_of_segment;
+  else if constexpr (requires { w.world; })
+    return segment_objects(w.world);
+  else
+    return nullptr;
+}
+
+/// The segmentation's per-view scores from the same wrapper, or nullptr.
+template <class W>
+const std::vector<clutterest::SegmentationScore>* segment_scores(const W& w) {
+  if constexpr (requires { w.scores; })
+    return &w.scores;
+  else if constexpr (requires { w.world; })
+    return segment_scores(w.world);
+  else
+    return nullptr;
+}
 }  // namespace detail
+
+/// The true object (0-based) that estimate `instance` covers in view `s`, or -1: instance - 1
+/// with the renderer's masks, else through `segments` (detail::segment_objects).
+int true_object(const std::vector<std::vector<int>>* segments, std::size_t s, int instance, int num_objects);
 
 /// Scores a recorded exploration against the truth snapshots (one per step) with `scorer`
 /// (eval/scoring.hpp); `poses[s][k]` is object k's pose at step s, `off[s][k]` whether it has left
-/// the table, `visible[s][k]` its visible fraction (may be empty).
+/// the table, `visible[s][k]` its visible fraction (may be empty); `segments` as in true_object
+/// (an estimate of a segment without an object counts as the scene's points only).
 void score_steps(const clutterest::ExplorationResult& result, const clutterest::SceneScorer& scorer,
                  const std::vector<std::vector<Pose>>& poses, const std::vector<std::vector<std::uint8_t>>& off,
-                 const std::vector<std::vector<double>>& visible, EpisodeRecord& rec);
+                 const std::vector<std::vector<double>>& visible, EpisodeRecord& rec,
+                 const std::vector<std::vector<int>>* segments = nullptr);
 
 /// Per object (on the table): renders it alone at its current pose with `camera`, estimates it
 /// with `estimate(observation) -> std::vector<ObjectEstimate>` and scores the estimate against its
@@ -150,7 +183,18 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
   rec.physics_seconds = rw.execute_seconds;
   rec.render_seconds = rw.observe_seconds;
 
+  const std::vector<std::vector<int>>* segments = detail::segment_objects(world);
   rec.steps.resize(result.steps.size());
+  if (const auto* seg = detail::segment_scores(world)) {
+    CLUTTEREST_CHECK(seg->size() == result.steps.size(), "run_episode: one segmentation score per view expected");
+    for (std::size_t s = 0; s < rec.steps.size(); ++s) {
+      const clutterest::SegmentationScore& g = (*seg)[s];
+      rec.steps[s].segments = g.predictions;
+      rec.steps[s].unmatched = g.predictions - g.true_positives;
+      rec.steps[s].over_segmented = g.over_segmented;
+      rec.steps[s].under_segmented = g.under_segmented;
+    }
+  }
   int push_index = 0;
   for (std::size_t s = 0; s < result.steps.size(); ++s) {
     const clutterest::ExplorationStep& st = result.steps[s];
@@ -172,8 +216,7 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
       const int e = st.push->object;
       if (e >= 0 && static_cast<std::size_t>(e) < st.estimates.size()) {
         const std::size_t es = static_cast<std::size_t>(e);
-        const int k = st.estimates[es].instance - 1;
-        sr.target = k >= 0 && k < n ? k : -1;
+        sr.target = true_object(segments, s, st.estimates[es].instance, n);
         for (std::size_t j = 0; j < st.object_uncertainty.size(); ++j)
           sr.mean_ties += j != es && sr.pushable[j] && st.object_uncertainty[j] == st.object_uncertainty[es];
         const clutterest::ObjectFootprint& fp = st.uncertainty.objects.at(es);
@@ -182,7 +225,7 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
       if (s + 1 < rw.poses.size()) sr.moved = detail::moved_objects(rw.poses[s], rw.poses[s + 1]);
     }
   }
-  score_steps(result, scorer, rw.poses, rw.off, rw.visible, rec);
+  score_steps(result, scorer, rw.poses, rw.off, rw.visible, rec, segments);
   if (!settings.viewer_dir.empty()) {  // docs/viewer.md; estimate e covers object instance - 1
     clutterest_app::ViewerEpisode view;
     view.title = settings.viewer_title;

@@ -82,6 +82,12 @@ struct StepRecord {
   int min_ties = 0;    ///< ... at its minimum (Eq. (9) direction)
   double scene_cd = std::numeric_limits<double>::quiet_NaN();  ///< m: all estimates vs all truth
   double scene_cd_sq = std::numeric_limits<double>::quiet_NaN();
+  // Masks from depth alone (run_experiment --segmentation auto) against the renderer's; -1 with
+  // the renderer's own masks.
+  int segments = -1;         ///< segments in this view
+  int unmatched = -1;        ///< segments no true object matches at IoU >= 0.5 (scene points only)
+  int over_segmented = -1;   ///< true objects split over two or more segments
+  int under_segmented = -1;  ///< true objects merged into one segment with another
 };
 
 struct EpisodeRecord {

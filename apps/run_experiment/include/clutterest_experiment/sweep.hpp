@@ -46,16 +46,17 @@ struct SweepSettings {
   int num_objects = 0;                ///< > 0: overrides the difficulty's object count (tests)
   int shard_index = 0, shard_count = 1;
   Eigen::Index truth_points = 16384;
-  bool reuse_estimates = true;        ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
-  bool hidden_extent = true;          ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
-  bool support = true;                ///< completions rest on their support (sensing/support.hpp)
-  float dead_radius = 0.15f;          ///< the arm's unreachable disk under its base (make_checker), metres
-  std::string fusion = "radial-exp";  ///< radial-exp (Eq. 7) | linear | max
-  std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
-  int depth_filter = -1;              ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
-  bool depth_completion = false;      ///< fill lost pixels inside the masks (sensing/depth_completion.hpp)
-  float memory_voxel = 0.001f;        ///< accumulation voxel of the -memory methods, metres
-  bool isolated = true;               ///< also score every object estimated alone (the separation bound)
+  bool reuse_estimates = true;         ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
+  bool hidden_extent = true;           ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
+  bool support = true;                 ///< completions rest on their support (sensing/support.hpp)
+  float dead_radius = 0.15f;           ///< the arm's unreachable disk under its base (make_checker), metres
+  std::string fusion = "radial-exp";   ///< radial-exp (Eq. 7) | linear | max
+  std::string sensor = "exact";        ///< exact | realistic (docs/sensor.md)
+  std::string segmentation = "given";  ///< given (the renderer's masks) | auto (PclDepthSegmenter, depth alone)
+  int depth_filter = -1;               ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
+  bool depth_completion = false;       ///< fill lost pixels inside the masks (sensing/depth_completion.hpp)
+  float memory_voxel = 0.001f;         ///< accumulation voxel of the -memory methods, metres
+  bool isolated = true;                ///< also score every object estimated alone (the separation bound)
   bool progress = true;
   /// Also write every episode's viewer page, <out>/viewer/<difficulty>_scene_NNN_<method>.html
   /// (one viewer_files/ beside them all; docs/viewer.md). Output only: not part of the run key.
@@ -67,9 +68,11 @@ struct SweepSettings {
   std::vector<float> sorted_thresholds() const;
 };
 
-/// The frames' processing of a sweep (--depth-filter, --depth-completion; noisy = not exact).
+/// The frames' processing of a sweep (--depth-filter, --depth-completion; noisy = not exact;
+/// segmented masks claim a band around each segment, DepthProcessing::for_sensor).
 inline clutterest::DepthProcessing depth_processing(const SweepSettings& s) {
-  return clutterest::DepthProcessing::for_sensor(s.sensor != "exact", s.depth_filter, s.depth_completion);
+  return clutterest::DepthProcessing::for_sensor(s.sensor != "exact", s.depth_filter, s.depth_completion,
+                                                 s.segmentation == "auto");
 }
 
 /// FNV-1a 64 of a string, hex.
