@@ -7,7 +7,7 @@
 //                  [--methods baseline,random,guided,exposure[,random-memory,guided-memory,...]] [--thresholds 0.15,0.2,0.25]
 //                  [--seed 1] [--threads 2] [--objects DIR] [--out DIR]
 //                  [--estimator learned|paper|prism] [--model FILE] [--shard i/n]
-//                  [--sensor exact|realistic] [--segmentation given|auto] [--depth-filter PX] [--depth-completion]
+//                  [--sensor exact|realistic] [--segmentation given|auto|remembering] [--depth-filter PX] [--depth-completion]
 //   run_experiment merge --out DIR [--from DIR ...]
 //
 // Every finished episode is written at once (atomically) under DIR/episodes/ and a rerun skips
@@ -107,9 +107,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"exact", "realistic"}))
         ->capture_default_str();
     app.add_option("--segmentation", s.segmentation,
-                   "masks: given (the renderer's) or auto (PclDepthSegmenter from depth alone; scored through the "
-                   "segments' matches, docs/segmentation.md)")
-        ->check(CLI::IsMember({"given", "auto"}))
+                   "masks: given (the renderer's), auto (PclDepthSegmenter from depth alone) or remembering (the "
+                   "same, repaired with the previous frame); scored through the segments' matches, "
+                   "docs/segmentation.md")
+        ->check(CLI::IsMember({"given", "auto", "remembering"}))
         ->capture_default_str();
     clutterest_app::add_depth_flags(app, s.depth_filter, s.depth_completion);
     app.add_option("--fusion", s.fusion, "uncertainty fusion: radial-exp (Eq. 7), linear or max")

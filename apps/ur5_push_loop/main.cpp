@@ -30,6 +30,7 @@
 #include "clutterest/core/timing.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/pcl/segmentation.hpp"
+#include "clutterest/sensing/remembering_segmenter.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/default_model.hpp"
 #include "clutterest_app/draw.hpp"
@@ -76,9 +77,9 @@ int run(int argc, char** argv) {
   app.add_option("--per-object", o.per_object, "pushes per object")->capture_default_str();
   app.add_option("--threads", o.threads, "estimation threads (0 = all cores)")->capture_default_str();
   app.add_option("--segmentation", o.segmentation,
-                 "instance masks: given (the renderer's) or auto (PCL, from depth "
-                 "alone; docs/segmentation.md)")
-      ->check(CLI::IsMember({"given", "auto"}))
+                 "instance masks: given (the renderer's), auto (PCL, from depth alone) or remembering (PCL, "
+                 "repaired with the previous frame: sensing/remembering_segmenter.hpp); docs/segmentation.md")
+      ->check(CLI::IsMember({"given", "auto", "remembering"}))
       ->capture_default_str();
   add_depth_flags(app, o.depth_filter, o.depth_completion);
   app.add_option("--sensor", o.sensor,
@@ -175,23 +176,32 @@ int run(int argc, char** argv) {
     std::fflush(stdout);
   };
   // A noisy sensor's frames are completed and smoothed inside their masks; with --segmentation
-  // auto the explorer sees the PCL segmenter's masks, computed from depth alone.
+  // auto or remembering the explorer sees the segmenter's masks, computed from depth alone.
   const bool noisy = !(ws.sensor.is_exact() && ws.depth_noise == 0);
+  std::vector<std::vector<int>> object_of_segment;
+  std::vector<SegmentationScore> segmentation;
+  const auto segmented = [&](auto segmenter) {
+    SegmentingWorld<RecordingWorld<BulletWorld>, decltype(segmenter)> seen{rec, std::move(segmenter)};
+    seen.processing = DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion, true);
+    ExplorationResult r = ex.run(seen, on_step);
+    object_of_segment = std::move(seen.object_of_segment);
+    segmentation = std::move(seen.scores);
+    return r;
+  };
   ProcessedWorld<RecordingWorld<BulletWorld>> processed{
       rec, DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion)};
-  std::optional<SegmentingWorld<RecordingWorld<BulletWorld>, PclDepthSegmenter>> segmenting;
-  if (o.segmentation == "auto") {
-    segmenting.emplace(rec, PclDepthSegmenter{});
-    segmenting->processing = DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion, true);
-  }
-  const ExplorationResult result = segmenting                     ? ex.run(*segmenting, on_step)
+  const bool given = o.segmentation == "given";
+  const ExplorationResult result = o.segmentation == "auto" ? segmented(PclDepthSegmenter{})
+                                   : o.segmentation == "remembering"
+                                       ? segmented(RememberingSegmenter<PclDepthSegmenter>{})
                                    : processed.processing.empty() ? ex.run(rec, on_step)
                                                                   : ex.run(processed, on_step);
   const double loop_cpu = clutterest::process_cpu_seconds() - loop_cpu0;
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   ur5_push_loop::write_report({o, clutter, scene, world, rec, result, wall, clutterest::process_cpu_seconds() - cpu0,
-                               loop_cpu, segmenting ? &segmenting->object_of_segment : nullptr, &paths});
+                               loop_cpu, given ? nullptr : &object_of_segment, &paths,
+                               given ? nullptr : &segmentation});
   return 0;
 }
 

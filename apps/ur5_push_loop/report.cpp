@@ -169,7 +169,8 @@ void write_clouds(const LoopRun& run, const SceneScorer& scorer, const Evaluatio
   }
 }
 
-json steps_json(const ExplorationResult& result) {
+json steps_json(const LoopRun& run) {
+  const ExplorationResult& result = run.result;
   json steps = json::array();
   for (const ExplorationStep& s : result.steps) {
     json js = {{"index", s.index},
@@ -188,6 +189,13 @@ json steps_json(const ExplorationResult& result) {
     for (const FeasibilityResult& c : s.checks)
       if (!c.feasible) refused.push_back({{"start", {c.push.start.x(), c.push.start.y()}}, {"reason", c.reason}});
     js["refused"] = refused;
+    if (run.segmentation && static_cast<std::size_t>(s.index) < run.segmentation->size()) {
+      const SegmentationScore& g = (*run.segmentation)[static_cast<std::size_t>(s.index)];
+      js["segmentation"] = {{"segments", g.predictions},
+                            {"unmatched", g.predictions - g.true_positives},
+                            {"over_segmented", g.over_segmented},
+                            {"under_segmented", g.under_segmented}};
+    }
     if (s.outcome) {
       js["outcome"] = {{"status", to_string(s.outcome->status)},
                        {"message", s.outcome->message},
@@ -248,7 +256,7 @@ json summary_json(const LoopRun& run, const Evaluation& ev) {
                   {"visible_fraction", {{"mean", ev.vis0.mean}, {"share_below_0.25", ev.vis0.share_below}}},
                   {"first_push_visible_fraction", ev.first_push_visible},
                   {"objects", ev.objects},
-                  {"steps", steps_json(result)},
+                  {"steps", steps_json(run)},
                   {"timing",
                    {{"wall_seconds", run.wall_seconds},
                     {"cpu_seconds", run.cpu_seconds},

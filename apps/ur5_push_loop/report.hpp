@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/eval/segmentation.hpp"
 #include "clutterest/explore/exploration_step.hpp"
 #include "clutterest_app/recording_world.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
@@ -46,11 +47,13 @@ struct LoopRun {
   const clutterest_app::RecordingWorld<clutterest::bullet::BulletWorld>& recording;
   const clutterest::ExplorationResult& result;
   double wall_seconds = 0.0, cpu_seconds = 0.0, loop_cpu_seconds = 0.0;
-  /// With --segmentation auto: per step, segment id -> true object id + 1 (0 = none)
+  /// With segmented masks (auto, remembering): per step, segment id -> true object id + 1 (0 = none)
   /// (SegmentingWorld); null: the estimates carry the renderer's ids.
   const std::vector<std::vector<int>>* object_of_segment = nullptr;
   /// Per step: the pusher's actual path (empty without a push); null: none recorded.
   const std::vector<std::vector<clutterest::Vec3>>* paths = nullptr;
+  /// With segmented masks: per step, the segments against the renderer's masks; null otherwise.
+  const std::vector<clutterest::SegmentationScore>* segmentation = nullptr;
 };
 
 /// Scores the run (eval/scoring.hpp), writes the files into options.out and prints one line.

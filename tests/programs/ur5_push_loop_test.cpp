@@ -163,11 +163,36 @@ TEST_CASE("ur5_push_loop without pushes says so in report.md, the support rule i
   CHECK(s.dump().find("\"support\":true") != std::string::npos);
 }
 
+TEST_CASE("ur5_push_loop from depth alone counts the segmentation's errors in every step", "[programs][bullet]") {
+  const std::string out = kDir + "/remembering";
+  fs::remove_all(out);
+  const Run r = run(kArgs + " --segmentation remembering --sensor realistic --out " + out);
+  REQUIRE(r.code == 0);
+  const json s = json::parse(slurp(out + "/summary.json"));
+  CHECK(s["settings"]["segmentation"] == "remembering");
+  REQUIRE(s["steps"].size() >= 2);
+  for (const json& st : s["steps"]) {
+    REQUIRE(st.contains("segmentation"));
+    const json& g = st["segmentation"];
+    CHECK(g["segments"].get<int>() >= 1);
+    CHECK(g["unmatched"].get<int>() >= 0);
+    CHECK(g["unmatched"].get<int>() <= g["segments"].get<int>());
+    CHECK(g["under_segmented"].get<int>() >= 0);
+    CHECK(g["over_segmented"].get<int>() >= 0);
+  }
+  // The renderer's masks: no counts.
+  const std::string given = kDir + "/given_counts";
+  fs::remove_all(given);
+  REQUIRE(run(" --scene easy --num-objects 4 --max-pushes 0 --seed 3 --threads 1 --model " + kModel + " --out " + given)
+              .code == 0);
+  CHECK_FALSE(json::parse(slurp(given + "/summary.json"))["steps"][0].contains("segmentation"));
+}
+
 TEST_CASE("ur5_push_loop turns bad input into one line on stderr", "[programs][bullet]") {
   REQUIRE(fs::exists(kExe));
   for (const std::string& bad :
        {std::string(" --model ") + kDir + "/no_such_model.clt", std::string(" --threshold 1.5"),
-        std::string(" --max-pushes -1"), std::string(" --scene impossible")}) {
+        std::string(" --max-pushes -1"), std::string(" --scene impossible"), std::string(" --segmentation pcl")}) {
     INFO(bad);
     const Run r = run(" --scene easy --num-objects 2 --out " + kDir + "/bad" + bad);
     CHECK_FALSE(r.signalled);

@@ -18,6 +18,7 @@
 #include "clutterest/core/random.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/pcl/segmentation.hpp"
+#include "clutterest/sensing/remembering_segmenter.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/processed_world.hpp"
@@ -172,17 +173,19 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
         world, world.settings().camera, [&](const clutterest::Observation& o) { return alone.estimate(o, 100000); }, es,
         iso, iso_sq);
   }
-  // What the explorer sees: the world's frames, with --segmentation auto the segmenter's masks
+  // What the explorer sees: the world's frames, with --segmentation auto or remembering the segmenter's masks
   // instead of the renderer's, completed and smoothed inside them (depth_processing); a fresh
   // wrapper per run, so that each keeps its own views' segment maps.
   const clutterest::DepthProcessing processing = depth_processing(s);
   const auto seen = [&](auto&& run) {
-    if (s.segmentation == "auto") {
-      clutterest_app::SegmentingWorld<BulletWorld, clutterest::PclDepthSegmenter> w{world,
-                                                                                    clutterest::PclDepthSegmenter{}};
+    const auto segmented = [&](auto segmenter) {
+      clutterest_app::SegmentingWorld<BulletWorld, decltype(segmenter)> w{world, std::move(segmenter)};
       w.processing = processing;
       return run(w);
-    }
+    };
+    if (s.segmentation == "auto") return segmented(clutterest::PclDepthSegmenter{});
+    if (s.segmentation == "remembering")
+      return segmented(clutterest::RememberingSegmenter<clutterest::PclDepthSegmenter>{});
     if (!processing.empty()) {
       clutterest_app::ProcessedWorld<BulletWorld> w{world, processing};
       return run(w);

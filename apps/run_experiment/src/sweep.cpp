@@ -36,8 +36,8 @@ void SweepSettings::validate() const {
                    "sweep: --memory-voxel must be a positive number of metres");
   CLUTTEREST_CHECK(sensor == "exact" || sensor == "realistic",
                    "unknown sensor '" + sensor + "' (expected exact or realistic)");
-  CLUTTEREST_CHECK(segmentation == "given" || segmentation == "auto",
-                   "unknown segmentation '" + segmentation + "' (expected given or auto)");
+  CLUTTEREST_CHECK(segmentation == "given" || segmentation == "auto" || segmentation == "remembering",
+                   "unknown segmentation '" + segmentation + "' (expected given, auto or remembering)");
   CLUTTEREST_CHECK(checker == "heightmap" || checker == "workspace",
                    "unknown checker '" + checker + "' (expected heightmap or workspace)");
   const std::vector<std::string> names = clutterest_app::estimator_names(false);

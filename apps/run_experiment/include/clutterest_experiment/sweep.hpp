@@ -52,7 +52,7 @@ struct SweepSettings {
   float dead_radius = 0.15f;           ///< the arm's unreachable disk under its base (make_checker), metres
   std::string fusion = "radial-exp";   ///< radial-exp (Eq. 7) | linear | max
   std::string sensor = "exact";        ///< exact | realistic (docs/sensor.md)
-  std::string segmentation = "given";  ///< given (the renderer's masks) | auto (PclDepthSegmenter, depth alone)
+  std::string segmentation = "given";  ///< given (the renderer's masks) | auto (PclDepthSegmenter) | remembering
   int depth_filter = -1;               ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
   bool depth_completion = false;       ///< fill lost pixels inside the masks (sensing/depth_completion.hpp)
   float memory_voxel = 0.001f;         ///< accumulation voxel of the -memory methods, metres
@@ -72,7 +72,7 @@ struct SweepSettings {
 /// segmented masks claim a band around each segment, DepthProcessing::for_sensor).
 inline clutterest::DepthProcessing depth_processing(const SweepSettings& s) {
   return clutterest::DepthProcessing::for_sensor(s.sensor != "exact", s.depth_filter, s.depth_completion,
-                                                 s.segmentation == "auto");
+                                                 s.segmentation != "given");
 }
 
 /// FNV-1a 64 of a string, hex.
