@@ -653,6 +653,23 @@ TEST_CASE("sweep: a tiny sweep writes valid results and a rerun skips the finish
   REQUIRE_THROWS_AS(run_sweep(other), Error);
 }
 
+TEST_CASE("sweep: with a noisy sensor every method's step 0 sees the same frame, whichever carries the rerun") {
+  const fs::path out = scratch("realistic_pairing");
+  SweepSettings s = tiny(out.string());
+  s.sensor = "realistic";
+  s.methods = {"random", "guided"};
+  REQUIRE(run_sweep(s).ran == 2);
+  const json a = clutterest_app::read_json_file((out / "episodes/easy/scene_000/random.json").string());
+  const json b = clutterest_app::read_json_file((out / "episodes/easy/scene_000/guided.json").string());
+  REQUIRE((a["rerun_better_rate"].is_number() || b["rerun_better_rate"].is_number()));  // one carries the rerun
+  CHECK(a["steps"][0]["cd"] == b["steps"][0]["cd"]);                                    // Baseline is step 0 of either
+  CHECK(a["steps"][0]["means"] == b["steps"][0]["means"]);
+  // The rerun's second view draws a new frame's noise (frame 1): unlike exact depth, its estimates
+  // need not repeat; what it measures is then the sensor noise's own effect.
+  for (const json* e : {&a, &b})
+    if ((*e)["rerun_better_rate"].is_number()) CHECK((*e)["rerun_max_cd_change"].get<double>() >= 0.0);
+}
+
 TEST_CASE("sweep: --viewer writes one page per episode and leaves every record as it was") {
   const fs::path plain = scratch("viewer_off"), with = scratch("viewer_on");
   SweepSettings s = tiny(plain.string());

@@ -47,6 +47,12 @@ BulletWorld& BulletWorld::operator=(BulletWorld&&) noexcept = default;
 int BulletWorld::add_object(const ObjectModel& model, const Pose& pose) { return impl_->add_object(model, pose); }
 
 Observation BulletWorld::observe() { return impl_->observe(); }
+std::uint64_t BulletWorld::frames_observed() const { return impl_->frames; }
+void BulletWorld::rewind_frames(std::uint64_t k) {
+  CLUTTEREST_CHECK(k <= impl_->frames, "BulletWorld::rewind_frames: frame " + std::to_string(k) + " is ahead of the " +
+                                           std::to_string(impl_->frames) + " observed");
+  impl_->frames = k;
+}
 PushOutcome BulletWorld::execute(const Push& push) { return impl_->execute(push); }
 
 int BulletWorld::num_objects() const { return static_cast<int>(impl_->objects.size()); }

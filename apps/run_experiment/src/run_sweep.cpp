@@ -193,9 +193,11 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
     return run(world);
   };
   // Rerun without pushes (before the episode moves anything): one more step with the push
-  // withheld, no cache. Every object is seeded by its track, so the estimates must repeat
-  // exactly: better rate 0 against the episode's step 0.
+  // withheld, no cache. Every object is seeded by its track, so with exact depth the estimates
+  // must repeat exactly: better rate 0 against the episode's step 0 (a noisy sensor's second
+  // frame has new noise: then it measures that noise's effect).
   std::optional<EpisodeRecord> rerun;
+  const std::uint64_t first_frame = world.frames_observed();
   if (item.rerun) {
     Explorer again = ex;
     again.shape.cache.reset();
@@ -207,6 +209,7 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
       NoPushWorld<std::remove_reference_t<decltype(w)>> still{w};
       return run_episode(again, still, es, "rerun");
     });
+    world.rewind_frames(first_frame);  // the episode sees the frames (and sensor noise) every method sees
   }
   f.record = seen([&](auto& w) { return run_episode(ex, w, es, item.method); });
   if (rerun) {

@@ -252,6 +252,11 @@ class BulletWorld {
   /// Top-down RGB-D frame of the objects on the table (mask id k + 1 = object k), rendered
   /// with the core rasteriser at the simulated poses; the arm is sent home first.
   Observation observe();
+  /// Frames observed since the scene was built: frame k's sensor noise is drawn from k alone.
+  std::uint64_t frames_observed() const;
+  /// The next observe() is frame k again (its noise too): views of an unchanged scene repeat
+  /// exactly, e.g. after a side run that observed it (run_experiment's rerun without pushes).
+  void rewind_frames(std::uint64_t k);
   /// Executes a push with the UR5. Never throws for unreachable/failed pushes: the outcome says.
   PushOutcome execute(const Push& push);
 
