@@ -30,7 +30,6 @@
 // (relabelled 1..N). Not thread-safe (it keeps the previous frame); one per camera stream.
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -344,6 +343,17 @@ class RememberingSegmenter {
     return out;
   }
 
+  /// Calls f(j) for the 4-neighbours j of pixel i of a W x H image.
+  template <class F>
+  static void for_each_neighbour(std::size_t i, int W, int H, F&& f) {
+    const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
+              v = static_cast<int>(i / static_cast<std::size_t>(W));
+    if (u + 1 < W) f(i + 1);
+    if (u > 0) f(i - 1);
+    if (v + 1 < H) f(i + static_cast<std::size_t>(W));
+    if (v > 0) f(i - static_cast<std::size_t>(W));
+  }
+
   /// Breadth-first growth of the labels in `out` over the pixels of base segment `b` (listed in
   /// `pixels`) from the labelled ones in `queue`: first only between neighbours whose depths differ
   /// by at most min_boundary_step (so that labels meet at depth steps), then over the rest.
@@ -358,21 +368,14 @@ class RememberingSegmenter {
       while (!queue.empty()) {
         const std::size_t i = queue.front();
         queue.pop_front();
-        const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
-                  v = static_cast<int>(i / static_cast<std::size_t>(W));
-        constexpr std::array<std::array<int, 2>, 4> step = {{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
-        for (const auto& d : step) {
-          const int nu = u + d[0], nv = v + d[1];
-          if (nu < 0 || nv < 0 || nu >= W || nv >= H) continue;
-          const std::size_t j =
-              static_cast<std::size_t>(nv) * static_cast<std::size_t>(W) + static_cast<std::size_t>(nu);
-          if (base.data[j] != b || out.data[j]) continue;
+        for_each_neighbour(i, W, H, [&](std::size_t j) {
+          if (base.data[j] != b || out.data[j]) return;
           if (smooth &&
               !(std::abs(depth.data[i] - depth.data[j]) <= max_step && depth.data[i] > 0.0f && depth.data[j] > 0.0f))
-            continue;
+            return;
           out.data[j] = out.data[i];
           queue.push_back(j);
-        }
+        });
       }
     }
   }
@@ -386,19 +389,13 @@ class RememberingSegmenter {
     const int W = out.width, H = out.height;
     std::size_t pairs = 0, steps = 0;
     for (std::size_t i : pixels) {
-      const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
-                v = static_cast<int>(i / static_cast<std::size_t>(W));
-      constexpr std::array<std::array<int, 2>, 4> step = {{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
-      for (const auto& d : step) {
-        const int nu = u + d[0], nv = v + d[1];
-        if (nu < 0 || nv < 0 || nu >= W || nv >= H) continue;
-        const std::size_t j = static_cast<std::size_t>(nv) * static_cast<std::size_t>(W) + static_cast<std::size_t>(nu);
-        if (!across(i, j)) continue;
+      for_each_neighbour(i, W, H, [&](std::size_t j) {
+        if (!across(i, j)) return;
         const float a = depth.data[i], b = depth.data[j];
-        if (!(a > 0.0f) || !(b > 0.0f) || !std::isfinite(a) || !std::isfinite(b)) continue;
+        if (!(a > 0.0f) || !(b > 0.0f) || !std::isfinite(a) || !std::isfinite(b)) return;
         ++pairs;
         steps += std::abs(a - b) > settings_.min_boundary_step;
-      }
+      });
     }
     return pairs == 0 ? 1.0 : static_cast<double>(steps) / static_cast<double>(pairs);
   }
@@ -439,18 +436,11 @@ class RememberingSegmenter {
         const std::size_t i = queue.front();
         queue.pop_front();
         part.push_back(i);
-        const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
-                  v = static_cast<int>(i / static_cast<std::size_t>(W));
-        constexpr std::array<std::array<int, 2>, 4> step = {{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
-        for (const auto& d : step) {
-          const int nu = u + d[0], nv = v + d[1];
-          if (nu < 0 || nv < 0 || nu >= W || nv >= H) continue;
-          const std::size_t j =
-              static_cast<std::size_t>(nv) * static_cast<std::size_t>(W) + static_cast<std::size_t>(nu);
-          if (base.data[j] != b || !outside[j] || seen[j]) continue;
+        for_each_neighbour(i, W, H, [&](std::size_t j) {
+          if (base.data[j] != b || !outside[j] || seen[j]) return;
           seen[j] = 1;
           queue.push_back(j);
-        }
+        });
       }
       if (part.size() > best.size()) best = part;
     }
