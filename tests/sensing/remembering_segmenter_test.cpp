@@ -158,7 +158,7 @@ TEST_CASE("RememberingSegmenter: an object the base dropped keeps its unchanged 
   CHECK(seg2.last().restored == 0);
 }
 
-TEST_CASE("RememberingSegmenter: a new camera starts afresh; bad input is refused", "[sensing]") {
+TEST_CASE("RememberingSegmenter: a new camera starts afresh, and bad input is refused", "[sensing]") {
   RememberingSegmenter<ScriptedSegmenter> seg;
   const Box a{10, 30, 10, 30, 0.90f, 1}, b{30, 50, 10, 30, 0.92f, 2};
   Box a2 = a, b2 = b;
