@@ -5,7 +5,8 @@
 #include <algorithm>
 
 #include "clutterest/eval/rank_statistics.hpp"
-#include "clutterest_experiment/policies.hpp"
+#include "clutterest_experiment/names.hpp"
+#include "clutterest_experiment/prefix_rule.hpp"
 
 namespace clutterest_experiment {
 
@@ -117,7 +118,7 @@ std::vector<CurvePoint> tradeoff(const SweepData& d, const std::vector<std::stri
   for (const auto& diff : difficulties_in(d)) {
     for (const auto& m : methods) {
       if (m == "baseline") continue;
-      if (threshold_rule(make_strategy(m)) == ThresholdRule::dependent) continue;
+      if (method_threshold_rule(m) == ThresholdRule::dependent) continue;
       for (int k = 0; k <= total; ++k) {
         CurvePoint p{diff, m, k, {}};
         for (const auto& [scene, eps] : d.episodes.at(diff)) {

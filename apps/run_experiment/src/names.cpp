@@ -51,6 +51,9 @@ std::string method_label(const std::string& m) {
   return m;
 }
 bool uses_memory(const std::string& m) { return find_method(m).memory; }
+clutterest::ThresholdDependence method_threshold_rule(const std::string& m) {
+  return clutterest_app::make_strategy(find_method(m).strategy).threshold_dependence();
+}
 std::string memory_twin(const std::string& m) { return find_method(m).twin; }
 
 int difficulty_index(const std::string& d) {

@@ -11,7 +11,7 @@
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest_app/estimators.hpp"
-#include "clutterest_experiment/policies.hpp"
+#include "clutterest_experiment/names.hpp"
 
 namespace clutterest_experiment {
 
@@ -138,7 +138,7 @@ std::vector<WorkItem> work_items(const SweepSettings& s) {
       const std::size_t first = items.size();
       if (baseline && push_methods.empty()) items.push_back({d, sc, "baseline", th.front(), false});
       for (const auto& m : push_methods) {
-        if (threshold_rule(make_strategy(m)) == ThresholdRule::dependent) {
+        if (method_threshold_rule(m) == clutterest::ThresholdDependence::dependent) {
           for (float t : th) items.push_back({d, sc, m, t, true});
         } else {
           items.push_back({d, sc, m, th.front(), false});

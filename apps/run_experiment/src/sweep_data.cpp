@@ -12,7 +12,7 @@
 #include "clutterest/core/error.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_experiment/names.hpp"
-#include "clutterest_experiment/policies.hpp"
+#include "clutterest_experiment/prefix_rule.hpp"
 
 namespace clutterest_experiment {
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "clutterest/interaction/choice.hpp"
+#include "clutterest/interaction/strategy.hpp"
 
 namespace clutterest_experiment {
 
@@ -68,6 +69,9 @@ const Method& find_method(const std::string& name);
 const std::vector<std::string>& all_methods();
 std::string method_label(const std::string& m);
 bool uses_memory(const std::string& m);
+/// How method m's strategy depends on the stop rule's threshold (its declaration; policies.hpp
+/// threshold_rule without building the explorer's policies).
+clutterest::ThresholdDependence method_threshold_rule(const std::string& m);
 /// The memory twin of `m` (X <-> X-memory), or "" when it has none.
 std::string memory_twin(const std::string& m);
 /// "a, b, ..., z": every method, for help texts and errors.
