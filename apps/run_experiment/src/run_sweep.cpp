@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -38,17 +39,36 @@ clutterest::bullet::ClutterSettings clutter_for(const std::string& difficulty) {
   return clutterest::bullet::ClutterSettings::for_difficulty(difficulty);
 }
 
-/// A world whose pushes are withheld: observe() forwards, execute() reports "executed" and does
-/// nothing (the baseline's rerun without pushes).
-template <GroundTruthWorld W>
-struct NoPushWorld {
-  W& world;
-  clutterest::Observation observe() { return world.observe(); }
-  clutterest::PushOutcome execute(const clutterest::Push&) { return {}; }
-  int num_objects() const { return world.num_objects(); }
-  const clutterest::ObjectModel& model(int i) const { return world.model(i); }
-  Pose pose(int i) const { return world.pose(i); }
-  bool off_table(int i) const { return world.off_table(i); }
+/// The frames an episode sees, whatever produced them (the world itself, its frames processed,
+/// or segmented from depth), behind one type, so that the explorer's loop and the episode are
+/// compiled once; the truth and the pusher's path come from the Bullet world beneath. With
+/// `withhold_pushes`, execute() reports "executed" and does nothing (the rerun without pushes).
+class SeenWorld {
+ public:
+  template <class W>
+  SeenWorld(W& seen, clutterest::bullet::BulletWorld& world, bool withhold_pushes)
+      : observe_([&seen] { return seen.observe(); }), world_(world), withhold_(withhold_pushes) {
+    if constexpr (requires { seen.object_of_segment; }) segments_ = &seen.object_of_segment, scores_ = &seen.scores;
+  }
+  clutterest::Observation observe() { return observe_(); }
+  clutterest::PushOutcome execute(const clutterest::Push& push) {
+    return withhold_ ? clutterest::PushOutcome{} : world_.execute(push);
+  }
+  int num_objects() const { return world_.num_objects(); }
+  const clutterest::ObjectModel& model(int i) const { return world_.model(i); }
+  Pose pose(int i) const { return world_.pose(i); }
+  bool off_table(int i) const { return world_.off_table(i); }
+  const clutterest::bullet::PushRecord& last_push() const { return world_.last_push(); }
+  /// Per view: segment id -> true object id + 1, when the masks were segmented (episode.hpp).
+  const std::vector<std::vector<int>>* segment_objects() const { return segments_; }
+  const std::vector<clutterest::SegmentationScore>* segment_scores() const { return scores_; }
+
+ private:
+  std::function<clutterest::Observation()> observe_;
+  clutterest::bullet::BulletWorld& world_;
+  bool withhold_ = false;
+  const std::vector<std::vector<int>>* segments_ = nullptr;
+  const std::vector<clutterest::SegmentationScore>* scores_ = nullptr;
 };
 
 /// A progress bar on stderr with the ETA from the items finished in this run.
@@ -177,20 +197,21 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   // instead of the renderer's, completed and smoothed inside them (depth_processing); a fresh
   // wrapper per run, so that each keeps its own views' segment maps.
   const clutterest::DepthProcessing processing = depth_processing(s);
-  const auto seen = [&](auto&& run) {
+  const auto seen = [&](const Explorer& explorer, bool withhold_pushes, const std::string& method) {
+    const auto episode = [&](auto& frames) {
+      SeenWorld w(frames, world, withhold_pushes);
+      return run_episode(explorer, w, es, method);
+    };
     const auto segmented = [&](auto segmenter) {
       clutterest_app::SegmentingWorld<BulletWorld, decltype(segmenter)> w{world, std::move(segmenter)};
       w.processing = processing;
-      return run(w);
+      return episode(w);
     };
     if (s.segmentation == "auto") return segmented(clutterest::PclDepthSegmenter{});
     if (s.segmentation == "remembering")
       return segmented(clutterest::RememberingSegmenter<clutterest::PclDepthSegmenter>{});
-    if (!processing.empty()) {
-      clutterest_app::ProcessedWorld<BulletWorld> w{world, processing};
-      return run(w);
-    }
-    return run(world);
+    clutterest_app::ProcessedWorld<BulletWorld> w{world, processing};  // empty processing: the frames as rendered
+    return episode(w);
   };
   // Rerun without pushes (before the episode moves anything): one more step with the push
   // withheld, no cache. Every object is seeded by its track, so with exact depth the estimates
@@ -205,13 +226,10 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
     again.strategy = make_strategy("guided");
     again.settings.budget.total = 1;
     again.settings.budget.threshold = 0.0f;
-    rerun = seen([&](auto& w) {
-      NoPushWorld<std::remove_reference_t<decltype(w)>> still{w};
-      return run_episode(again, still, es, "rerun");
-    });
+    rerun = seen(again, true, "rerun");
     world.rewind_frames(first_frame);  // the episode sees the frames (and sensor noise) every method sees
   }
-  f.record = seen([&](auto& w) { return run_episode(ex, w, es, item.method); });
+  f.record = seen(ex, false, item.method);
   if (rerun) {
     std::vector<double> b, a;
     double worst = 0.0;

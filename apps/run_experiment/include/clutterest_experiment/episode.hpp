@@ -67,7 +67,9 @@ inline int moved_objects(const std::vector<Pose>& a, const std::vector<Pose>& b)
 /// `w`, `w.world`, ... that replaced the masks (SegmentingWorld); nullptr when none did.
 template <class W>
 const std::vector<std::vector<int>>* segment_objects(const W& w) {
-  if constexpr (requires { w.object_of_segment; })
+  if constexpr (requires { w.segment_objects(); })  // a wrapper that knows (run_sweep.cpp's SeenWorld)
+    return w.segment_objects();
+  else if constexpr (requires { w.object_of_segment; })
     return &w.object_of_segment;
   else if constexpr (requires { w.world; })
     return segment_objects(w.world);
@@ -78,7 +80,9 @@ const std::vector<std::vector<int>>* segment_objects(const W& w) {
 /// The segmentation's per-view scores from the same wrapper, or nullptr.
 template <class W>
 const std::vector<clutterest::SegmentationScore>* segment_scores(const W& w) {
-  if constexpr (requires { w.scores; })
+  if constexpr (requires { w.segment_scores(); })
+    return w.segment_scores();
+  else if constexpr (requires { w.scores; })
     return &w.scores;
   else if constexpr (requires { w.world; })
     return segment_scores(w.world);
