@@ -48,7 +48,8 @@ class SeenWorld {
   template <class W>
   SeenWorld(W& seen, clutterest::bullet::BulletWorld& world, bool withhold_pushes)
       : observe_([&seen] { return seen.observe(); }), world_(world), withhold_(withhold_pushes) {
-    if constexpr (requires { seen.object_of_segment; }) segments_ = &seen.object_of_segment, scores_ = &seen.scores;
+    if constexpr (requires { seen.segment_objects(); })
+      segments_ = seen.segment_objects(), scores_ = seen.segment_scores();
   }
   clutterest::Observation observe() { return observe_(); }
   clutterest::PushOutcome execute(const clutterest::Push& push) {

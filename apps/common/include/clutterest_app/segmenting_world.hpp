@@ -47,6 +47,10 @@ struct SegmentingWorld {
   clutterest::Pose pose(int i) const requires clutterest::GroundTruthWorld<W> { return world.pose(i); }
   bool off_table(int i) const requires clutterest::GroundTruthWorld<W> { return world.off_table(i); }
 
+  /// Per observation: segment id -> world id (0 = none), and the segments' scores.
+  const std::vector<std::vector<int>>* segment_objects() const { return &object_of_segment; }
+  const std::vector<clutterest::SegmentationScore>* segment_scores() const { return &scores; }
+
   /// The world's id of segment `id` at observation `s` (0 = none).
   int object_of(std::size_t s, int id) const {
     CLUTTEREST_CHECK(s < object_of_segment.size(), "SegmentingWorld: no observation " + std::to_string(s));

@@ -63,36 +63,27 @@ inline int moved_objects(const std::vector<Pose>& a, const std::vector<Pose>& b)
   return moved;
 }
 
-/// Per view: segment id -> true object id + 1 (0 = none), from the first wrapper in the chain
-/// `w`, `w.world`, ... that replaced the masks (SegmentingWorld); nullptr when none did.
+/// What a world that replaced the masks (SegmentingWorld, run_sweep.cpp's SeenWorld) knows of
+/// them, per view: segment id -> true object id + 1 (0 = none), and the segmentation's scores;
+/// both null for the renderer's masks.
+struct SegmentedViews {
+  const std::vector<std::vector<int>>* objects = nullptr;
+  const std::vector<clutterest::SegmentationScore>* scores = nullptr;
+};
 template <class W>
-const std::vector<std::vector<int>>* segment_objects(const W& w) {
-  if constexpr (requires { w.segment_objects(); })  // a wrapper that knows (run_sweep.cpp's SeenWorld)
-    return w.segment_objects();
-  else if constexpr (requires { w.object_of_segment; })
-    return &w.object_of_segment;
-  else if constexpr (requires { w.world; })
-    return segment_objects(w.world);
+SegmentedViews segmented_views(const W& w) {
+  if constexpr (requires {
+                  w.segment_objects();
+                  w.segment_scores();
+                })
+    return {w.segment_objects(), w.segment_scores()};
   else
-    return nullptr;
-}
-
-/// The segmentation's per-view scores from the same wrapper, or nullptr.
-template <class W>
-const std::vector<clutterest::SegmentationScore>* segment_scores(const W& w) {
-  if constexpr (requires { w.segment_scores(); })
-    return w.segment_scores();
-  else if constexpr (requires { w.scores; })
-    return &w.scores;
-  else if constexpr (requires { w.world; })
-    return segment_scores(w.world);
-  else
-    return nullptr;
+    return {};
 }
 }  // namespace detail
 
 /// The true object (0-based) that estimate `instance` covers in view `s`, or -1: instance - 1
-/// with the renderer's masks, else through `segments` (detail::segment_objects).
+/// with the renderer's masks, else through `segments` (detail::segmented_views).
 int true_object(const std::vector<std::vector<int>>* segments, std::size_t s, int instance, int num_objects);
 
 /// Scores a recorded exploration against the truth snapshots (one per step) with `scorer`
@@ -187,9 +178,10 @@ EpisodeRecord run_episode(const Explorer& explorer, W& world, const EpisodeSetti
   rec.physics_seconds = rw.execute_seconds;
   rec.render_seconds = rw.observe_seconds;
 
-  const std::vector<std::vector<int>>* segments = detail::segment_objects(world);
+  const detail::SegmentedViews views = detail::segmented_views(world);
+  const std::vector<std::vector<int>>* segments = views.objects;
   rec.steps.resize(result.steps.size());
-  if (const auto* seg = detail::segment_scores(world)) {
+  if (const auto* seg = views.scores) {
     CLUTTEREST_CHECK(seg->size() == result.steps.size(), "run_episode: one segmentation score per view expected");
     for (std::size_t s = 0; s < rec.steps.size(); ++s) {
       const clutterest::SegmentationScore& g = (*seg)[s];
