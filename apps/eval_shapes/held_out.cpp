@@ -61,10 +61,15 @@ void report_held_out(const std::vector<ViewResult>& results, const HeldOutRun& r
     json pv;
     pv["category"] = r.category;
     pv["visible_fraction"] = r.visible_fraction;
-    for (int k = 0; k < kNumMethods; ++k) pv[kMethods[k]] = r.cd[k].mean;
+    for (int k = 0; k < kNumMethods; ++k) {
+      pv[kMethods[k]] = r.cd[k].mean;
+      pv["directed"][kMethods[k]] = {r.cd[k].mean_a_to_b, r.cd[k].mean_b_to_a};  // estimate -> truth, truth -> estimate
+    }
     pv["scale_rel_error"] = r.scale_error_ours;
     pv["ours_fallback"] = r.ours_fallback;
     pv["paper_fallback"] = r.paper_fallback;
+    pv["paper_seen_fallback"] = r.paper_seen_fallback;
+    pv["union_fallback"] = r.union_fallback;
     pv["paper_accepted"] = r.paper_accepted;
     j["per_view"].push_back(pv);
   }
@@ -72,7 +77,9 @@ void report_held_out(const std::vector<ViewResult>& results, const HeldOutRun& r
     return std::count_if(results.begin(), results.end(), [&](const ViewResult& r) { return r.*f; });
   };
   j["fallback_views"] = {{"ours", fallbacks(&ViewResult::ours_fallback)},
-                         {"paper", fallbacks(&ViewResult::paper_fallback)}};
+                         {"paper", fallbacks(&ViewResult::paper_fallback)},
+                         {"paper_seen", fallbacks(&ViewResult::paper_seen_fallback)},
+                         {"union", fallbacks(&ViewResult::union_fallback)}};
   double it_ours = 0.0, it_paper = 0.0;
   for (const ViewResult& r : results) it_ours += r.ours_iterations, it_paper += r.paper_iterations;
   j["converged_step"] = converged_step;
@@ -114,8 +121,9 @@ void report_held_out(const std::vector<ViewResult>& results, const HeldOutRun& r
                 stats[3].all.mean() / stats[2].all.mean(), 100 * se_ours, 100 * se_prism);
   md << buf;
   md << "Views where the estimator accepted too few proposals and returned its prism fallback: ours "
-     << fallbacks(&ViewResult::ours_fallback) << ", paper " << fallbacks(&ViewResult::paper_fallback) << " of " << views
-     << ".\n";
+     << fallbacks(&ViewResult::ours_fallback) << ", paper " << fallbacks(&ViewResult::paper_fallback) << ", paper_seen "
+     << fallbacks(&ViewResult::paper_seen_fallback) << ", union " << fallbacks(&ViewResult::union_fallback) << " of "
+     << views << ".\n";
   std::snprintf(buf, sizeof(buf), "Proposal-iterations per view (gradient evaluations): ours %.0f, paper %.0f%s.\n",
                 it_ours / views, it_paper / views, converged_step > 0.0f ? " (convergence skipping on)" : "");
   md << buf;

@@ -10,13 +10,15 @@
 
 namespace eval_shapes {
 
-inline constexpr const char* kMethods[] = {"ours", "visible", "extruded", "prism_implicit", "oracle", "paper"};
-inline constexpr int kNumMethods = 6;
+inline constexpr const char* kMethods[] = {"ours",   "visible", "extruded",   "prism_implicit",
+                                           "oracle", "paper",   "paper_seen", "union"};
+inline constexpr int kNumMethods = 8;
 
 struct ViewResult {
   std::string category;
   float visible_fraction = 1.0f;
-  bool ours_fallback = false, paper_fallback = false;    ///< the estimator returned its prism fallback
+  bool ours_fallback = false, paper_fallback = false;  ///< the estimator returned its prism fallback
+  bool paper_seen_fallback = false, union_fallback = false;
   double ours_iterations = 0.0, paper_iterations = 0.0;  ///< proposal-iterations of the refinement
   long long paper_accepted = 0;  ///< refined points of the paper's configuration that passed 1 - g < 0.2
   clutterest::ChamferResult cd[kNumMethods];

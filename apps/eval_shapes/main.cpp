@@ -8,6 +8,8 @@
 //   oracle          an independent sampling of the true surface (the floor of the metric),
 //   paper           the same networks with the paper's refinement (Gaussian proposals, Adam lr
 //                   0.1, 20 iterations, keep 1 - g < 0.2; prism_guided.hpp),
+//   paper_seen      the same plus the observed points, on ours' scale (`--estimator paper-seen`),
+//   union           ours' points together with the paper's on ours' scale (`--estimator union`),
 // and the mean relative error of the estimated scale factors.
 //
 //   eval_shapes --views 240 --seed 1000003 --json out/eval.json --markdown docs/results.md
@@ -19,6 +21,7 @@
 //   eval_shapes --calibration --views 240 --seed 2000003 --json out/cal.json --png out/cal.png
 
 #include "clutterest/estimate/prism_guided.hpp"
+#include "clutterest/estimate/union_shape.hpp"
 
 #include <CLI/CLI.hpp>
 #include <malloc.h>
@@ -39,6 +42,7 @@
 #include "clutterest/train/views.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/default_model.hpp"
+#include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/cli.hpp"
@@ -102,12 +106,23 @@ int run(int argc, char** argv) {
                  "this (0 = off)");
   app.add_option("--proposals", proposals, "override: prism proposals");
   app.add_option("--gaussian", gaussian, "override: Gaussian proposals");
-  bool include_visible = false;
+  bool include_visible = false, true_scale = false, every_iterate = false;
+  long max_points = -1;
+  app.add_flag("--every-iterate", every_iterate,
+               "override: ours accepts from every iterate (absolute acceptance; needs --keep-fraction 0)");
+  app.add_option("--max-points", max_points, "override: at most this many accepted points of ours (0 = no cap)");
   app.add_flag("--include-visible", include_visible, "override: add the observed points to ours");
+  app.add_flag("--true-scale", true_scale,
+               "diagnostic: ours and the paper's shape refinement un-scale by the true scale factors (what is left "
+               "is the shape field's error)");
   bool occluded = false;
   eval_shapes::OccludedOptions occ;
   app.add_flag("--occluded", occluded, "evaluate on Bullet bin scenes by visible fraction instead (occluded.hpp)");
   app.add_option("--scenes", occ.scenes, "--occluded: number of scenes")->capture_default_str();
+  app.add_option(
+         "--estimator", occ.estimator,
+         "--occluded: the estimator scored as ours (its uncertainty too): " + clutterest_app::estimator_help(false))
+      ->capture_default_str();
   app.add_option("--difficulty", occ.difficulty, "--occluded: bin difficulty")
       ->check(CLI::IsMember({"easy", "normal", "hard", "challenging"}))
       ->capture_default_str();
@@ -186,6 +201,8 @@ int run(int argc, char** argv) {
     if (proposals >= 0) shape_est.settings.prism_proposals = proposals;
     if (gaussian >= 0) shape_est.settings.gaussian_proposals = gaussian;
     if (include_visible) shape_est.settings.include_visible = true;
+    if (every_iterate) shape_est.refiner.settings.keep = Keep::every_iteration;
+    if (max_points >= 0) shape_est.settings.max_points = max_points;
     CLUTTEREST_CHECK(converged_step >= 0.0f, "--converged-step must be >= 0");
     shape_est.refiner.settings.converged_step = converged_step;
     const PrismGuidedScaleEstimator<> paper_scale = paper_scale_estimator(HyperSource(model.scale));
@@ -193,6 +210,19 @@ int run(int argc, char** argv) {
         paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape));
     use_optimizer(paper_shape.refiner.optimizer, optimizer);
     paper_shape.refiner.settings.converged_step = converged_step;
+    PaperRefinement seen_reading;
+    seen_reading.add_observed = seen_reading.prism_scale = true;
+    PrismGuidedShapeEstimator<HyperSource, Optimizer> seen_shape =
+        paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape), seen_reading);
+    use_optimizer(seen_shape.refiner.optimizer, optimizer);
+    seen_shape.refiner.settings.converged_step = converged_step;
+    PaperRefinement union_reading;
+    union_reading.prism_scale = true;
+    UnionShapeEstimator<PrismGuidedShapeEstimator<HyperSource, Optimizer>,
+                        PrismGuidedShapeEstimator<HyperSource, Optimizer>>
+        union_shape(shape_est, paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape), union_reading));
+    use_optimizer(union_shape.second.refiner.optimizer, optimizer);
+    union_shape.second.refiner.settings.converged_step = converged_step;
     const PrismScaleEstimator prism_scale;
     const PrismShapeEstimator prism_shape = make_prism_shape_estimator();
     const ViewSettings vs = ViewSettings::named(profile);
@@ -209,9 +239,15 @@ int run(int argc, char** argv) {
       const KdTree truth_tree(truth);
       auto cd = [&](const Cloud& c) { return chamfer_distance(KdTree(c), truth_tree); };
       const ObjectFrame frame = object_frame(v.partial);
+      const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
+      const Vec3 truth_factors = true_scale_factors(v.mesh, frame, n);
+      const auto shape_scale = [&](ScaleEstimate e) {
+        if (true_scale) e.factors = truth_factors;
+        return e;
+      };
       // ours
       const ScaleEstimate se = scale_est.estimate(v.partial, frame, derive_seed(s, 2));
-      const ShapeEstimate sh = shape_est.estimate(v.partial, frame, se, derive_seed(s, 3));
+      const ShapeEstimate sh = shape_est.estimate(v.partial, frame, shape_scale(se), derive_seed(s, 3));
       r.ours_fallback = sh.fallback;
       r.ours_iterations = static_cast<double>(sh.proposal_iterations);
       r.cd[0] = cd(sh.points);
@@ -223,13 +259,19 @@ int run(int argc, char** argv) {
       r.cd[3] = cd(prism_shape.estimate(v.partial, frame, pe, derive_seed(s, 3)).points);
       r.cd[4] = cd(sample_surface(v.mesh, truth_points, derive_seed(s, 4)));
       const ScaleEstimate ps = paper_scale.estimate(v.partial, frame, derive_seed(s, 2));
-      const ShapeEstimate psh = paper_shape.estimate(v.partial, frame, ps, derive_seed(s, 3));
+      const ShapeEstimate psh = paper_shape.estimate(v.partial, frame, shape_scale(ps), derive_seed(s, 3));
       r.paper_fallback = psh.fallback;
       r.paper_accepted = static_cast<long long>(psh.accepted);
       r.paper_iterations = static_cast<double>(psh.proposal_iterations);
       r.cd[5] = cd(psh.points);
-      const nn::Normalization n = normalize_object(v.partial, frame, {}).normalization;
-      const Vec3 truth_factors = true_scale_factors(v.mesh, frame, n);
+      // paper_seen: the paper's refinement on ours' scale estimate (its prism_scale reading is ours'
+      // scale estimator, same seed), plus the observed points
+      const ShapeEstimate ssh = seen_shape.estimate(v.partial, frame, shape_scale(se), derive_seed(s, 3));
+      r.paper_seen_fallback = ssh.fallback;
+      r.cd[6] = cd(ssh.points);
+      const ShapeEstimate ush = union_shape.estimate(v.partial, frame, shape_scale(se), derive_seed(s, 3));
+      r.union_fallback = ush.fallback;
+      r.cd[7] = cd(ush.points);
       r.scale_error_ours = scale_relative_error(se.factors, truth_factors);
       r.scale_error_prism = scale_relative_error(pe.factors, truth_factors);
       const int d = ++done;

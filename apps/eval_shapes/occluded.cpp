@@ -68,7 +68,10 @@ int run_occluded(const OccludedOptions& o) {
   CLUTTEREST_CHECK(!o.model_path.empty(), "no model given and no default model found (models/default.clt)");
   const std::vector<ObjectModel> models =
       o.objects_dir.empty() ? ycb_catalogue() : load_object_directory(o.objects_dir);
-  const clutterest_app::Estimators learned = clutterest_app::Estimators::make("learned", o.model_path);
+  const auto names = clutterest_app::estimator_names(false);
+  CLUTTEREST_CHECK(std::find(names.begin(), names.end(), o.estimator) != names.end(),
+                   "--estimator: unknown estimator '" + o.estimator + "'");
+  const clutterest_app::Estimators learned = clutterest_app::Estimators::make(o.estimator, o.model_path);
   const clutterest_app::Estimators paper = clutterest_app::Estimators::make("paper", o.model_path);
   const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
   const std::array<clutterest_app::Estimators, 4> est = {learned, paper, prism, learned};
@@ -177,6 +180,7 @@ int run_occluded(const OccludedOptions& o) {
   j["objects"] = samples.size();
   j["unseen"] = unseen;
   j["model"] = o.model_path;
+  j["estimator"] = o.estimator;
   j["pixel_rule"] = o.pixel_rule;
   j["seen_tolerance"] = o.seen_tolerance;
   j["support"] = o.support;

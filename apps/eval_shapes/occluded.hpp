@@ -22,10 +22,11 @@ struct OccludedOptions {
   std::string model_path, objects_dir, json_path, markdown_path;
   int threads = 2;
   int truth_points = 4096;
-  std::string pixel_rule = "mean";  ///< the map's PixelRule: max or mean
-  int seen_tolerance = 0;           ///< the map's MapBuilder::Settings::seen_tolerance
-  std::string sensor = "exact";     ///< exact | realistic (docs/sensor.md)
-  bool support = true;              ///< completions rest on their support (sensing/support.hpp)
+  std::string pixel_rule = "mean";    ///< the map's PixelRule: max or mean
+  int seen_tolerance = 0;             ///< the map's MapBuilder::Settings::seen_tolerance
+  std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
+  bool support = true;                ///< completions rest on their support (sensing/support.hpp)
+  std::string estimator = "learned";  ///< what the "ours" column runs (clutterest_app/estimators.hpp)
 };
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.

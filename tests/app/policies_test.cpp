@@ -4,6 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "clutterest/core/random.hpp"
+#include "clutterest_test/paths.hpp"
+
 using namespace clutterest;
 using namespace clutterest_app;
 
@@ -112,4 +115,30 @@ TEST_CASE("estimators: a policy holds its estimators by value, so nothing dangle
   const ShapeEstimate f =
       AnyShape{again, nullptr}.estimate(partial, frame, AnyScale{again, nullptr}.estimate(partial, frame, 1), 2);
   CHECK(f.points == e.points);
+}
+
+TEST_CASE("estimators: union returns learned's completion, then the paper's accepted points on the same scale",
+          "[app][policies]") {
+  // A box top seen from above: 12 x 8 points at 6 cm.
+  Cloud partial(3, 96);
+  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  const ObjectFrame frame = object_frame(partial);
+  const Estimators learned = Estimators::make("learned", CLUTTEREST_DEFAULT_MODEL);
+  const Estimators paper_seen = Estimators::make("paper-seen", CLUTTEREST_DEFAULT_MODEL);
+  const Estimators both = Estimators::make("union", CLUTTEREST_DEFAULT_MODEL);
+  const ScaleEstimate s = AnyScale{both, nullptr}.estimate(partial, frame, 1);
+  // The scale is learned's (prism-guided), as paper-seen's is.
+  CHECK(s.factors == AnyScale{learned, nullptr}.estimate(partial, frame, 1).factors);
+  CHECK(s.factors == AnyScale{paper_seen, nullptr}.estimate(partial, frame, 1).factors);
+  const ShapeEstimate u = AnyShape{both, nullptr}.estimate(partial, frame, s, 2);
+  const ShapeEstimate a = AnyShape{learned, nullptr}.estimate(partial, frame, s, derive_seed(2, 1));
+  // paper-seen's points are the paper's accepted ones followed by the observed ones.
+  const ShapeEstimate b = AnyShape{paper_seen, nullptr}.estimate(partial, frame, s, derive_seed(2, 2));
+  REQUIRE(!b.fallback);
+  const Eigen::Index nb = b.points.cols() - partial.cols();
+  REQUIRE(u.points.cols() == a.points.cols() + nb);
+  CHECK(u.points.leftCols(a.points.cols()) == a.points);
+  CHECK(u.points.rightCols(nb) == b.points.leftCols(nb));
+  CHECK(u.uncertainty.tail(nb) == b.uncertainty.head(nb));
+  CHECK(u.accepted == a.accepted + b.accepted);
 }

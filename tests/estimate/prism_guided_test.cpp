@@ -180,6 +180,38 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "paper-seen: the paper's accepted points followed by every observed point at U 0, and the "
+    "prism-guided scale",
+    "[paper]") {
+  const View v = box_view(5);
+  const ObjectFrame frame = object_frame(v.partial);
+  const auto [box, alpha] = exact_box_field(v, frame, 0.05f);
+  ScaleEstimate scale;
+  scale.factors = alpha;
+  PaperRefinement seen;
+  seen.add_observed = seen.prism_scale = true;
+  const auto stated = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4});
+  const auto added = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, seen);
+  const ShapeEstimate a = stated.estimate(v.partial, frame, scale, 7);
+  const ShapeEstimate b = added.estimate(v.partial, frame, scale, 7);
+  REQUIRE(!a.fallback);
+  REQUIRE(b.points.cols() == a.points.cols() + v.partial.cols());
+  CHECK(b.accepted == a.accepted);
+  CHECK(b.points.leftCols(a.points.cols()) == a.points);
+  CHECK(b.points.rightCols(v.partial.cols()) == v.partial);
+  CHECK(b.uncertainty.head(a.points.cols()) == a.uncertainty);
+  CHECK(b.uncertainty.tail(v.partial.cols()).maxCoeff() == 0.0f);
+  // The scale: the prism-guided estimator's (prism start, its lr), not N(0.8, 0.3^2) at 0.1.
+  const auto ps = paper_scale_estimator(PrismSource{}, seen);
+  const PrismGuidedScaleEstimator<PrismSource> guided{PrismSource{}};
+  CHECK(!ps.settings.gaussian_start);
+  CHECK(learning_rate(ps.refiner.optimizer) == Approx(learning_rate(guided.refiner.optimizer)));
+  CHECK(ps.estimate(v.partial, frame, 3).factors == guided.estimate(v.partial, frame, 3).factors);
+  CHECK(paper_scale_estimator(PrismSource{}).estimate(v.partial, frame, 3).factors !=
+        guided.estimate(v.partial, frame, 3).factors);
+}
+
+TEST_CASE(
     "the shape field's frame: world points map in and back exactly, and the true box "
     "surface is where the exact field is confident",
     "[paper]") {

@@ -13,6 +13,7 @@
 #include "clutterest/estimate/known_objects.hpp"
 #include "clutterest/estimate/model_io.hpp"
 #include "clutterest/estimate/passthrough.hpp"
+#include "clutterest/estimate/union_shape.hpp"
 #include "clutterest/objects/catalogue.hpp"
 #include "clutterest/pcl/registration.hpp"
 
@@ -60,9 +61,17 @@ struct LearnedEstimators : Loaded<LearnedScale, Learned> {
   static std::vector<clutterest::Preset<LearnedEstimators>> presets() {
     return {{"paper", "the model with the paper's refinement, every iterate",
              [](LearnedEstimators& e) { e.paper = clutterest::PaperRefinement{}; }},
-            {"paper-final", "the same, the final iterate only", [](LearnedEstimators& e) {
+            {"paper-final", "the same, the final iterate only",
+             [](LearnedEstimators& e) {
                clutterest::PaperRefinement r;
                r.keep = clutterest::Keep::final;
+               e.paper = r;
+             }},
+            {"paper-seen", "the paper's refinement plus the observed points, the prism-guided scale",
+             [](LearnedEstimators& e) {
+               clutterest::PaperRefinement r;
+               r.add_observed = true;
+               r.prism_scale = true;
                e.paper = r;
              }}};
   }
@@ -76,6 +85,26 @@ struct LearnedEstimators : Loaded<LearnedScale, Learned> {
     shape_est = std::make_shared<const Learned>(std::move(s));
     scale_est = std::make_shared<const LearnedScale>(paper ? clutterest::paper_scale_estimator(std::move(scale), *paper)
                                                            : LearnedScale(std::move(scale)));
+  }
+};
+
+/// The prism-guided estimate together with the paper's accepted points (UnionShapeEstimator),
+/// on the prism-guided scale.
+struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Learned, Learned>> {
+  static constexpr std::string_view name = "union";
+  static constexpr std::string_view label =
+      "the prism-guided estimate together with the paper's accepted points, the prism-guided scale";
+  static constexpr bool needs_model = true;
+  void load(const Inputs& in, const std::string& flag) {
+    LearnedEstimators guided, paper;
+    guided.load(in, flag);
+    clutterest::PaperRefinement r;
+    r.prism_scale = true;
+    paper.paper = r;
+    paper.load(in, flag);
+    scale_est = guided.scale_est;
+    shape_est =
+        std::make_shared<const clutterest::UnionShapeEstimator<Learned, Learned>>(*guided.shape_est, *paper.shape_est);
   }
 };
 
@@ -136,7 +165,8 @@ struct PassthroughEstimators {
   }
 };
 
-using EstimatorChoice = clutterest::Choice<LearnedEstimators, PrismEstimators, KnownEstimators, PassthroughEstimators>;
+using EstimatorChoice =
+    clutterest::Choice<LearnedEstimators, UnionEstimators, PrismEstimators, KnownEstimators, PassthroughEstimators>;
 
 std::vector<clutterest::ChoiceEntry> entries(bool with_passthrough) {
   std::vector<clutterest::ChoiceEntry> out;

@@ -338,6 +338,11 @@ struct PaperRefinement {
   Keep keep = Keep::every_iteration;
   float scale_lr = 0.1f;            ///< the paper's lr (its scale refinement states no other)
   Eigen::Index max_points = 16384;  ///< cap of the returned points (ours; 0 = none)
+  /// Two additions of ours (the `paper-seen` estimator; off = the paper as stated): the observed
+  /// points are returned too (U_shape 0), and the scale comes from the prism-guided estimator
+  /// (proposals around the prism's extents) instead of N(0.8, 0.3^2) at scale_lr.
+  bool add_observed = false;
+  bool prism_scale = false;
 };
 
 /// The paper's configuration of the same networks (its Sec. III): scale proposals ~ N(0.8, 0.3^2)
@@ -351,6 +356,7 @@ PrismGuidedScaleEstimator<Source> paper_scale_estimator(Source s, const PaperRef
   CLUTTEREST_CHECK(reading.scale_lr > 0.0f && std::isfinite(reading.scale_lr),
                    "paper_scale_estimator: scale_lr must be positive");
   PrismGuidedScaleEstimator<Source> e(std::move(s));
+  if (reading.prism_scale) return e;
   e.settings.gaussian_start = true;
   set_learning_rate(e.refiner.optimizer, reading.scale_lr);
   return e;
@@ -363,7 +369,7 @@ PrismGuidedShapeEstimator<Source, Optimizer> paper_shape_estimator(Source s, con
   e.settings.gaussian_proposals = 16384;
   e.settings.keep_fraction = 0.0f;
   e.settings.max_uncertainty = 0.2f;
-  e.settings.include_visible = false;
+  e.settings.include_visible = reading.add_observed;
   e.settings.max_points = reading.max_points;
   e.refiner.settings.keep = reading.keep;
   set_learning_rate(e.refiner.optimizer, 0.1f);

@@ -7,13 +7,19 @@
 //                20 iterations, a point kept when 1 - g < 0.2 at any iterate; prism_guided.hpp,
 //                paper_shape_estimator)
 //   paper-final  the same, the other reading: only the final iterate is a candidate
+//   paper-seen   the paper's refinement plus two additions: the observed points are returned
+//                too, and the scale is the prism-guided one (PaperRefinement::add_observed,
+//                prism_scale)
+//   union        the prism-guided estimate together with the paper's accepted points (learned's
+//                points, then paper's without the observed ones; estimate/union_shape.hpp)
 //   prism        the classical estimator: the analytic prism field (no network)
 //   known        the known-objects reference (estimate/known_objects.hpp): each catalogue mesh
 //                fitted to the view (PCL's scaled ICP, the free-space rule), the best fit
 //                returned; the learned estimator where no fit is good (marked `fallback`)
 //   passthrough  the observed points only (no completion), for debugging
-// They are one run-time choice (core/choice.hpp, in estimators.cpp): paper and paper-final are
-// presets of learned, and the names, help texts and errors below come from the choice's entries.
+// They are one run-time choice (core/choice.hpp, in estimators.cpp): paper, paper-final and
+// paper-seen are presets of learned, and the names, help texts and errors below come from the
+// choice's entries.
 // With a cache (estimate_cache.hpp) an object whose partial cloud did not change keeps its
 // estimate. The estimators are compiled once, in clutterest_app's estimators.cpp: a program that
 // includes this header does not instantiate the networks and the refiner again.
@@ -37,7 +43,8 @@ std::vector<std::string> estimator_names(bool with_passthrough = true);
 /// One line per estimator of estimator_names(with_passthrough): the help text of every --estimator.
 std::string estimator_help(bool with_passthrough = true);
 
-/// Whether the estimator `name` reads a model file (learned, paper, paper-final, known).
+/// Whether the estimator `name` reads a model file (learned, paper, paper-final, paper-seen, union,
+/// known).
 bool estimator_needs_model(const std::string& name);
 
 /// A shared handle: copies share the loaded networks, so a policy holds one by value.

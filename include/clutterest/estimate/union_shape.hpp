@@ -1,0 +1,47 @@
+#pragma once
+// UnionShapeEstimator<A, B>: one completion from two shape estimators on the same scale, A's
+// points followed by B's. The learned `union` estimator of the programs pairs the prism-guided
+// refinement (accurate where the prism is right: the seen top and the walls under it) with the
+// paper's refinement from Gaussian proposals (which reaches surface the prism misses: rounded
+// bottoms, overhangs), docs/training.md. Each point keeps its own estimator's U_shape.
+
+#include <cstdint>
+#include <utility>
+
+#include "clutterest/core/error.hpp"
+#include "clutterest/core/random.hpp"
+#include "clutterest/estimate/estimate.hpp"
+
+namespace clutterest {
+
+template <ShapeEstimatorLike A, ShapeEstimatorLike B>
+class UnionShapeEstimator {
+ public:
+  A first;
+  B second;
+  /// A fallback of `second` (its prism, marked uncertain) adds nothing that `first` lacks: drop it.
+  /// The union is marked `fallback` when `first`'s part is its fallback.
+  bool drop_second_fallback = true;
+
+  UnionShapeEstimator() = default;
+  UnionShapeEstimator(A a, B b) : first(std::move(a)), second(std::move(b)) {}
+
+  ShapeEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame, const ScaleEstimate& scale,
+                         std::uint64_t seed) const {
+    ShapeEstimate a = first.estimate(partial_world, frame, scale, derive_seed(seed, 1));
+    ShapeEstimate b = second.estimate(partial_world, frame, scale, derive_seed(seed, 2));
+    CLUTTEREST_CHECK(a.uncertainty.size() == a.points.cols() && b.uncertainty.size() == b.points.cols(),
+                     "UnionShapeEstimator: an estimator returned points and uncertainties of different sizes");
+    a.accepted += b.accepted;
+    a.proposal_iterations += b.proposal_iterations;
+    if (b.fallback && drop_second_fallback) return a;
+    const Eigen::Index m = a.points.cols();
+    a.points.conservativeResize(3, m + b.points.cols());
+    a.points.rightCols(b.points.cols()) = b.points;
+    a.uncertainty.conservativeResize(m + b.uncertainty.size());
+    a.uncertainty.tail(b.uncertainty.size()) = b.uncertainty;
+    return a;
+  }
+};
+
+}  // namespace clutterest
