@@ -218,6 +218,7 @@ int run(int argc, char** argv) {
     seen_shape.refiner.settings.converged_step = converged_step;
     PaperRefinement union_reading;
     union_reading.prism_scale = true;
+    union_reading.max_points = shape_est.settings.prism_proposals;  // as the programs' union
     UnionShapeEstimator<PrismGuidedShapeEstimator<HyperSource, Optimizer>,
                         PrismGuidedShapeEstimator<HyperSource, Optimizer>>
         union_shape(shape_est, paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape), union_reading));

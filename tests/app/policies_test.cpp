@@ -136,9 +136,17 @@ TEST_CASE("estimators: union returns learned's completion, then the paper's acce
   const ShapeEstimate b = AnyShape{paper_seen, nullptr}.estimate(partial, frame, s, derive_seed(2, 2));
   REQUIRE(!b.fallback);
   const Eigen::Index nb = b.points.cols() - partial.cols();
-  REQUIRE(u.points.cols() == a.points.cols() + nb);
+  // The paper's part is capped at learned's proposal count (4096): a subsample of what it accepted.
+  const Eigen::Index nu = u.points.cols() - a.points.cols();
+  CHECK(nu == std::min<Eigen::Index>(nb, 4096));
   CHECK(u.points.leftCols(a.points.cols()) == a.points);
-  CHECK(u.points.rightCols(nb) == b.points.leftCols(nb));
-  CHECK(u.uncertainty.tail(nb) == b.uncertainty.head(nb));
+  int found = 0;
+  for (Eigen::Index i = a.points.cols(); i < u.points.cols(); ++i)
+    for (Eigen::Index j = 0; j < nb; ++j)
+      if (u.points.col(i) == b.points.col(j) && u.uncertainty[i] == b.uncertainty[j]) {
+        ++found;
+        break;
+      }
+  CHECK(found == nu);
   CHECK(u.accepted == a.accepted + b.accepted);
 }

@@ -89,7 +89,8 @@ struct LearnedEstimators : Loaded<LearnedScale, Learned> {
 };
 
 /// The prism-guided estimate together with the paper's accepted points (UnionShapeEstimator),
-/// on the prism-guided scale.
+/// on the prism-guided scale; the paper's part is capped at as many points as the prism-guided
+/// refinement has proposals, so that neither part outweighs the other in the completion.
 struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Learned, Learned>> {
   static constexpr std::string_view name = "union";
   static constexpr std::string_view label =
@@ -100,6 +101,7 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
     guided.load(in, flag);
     clutterest::PaperRefinement r;
     r.prism_scale = true;
+    r.max_points = guided.shape_est->settings.prism_proposals;  // equal shares (docs/training.md)
     paper.paper = r;
     paper.load(in, flag);
     scale_est = guided.scale_est;

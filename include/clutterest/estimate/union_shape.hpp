@@ -3,7 +3,9 @@
 // points followed by B's. The learned `union` estimator of the programs pairs the prism-guided
 // refinement (accurate where the prism is right: the seen top and the walls under it) with the
 // paper's refinement from Gaussian proposals (which reaches surface the prism misses: rounded
-// bottoms, overhangs), docs/training.md. Each point keeps its own estimator's U_shape.
+// bottoms, overhangs), docs/training.md; the paper's part is capped at the prism-guided part's
+// proposal count (PaperRefinement::max_points), since a larger share dilutes the accurate part.
+// Each point keeps its own estimator's U_shape.
 
 #include <cstdint>
 #include <utility>
