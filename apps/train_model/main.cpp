@@ -29,9 +29,15 @@ using namespace clutterest;
 using namespace train_model;
 namespace fs = std::filesystem;
 
-namespace {}  // namespace
-
 namespace {
+/// The shape query mix as recorded in the model file: uniform / near (sigma) / on / guide.
+std::string query_mix(const train_model::Options& o) {
+  char b[128];
+  std::snprintf(b, sizeof b, "%d/%d(%g)/%d/%d", o.uniform_queries, o.near_queries, o.near_sigma, o.surface_queries,
+                o.guide_queries);
+  return b;
+}
+
 int run(int argc, char** argv) {
   Options o;
   CLI::App app{"Train the shape and scale hyper-networks of clutterest"};
@@ -61,6 +67,16 @@ int run(int argc, char** argv) {
                  "queries live in) or metres (on the object)")
       ->check(CLI::IsMember({"normalised", "metres"}))
       ->capture_default_str();
+  app.add_option("--uniform-queries", o.uniform_queries, "shape queries per example, uniform in the box")
+      ->capture_default_str();
+  app.add_option("--near-queries", o.near_queries, "shape queries per example near the true surface")
+      ->capture_default_str();
+  app.add_option("--near-sigma", o.near_sigma, "offset sigma of the near-surface queries (normalised units)")
+      ->capture_default_str();
+  app.add_option("--surface-queries", o.surface_queries, "shape queries per example on the true surface")
+      ->capture_default_str();
+  app.add_option("--guide-queries", o.guide_queries, "shape queries per example near the prism points")
+      ->capture_default_str();
   app.add_option("--init", o.init, "start both networks from this model file (fine-tuning; fresh Adam moments)");
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   // Keep the large, short-lived training matrices in the heap: without this every forward pass
@@ -86,6 +102,12 @@ int run(int argc, char** argv) {
     ds.view = ViewSettings::named(o.profile);
     CLUTTEREST_CHECK(o.shell > 0.0f && std::isfinite(o.shell), "--shell must be a positive distance");
     ds.examples.shape_queries.surface_threshold = o.shell;
+    ds.examples.shape_queries.uniform = o.uniform_queries;
+    ds.examples.shape_queries.near_surface = o.near_queries;
+    ds.examples.shape_queries.on_surface = o.surface_queries;
+    ds.examples.shape_queries.near_guide = o.guide_queries;
+    ds.examples.shape_queries.near_sigma = o.near_sigma;
+    ds.examples.shape_queries.validate();
     ds.examples.shell_units = o.shell_units == "metres" ? ShellUnits::metres : ShellUnits::normalised;
     const bool tty = isatty(2);
     const auto t_start = std::chrono::steady_clock::now();
@@ -159,6 +181,7 @@ int run(int argc, char** argv) {
                                                               {"train_clip", std::to_string(o.clip)},
                                                               {"train_shell", std::to_string(o.shell)},
                                                               {"train_shell_units", o.shell_units},
+                                                              {"train_queries", query_mix(o)},
                                                               {"trainer", "apps/train_model"}};
     };
     auto save_all = [&] {

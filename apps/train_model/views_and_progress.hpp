@@ -33,6 +33,10 @@ struct Options {
   float clip = 0.0f;                       // global gradient-norm clip (0 = off)
   float shell = 0.005f;                    // shape label shell width
   std::string shell_units = "normalised";  // normalised | metres
+  // Shape queries per example (labels.hpp, ShapeQuerySettings): uniform, near the surface (sigma),
+  // on it, near the prism.
+  int uniform_queries = 512, near_queries = 512, surface_queries = 256, guide_queries = 256;
+  float near_sigma = 0.02f;
 };
 
 /// "h:mm:ss".

@@ -115,3 +115,35 @@ TEST_CASE("eval_shapes --calibration: reliability bins that add up, an ECE recom
   CHECK((paper.at("views_passing").get<int>() >= 0 && paper.at("views_passing").get<int>() <= 4));
   CHECK(eval_shapes_test::run("--calibration --views 0 --model " + kModelEval, "calibration_bad") == 1);
 }
+
+TEST_CASE(
+    "eval_shapes held-out: every method per view with its two directed distances, whose mean is its CD; "
+    "--true-scale leaves the methods that do not un-scale alone",
+    "[programs]") {
+  using namespace eval_shapes_test;
+  REQUIRE(fs::exists(kExeEval));
+  const std::string stem = kDirEval + "/held_out_" + std::to_string(::getpid());
+  for (const char* variant : {"", " --true-scale"})
+    REQUIRE(eval_shapes_test::run("--views 3 --seed 1000003 --threads 1 --truth-points 1024 --model " + kModelEval +
+                                      " --json " + stem + (*variant ? "_ts" : "") + ".json" + variant,
+                                  "held_out") == 0);
+  const json j = clutterest_app::read_json_file(stem + ".json");
+  const json t = clutterest_app::read_json_file(stem + "_ts.json");
+  REQUIRE(j.at("per_view").size() == 3);
+  const char* methods[] = {"ours", "visible", "extruded", "prism_implicit", "oracle", "paper", "paper_seen", "union"};
+  for (std::size_t v = 0; v < 3; ++v) {
+    const json& pv = j["per_view"][v];
+    for (const char* m : methods) {
+      INFO(m);
+      const double cd = pv.at(m).get<double>();
+      const json& d = pv.at("directed").at(m);
+      CHECK(cd == Approx(0.5 * (d[0].get<double>() + d[1].get<double>())).epsilon(1e-9));
+      CHECK(cd > 0.0);
+    }
+    CHECK(pv.at("union_fallback").is_boolean());
+    // The true factors change only what un-scales by the estimated ones.
+    for (const char* m : {"visible", "extruded", "prism_implicit", "oracle"})
+      CHECK(t["per_view"][v].at(m).get<double>() == pv.at(m).get<double>());
+  }
+  CHECK(j.at("fallback_views").contains("union"));
+}
