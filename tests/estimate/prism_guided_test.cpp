@@ -37,6 +37,23 @@ std::pair<BoxImplicit, Vec3> exact_box_field(const View& v, const ObjectFrame& f
   return {box, alpha};
 }
 
+// A view of the box, its exact field and the true scale: what the paper's readings are tested on.
+struct TrueBoxCase {
+  View v;
+  ObjectFrame frame;
+  BoxImplicit box;
+  ScaleEstimate scale;
+};
+TrueBoxCase true_box_case(std::uint64_t seed) {
+  TrueBoxCase c;
+  c.v = box_view(seed);
+  c.frame = object_frame(c.v.partial);
+  const auto [box, alpha] = exact_box_field(c.v, c.frame, 0.05f);
+  c.box = box;
+  c.scale.factors = alpha;
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("prism estimators complete a box seen from above") {
@@ -134,11 +151,7 @@ TEST_CASE(
     "the paper's two readings: every iterate accepts at least what the final one does, "
     "each counted, capped and on the true box",
     "[paper]") {
-  const View v = box_view(4);
-  const ObjectFrame frame = object_frame(v.partial);
-  const auto [box, alpha] = exact_box_field(v, frame, 0.05f);
-  ScaleEstimate scale;
-  scale.factors = alpha;
+  const auto [v, frame, box, scale] = true_box_case(4);
   PaperRefinement final_reading;
   final_reading.keep = Keep::final;
   final_reading.max_points = 0;
@@ -183,11 +196,7 @@ TEST_CASE(
     "paper-seen: the paper's accepted points followed by every observed point at U 0, and the "
     "prism-guided scale",
     "[paper]") {
-  const View v = box_view(5);
-  const ObjectFrame frame = object_frame(v.partial);
-  const auto [box, alpha] = exact_box_field(v, frame, 0.05f);
-  ScaleEstimate scale;
-  scale.factors = alpha;
+  const auto [v, frame, box, scale] = true_box_case(5);
   PaperRefinement seen;
   seen.add_observed = seen.prism_scale = true;
   const auto stated = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4});
