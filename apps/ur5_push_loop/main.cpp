@@ -183,7 +183,8 @@ int run(int argc, char** argv) {
   const auto segmented = [&](auto segmenter) {
     SegmentingWorld<RecordingWorld<BulletWorld>, decltype(segmenter)> seen{rec, std::move(segmenter)};
     seen.processing = DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion, true);
-    ExplorationResult r = ex.run(seen, on_step);
+    AnyWorld any(seen);
+    ExplorationResult r = ex.run(any, on_step);
     object_of_segment = std::move(seen.object_of_segment);
     segmentation = std::move(seen.scores);
     return r;
@@ -191,11 +192,16 @@ int run(int argc, char** argv) {
   ProcessedWorld<RecordingWorld<BulletWorld>> processed{
       rec, DepthProcessing::for_sensor(noisy, o.depth_filter, o.depth_completion)};
   const bool given = o.segmentation == "given";
+  // Every world behind one type: the explorer's loop is compiled once.
+  const auto run_on = [&](auto& w) {
+    AnyWorld any(w);
+    return ex.run(any, on_step);
+  };
   const ExplorationResult result = o.segmentation == "auto" ? segmented(PclDepthSegmenter{})
                                    : o.segmentation == "remembering"
                                        ? segmented(RememberingSegmenter<PclDepthSegmenter>{})
-                                   : processed.processing.empty() ? ex.run(rec, on_step)
-                                                                  : ex.run(processed, on_step);
+                                   : processed.processing.empty() ? run_on(rec)
+                                                                  : run_on(processed);
   const double loop_cpu = clutterest::process_cpu_seconds() - loop_cpu0;
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -3,7 +3,9 @@
 // observe() -> a top-down RGB-D frame with instance masks; execute(push) -> what happened.
 
 #include <concepts>
+#include <functional>
 #include <string>
+#include <type_traits>
 
 #include "clutterest/core/image.hpp"
 #include "clutterest/core/types.hpp"
@@ -59,5 +61,25 @@ concept GroundTruthWorld = World<W> && requires(const W w, int i) {
   { w.pose(i) } -> std::convertible_to<Pose>;
   { w.off_table(i) } -> std::convertible_to<bool>;
 };
+
+/// Any World behind one type: code around the explorer's loop (InteractiveExplorer::run) is then
+/// compiled once for every world a program may drive (the simulator, its processed or segmented
+/// frames). It refers to `world`, which must outlive it; a std::function call per observe() and
+/// execute() is all it costs.
+class AnyWorld {
+ public:
+  template <World W>
+    requires(!std::same_as<std::remove_cvref_t<W>, AnyWorld>)
+  explicit AnyWorld(W& world)
+      : observe_([&world]() -> Observation { return world.observe(); }),
+        execute_([&world](const Push& push) -> PushOutcome { return world.execute(push); }) {}
+  Observation observe() { return observe_(); }
+  PushOutcome execute(const Push& push) { return execute_(push); }
+
+ private:
+  std::function<Observation()> observe_;
+  std::function<PushOutcome(const Push&)> execute_;
+};
+static_assert(World<AnyWorld>);
 
 }  // namespace clutterest
