@@ -26,8 +26,8 @@
 
 #include "clutterest/eval/segmentation.hpp"
 #include "clutterest/pcl/io.hpp"
-#include "clutterest/pcl/segmentation.hpp"
 #include "clutterest/sensing/depth_processing.hpp"
+#include "clutterest_app/depth_segmenter.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/default_model.hpp"
@@ -105,7 +105,7 @@ int run(int argc, char** argv) {
   std::vector<int> given_of;  // --masks auto: segment id -> --mask id (0 = none)
   if (o.masks == "auto") {
     const InstanceMask given = obs.mask;
-    obs.mask = PclDepthSegmenter{}(obs);
+    obs.mask = clutterest_app::PclSegmenter{}(obs);
     given_of = matched_truth_ids(obs.mask, given);
   }
   DepthCompletionStats completed;  // completion, then smoothing, inside the masks

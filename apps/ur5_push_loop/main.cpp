@@ -29,8 +29,8 @@
 
 #include "clutterest/core/timing.hpp"
 #include "clutterest/objects/catalogue.hpp"
-#include "clutterest/pcl/segmentation.hpp"
 #include "clutterest/sensing/remembering_segmenter.hpp"
+#include "clutterest_app/depth_segmenter.hpp"
 #include "clutterest_app/cli.hpp"
 #include "clutterest_app/default_model.hpp"
 #include "clutterest_app/draw.hpp"
@@ -197,11 +197,10 @@ int run(int argc, char** argv) {
     AnyWorld any(w);
     return ex.run(any, on_step);
   };
-  const ExplorationResult result = o.segmentation == "auto" ? segmented(PclDepthSegmenter{})
-                                   : o.segmentation == "remembering"
-                                       ? segmented(RememberingSegmenter<PclDepthSegmenter>{})
-                                   : processed.processing.empty() ? run_on(rec)
-                                                                  : run_on(processed);
+  const ExplorationResult result = o.segmentation == "auto"          ? segmented(PclSegmenter{})
+                                   : o.segmentation == "remembering" ? segmented(RememberingSegmenter<PclSegmenter>{})
+                                   : processed.processing.empty()    ? run_on(rec)
+                                                                     : run_on(processed);
   const double loop_cpu = clutterest::process_cpu_seconds() - loop_cpu0;
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -18,8 +18,8 @@
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/objects/catalogue.hpp"
-#include "clutterest/pcl/segmentation.hpp"
 #include "clutterest/sensing/remembering_segmenter.hpp"
+#include "clutterest_app/depth_segmenter.hpp"
 #include "clutterest_app/atomic_file.hpp"
 #include "clutterest_app/obj_loader.hpp"
 #include "clutterest_app/processed_world.hpp"
@@ -208,9 +208,9 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
       w.processing = processing;
       return episode(w);
     };
-    if (s.segmentation == "auto") return segmented(clutterest::PclDepthSegmenter{});
+    if (s.segmentation == "auto") return segmented(clutterest_app::PclSegmenter{});
     if (s.segmentation == "remembering")
-      return segmented(clutterest::RememberingSegmenter<clutterest::PclDepthSegmenter>{});
+      return segmented(clutterest::RememberingSegmenter<clutterest_app::PclSegmenter>{});
     clutterest_app::ProcessedWorld<BulletWorld> w{world, processing};  // empty processing: the frames as rendered
     return episode(w);
   };
