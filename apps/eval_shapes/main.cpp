@@ -222,6 +222,7 @@ int run(int argc, char** argv) {
     UnionShapeEstimator<PrismGuidedShapeEstimator<HyperSource, Optimizer>,
                         PrismGuidedShapeEstimator<HyperSource, Optimizer>>
         union_shape(shape_est, paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape), union_reading));
+    union_shape.second_min_uncertainty = 0.5f;  // as the programs' union (U only: no CD changes)
     use_optimizer(union_shape.second.refiner.optimizer, optimizer);
     union_shape.second.refiner.settings.converged_step = converged_step;
     const PrismScaleEstimator prism_scale;

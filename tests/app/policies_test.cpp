@@ -143,7 +143,7 @@ TEST_CASE("estimators: union returns learned's completion, then the paper's acce
   int found = 0;
   for (Eigen::Index i = a.points.cols(); i < u.points.cols(); ++i)
     for (Eigen::Index j = 0; j < nb; ++j)
-      if (u.points.col(i) == b.points.col(j) && u.uncertainty[i] == b.uncertainty[j]) {
+      if (u.points.col(i) == b.points.col(j) && u.uncertainty[i] == std::max(b.uncertainty[j], 0.5f)) {
         ++found;
         break;
       }

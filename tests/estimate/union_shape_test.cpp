@@ -51,6 +51,18 @@ TEST_CASE("the union of two shape estimators: first's points then second's, each
   CHECK(!e.fallback);
   // Same seed, same result.
   CHECK(est.estimate(Cloud::Zero(3, 5), ObjectFrame{}, scale, 42).points == e.points);
+  // A floor on the second part's U leaves the first part's alone.
+  UnionShapeEstimator<Tagged, Tagged> floored = est;
+  floored.second_min_uncertainty = 0.5f;
+  floored.second.u = 0.7f;  // above the floor: kept
+  const ShapeEstimate g = floored.estimate(Cloud::Zero(3, 5), ObjectFrame{}, scale, 42);
+  CHECK(g.points == e.points);
+  floored.second.u = 0.4f;  // below: raised
+  const ShapeEstimate h = floored.estimate(Cloud::Zero(3, 5), ObjectFrame{}, scale, 42);
+  for (int i = 0; i < 5; ++i) {
+    CHECK(g.uncertainty[i] == Approx(i < 3 ? 0.1f : 0.7f));
+    CHECK(h.uncertainty[i] == Approx(i < 3 ? 0.1f : 0.5f));
+  }
 }
 
 TEST_CASE("the union drops the second estimator's fallback and keeps the first's flag", "[union]") {

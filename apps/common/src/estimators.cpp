@@ -90,7 +90,8 @@ struct LearnedEstimators : Loaded<LearnedScale, Learned> {
 
 /// The prism-guided estimate together with the paper's accepted points (UnionShapeEstimator),
 /// on the prism-guided scale; the paper's part is capped at as many points as the prism-guided
-/// refinement has proposals, so that neither part outweighs the other in the completion.
+/// refinement has proposals, so that neither part outweighs the other in the completion; its
+/// points count as guessed (U_shape at least 0.5), since they are mostly where nothing was seen.
 struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Learned, Learned>> {
   static constexpr std::string_view name = "union";
   static constexpr std::string_view label =
@@ -105,8 +106,9 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
     paper.paper = r;
     paper.load(in, flag);
     scale_est = guided.scale_est;
-    shape_est =
-        std::make_shared<const clutterest::UnionShapeEstimator<Learned, Learned>>(*guided.shape_est, *paper.shape_est);
+    clutterest::UnionShapeEstimator<Learned, Learned> u(*guided.shape_est, *paper.shape_est);
+    u.second_min_uncertainty = 0.5f;  // guessed, as the fallback prism (docs/training.md)
+    shape_est = std::make_shared<const clutterest::UnionShapeEstimator<Learned, Learned>>(std::move(u));
   }
 };
 

@@ -5,7 +5,7 @@
 // paper's refinement from Gaussian proposals (which reaches surface the prism misses: rounded
 // bottoms, overhangs), docs/training.md; the paper's part is capped at the prism-guided part's
 // proposal count (PaperRefinement::max_points), since a larger share dilutes the accurate part.
-// Each point keeps its own estimator's U_shape.
+// Each point keeps its own estimator's U_shape (the second's raised to second_min_uncertainty).
 
 #include <cstdint>
 #include <utility>
@@ -24,6 +24,10 @@ class UnionShapeEstimator {
   /// A fallback of `second` (its prism, marked uncertain) adds nothing that `first` lacks: drop it.
   /// The union is marked `fallback` when `first`'s part is its fallback.
   bool drop_second_fallback = true;
+  /// The second part's U_shape is at least this (0 = its own). The `union` estimator sets 0.5: the
+  /// paper's acceptance gives its points U < 0.2 even where the camera saw nothing, and a map that
+  /// confident there draws the guided push away from what the union guessed.
+  float second_min_uncertainty = 0.0f;
 
   UnionShapeEstimator() = default;
   UnionShapeEstimator(A a, B b) : first(std::move(a)), second(std::move(b)) {}
@@ -41,7 +45,7 @@ class UnionShapeEstimator {
     a.points.conservativeResize(3, m + b.points.cols());
     a.points.rightCols(b.points.cols()) = b.points;
     a.uncertainty.conservativeResize(m + b.uncertainty.size());
-    a.uncertainty.tail(b.uncertainty.size()) = b.uncertainty;
+    a.uncertainty.tail(b.uncertainty.size()) = b.uncertainty.cwiseMax(second_min_uncertainty);
     return a;
   }
 };
