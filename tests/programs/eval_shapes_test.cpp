@@ -117,7 +117,7 @@ TEST_CASE("eval_shapes --calibration: reliability bins that add up, an ECE recom
 }
 
 TEST_CASE(
-    "eval_shapes held-out: every method per view with its two directed distances, whose mean is its CD; "
+    "eval_shapes held-out: every method per view with its two directed distances, whose mean is its CD, and "
     "--true-scale leaves the methods that do not un-scale alone",
     "[programs]") {
   using namespace eval_shapes_test;

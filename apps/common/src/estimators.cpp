@@ -55,7 +55,7 @@ struct Loaded {
 /// presets).
 struct LearnedEstimators : Loaded<LearnedScale, Learned> {
   static constexpr std::string_view name = "learned";
-  static constexpr std::string_view label = "the model's prism-guided networks, the default";
+  static constexpr std::string_view label = "the model's prism-guided networks (the default until 2026-12-24)";
   static constexpr bool needs_model = true;
   std::optional<clutterest::PaperRefinement> paper;
   static std::vector<clutterest::Preset<LearnedEstimators>> presets() {
@@ -95,7 +95,7 @@ struct LearnedEstimators : Loaded<LearnedScale, Learned> {
 struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Learned, Learned>> {
   static constexpr std::string_view name = "union";
   static constexpr std::string_view label =
-      "the prism-guided estimate together with the paper's accepted points, the prism-guided scale";
+      "the prism-guided estimate together with the paper's accepted points, the prism-guided scale, the default";
   static constexpr bool needs_model = true;
   void load(const Inputs& in, const std::string& flag) {
     LearnedEstimators guided, paper;

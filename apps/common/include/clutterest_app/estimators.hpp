@@ -1,8 +1,8 @@
 #pragma once
 // The scale and shape estimators a program chooses at run time, behind the explorer's
 // compile-time policies (AnyScale, AnyShape):
-//   learned      the prism-guided hyper-networks of a model file (models/default.clt; the
-//                shipped default of every program, docs/results.md)
+//   learned      the prism-guided hyper-networks of a model file (models/default.clt; every
+//                program's default until 2026-12-24, docs/results.md)
 //   paper        the same networks with the paper's refinement (Gaussian proposals, Adam lr 0.1,
 //                20 iterations, a point kept when 1 - g < 0.2 at any iterate; prism_guided.hpp,
 //                paper_shape_estimator)
@@ -11,7 +11,9 @@
 //                too, and the scale is the prism-guided one (PaperRefinement::add_observed,
 //                prism_scale)
 //   union        the prism-guided estimate together with the paper's accepted points (learned's
-//                points, then paper's without the observed ones; estimate/union_shape.hpp)
+//                points, then paper's without the observed ones, marked U >= 0.5;
+//                estimate/union_shape.hpp): every program's default since 2026-12-24
+//                (docs/training.md)
 //   prism        the classical estimator: the analytic prism field (no network)
 //   known        the known-objects reference (estimate/known_objects.hpp): each catalogue mesh
 //                fitted to the view (PCL's scaled ICP, the free-space rule), the best fit
