@@ -20,7 +20,7 @@ using clutterest_app::json;
 
 struct Options {
   std::string depth, mask, camera, out = "plan_out", truth;
-  std::string estimator = "union";  // union | learned | paper | prism | passthrough
+  std::string estimator = "union";    // union | learned | paper | prism | passthrough
   std::string model;                  // "" = the lookup of clutterest_app/default_model.hpp
   std::string strategy = "guided";    // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";        // fcl | fcl-shapes | heightmap | workspace

@@ -38,8 +38,8 @@ struct SweepSettings {
   int threads = 2;          ///< episodes in parallel
   std::string objects_dir;  ///< "" = the procedural YCB catalogue
   std::string out = "experiment_out";
-  std::string estimator = "union";  ///< union (default, docs/training.md) | learned | paper | prism
-  std::string model;                ///< model file of the learned estimators
+  std::string estimator = "union";    ///< union (default, docs/training.md) | learned | paper | prism
+  std::string model;                  ///< model file of the learned estimators
   std::string checker = "heightmap";  ///< heightmap | workspace
   int per_object = 2;                 ///< the paper: 2 pushes per object
   int total = 10;                     ///< the paper: 10 pushes in all
