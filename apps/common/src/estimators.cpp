@@ -98,15 +98,15 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
       "the prism-guided estimate together with the paper's accepted points, the prism-guided scale, the default";
   static constexpr bool needs_model = true;
   void load(const Inputs& in, const std::string& flag) {
-    LearnedEstimators guided, paper;
+    LearnedEstimators guided;
     guided.load(in, flag);
     clutterest::PaperRefinement r;
-    r.prism_scale = true;
     r.max_points = guided.shape_est->settings.prism_proposals;  // equal shares (docs/training.md)
-    paper.paper = r;
-    paper.load(in, flag);
+    // The paper's refinement on the same networks (the source shares them), on guided's scale.
+    Learned paper = clutterest::paper_shape_estimator(guided.shape_est->source, r);
+    paper.refiner.settings.converged_step = in.converged_step;
     scale_est = guided.scale_est;
-    clutterest::UnionShapeEstimator<Learned, Learned> u(*guided.shape_est, *paper.shape_est);
+    clutterest::UnionShapeEstimator<Learned, Learned> u(*guided.shape_est, std::move(paper));
     u.second_min_uncertainty = 0.5f;  // guessed, as the fallback prism (docs/training.md)
     shape_est = std::make_shared<const clutterest::UnionShapeEstimator<Learned, Learned>>(std::move(u));
   }
