@@ -92,6 +92,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
   app.add_option("--depth-png", depth_png, "write the first frame's depth (0.75 - 1 m, colormap) to this PNG");
+  bool no_freeze = false;
+  clutterest_app::add_physics_flag(app, no_freeze);
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
 
   try {
@@ -103,6 +105,7 @@ int run(int argc, char** argv) {
     if (wall_speed >= 0.0) clutter.wall_lowering_speed = wall_speed;
     BulletWorld::Settings settings;
     settings.sensor = sensor_by_name(sensor);
+    settings.physics.freeze_at_rest = !no_freeze;
     BulletWorld world(settings);
     if (scenes > 0) {
       std::vector<double> all;

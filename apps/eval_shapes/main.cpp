@@ -132,6 +132,8 @@ int run(int argc, char** argv) {
   app.add_option("--sensor", occ.sensor, "--occluded: depth sensor, exact or realistic (docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
+  bool no_freeze = false;
+  clutterest_app::add_physics_flag(app, no_freeze);
   bool no_support = false;
   app.add_flag("--no-support", no_support,
                "--occluded: completions keep their bottoms at the table (sensing/support.hpp)");
@@ -175,6 +177,7 @@ int run(int argc, char** argv) {
       occ.markdown_path = markdown_path;
       occ.threads = threads;
       occ.support = !no_support;
+      occ.freeze_at_rest = !no_freeze;
       occ.truth_points = truth_points;
       if (seed_opt->count() > 0) occ.seed = seed;
       return eval_shapes::run_occluded(occ);

@@ -82,6 +82,7 @@ int run_occluded(const OccludedOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   BulletWorld::Settings ws;
   ws.sensor = clutterest::bullet::sensor_by_name(o.sensor);
+  ws.physics.freeze_at_rest = o.freeze_at_rest;
   BulletWorld world(ws);
   for (int k = 0; k < o.scenes; ++k) {
     const std::uint64_t seed = derive_seed(o.seed, static_cast<std::uint64_t>(k));
@@ -184,6 +185,7 @@ int run_occluded(const OccludedOptions& o) {
   j["pixel_rule"] = o.pixel_rule;
   j["seen_tolerance"] = o.seen_tolerance;
   j["support"] = o.support;
+  j["physics"] = o.freeze_at_rest ? "freeze" : "islands";
   for (int b = 0; b <= kBins; ++b) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
     for (int m = 0; m < kMethods; ++m)

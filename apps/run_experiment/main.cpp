@@ -97,6 +97,8 @@ int main(int argc, char** argv) {
                    "<prefix>/share/clutterest/models/default.clt, else the source tree's models/default.clt)");
     bool no_hidden = false;
     app.add_flag("--no-hidden-extent", no_hidden, "do not extend shapes under their occluders (docs/uncertainty.md)");
+    bool no_freeze = false;
+    clutterest_app::add_physics_flag(app, no_freeze);
     bool no_support = false;
     app.add_flag("--no-support", no_support,
                  "completions keep their bottoms at the table, as before 2026-12-22 (sensing/support.hpp)");
@@ -151,6 +153,7 @@ int main(int argc, char** argv) {
     s.reuse_estimates = !no_reuse;
     s.hidden_extent = !no_hidden;
     s.support = !no_support;
+    s.freeze_at_rest = !no_freeze;
     if (!shard.empty()) parse_shard(shard, s);
 
     if (merge->parsed()) {

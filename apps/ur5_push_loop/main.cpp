@@ -87,6 +87,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
   app.add_option("--depth-noise", o.depth_noise, "sigma of Gaussian depth noise, metres")->capture_default_str();
+  bool no_freeze = false;
+  add_physics_flag(app, no_freeze);
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   CLUTTEREST_CHECK(o.objects >= 0, "--num-objects must be >= 0");
 
@@ -122,6 +124,8 @@ int run(int argc, char** argv) {
   // The simulated pusher: a 1.5 cm square fingertip, travelling 0.2 m above the table.
   BulletWorld::Settings ws;
   ws.depth_noise = o.depth_noise;
+  o.freeze_at_rest = !no_freeze;
+  ws.physics.freeze_at_rest = o.freeze_at_rest;
   ws.sensor = bullet::sensor_by_name(o.sensor);
   adapt_to_sensor(ex.checker, ws.sensor, ws.camera.camera_to_world.translation().z());  // the table's depth
   ws.noise_seed = derive_seed(o.seed, 77);

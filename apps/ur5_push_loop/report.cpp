@@ -232,6 +232,7 @@ json summary_json(const LoopRun& run, const Evaluation& ev) {
                     {"checker", o.checker},
                     {"fusion", o.fusion},
                     {"support", o.support},
+                    {"physics", o.freeze_at_rest ? "freeze" : "islands"},
                     {"sensor", o.sensor},
                     {"segmentation", o.segmentation},
                     {"depth_filter", o.depth_filter},

@@ -35,7 +35,8 @@ struct Options {
   int threads = 0;
   float depth_noise = 0.0f;
   int truth_points = 16384;
-  bool support = true;  // completions rest on what each object lies on (sensing/support.hpp)
+  bool freeze_at_rest = true;  // objects at rest are frozen (PhysicsSettings::freeze_at_rest)
+  bool support = true;         // completions rest on what each object lies on (sensing/support.hpp)
 };
 
 /// What the run produced, for the report.

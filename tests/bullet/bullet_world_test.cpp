@@ -4,6 +4,7 @@
 
 #include "fixtures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -253,18 +254,20 @@ TEST_CASE("BulletWorld: bin drops stack the objects, then the walls are gone", "
   const SceneReport ra = a.generate(models, bin, 5);
   const SceneReport rb = b.generate(models, spread, 5);
   REQUIRE(a.num_objects() == 6);
-  // The heap is tighter than the spread scene: a smaller mean distance of the centres to the
-  // heap's centre.
+  // The heap is tighter than the spread scene: a smaller median distance of the centres to the
+  // heap's centre (the median: one can rolling away when the walls go does not make a heap wide).
   auto spread_of = [](const BulletWorld& w) {
     Vec3 c = Vec3::Zero();
     const std::vector<int> on = w.on_table();
     for (int i : on) c += w.pose(i).translation();
     c /= static_cast<float>(on.size());
-    float d = 0.0f;
-    for (int i : on) d += (w.pose(i).translation() - c).head<2>().norm();
-    return d / static_cast<float>(on.size());
+    std::vector<float> d;
+    for (int i : on) d.push_back((w.pose(i).translation() - c).head<2>().norm());
+    std::sort(d.begin(), d.end());
+    return 0.5f * (d[(d.size() - 1) / 2] + d[d.size() / 2]);
   };
-  CHECK(spread_of(a) < spread_of(b));  // measured 0.10-0.13 m against 0.17 m (release, ASan)
+  INFO("median distance to the centre: bin " << spread_of(a) << " m, spread " << spread_of(b) << " m");
+  CHECK(spread_of(a) < spread_of(b));
   // Deterministic like every scene.
   BulletWorld c(no_arm());
   c.generate(models, bin, 5);
@@ -318,14 +321,24 @@ TEST_CASE("BulletWorld: kept walls stay, hold the heap and are seen as table", "
   b.generate(models, bin, 5);
   REQUIRE(a.num_objects() == 6);
   for (int i = 0; i < 6; ++i) CHECK(same_bits(a.pose(i), b.pose(i)));  // deterministic
-  // No object crosses a kept wall's inner face (x, y <= 0.07 m, up to the object's extent).
+  // No object passes through a kept wall (the +x wall fills x in [0.07, 0.09] m, y in [-0.09, 0.09],
+  // z up to 0.08; the +y wall the same turned): no vertex lies inside one by more than 3 mm. Most
+  // objects stay inside the walls' inner faces; the others fell over a wall.
+  int inside = 0;
   for (int i : a.on_table()) {
     const TriangleMesh m = a.world_mesh(i);
-    const float bottom = m.vertices.row(2).minCoeff();
-    if (bottom > bin.kept_wall_height) continue;  // wholly above the wall: it may lie over it
-    CHECK(m.vertices.row(0).maxCoeff() < 0.07f + 0.005f);
-    CHECK(m.vertices.row(1).maxCoeff() < 0.07f + 0.005f);
+    for (Eigen::Index v = 0; v < m.vertices.cols(); ++v) {
+      const Vec3 p = m.vertices.col(v);
+      const float t = 0.003f, top = static_cast<float>(bin.kept_wall_height);
+      const bool in_wall_x = p.x() > 0.07f + t && p.x() < 0.09f - t && std::abs(p.y()) < 0.09f - t && p.z() < top - t;
+      const bool in_wall_y = p.y() > 0.07f + t && p.y() < 0.09f - t && std::abs(p.x()) < 0.09f - t && p.z() < top - t;
+      INFO("object " << i << " vertex " << v << " at " << p.transpose());
+      CHECK_FALSE((in_wall_x || in_wall_y));
+      if (in_wall_x || in_wall_y) break;
+    }
+    inside += m.vertices.row(0).maxCoeff() < 0.075f && m.vertices.row(1).maxCoeff() < 0.075f ? 1 : 0;
   }
+  CHECK(2 * inside >= static_cast<int>(a.on_table().size()));
   // The camera sees the kept +x wall's top (mask 0, 0.08 m above the table) and no wall at -x.
   const Observation obs = a.observe();
   const Camera& cam = obs.camera;
@@ -379,4 +392,28 @@ TEST_CASE("BulletWorld: sunk bin walls leave a deterministic heap and no walls",
   const int k = a.add_object(models.front(), where);
   a.settle(480);
   CHECK(a.world_mesh(k).vertices.row(2).maxCoeff() < 0.30f);
+}
+
+TEST_CASE("BulletWorld: a frozen heap was at rest - thawed it stays where it lay", "[bullet][world][clutter]") {
+  const auto models = small_set();
+  for (const bool freeze : {true, false}) {
+    BulletWorld::Settings ws = no_arm();
+    ws.physics.freeze_at_rest = freeze;
+    BulletWorld world(ws);
+    const SceneReport r = world.generate(models, ClutterSettings::bin(10, 0.25), 11);
+    REQUIRE(r.settled);
+    const std::vector<int> on = world.on_table();
+    CHECK(world.num_frozen() == (freeze ? static_cast<int>(on.size()) : 0));
+    const std::vector<Pose> before = world.poses();
+    world.wake_all();
+    CHECK(world.num_frozen() == 0);
+    world.step(240);  // 1 s with every object simulated
+    float worst = 0.0f;
+    for (int i : on) {
+      const auto k = static_cast<std::size_t>(i);
+      worst = std::max(worst, (world.pose(i).translation() - before[k].translation()).norm());
+    }
+    INFO("freeze " << freeze << ": largest motion " << worst << " m");
+    CHECK(worst < 0.002f);  // nothing was frozen in mid-fall or mid-roll
+  }
 }

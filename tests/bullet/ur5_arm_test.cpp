@@ -143,3 +143,29 @@ TEST_CASE("UR5 push: the same scene and push give the same trajectory", "[bullet
   for (std::size_t i = 0; i < a.first.size(); ++i) REQUIRE(a.first[i] == b.first[i]);
   CHECK(std::memcmp(a.second.data(), b.second.data(), sizeof(float) * 16) == 0);
 }
+
+TEST_CASE("UR5 push: a box lying on the pushed box is woken and carried along", "[bullet][ur5][push]") {
+  for (const bool freeze : {true, false}) {
+    BulletWorld::Settings ws;
+    ws.physics.freeze_at_rest = freeze;
+    BulletWorld world(ws);
+    world.add_object(box_model(Vec3(0.10f, 0.10f, 0.06f), 0.4f), pose_from_xyz_yaw(Vec3(0.0f, 0.0f, 0.03f), 0.0f));
+    world.add_object(box_model(Vec3(0.05f, 0.05f, 0.04f), 0.1f), pose_from_xyz_yaw(Vec3(0.0f, 0.0f, 0.081f), 0.0f));
+    REQUIRE(world.settle(480).settled);
+    CHECK(world.num_frozen() == (freeze ? 2 : 0));
+    const Vec3 bottom = world.pose(0).translation(), top = world.pose(1).translation();
+    Push p;
+    p.start = Vec3(-0.09f, 0.0f, 0.02f);  // 4 cm behind the bottom box, below the top one
+    p.direction = Vec3::UnitX();
+    p.distance = 0.12f;
+    const PushOutcome out = world.execute(p);
+    INFO("freeze " << freeze << ": " << out.message);
+    REQUIRE(out.status == PushStatus::executed);
+    const float moved_bottom = world.pose(0).translation().x() - bottom.x();
+    const float moved_top = world.pose(1).translation().x() - top.x();
+    CHECK(moved_bottom == Approx(0.08f).margin(0.03f));
+    // Friction carries the top box with its support (frozen, it would hang in the air).
+    CHECK(moved_top > 0.5f * moved_bottom);
+    CHECK(world.pose(1).translation().z() > 0.07f);  // still on top
+  }
+}

@@ -564,6 +564,7 @@ TEST_CASE("sweep: with a realistic sensor the push checks do not take its lost p
   s.methods = {"random"};
   s.sensor = "realistic";
   s.isolated = false;
+  s.thresholds = {0.01f};  // below every object's uncertainty: the run must push
   (void)run_sweep(s);
   const json ep = clutterest_app::read_json_file((out / "episodes/easy/scene_000/random.json").string());
   REQUIRE(ep.at("steps").size() >= 1);

@@ -144,6 +144,18 @@ void BulletWorld::step(int n) {
   for (int i = 0; i < n; ++i) impl_->step();
 }
 
+int BulletWorld::num_frozen() const {
+  int n = 0;
+  for (const auto& o : impl_->objects) n += o.frozen && !o.off_table ? 1 : 0;
+  return n;
+}
+
+void BulletWorld::wake_all() {
+  impl_->thaw_all();
+  for (auto& o : impl_->objects)
+    if (!o.off_table) o.body->activate(true);
+}
+
 double BulletWorld::time() const { return static_cast<double>(impl_->step_count) * impl_->settings.physics.time_step; }
 long long BulletWorld::steps() const { return impl_->step_count; }
 const BulletWorld::Settings& BulletWorld::settings() const { return impl_->settings; }

@@ -144,6 +144,7 @@ int BulletWorld::Impl::add_object(const ObjectModel& model, const Pose& pose) {
   info.m_linearSleepingThreshold = btScalar(ph.sleep_linear);
   info.m_angularSleepingThreshold = btScalar(ph.sleep_angular);
   o.body = std::make_unique<btRigidBody>(info);
+  o.inertia = inertia;
   const int index = static_cast<int>(objects.size());
   o.body->setUserIndex(index);
   o.body->setActivationState(ACTIVE_TAG);

@@ -38,6 +38,7 @@ void BulletWorld::Impl::build() {
   world->getSolverInfo().m_numIterations = ph.solver_iterations;
   world->getSolverInfo().m_splitImpulse = 1;
   world->setSynchronizeAllMotionStates(false);
+  world->setForceUpdateAllAabbs(false);  // only active bodies move (walls are moved while kinematic, active)
 
   const float h = settings.workspace_half;
   table_shape = std::make_unique<btBoxShape>(btVector3(h, h, 0.025f));
@@ -92,12 +93,13 @@ void BulletWorld::Impl::add_walls(double side, double height, double thickness, 
 
 /// Removes the bin walls and wakes every object so the heap can slump outwards.
 void BulletWorld::Impl::remove_walls() {
+  thaw_touching_walls();
   for (auto& w : walls) world->removeRigidBody(w.get());
   walls.clear();
   wall_shapes.clear();
   wall_meshes.clear();
   for (Object& o : objects) {
-    if (!o.off_table) o.body->activate(true);
+    if (!o.off_table && !o.frozen) o.body->activate(true);
   }
 }
 
@@ -115,7 +117,7 @@ int BulletWorld::Impl::lower_walls(double speed, double height) {
     world->addRigidBody(w.get(), kTableGroup, kObjectGroup);
   }
   for (Object& o : objects)
-    if (!o.off_table) o.body->activate(true);
+    if (!o.off_table && !o.frozen) o.body->activate(true);
   const double dz = speed * settings.physics.time_step;
   int steps = 0;
   while (top > 0.0) {
@@ -157,6 +159,82 @@ void BulletWorld::Impl::step() {
   world->stepSimulation(btScalar(settings.physics.time_step), 0, btScalar(settings.physics.time_step));
   ++step_count;
   remove_fallen();
+  if (settings.physics.freeze_at_rest) wake_touched();
+}
+
+void BulletWorld::Impl::freeze(Object& o) {
+  if (o.frozen || o.off_table) return;
+  o.body->setLinearVelocity(btVector3(0, 0, 0));
+  o.body->setAngularVelocity(btVector3(0, 0, 0));
+  o.body->setMassProps(0, btVector3(0, 0, 0));  // sets CF_STATIC_OBJECT: no island, no integration
+  o.body->updateInertiaTensor();
+  o.body->setActivationState(ISLAND_SLEEPING);
+  o.frozen = true;
+}
+
+void BulletWorld::Impl::thaw(Object& o) {
+  if (!o.frozen) return;
+  o.frozen = false;
+  o.rest_windows = 0;
+  if (o.off_table) return;
+  o.body->setMassProps(btScalar(o.model.mass), o.inertia);
+  o.body->updateInertiaTensor();
+  o.body->setGravity(world->getGravity());
+  o.body->activate(true);
+}
+
+void BulletWorld::Impl::thaw_all() {
+  for (Object& o : objects) thaw(o);
+}
+
+/// Thaws the frozen objects that touch a bin wall, before the walls go.
+void BulletWorld::Impl::thaw_touching_walls() {
+  const int n = dispatcher->getNumManifolds();
+  for (int m = 0; m < n; ++m) {
+    const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
+    const btCollisionObject* a = man->getBody0();
+    const btCollisionObject* b = man->getBody1();
+    for (const auto& w : walls) {
+      const btCollisionObject* other = a == w.get() ? b : (b == w.get() ? a : nullptr);
+      const int i = other ? other->getUserIndex() : -1;
+      if (i >= 0 && i < static_cast<int>(objects.size()) && objects[static_cast<std::size_t>(i)].body.get() == other)
+        thaw(objects[static_cast<std::size_t>(i)]);
+    }
+  }
+}
+
+void BulletWorld::Impl::wake_touched() {
+  const auto& ph = settings.physics;
+  const btScalar v2 = btScalar(ph.wake_linear * ph.wake_linear), w2 = btScalar(ph.wake_angular * ph.wake_angular);
+  auto frozen_object = [&](const btCollisionObject* c) -> Object* {
+    const int i = c->getUserIndex();
+    if (i < 0 || i >= static_cast<int>(objects.size())) return nullptr;
+    Object& o = objects[static_cast<std::size_t>(i)];
+    return o.body.get() == c && o.frozen ? &o : nullptr;
+  };
+  auto wakes = [&](const btCollisionObject* c) {
+    if (c->isKinematicObject() || (arm && arm->owns(c))) return true;  // sinking walls, the arm
+    const int i = c->getUserIndex();
+    if (i < 0 || i >= static_cast<int>(objects.size())) return false;
+    const Object& o = objects[static_cast<std::size_t>(i)];
+    if (o.body.get() != c || o.frozen || o.off_table) return false;
+    return o.body->getLinearVelocity().length2() > v2 || o.body->getAngularVelocity().length2() > w2;
+  };
+  const int n = dispatcher->getNumManifolds();
+  for (int m = 0; m < n; ++m) {
+    const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
+    const btCollisionObject* a = man->getBody0();
+    const btCollisionObject* b = man->getBody1();
+    Object* fa = frozen_object(a);
+    Object* fb = frozen_object(b);
+    if (!fa && !fb) continue;
+    bool touching = false;
+    for (int c = 0; c < man->getNumContacts() && !touching; ++c)
+      touching = man->getContactPoint(c).getDistance() < btScalar(0.001);
+    if (!touching) continue;
+    if (fa && wakes(b)) thaw(*fa);
+    if (fb && wakes(a)) thaw(*fb);
+  }
 }
 
 std::vector<btTransform> BulletWorld::Impl::snapshot() const {
@@ -165,26 +243,73 @@ std::vector<btTransform> BulletWorld::Impl::snapshot() const {
   return t;
 }
 
-/// At rest over a window: every awake object moved less than sleep_linear * window and turned
-/// less than sleep_angular * window since `before` (net motion, so contact jitter of compound
-/// shapes does not keep a heap "moving" forever).
+/// At rest over a window: moved less than sleep_linear * window and turned less than
+/// sleep_angular * window since `before` (net motion, so contact jitter of compound shapes does
+/// not keep a heap "moving" forever).
+bool BulletWorld::Impl::object_at_rest(std::size_t i, const std::vector<btTransform>& before, double window) const {
+  const auto& ph = settings.physics;
+  const Object& o = objects[i];
+  if (o.off_table || !o.body->isActive() || i >= before.size()) return true;
+  const btTransform& now = o.body->getWorldTransform();
+  if ((now.getOrigin() - before[i].getOrigin()).length() > btScalar(ph.sleep_linear * window)) return false;
+  const btQuaternion dq = before[i].getRotation().inverse() * now.getRotation();
+  return dq.getAngleShortestPath() <= btScalar(ph.sleep_angular * window);
+}
+
+/// Every awake object at rest over the window.
 bool BulletWorld::Impl::at_rest_since(const std::vector<btTransform>& before, double window) const {
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    if (!object_at_rest(i, before, window)) return false;
+  return true;
+}
+
+/// Freezes each object at rest over the window (PhysicsSettings::freeze_at_rest). First thaws
+/// the frozen objects in contact with one that moved over the window: a support that creeps away
+/// slower than wake_linear would otherwise leave what lay on it hanging.
+void BulletWorld::Impl::freeze_at_rest_since(const std::vector<btTransform>& before, double window) {
+  const int n = dispatcher->getNumManifolds();
+  auto object_of = [&](const btCollisionObject* c) -> std::ptrdiff_t {
+    const int i = c->getUserIndex();
+    if (i < 0 || i >= static_cast<int>(objects.size())) return -1;
+    return objects[static_cast<std::size_t>(i)].body.get() == c ? i : -1;
+  };
+  for (int m = 0; m < n; ++m) {
+    const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
+    if (man->getNumContacts() == 0) continue;
+    const std::ptrdiff_t a = object_of(man->getBody0()), b = object_of(man->getBody1());
+    if (a < 0 || b < 0) continue;
+    Object& oa = objects[static_cast<std::size_t>(a)];
+    Object& ob = objects[static_cast<std::size_t>(b)];
+    if (oa.frozen && !ob.frozen && !object_at_rest(static_cast<std::size_t>(b), before, window)) thaw(oa);
+    if (ob.frozen && !oa.frozen && !object_at_rest(static_cast<std::size_t>(a), before, window)) thaw(ob);
+  }
   const auto& ph = settings.physics;
   const btScalar max_move = btScalar(ph.sleep_linear * window), max_turn = btScalar(ph.sleep_angular * window);
-  for (std::size_t i = 0; i < objects.size(); ++i) {
-    const Object& o = objects[i];
-    if (o.off_table || !o.body->isActive() || i >= before.size()) continue;
+  for (Object& o : objects) {
+    if (o.frozen || o.off_table) continue;
+    // At rest over two windows in a row, measured from the first one's start: one window can
+    // catch a rolling object at the turning point of its swing, and window by window a slow
+    // slide adds up.
     const btTransform& now = o.body->getWorldTransform();
-    if ((now.getOrigin() - before[i].getOrigin()).length() > max_move) return false;
-    const btQuaternion dq = before[i].getRotation().inverse() * now.getRotation();
-    if (dq.getAngleShortestPath() > max_turn) return false;
+    const btQuaternion dq = o.rest_from.getRotation().inverse() * now.getRotation();
+    const bool still = o.rest_windows > 0 && (now.getOrigin() - o.rest_from.getOrigin()).length() <= max_move &&
+                       dq.getAngleShortestPath() <= max_turn;
+    if (!still) {
+      o.rest_from = now;
+      o.rest_windows = 1;
+      continue;
+    }
+    if (++o.rest_windows > 2) freeze(o);
   }
-  return true;
 }
 
 void BulletWorld::Impl::put_to_sleep() {
   for (Object& o : objects) {
     if (o.off_table || !o.body->isActive()) continue;
+    if (settings.physics.freeze_at_rest) {
+      freeze(o);
+      continue;
+    }
     o.body->setLinearVelocity(btVector3(0, 0, 0));
     o.body->setAngularVelocity(btVector3(0, 0, 0));
     o.body->setActivationState(ISLAND_SLEEPING);
@@ -204,6 +329,7 @@ SettleReport BulletWorld::Impl::settle(int max_steps) {
       put_to_sleep();
       break;
     }
+    if (settings.physics.freeze_at_rest) freeze_at_rest_since(before, window * settings.physics.time_step);
     before = snapshot();
   }
   return r;

@@ -58,8 +58,12 @@ struct BulletWorld::Impl {
     std::vector<std::unique_ptr<btCollisionShape>> shapes;  // children first, root last
     std::unique_ptr<btRigidBody> body;
     bool off_table = false;
-    Pose pose = Pose::Identity();  // cached at removal
-    Vec3 com = Vec3::Zero();       // centre of mass in the object frame (the body's origin)
+    Pose pose = Pose::Identity();                        // cached at removal
+    Vec3 com = Vec3::Zero();                             // centre of mass in the object frame (the body's origin)
+    btVector3 inertia{0, 0, 0};                          // local inertia, restored when a frozen body thaws
+    bool frozen = false;                                 // static while at rest (PhysicsSettings::freeze_at_rest)
+    int rest_windows = 0;                                // settling windows since rest_from, 0: none yet
+    btTransform rest_from = btTransform::getIdentity();  // where its current rest began
   };
 
   struct MotionResult {
@@ -113,8 +117,16 @@ struct BulletWorld::Impl {
   void destroy();
   void step();
   std::vector<btTransform> snapshot() const;
+  bool object_at_rest(std::size_t i, const std::vector<btTransform>& before, double window) const;
   bool at_rest_since(const std::vector<btTransform>& before, double window) const;
+  void freeze_at_rest_since(const std::vector<btTransform>& before, double window);
   void put_to_sleep();
+  void freeze(Object& o);
+  void thaw(Object& o);
+  void thaw_all();
+  void thaw_touching_walls();
+  /// Thaws every frozen object whose bounding box overlaps a moving object or an arm link.
+  void wake_touched();
   SettleReport settle(int max_steps);
 
   // objects.cpp

@@ -136,6 +136,7 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   if (s.num_objects > 0) clutter.num_objects = s.num_objects;
   BulletWorld::Settings ws;
   ws.sensor = sensor_by_name(s.sensor);
+  ws.physics.freeze_at_rest = s.freeze_at_rest;
   BulletWorld world(ws);
   const double c0 = clutterest_app::thread_cpu_seconds();
   const SceneReport scene = world.generate(models, clutter, f.scene_seed);

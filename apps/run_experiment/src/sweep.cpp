@@ -94,7 +94,10 @@ json run_config(const SweepSettings& s) {
   const clutterest::DepthProcessing dp = depth_processing(s);
   if (!dp.empty())  // absent: the frames as the sensor gave them (realistic sweeps before 2026-12-23 too)
     j["depth_processing"] = {{"filter", dp.filter ? dp.filter->radius : 0}, {"completion", dp.completion.has_value()}};
-  if (s.support) j["support"] = true;  // absent: bottoms at the table, as in sweeps before 2026-12-22
+  if (s.support) j["support"] = true;
+  if (s.freeze_at_rest)
+    j["physics"] =
+        "freeze";  // absent: Bullet's islands alone, as in sweeps before 2026-12-24  // absent: bottoms at the table, as in sweeps before 2026-12-22
   std::vector<std::string> objs;
   if (!s.objects_dir.empty()) {
     for (const auto& e : fs::directory_iterator(s.objects_dir)) objs.push_back(e.path().filename().string());

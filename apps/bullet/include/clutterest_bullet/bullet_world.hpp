@@ -61,6 +61,17 @@ struct PhysicsSettings {
   /// process-wide gDeactivationTime, default 2 s there): resting objects stop costing time.
   /// Worlds that run at the same time (threads) must agree on it.
   double deactivation_time = 0.25;
+  /// Objects at rest over a settling window are frozen (made static, outside every island)
+  /// until something moving reaches them: a moving object or an arm link whose bounding box
+  /// overlaps theirs. A heap then costs what its moving part costs, not what all of it costs
+  /// (Bullet wakes a whole island when one body in it moves, and a heap in a bin is one island).
+  /// false: Bullet's island sleeping alone, the behaviour of scenes made before 2026-12-24.
+  bool freeze_at_rest = true;
+  /// m/s: a moving object faster than this wakes the frozen ones it touches. Higher than
+  /// sleep_linear: thawed compounds under load jitter at about 1 cm/s, and a threshold there
+  /// keeps whole heaps awake (50 objects: 46 s instead of 7 for one scene at 0.01 m/s).
+  double wake_linear = 0.05;
+  double wake_angular = 0.5;  ///< rad/s: or turning faster than this
 };
 
 /// The simulated UR5 and how it pushes (see docs/bullet.md for the mounting argument).
@@ -295,6 +306,10 @@ class BulletWorld {
 
   // ---- simulation ----
   void step(int n = 1);
+  /// Objects frozen at rest now (PhysicsSettings::freeze_at_rest; always 0 without it).
+  int num_frozen() const;
+  /// Thaws and wakes every object on the table (after moving objects by hand, say).
+  void wake_all();
   double time() const;  ///< simulated seconds since the last clear()
   long long steps() const;
   const Settings& settings() const;

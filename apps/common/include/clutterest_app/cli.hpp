@@ -15,6 +15,14 @@
 
 namespace clutterest_app {
 
+/// --no-freeze: objects at rest stay in Bullet's islands instead of being frozen
+/// (PhysicsSettings::freeze_at_rest = false), the physics of every scene made before 2026-12-24.
+inline void add_physics_flag(CLI::App& app, bool& no_freeze) {
+  app.add_flag("--no-freeze", no_freeze,
+               "simulate every object of the heap while any of it moves (Bullet's islands alone), the physics of "
+               "scenes made before 2026-12-24 (docs/bullet.md, \"Frozen objects\")");
+}
+
 /// Parses the command line. Returns false after --help (printed; the caller returns 0); a parse
 /// error propagates as CLI::ParseError, which run_main turns into one line.
 inline bool parse_args(CLI::App& app, int argc, char** argv) {

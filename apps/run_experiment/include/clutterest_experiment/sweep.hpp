@@ -48,6 +48,7 @@ struct SweepSettings {
   Eigen::Index truth_points = 16384;
   bool reuse_estimates = true;         ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
   bool hidden_extent = true;           ///< the explorer's hidden extent under occluders (docs/uncertainty.md)
+  bool freeze_at_rest = true;          ///< the simulator freezes objects at rest (PhysicsSettings::freeze_at_rest)
   bool support = true;                 ///< completions rest on their support (sensing/support.hpp)
   float dead_radius = 0.15f;           ///< the arm's unreachable disk under its base (make_checker), metres
   std::string fusion = "radial-exp";   ///< radial-exp (Eq. 7) | linear | max
