@@ -173,10 +173,16 @@ int check_page(const std::string& browser, const fs::path& page, const fs::path&
   const json& st0 = data["steps"][0];
   if (st0.contains("push")) {
     const clutterest::ColorImage img = clutterest_app::read_png_rgb((dir / "page_push.png").string());
-    const int x = probe["push"][0], y = probe["push"][1];
-    const bool red =
-        pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
-    check(red, "the first push's arrow at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+    // Three points along the arrow (10, 50, 90 %): the page's panels may cover one or two of them.
+    bool red = false;
+    std::string where;
+    for (const json& pt : probe.at("push_points")) {
+      const int x = pt[0], y = pt[1];
+      red = red ||
+            pixel_near(img, x, y, 3, [](clutterest::Rgb p) { return p.r >= 120 && p.r > 2 * p.g && p.r > 2 * p.b; });
+      where += " (" + std::to_string(x) + ", " + std::to_string(y) + ")";
+    }
+    check(red, "the first push's arrow at one of" + where);
   }
   const clutterest::ColorImage shapes = clutterest_app::read_png_rgb((dir / "page_shape.png").string());
   std::size_t probed = 0, coloured = 0;

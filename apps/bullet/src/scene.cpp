@@ -159,7 +159,9 @@ void BulletWorld::Impl::step() {
   world->stepSimulation(btScalar(settings.physics.time_step), 0, btScalar(settings.physics.time_step));
   ++step_count;
   remove_fallen();
-  if (settings.physics.freeze_at_rest) wake_touched();
+  if (!settings.physics.freeze_at_rest) return;
+  wake_touched();
+  if (step_count % settings.physics.rest_steps == 0) freeze_resting();
 }
 
 void BulletWorld::Impl::freeze(Object& o) {
@@ -263,10 +265,31 @@ bool BulletWorld::Impl::at_rest_since(const std::vector<btTransform>& before, do
   return true;
 }
 
-/// Freezes each object at rest over the window (PhysicsSettings::freeze_at_rest). First thaws
-/// the frozen objects in contact with one that moved over the window: a support that creeps away
-/// slower than wake_linear would otherwise leave what lay on it hanging.
-void BulletWorld::Impl::freeze_at_rest_since(const std::vector<btTransform>& before, double window) {
+/// Every rest_steps steps (PhysicsSettings::freeze_at_rest): an object at rest over two windows
+/// in a row, measured from the first one's start, is frozen (one window can catch a rolling
+/// object at the turning point of its swing, and window by window a slow slide adds up). First,
+/// the frozen objects in contact with one that moved over the window thaw: a support that creeps
+/// away slower than wake_linear would otherwise leave what lay on it hanging.
+void BulletWorld::Impl::freeze_resting() {
+  const auto& ph = settings.physics;
+  const double window = ph.rest_steps * ph.time_step;
+  const btScalar max_move = btScalar(ph.sleep_linear * window), max_turn = btScalar(ph.sleep_angular * window);
+  std::vector<char> moved(objects.size(), 0);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    Object& o = objects[i];
+    if (o.frozen || o.off_table) continue;
+    const btTransform& now = o.body->getWorldTransform();
+    const btQuaternion dq = o.rest_from.getRotation().inverse() * now.getRotation();
+    const bool still = o.rest_windows > 0 && (now.getOrigin() - o.rest_from.getOrigin()).length() <= max_move &&
+                       dq.getAngleShortestPath() <= max_turn;
+    if (still) {
+      ++o.rest_windows;
+    } else {
+      moved[i] = o.rest_windows > 0;  // the first window only starts the count
+      o.rest_from = now;
+      o.rest_windows = 1;
+    }
+  }
   const int n = dispatcher->getNumManifolds();
   auto object_of = [&](const btCollisionObject* c) -> std::ptrdiff_t {
     const int i = c->getUserIndex();
@@ -280,27 +303,11 @@ void BulletWorld::Impl::freeze_at_rest_since(const std::vector<btTransform>& bef
     if (a < 0 || b < 0) continue;
     Object& oa = objects[static_cast<std::size_t>(a)];
     Object& ob = objects[static_cast<std::size_t>(b)];
-    if (oa.frozen && !ob.frozen && !object_at_rest(static_cast<std::size_t>(b), before, window)) thaw(oa);
-    if (ob.frozen && !oa.frozen && !object_at_rest(static_cast<std::size_t>(a), before, window)) thaw(ob);
+    if (oa.frozen && moved[static_cast<std::size_t>(b)]) thaw(oa);
+    if (ob.frozen && moved[static_cast<std::size_t>(a)]) thaw(ob);
   }
-  const auto& ph = settings.physics;
-  const btScalar max_move = btScalar(ph.sleep_linear * window), max_turn = btScalar(ph.sleep_angular * window);
-  for (Object& o : objects) {
-    if (o.frozen || o.off_table) continue;
-    // At rest over two windows in a row, measured from the first one's start: one window can
-    // catch a rolling object at the turning point of its swing, and window by window a slow
-    // slide adds up.
-    const btTransform& now = o.body->getWorldTransform();
-    const btQuaternion dq = o.rest_from.getRotation().inverse() * now.getRotation();
-    const bool still = o.rest_windows > 0 && (now.getOrigin() - o.rest_from.getOrigin()).length() <= max_move &&
-                       dq.getAngleShortestPath() <= max_turn;
-    if (!still) {
-      o.rest_from = now;
-      o.rest_windows = 1;
-      continue;
-    }
-    if (++o.rest_windows > 2) freeze(o);
-  }
+  for (Object& o : objects)
+    if (!o.frozen && !o.off_table && o.rest_windows > 2) freeze(o);
 }
 
 void BulletWorld::Impl::put_to_sleep() {
@@ -329,7 +336,6 @@ SettleReport BulletWorld::Impl::settle(int max_steps) {
       put_to_sleep();
       break;
     }
-    if (settings.physics.freeze_at_rest) freeze_at_rest_since(before, window * settings.physics.time_step);
     before = snapshot();
   }
   return r;

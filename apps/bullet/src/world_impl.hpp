@@ -119,7 +119,7 @@ struct BulletWorld::Impl {
   std::vector<btTransform> snapshot() const;
   bool object_at_rest(std::size_t i, const std::vector<btTransform>& before, double window) const;
   bool at_rest_since(const std::vector<btTransform>& before, double window) const;
-  void freeze_at_rest_since(const std::vector<btTransform>& before, double window);
+  void freeze_resting();
   void put_to_sleep();
   void freeze(Object& o);
   void thaw(Object& o);

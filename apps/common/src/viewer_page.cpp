@@ -204,8 +204,8 @@ constexpr const char* kTail = R"HTML(</script>
     body.dataset.points = String(stats.shapePoints);
     if (renderer) body.dataset.probe = JSON.stringify(probe());
   }
-  // Where things land on screen at this step: each estimate's observed centroid, and a point on the push arrow
-  // 10 % along it (the browser test reads pixels there).
+  // Where things land on screen at this step: each estimate's observed centroid, and points on the push arrow
+  // 10 % (push), 50 % and 90 % along it (push_points; the browser test reads pixels there).
   function screen(p) { const v = new THREE.Vector3().fromArray(p).project(camera); return [Math.round((v.x + 1) / 2 * window.innerWidth), Math.round((1 - v.y) / 2 * window.innerHeight)]; }
   function probe() {
     const st = data.steps[current];
@@ -214,7 +214,11 @@ constexpr const char* kTail = R"HTML(</script>
       const c = [0, 0, 0]; for (let k = 0; k < p.length; ++k) c[k % 3] += p[k] / (p.length / 3);
       return screen(c);
     }) };
-    if (st.push) { const a = st.push.start, b = st.push.end; out.push = screen([0, 1, 2].map(function (k) { return a[k] + 0.1 * (b[k] - a[k]); })); }
+    if (st.push) {
+      const a = st.push.start, b = st.push.end;
+      out.push_points = [0.1, 0.5, 0.9].map(function (t) { return screen([0, 1, 2].map(function (k) { return a[k] + t * (b[k] - a[k]); })); });
+      out.push = out.push_points[0];
+    }
     return out;
   }
   const slider = document.getElementById("slider");
