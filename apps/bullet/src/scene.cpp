@@ -38,7 +38,9 @@ void BulletWorld::Impl::build() {
   world->getSolverInfo().m_numIterations = ph.solver_iterations;
   world->getSolverInfo().m_splitImpulse = 1;
   world->setSynchronizeAllMotionStates(false);
-  world->setForceUpdateAllAabbs(false);  // only active bodies move (walls are moved while kinematic, active)
+  // Frozen objects never move (walls move only while kinematic, hence active): skip their boxes.
+  // Not with islands alone, whose trajectories depend on it (the scenes before 2026-12-24).
+  world->setForceUpdateAllAabbs(!ph.freeze_at_rest);
 
   const float h = settings.workspace_half;
   table_shape = std::make_unique<btBoxShape>(btVector3(h, h, 0.025f));
