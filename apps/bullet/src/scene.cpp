@@ -93,7 +93,8 @@ void BulletWorld::Impl::add_walls(double side, double height, double thickness, 
   }
 }
 
-/// Removes the bin walls and wakes every object so the heap can slump outwards.
+/// Removes the bin walls and wakes every object so the heap can slump outwards (frozen ones only
+/// where they touch a wall; the rest thaw as the slump reaches them).
 void BulletWorld::Impl::remove_walls() {
   thaw_touching_walls();
   for (auto& w : walls) world->removeRigidBody(w.get());
@@ -191,6 +192,14 @@ void BulletWorld::Impl::thaw_all() {
   for (Object& o : objects) thaw(o);
 }
 
+/// The object whose body `c` is, or nullptr (the table, a wall, an arm link).
+BulletWorld::Impl::Object* BulletWorld::Impl::object_of(const btCollisionObject* c) {
+  const int i = c->getUserIndex();
+  if (i < 0 || i >= static_cast<int>(objects.size())) return nullptr;
+  Object& o = objects[static_cast<std::size_t>(i)];
+  return o.body.get() == c ? &o : nullptr;
+}
+
 /// Thaws the frozen objects that touch a bin wall, before the walls go.
 void BulletWorld::Impl::thaw_touching_walls() {
   const int n = dispatcher->getNumManifolds();
@@ -200,9 +209,7 @@ void BulletWorld::Impl::thaw_touching_walls() {
     const btCollisionObject* b = man->getBody1();
     for (const auto& w : walls) {
       const btCollisionObject* other = a == w.get() ? b : (b == w.get() ? a : nullptr);
-      const int i = other ? other->getUserIndex() : -1;
-      if (i >= 0 && i < static_cast<int>(objects.size()) && objects[static_cast<std::size_t>(i)].body.get() == other)
-        thaw(objects[static_cast<std::size_t>(i)]);
+      if (Object* o = other ? object_of(other) : nullptr) thaw(*o);
     }
   }
 }
@@ -211,18 +218,14 @@ void BulletWorld::Impl::wake_touched() {
   const auto& ph = settings.physics;
   const btScalar v2 = btScalar(ph.wake_linear * ph.wake_linear), w2 = btScalar(ph.wake_angular * ph.wake_angular);
   auto frozen_object = [&](const btCollisionObject* c) -> Object* {
-    const int i = c->getUserIndex();
-    if (i < 0 || i >= static_cast<int>(objects.size())) return nullptr;
-    Object& o = objects[static_cast<std::size_t>(i)];
-    return o.body.get() == c && o.frozen ? &o : nullptr;
+    Object* o = object_of(c);
+    return o && o->frozen ? o : nullptr;
   };
   auto wakes = [&](const btCollisionObject* c) {
     if (c->isKinematicObject() || (arm && arm->owns(c))) return true;  // sinking walls, the arm
-    const int i = c->getUserIndex();
-    if (i < 0 || i >= static_cast<int>(objects.size())) return false;
-    const Object& o = objects[static_cast<std::size_t>(i)];
-    if (o.body.get() != c || o.frozen || o.off_table) return false;
-    return o.body->getLinearVelocity().length2() > v2 || o.body->getAngularVelocity().length2() > w2;
+    const Object* o = object_of(c);
+    if (!o || o->frozen || o->off_table) return false;
+    return o->body->getLinearVelocity().length2() > v2 || o->body->getAngularVelocity().length2() > w2;
   };
   const int n = dispatcher->getNumManifolds();
   for (int m = 0; m < n; ++m) {
@@ -247,23 +250,20 @@ std::vector<btTransform> BulletWorld::Impl::snapshot() const {
   return t;
 }
 
-/// At rest over a window: moved less than sleep_linear * window and turned less than
-/// sleep_angular * window since `before` (net motion, so contact jitter of compound shapes does
-/// not keep a heap "moving" forever).
-bool BulletWorld::Impl::object_at_rest(std::size_t i, const std::vector<btTransform>& before, double window) const {
-  const auto& ph = settings.physics;
-  const Object& o = objects[i];
-  if (o.off_table || !o.body->isActive() || i >= before.size()) return true;
-  const btTransform& now = o.body->getWorldTransform();
-  if ((now.getOrigin() - before[i].getOrigin()).length() > btScalar(ph.sleep_linear * window)) return false;
-  const btQuaternion dq = before[i].getRotation().inverse() * now.getRotation();
-  return dq.getAngleShortestPath() <= btScalar(ph.sleep_angular * window);
-}
-
-/// Every awake object at rest over the window.
+/// At rest over a window: every awake object moved less than sleep_linear * window and turned
+/// less than sleep_angular * window since `before` (net motion, so contact jitter of compound
+/// shapes does not keep a heap "moving" forever).
 bool BulletWorld::Impl::at_rest_since(const std::vector<btTransform>& before, double window) const {
-  for (std::size_t i = 0; i < objects.size(); ++i)
-    if (!object_at_rest(i, before, window)) return false;
+  const auto& ph = settings.physics;
+  const btScalar max_move = btScalar(ph.sleep_linear * window), max_turn = btScalar(ph.sleep_angular * window);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const Object& o = objects[i];
+    if (o.off_table || !o.body->isActive() || i >= before.size()) continue;
+    const btTransform& now = o.body->getWorldTransform();
+    if ((now.getOrigin() - before[i].getOrigin()).length() > max_move) return false;
+    const btQuaternion dq = before[i].getRotation().inverse() * now.getRotation();
+    if (dq.getAngleShortestPath() > max_turn) return false;
+  }
   return true;
 }
 
@@ -293,20 +293,14 @@ void BulletWorld::Impl::freeze_resting() {
     }
   }
   const int n = dispatcher->getNumManifolds();
-  auto object_of = [&](const btCollisionObject* c) -> std::ptrdiff_t {
-    const int i = c->getUserIndex();
-    if (i < 0 || i >= static_cast<int>(objects.size())) return -1;
-    return objects[static_cast<std::size_t>(i)].body.get() == c ? i : -1;
-  };
   for (int m = 0; m < n; ++m) {
     const btPersistentManifold* man = dispatcher->getManifoldByIndexInternal(m);
     if (man->getNumContacts() == 0) continue;
-    const std::ptrdiff_t a = object_of(man->getBody0()), b = object_of(man->getBody1());
-    if (a < 0 || b < 0) continue;
-    Object& oa = objects[static_cast<std::size_t>(a)];
-    Object& ob = objects[static_cast<std::size_t>(b)];
-    if (oa.frozen && moved[static_cast<std::size_t>(b)]) thaw(oa);
-    if (ob.frozen && moved[static_cast<std::size_t>(a)]) thaw(ob);
+    Object* a = object_of(man->getBody0());
+    Object* b = object_of(man->getBody1());
+    if (!a || !b) continue;
+    if (a->frozen && moved[static_cast<std::size_t>(b - objects.data())]) thaw(*a);
+    if (b->frozen && moved[static_cast<std::size_t>(a - objects.data())]) thaw(*b);
   }
   for (Object& o : objects)
     if (!o.frozen && !o.off_table && o.rest_windows > 2) freeze(o);

@@ -117,7 +117,6 @@ struct BulletWorld::Impl {
   void destroy();
   void step();
   std::vector<btTransform> snapshot() const;
-  bool object_at_rest(std::size_t i, const std::vector<btTransform>& before, double window) const;
   bool at_rest_since(const std::vector<btTransform>& before, double window) const;
   void freeze_resting();
   void put_to_sleep();
@@ -125,8 +124,10 @@ struct BulletWorld::Impl {
   void thaw(Object& o);
   void thaw_all();
   void thaw_touching_walls();
-  /// Thaws every frozen object whose bounding box overlaps a moving object or an arm link.
+  /// Thaws every frozen object in contact (within 1 mm) with a moving object, an arm link or a
+  /// sinking wall.
   void wake_touched();
+  Object* object_of(const btCollisionObject* c);
   SettleReport settle(int max_steps);
 
   // objects.cpp

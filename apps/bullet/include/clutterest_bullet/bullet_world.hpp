@@ -61,15 +61,16 @@ struct PhysicsSettings {
   /// process-wide gDeactivationTime, default 2 s there): resting objects stop costing time.
   /// Worlds that run at the same time (threads) must agree on it.
   double deactivation_time = 0.25;
-  /// Objects at rest over a settling window are frozen (made static, outside every island)
-  /// until something moving reaches them: a moving object or an arm link whose bounding box
-  /// overlaps theirs. A heap then costs what its moving part costs, not what all of it costs
-  /// (Bullet wakes a whole island when one body in it moves, and a heap in a bin is one island).
+  /// Objects at rest over two rest windows are frozen (made static, outside every island) until
+  /// something moving touches them: a moving object, an arm link, a sinking wall, or a support
+  /// that creeps away (docs/bullet.md, "Frozen objects"). A heap then costs what its moving part
+  /// costs, not what all of it costs (Bullet wakes a whole island when one body in it moves, and
+  /// a heap in a bin is one island).
   /// false: Bullet's island sleeping alone, the behaviour of scenes made before 2026-12-24.
   bool freeze_at_rest = true;
   /// m/s: a moving object faster than this wakes the frozen ones it touches. Higher than
   /// sleep_linear: thawed compounds under load jitter at about 1 cm/s, and a threshold there
-  /// keeps whole heaps awake (50 objects: 46 s instead of 7 for one scene at 0.01 m/s).
+  /// keeps whole heaps awake (one 50-object scene: 46 CPU-s at 0.01 m/s, about 5 at 0.05).
   double wake_linear = 0.05;
   double wake_angular = 0.5;  ///< rad/s: or turning faster than this
 };
