@@ -47,6 +47,13 @@ const clutterest_app::Estimators& learned_skipping() {
   return e;
 }
 
+// The default estimator of the programs since 2026-12-24 (`union`: prism-guided plus the paper's
+// refinement on the same scale).
+const clutterest_app::Estimators& union_default() {
+  static const clutterest_app::Estimators e = clutterest_app::Estimators::make("union", CLUTTEREST_DEFAULT_MODEL);
+  return e;
+}
+
 void run_perception(benchmark::State& state, const clutterest_app::Estimators& est) {
   const Observation& obs = hard_scene();
   Explorer ex;
@@ -87,8 +94,41 @@ void run_perception(benchmark::State& state, const clutterest_app::Estimators& e
 }
 void perception_step_20(benchmark::State& state) { run_perception(state, learned()); }
 void perception_step_20_skipping(benchmark::State& state) { run_perception(state, learned_skipping()); }
+void perception_step_20_union(benchmark::State& state) { run_perception(state, union_default()); }
 BENCHMARK(perception_step_20)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(perception_step_20_skipping)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(perception_step_20_union)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// The maps alone (step 5: height map, uncertainty map, per-object means) on the same scene's
+// estimates, made once; Arg: threads of the uncertainty map. Counters: heights_s, uncertainty_s.
+void map_step_20(benchmark::State& state) {
+  const Observation& obs = hard_scene();
+  Explorer ex;
+  ex.shape.est = ex.scale.est = learned();
+  ex.settings.threads = static_cast<int>(state.range(0));
+  ExplorationStep rec;
+  rec.estimates = ex.segment(obs);
+  std::vector<std::uint64_t> keys(rec.estimates.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) keys[i] = i;
+  ex.complete(rec.estimates, keys, obs);
+  using clock = std::chrono::steady_clock;
+  double t_heights = 0, t_uncertainty = 0;
+  const MapBuilder builder{ex.settings.map};
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    rec.heights = builder.heights(obs, rec.estimates);
+    const auto t1 = clock::now();
+    rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights, ex.settings.threads);
+    const auto t2 = clock::now();
+    benchmark::DoNotOptimize(rec.uncertainty.objects.data());
+    t_heights += std::chrono::duration<double>(t1 - t0).count();
+    t_uncertainty += std::chrono::duration<double>(t2 - t1).count();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["heights_s"] = t_heights / n;
+  state.counters["uncertainty_s"] = t_uncertainty / n;
+}
+BENCHMARK(map_step_20)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 }  // namespace
 

@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <limits>
+
+#include "clutterest/core/random.hpp"
 #include "clutterest/explore/scripted_world.hpp"
 
 using namespace clutterest;
@@ -180,4 +183,146 @@ TEST_CASE("seen tolerance: a point within t pixels of its object's observed pixe
   CHECK(b.uncertainty({other}, obs2).uncertainty(255, 250) == Approx(raised));
   b.settings.seen_tolerance = -1;
   CHECK_THROWS_AS(b.uncertainty({o}, obs), Error);
+}
+
+namespace {
+// The uncertainty map computed over the whole grid, object by object: the independent reference
+// of MapBuilder::uncertainty's boxed, threaded splatting.
+UncertaintyMap whole_grid_map(const MapBuilder::Settings& s, const std::vector<ObjectEstimate>& est,
+                              const HeightMap& observed) {
+  const MapGrid& g = s.grid;
+  UncertaintyMap m;
+  m.grid = g;
+  m.uncertainty = Image<float>(g.width, g.height, 0.0f);
+  m.owner = Image<std::uint16_t>(g.width, g.height, 0);
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const auto label = static_cast<std::uint16_t>(k + 1);
+    Image<float> acc(g.width, g.height, 0.0f);
+    Image<int> hits(g.width, g.height, 0);
+    const ObjectEstimate& e = est[k];
+    for (Eigen::Index i = 0; i < e.shape.points.cols(); ++i) {
+      const Vec3 p = e.shape.points.col(i);
+      const float f = e.fused[i];
+      int u0 = 0, v0 = 0;
+      if (!p.allFinite() || !std::isfinite(f) || !g.pixel(p.x(), p.y(), u0, v0)) continue;
+      const float c = std::clamp(f, 0.0f, 1.0f);
+      const float val = seen_near(observed.instance, u0, v0, label, s.seen_tolerance)
+                            ? c
+                            : 1.0f - (1.0f - c) * (1.0f - s.unseen_raise);
+      for (int v = v0 - s.splat_radius; v <= v0 + s.splat_radius; ++v)
+        for (int u = u0 - s.splat_radius; u <= u0 + s.splat_radius; ++u) {
+          if (!acc.contains(u, v)) continue;
+          acc(u, v) = s.pixel == PixelRule::mean ? acc(u, v) + val : std::max(acc(u, v), val);
+          ++hits(u, v);
+        }
+    }
+    ObjectFootprint fp;
+    double sum = 0.0;
+    for (int idx = 0; idx < g.size(); ++idx) {
+      const int h = hits.data[static_cast<std::size_t>(idx)];
+      if (h == 0) continue;
+      const float a = acc.data[static_cast<std::size_t>(idx)];
+      const float u = s.pixel == PixelRule::mean ? a / static_cast<float>(h) : a;
+      fp.pixels.push_back(idx);
+      fp.uncertainty.push_back(u);
+      fp.seen.push_back(observed.instance.data[static_cast<std::size_t>(idx)] == label ? 1 : 0);
+      sum += u;
+      if (fp.argmax < 0 || u > fp.max) fp.max = u, fp.argmax = idx;
+      if (fp.argmin < 0 || u < fp.min) fp.min = u, fp.argmin = idx;
+      float& global = m.uncertainty.data[static_cast<std::size_t>(idx)];
+      std::uint16_t& owner = m.owner.data[static_cast<std::size_t>(idx)];
+      if (owner == 0 || u > global) global = u, owner = label;
+    }
+    if (!fp.pixels.empty()) fp.mean = static_cast<float>(sum / static_cast<double>(fp.pixels.size()));
+    m.objects.push_back(fp);
+  }
+  return m;
+}
+
+bool same_map(const UncertaintyMap& a, const UncertaintyMap& b) {
+  if (a.uncertainty.data != b.uncertainty.data || a.owner.data != b.owner.data || a.objects.size() != b.objects.size())
+    return false;
+  for (std::size_t k = 0; k < a.objects.size(); ++k) {
+    const ObjectFootprint &x = a.objects[k], &y = b.objects[k];
+    if (x.pixels != y.pixels || x.uncertainty != y.uncertainty || x.seen != y.seen || x.mean != y.mean ||
+        x.max != y.max || x.min != y.min || x.argmax != y.argmax || x.argmin != y.argmin)
+      return false;
+  }
+  return true;
+}
+}  // namespace
+
+TEST_CASE("uncertainty map equals a whole-grid splat of random overlapping objects on any thread count", "[map]") {
+  MapBuilder b;
+  b.settings.grid.width = 120;
+  b.settings.grid.height = 90;  // x in [-0.5, -0.26), y in (0.32, 0.5]
+  const MapGrid& g = b.settings.grid;
+  Rng rng(41);
+  HeightMap observed;
+  observed.grid = g;
+  observed.height = Image<float>(g.width, g.height, 0.0f);
+  observed.instance = Image<std::uint16_t>(g.width, g.height, 0);
+  for (auto& l : observed.instance.data) l = static_cast<std::uint16_t>(rng() % 7);
+  std::vector<ObjectEstimate> est;
+  for (int k = 0; k < 7; ++k) {  // blobs that overlap each other and the grid's edges; one empty
+    const int n = k == 3 ? 0 : 50 + 40 * k;
+    std::vector<Vec3> pts;
+    std::vector<float> fused;
+    const float cx = static_cast<float>(rng.uniform(-0.52, -0.24)), cy = static_cast<float>(rng.uniform(0.30, 0.52));
+    for (int i = 0; i < n; ++i) {
+      pts.emplace_back(cx + static_cast<float>(rng.normal(0.0, 0.02)), cy + static_cast<float>(rng.normal(0.0, 0.02)),
+                       0.05f);
+      fused.push_back(static_cast<float>(rng.uniform(-0.1, 1.1)));  // clamped to [0, 1]
+    }
+    if (k == 5) pts[3].x() = std::numeric_limits<float>::quiet_NaN(), fused[7] = std::numeric_limits<float>::infinity();
+    est.push_back(object_with(pts, fused, k + 1));
+  }
+  for (PixelRule rule : {PixelRule::mean, PixelRule::max})
+    for (int r : {0, 1, 2})
+      for (int tol : {0, 1}) {
+        b.settings.pixel = rule;
+        b.settings.splat_radius = r;
+        b.settings.seen_tolerance = tol;
+        const UncertaintyMap ref = whole_grid_map(b.settings, est, observed);
+        REQUIRE(ref.objects[0].pixels.size() > 20);
+        CHECK(ref.objects[3].pixels.empty());
+        for (int threads : {1, 2, 3}) {
+          INFO("rule " << static_cast<int>(rule) << ", radius " << r << ", tolerance " << tol << ", threads "
+                       << threads);
+          CHECK(same_map(b.uncertainty(est, observed, threads), ref));
+        }
+      }
+}
+
+TEST_CASE("height map of an observation equals the height map of its point cloud", "[map]") {
+  ScriptedWorld w({ScriptedObject::box({0.1f, 0.0f}, {0.06f, 0.04f, 0.05f}),
+                   ScriptedObject::cylinder({-0.15f, 0.1f}, 0.06f, 0.1f),
+                   ScriptedObject::box({-0.12f, 0.08f}, {0.05f, 0.05f, 0.14f})});
+  const Observation obs = w.observe();
+  std::vector<ObjectEstimate> est(3);
+  est[0].instance = 3, est[1].instance = 1, est[2].instance = 70000;  // mask 2 has no estimate
+  const MapBuilder b;
+  const HeightMap direct = b.heights(obs, est);
+  // The same through depth_to_cloud and per-point labels.
+  const Cloud all = depth_to_cloud(obs.depth, obs.camera);
+  std::vector<std::uint16_t> labels;
+  for (int v = 0; v < obs.depth.height; ++v)
+    for (int u = 0; u < obs.depth.width; ++u) {
+      const float d = obs.depth(u, v);
+      if (!(d > 0.0f) || !std::isfinite(d)) continue;
+      const std::uint16_t id = obs.mask(u, v);
+      labels.push_back(id == 3 ? 1 : id == 1 ? 2 : 0);
+    }
+  const HeightMap via_cloud = b.heights(all, labels);
+  std::size_t labelled[3] = {0, 0, 0};
+  for (std::uint16_t l : direct.instance.data) ++labelled[std::min<int>(l, 2)];
+  CHECK(labelled[1] > 100);
+  CHECK(labelled[2] > 100);
+  CHECK((direct.instance.data == via_cloud.instance.data));
+  bool same_heights = true;
+  for (std::size_t i = 0; i < direct.height.data.size(); ++i) {
+    const float a = direct.height.data[i], c = via_cloud.height.data[i];
+    same_heights = same_heights && ((std::isnan(a) && std::isnan(c)) || a == c);
+  }
+  CHECK(same_heights);
 }

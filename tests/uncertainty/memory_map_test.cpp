@@ -105,6 +105,26 @@ TEST_CASE("memory map: a region seen in an earlier view is not raised, more view
   CHECK(three.owner.data[static_cast<std::size_t>(idx)] == 2);
 }
 
+TEST_CASE("memory map: remembered points splat like the completed ones - the same on any thread count",
+          "[memory_map]") {
+  const Scene s = two_objects();
+  MemoryMapBuilder mem;
+  mem.settings.map.splat_radius = 1;
+  const std::vector<RememberedSurface> remembered{remembered_columns(s.estimates[0], 8, 10, 2),
+                                                  remembered_columns(s.estimates[1], 0, 5, 1)};
+  const UncertaintyMap m = mem.uncertainty(s.estimates, s.heights, remembered);
+  // Object 2 (hidden now, columns 130-139): remembered columns 0-4 splat one pixel further, so
+  // its footprint (129-140, one pixel of splat around the square) is seen up to column 5.
+  const ObjectFootprint& fp = m.objects[1];
+  REQUIRE(fp.pixels.size() == 144);
+  for (std::size_t j = 0; j < fp.pixels.size(); ++j) {
+    const int col = fp.pixels[j] % m.grid.width - 130;
+    INFO("column " << col);
+    CHECK(fp.seen[j] == (col <= 5 ? 1 : 0));
+  }
+  for (int threads : {2, 3, 0}) check_same(mem.uncertainty(s.estimates, s.heights, remembered, threads), m);
+}
+
 TEST_CASE("memory map rejects bad input", "[memory_map]") {
   const Scene s = two_objects();
   MemoryMapBuilder mem;

@@ -62,7 +62,7 @@ struct InteractiveExplorer {
   struct Settings {
     PushBudget budget;            ///< 2 per object, 10 in all, threshold 0.15
     MapBuilder::Settings map;     ///< grid (500 x 500, 2 mm), splat, unseen rule
-    int threads = 1;              ///< per-object estimation threads (0 = all cores)
+    int threads = 1;              ///< per-object threads of estimation and the uncertainty map (0 = all cores)
     std::uint64_t seed = 0;       ///< run(): track t is seeded derive_seed(seed, t); see estimate()
     int min_object_points = 10;   ///< smaller instances are ignored
     float match_iou = 0.3f;       ///< see match_objects
@@ -199,7 +199,7 @@ struct InteractiveExplorer {
   void map_step(const Observation& obs, ExplorationStep& rec) const {
     const MapBuilder builder{settings.map};
     rec.heights = builder.heights(obs, rec.estimates);
-    rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights);
+    rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights, settings.threads);
     rec.object_uncertainty = rec.uncertainty.object_means();
     rec.push_counts.assign(rec.estimates.size(), 0);
   }
@@ -285,7 +285,7 @@ struct InteractiveExplorer {
             rec.tracks.push_back(match[i] >= 0 ? prev->tracks[static_cast<std::size_t>(match[i])] : tracks++);
           std::vector<std::uint64_t> keys(rec.tracks.begin(), rec.tracks.end());
           complete(rec.estimates, keys, obs);
-          rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights);
+          rec.uncertainty = MapBuilder{settings.map}.uncertainty(rec.estimates, rec.heights, settings.threads);
           rec.object_uncertainty = rec.uncertainty.object_means();
           prev_heights = rec.heights;
           return rec;

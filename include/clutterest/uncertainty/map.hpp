@@ -21,6 +21,7 @@
 
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/image.hpp"
+#include "clutterest/core/parallel.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/estimate/estimate.hpp"
 #include "clutterest/sensing/observation.hpp"
@@ -127,32 +128,94 @@ inline bool seen_near(const Image<std::uint16_t>& instance, int u0, int v0, std:
   return false;
 }
 
-/// An object's splatted pixels made into its footprint and written into the map (the object of the
-/// highest value owns a pixel): `touched` (ascending) are the pixels hit, `scratch` / `hits` their sums or
-/// maxima and counts (reset to 0 here), `seen(idx)` whether the camera saw the object there.
-template <class Seen>
-void finish_footprint(UncertaintyMap& m, ObjectFootprint& fp, std::uint16_t label, const std::vector<int>& touched,
-                      Image<float>& scratch, Image<int>& hits, bool mean_rule, Seen&& seen) {
-  fp.pixels = touched;
-  fp.uncertainty.resize(touched.size());
-  fp.seen.resize(touched.size());
-  double sum = 0.0;
-  for (std::size_t j = 0; j < touched.size(); ++j) {
-    const int idx = touched[j];
-    float& s = scratch.data[static_cast<std::size_t>(idx)];
-    int& h = hits.data[static_cast<std::size_t>(idx)];
-    const float u = mean_rule ? s / static_cast<float>(h) : s;
-    s = 0.0f, h = 0;
-    fp.uncertainty[j] = u;
-    fp.seen[j] = seen(idx) ? 1 : 0;
-    sum += u;
-    if (fp.argmax < 0 || u > fp.max) fp.max = u, fp.argmax = idx;
-    if (fp.argmin < 0 || u < fp.min) fp.min = u, fp.argmin = idx;
-    float& global = m.uncertainty.data[static_cast<std::size_t>(idx)];
-    std::uint16_t& owner = m.owner.data[static_cast<std::size_t>(idx)];
+/// One object's points splatted onto the map grid, each as a (2r+1)^2 square, in a box around
+/// them (not the whole grid): add() records a point's pixel and value; finish() combines the values
+/// that land on each pixel (in the order they were added) and fills the footprint, pixels ascending.
+class FootprintSplat {
+ public:
+  FootprintSplat(const MapGrid& grid, int radius, bool mean_rule) : g_(grid), r_(radius), mean_(mean_rule) {}
+
+  void add(int u0, int v0, float value) { splats_.push_back({u0, v0, value}); }
+
+  /// The footprint of the added points; `seen(idx)`: whether the camera saw the object at pixel idx.
+  template <class Seen>
+  void finish(ObjectFootprint& fp, Seen&& seen) {
+    fp = ObjectFootprint{};
+    if (splats_.empty()) return;
+    int u_lo = g_.width, u_hi = -1, v_lo = g_.height, v_hi = -1;
+    for (const Splat& s : splats_) {
+      u_lo = std::min(u_lo, s.u), u_hi = std::max(u_hi, s.u);
+      v_lo = std::min(v_lo, s.v), v_hi = std::max(v_hi, s.v);
+    }
+    u_lo = std::max(0, u_lo - r_), u_hi = std::min(g_.width - 1, u_hi + r_);
+    v_lo = std::max(0, v_lo - r_), v_hi = std::min(g_.height - 1, v_hi + r_);
+    const int bw = u_hi - u_lo + 1;
+    const std::size_t cells = static_cast<std::size_t>(bw) * static_cast<std::size_t>(v_hi - v_lo + 1);
+    sum_.assign(cells, 0.0f);
+    hits_.assign(cells, 0);
+    for (const Splat& s : splats_)
+      for (int v = std::max(v_lo, s.v - r_); v <= std::min(v_hi, s.v + r_); ++v)
+        for (int u = std::max(u_lo, s.u - r_); u <= std::min(u_hi, s.u + r_); ++u) {
+          const std::size_t at =
+              static_cast<std::size_t>(v - v_lo) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - u_lo);
+          sum_[at] = mean_ ? sum_[at] + s.value : std::max(sum_[at], s.value);
+          ++hits_[at];
+        }
+    double total = 0.0;
+    std::size_t at = 0;
+    for (int v = v_lo; v <= v_hi; ++v)
+      for (int u = u_lo; u <= u_hi; ++u, ++at) {
+        if (hits_[at] == 0) continue;
+        const int idx = v * g_.width + u;
+        const float val = mean_ ? sum_[at] / static_cast<float>(hits_[at]) : sum_[at];
+        fp.pixels.push_back(idx);
+        fp.uncertainty.push_back(val);
+        fp.seen.push_back(seen(idx) ? 1 : 0);
+        total += val;
+        if (fp.argmax < 0 || val > fp.max) fp.max = val, fp.argmax = idx;
+        if (fp.argmin < 0 || val < fp.min) fp.min = val, fp.argmin = idx;
+      }
+    fp.mean = static_cast<float>(total / static_cast<double>(fp.pixels.size()));
+  }
+
+ private:
+  struct Splat {
+    int u, v;
+    float value;
+  };
+  MapGrid g_;
+  int r_;
+  bool mean_;
+  std::vector<Splat> splats_;
+  std::vector<float> sum_;  // per box pixel: the sum (mean rule) or the maximum
+  std::vector<int> hits_;   // per box pixel: points splatted there
+};
+
+/// Writes object `label`'s footprint into the map: a pixel belongs to the object of the highest
+/// value there (the first written of equal ones). Called in object order.
+inline void write_footprint(UncertaintyMap& m, const ObjectFootprint& fp, std::uint16_t label) {
+  for (std::size_t j = 0; j < fp.pixels.size(); ++j) {
+    const std::size_t idx = static_cast<std::size_t>(fp.pixels[j]);
+    const float u = fp.uncertainty[j];
+    float& global = m.uncertainty.data[idx];
+    std::uint16_t& owner = m.owner.data[idx];
     if (owner == 0 || u > global) global = u, owner = label;
   }
-  if (!touched.empty()) fp.mean = static_cast<float>(sum / static_cast<double>(touched.size()));
+}
+
+/// The uncertainty map of `n` objects whose footprints `footprint(k, fp)` builds independently, on
+/// up to `threads` threads (0 = all cores), then written into the map in object order: the
+/// result does not depend on the thread count.
+template <class Footprint>
+UncertaintyMap assemble_map(const MapGrid& g, std::size_t n, int threads, Footprint&& footprint) {
+  UncertaintyMap m;
+  m.grid = g;
+  m.uncertainty = Image<float>(g.width, g.height, 0.0f);
+  m.owner = Image<std::uint16_t>(g.width, g.height, 0);
+  m.objects.resize(n);
+  parallel_for(n, threads, [&](std::size_t k) { footprint(k, m.objects[k]); });
+  for (std::size_t k = 0; k < n; ++k) write_footprint(m, m.objects[k], static_cast<std::uint16_t>(k + 1));
+  return m;
 }
 
 /// Builds the height map from an observation and the uncertainty map from fused estimates.
@@ -186,59 +249,51 @@ struct MapBuilder {
 
   /// Height map of world points with per-point labels (0 = table, k = estimates[k - 1]).
   HeightMap heights(const Cloud& points, const std::vector<std::uint16_t>& labels) const {
-    const MapGrid& g = settings.grid;
-    g.validate();
     CLUTTEREST_CHECK(static_cast<Eigen::Index>(labels.size()) == points.cols(),
                      "MapBuilder::heights: " + std::to_string(points.cols()) + " points but " +
                          std::to_string(labels.size()) + " labels");
-    HeightMap m;
-    m.grid = g;
-    m.height = Image<float>(g.width, g.height, std::numeric_limits<float>::quiet_NaN());
-    m.instance = Image<std::uint16_t>(g.width, g.height, 0);
-    for (Eigen::Index i = 0; i < points.cols(); ++i) {
-      const Vec3 p = points.col(i);
-      if (!p.allFinite()) continue;
-      int u = 0, v = 0;
-      if (!g.pixel(p.x(), p.y(), u, v)) continue;
-      float& h = m.height(u, v);
-      if (std::isnan(h) || p.z() > h) {
-        h = p.z();
-        m.instance(u, v) = labels[static_cast<std::size_t>(i)];
-      }
-    }
+    HeightMap m = empty_heights();
+    for (Eigen::Index i = 0; i < points.cols(); ++i) add_height(m, points.col(i), labels[static_cast<std::size_t>(i)]);
     return m;
   }
 
   /// Height map of an observation. Mask ids are mapped to estimate indices through
-  /// ObjectEstimate::instance; ids without an estimate (and the background) get label 0.
+  /// ObjectEstimate::instance; ids without an estimate (and the background) get label 0. The
+  /// points are those of depth_to_cloud(obs.depth, obs.camera), in its order.
   HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates) const {
     CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
                      "MapBuilder::heights: instance mask is " + std::to_string(obs.mask.width) + " x " +
                          std::to_string(obs.mask.height) + " but depth is " + std::to_string(obs.depth.width) + " x " +
                          std::to_string(obs.depth.height));
-    std::unordered_map<int, std::uint16_t> label_of;
+    const Camera& camera = obs.camera;
+    camera.validate();
+    CLUTTEREST_CHECK(obs.depth.width == camera.intrinsics.width && obs.depth.height == camera.intrinsics.height,
+                     "MapBuilder::heights: depth image size " + std::to_string(obs.depth.width) + " x " +
+                         std::to_string(obs.depth.height) + " does not match the camera's " +
+                         std::to_string(camera.intrinsics.width) + " x " + std::to_string(camera.intrinsics.height));
+    std::vector<std::uint16_t> label_of(std::size_t{1} << 16, 0);  // mask id -> label (a later estimate wins)
     for (std::size_t k = 0; k < estimates.size(); ++k) {
-      label_of[estimates[k].instance] = static_cast<std::uint16_t>(k + 1);
+      const int id = estimates[k].instance;
+      if (id > 0 && id < (1 << 16)) label_of[static_cast<std::size_t>(id)] = static_cast<std::uint16_t>(k + 1);
     }
-    const Cloud all = depth_to_cloud(obs.depth, obs.camera);
-    std::vector<std::uint16_t> labels;
-    labels.reserve(static_cast<std::size_t>(all.cols()));
-    // depth_to_cloud walks the pixels in the same order and skips the same ones.
+    HeightMap m = empty_heights();
     for (int v = 0; v < obs.depth.height; ++v) {
       for (int u = 0; u < obs.depth.width; ++u) {
         const float d = obs.depth(u, v);
         if (!(d > 0.0f) || !std::isfinite(d)) continue;
-        const auto it = label_of.find(obs.mask(u, v));
-        labels.push_back(obs.mask(u, v) != 0 && it != label_of.end() ? it->second : 0);
+        const Vec3 p = camera.camera_to_world * camera.unproject(static_cast<float>(u), static_cast<float>(v), d);
+        add_height(m, p, label_of[obs.mask(u, v)]);
       }
     }
-    return heights(all, labels);
+    return m;
   }
 
   /// Projects each estimate's completed points (and its hidden extent, ObjectEstimate::hidden)
   /// with their fused uncertainties (per pixel combined by Settings::pixel), applies the unseen-pixel rule
-  /// against `observed`, and summarises each object.
-  UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates, const HeightMap& observed) const {
+  /// against `observed`, and summarises each object. Objects are splatted on up to `threads`
+  /// threads (0 = all cores); the map does not depend on the count.
+  UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates, const HeightMap& observed,
+                             int threads = 1) const {
     const MapGrid& g = settings.grid;
     g.validate();
     CLUTTEREST_CHECK(settings.splat_radius >= 0 && settings.splat_radius < 50,
@@ -251,23 +306,14 @@ struct MapBuilder {
                          observed.instance.width == g.width && observed.instance.height == g.height,
                      "MapBuilder::uncertainty: the height map's size does not match the grid");
     CLUTTEREST_CHECK(estimates.size() < 65535, "MapBuilder: too many objects");
-    UncertaintyMap m;
-    m.grid = g;
-    m.uncertainty = Image<float>(g.width, g.height, 0.0f);
-    m.owner = Image<std::uint16_t>(g.width, g.height, 0);
-    m.objects.resize(estimates.size());
-
-    Image<float> scratch(g.width, g.height, 0.0f);  // this object's per-pixel max or sum
-    Image<int> hits(g.width, g.height, 0);          // points splatted on the pixel, 0 = untouched
     const bool mean_rule = settings.pixel == PixelRule::mean;
-    std::vector<int> touched;
     const int r = settings.splat_radius;
     const float keep = 1.0f - settings.unseen_raise;
-    for (std::size_t k = 0; k < estimates.size(); ++k) {
+    return assemble_map(g, estimates.size(), threads, [&](std::size_t k, ObjectFootprint& fp) {
       const ObjectEstimate& e = estimates[k];
       const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
       check_estimate_sizes(e, "MapBuilder::uncertainty: object " + std::to_string(k));
-      touched.clear();
+      FootprintSplat splat(g, r, mean_rule);
       const Eigen::Index ns = e.shape.points.cols();
       for (Eigen::Index i = 0; i < ns + e.hidden.cols(); ++i) {  // the shape, then its hidden extent
         const Vec3 p = i < ns ? Vec3(e.shape.points.col(i)) : Vec3(e.hidden.col(i - ns));
@@ -278,21 +324,33 @@ struct MapBuilder {
         // The unseen-pixel rule is judged at the point's own pixel, then the value is splatted:
         // the splat ring must not turn into "unseen" table pixels.
         const float c = std::clamp(f, 0.0f, 1.0f);
-        const float val =
-            seen_near(observed.instance, u0, v0, label, settings.seen_tolerance) ? c : 1.0f - (1.0f - c) * keep;
-        for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v) {
-          for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) {
-            float& s = scratch(u, v);
-            if (hits(u, v)++ == 0) touched.push_back(v * g.width + u);
-            s = mean_rule ? s + val : std::max(s, val);
-          }
-        }
+        splat.add(u0, v0,
+                  seen_near(observed.instance, u0, v0, label, settings.seen_tolerance) ? c : 1.0f - (1.0f - c) * keep);
       }
-      std::sort(touched.begin(), touched.end());
-      finish_footprint(m, m.objects[k], label, touched, scratch, hits, mean_rule,
-                       [&](int idx) { return observed.instance.data[static_cast<std::size_t>(idx)] == label; });
-    }
+      splat.finish(fp, [&](int idx) { return observed.instance.data[static_cast<std::size_t>(idx)] == label; });
+    });
+  }
+
+ private:
+  HeightMap empty_heights() const {
+    const MapGrid& g = settings.grid;
+    g.validate();
+    HeightMap m;
+    m.grid = g;
+    m.height = Image<float>(g.width, g.height, std::numeric_limits<float>::quiet_NaN());
+    m.instance = Image<std::uint16_t>(g.width, g.height, 0);
     return m;
+  }
+  /// The highest point per pixel sets its height and instance.
+  static void add_height(HeightMap& m, const Vec3& p, std::uint16_t label) {
+    if (!p.allFinite()) return;
+    int u = 0, v = 0;
+    if (!m.grid.pixel(p.x(), p.y(), u, v)) return;
+    float& h = m.height(u, v);
+    if (std::isnan(h) || p.z() > h) {
+      h = p.z();
+      m.instance(u, v) = label;
+    }
   }
 };
 

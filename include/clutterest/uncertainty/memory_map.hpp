@@ -61,8 +61,9 @@ struct MemoryMapBuilder {
 
   /// The uncertainty map with the memory rule (file comment). `remembered` is empty (no memory)
   /// or has one entry per estimate (an entry may be empty: an object seen for the first time).
+  /// Objects on up to `threads` threads (0 = all cores); the map does not depend on the count.
   UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates, const HeightMap& observed,
-                             const std::vector<RememberedSurface>& remembered = {}) const {
+                             const std::vector<RememberedSurface>& remembered = {}, int threads = 1) const {
     const MapGrid& g = settings.map.grid;
     g.validate();
     CLUTTEREST_CHECK(
@@ -83,45 +84,16 @@ struct MemoryMapBuilder {
     CLUTTEREST_CHECK(remembered.empty() || remembered.size() == estimates.size(),
                      "MemoryMapBuilder::uncertainty: " + std::to_string(remembered.size()) +
                          " remembered surfaces for " + std::to_string(estimates.size()) + " estimates");
-    UncertaintyMap m;
-    m.grid = g;
-    m.uncertainty = Image<float>(g.width, g.height, 0.0f);
-    m.owner = Image<std::uint16_t>(g.width, g.height, 0);
-    m.objects.resize(estimates.size());
-
-    Image<float> scratch(g.width, g.height, 0.0f);  // per-pixel max or sum
-    Image<int> hits(g.width, g.height, 0);          // points splatted there, 0 = untouched
     const bool mean_rule = settings.map.pixel == PixelRule::mean;
-    Image<std::uint16_t> views(g.width, g.height, 0);  // per-pixel max remembered views
-    std::vector<int> touched, viewed;
     const int r = settings.map.splat_radius;
     const float keep = 1.0f - settings.map.unseen_raise;
     const float decay = 1.0f - settings.view_decay;
-    auto splat = [&](const Vec3& p, auto&& at) {
-      int u0 = 0, v0 = 0;
-      if (!p.allFinite() || !g.pixel(p.x(), p.y(), u0, v0)) return;
-      for (int v = std::max(0, v0 - r); v <= std::min(g.height - 1, v0 + r); ++v)
-        for (int u = std::max(0, u0 - r); u <= std::min(g.width - 1, u0 + r); ++u) at(u, v);
-    };
-    for (std::size_t k = 0; k < estimates.size(); ++k) {
+    return assemble_map(g, estimates.size(), threads, [&](std::size_t k, ObjectFootprint& fp) {
       const ObjectEstimate& e = estimates[k];
       check_estimate_sizes(e, "MemoryMapBuilder::uncertainty: object " + std::to_string(k));
-      touched.clear();
-      viewed.clear();
-      if (!remembered.empty()) {
-        const RememberedSurface& rs = remembered[k];
-        rs.validate("MemoryMapBuilder::uncertainty: remembered surface " + std::to_string(k));
-        for (Eigen::Index i = 0; i < rs.points.cols(); ++i) {
-          const std::uint16_t n = rs.views[static_cast<std::size_t>(i)];
-          if (n == 0) continue;
-          splat(rs.points.col(i), [&](int u, int v) {
-            std::uint16_t& c = views(u, v);
-            if (c == 0) viewed.push_back(v * g.width + u);
-            c = std::max(c, n);
-          });
-        }
-      }
+      const ViewCounts views = remembered.empty() ? ViewCounts{} : view_counts(remembered[k], k);
       const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+      FootprintSplat splat(g, r, mean_rule);
       const Eigen::Index ns = e.shape.points.cols();
       for (Eigen::Index i = 0; i < ns + e.hidden.cols(); ++i) {  // the shape, then its hidden extent
         const Vec3 p = i < ns ? Vec3(e.shape.points.col(i)) : Vec3(e.hidden.col(i - ns));
@@ -130,7 +102,7 @@ struct MemoryMapBuilder {
         if (!p.allFinite() || !std::isfinite(f) || !g.pixel(p.x(), p.y(), u0, v0)) continue;
         // The rule is judged at the point's own pixel, then the value is splatted (MapBuilder).
         const float c = std::clamp(f, 0.0f, 1.0f);
-        const int nv = views(u0, v0);
+        const int nv = views.at(u0, v0);
         float val = 0.0f;
         if (seen_near(observed.instance, u0, v0, label, settings.map.seen_tolerance) || nv >= 1) {
           const int n = std::min(std::max(nv, 1), settings.max_views);
@@ -138,20 +110,61 @@ struct MemoryMapBuilder {
         } else {
           val = 1.0f - (1.0f - c) * keep;  // MapBuilder's unseen-pixel rule
         }
-        splat(p, [&](int u, int v) {
-          float& s = scratch(u, v);
-          if (hits(u, v)++ == 0) touched.push_back(v * g.width + u);
-          s = mean_rule ? s + val : std::max(s, val);
-        });
+        splat.add(u0, v0, val);
       }
-      std::sort(touched.begin(), touched.end());
-      finish_footprint(m, m.objects[k], label, touched, scratch, hits, mean_rule, [&](int idx) {
+      splat.finish(fp, [&](int idx) {
         return observed.instance.data[static_cast<std::size_t>(idx)] == label ||
-               views.data[static_cast<std::size_t>(idx)] >= 1;
+               views.at(idx % g.width, idx / g.width) >= 1;
       });
-      for (int idx : viewed) views.data[static_cast<std::size_t>(idx)] = 0;
+    });
+  }
+
+ private:
+  /// Per pixel, the largest view count of the remembered points splatted there, in a box around them.
+  struct ViewCounts {
+    int u_lo = 0, v_lo = 0, w = 0, h = 0;
+    std::vector<std::uint16_t> n;
+    int at(int u, int v) const {
+      return u < u_lo || v < v_lo || u >= u_lo + w || v >= v_lo + h
+                 ? 0
+                 : n[static_cast<std::size_t>(v - v_lo) * static_cast<std::size_t>(w) +
+                     static_cast<std::size_t>(u - u_lo)];
     }
-    return m;
+  };
+  ViewCounts view_counts(const RememberedSurface& rs, std::size_t k) const {
+    rs.validate("MemoryMapBuilder::uncertainty: remembered surface " + std::to_string(k));
+    const MapGrid& g = settings.map.grid;
+    const int r = settings.map.splat_radius;
+    struct At {
+      int u, v;
+      std::uint16_t n;
+    };
+    std::vector<At> pts;
+    ViewCounts c;
+    int u_hi = -1, v_hi = -1;
+    c.u_lo = g.width, c.v_lo = g.height;
+    for (Eigen::Index i = 0; i < rs.points.cols(); ++i) {
+      const std::uint16_t n = rs.views[static_cast<std::size_t>(i)];
+      const Vec3 p = rs.points.col(i);
+      int u0 = 0, v0 = 0;
+      if (n == 0 || !p.allFinite() || !g.pixel(p.x(), p.y(), u0, v0)) continue;
+      pts.push_back({u0, v0, n});
+      c.u_lo = std::min(c.u_lo, u0), u_hi = std::max(u_hi, u0);
+      c.v_lo = std::min(c.v_lo, v0), v_hi = std::max(v_hi, v0);
+    }
+    if (pts.empty()) return ViewCounts{};
+    c.u_lo = std::max(0, c.u_lo - r), u_hi = std::min(g.width - 1, u_hi + r);
+    c.v_lo = std::max(0, c.v_lo - r), v_hi = std::min(g.height - 1, v_hi + r);
+    c.w = u_hi - c.u_lo + 1, c.h = v_hi - c.v_lo + 1;
+    c.n.assign(static_cast<std::size_t>(c.w) * static_cast<std::size_t>(c.h), 0);
+    for (const At& a : pts)
+      for (int v = std::max(c.v_lo, a.v - r); v <= std::min(v_hi, a.v + r); ++v)
+        for (int u = std::max(c.u_lo, a.u - r); u <= std::min(u_hi, a.u + r); ++u) {
+          std::uint16_t& m = c.n[static_cast<std::size_t>(v - c.v_lo) * static_cast<std::size_t>(c.w) +
+                                 static_cast<std::size_t>(u - c.u_lo)];
+          m = std::max(m, a.n);
+        }
+    return c;
   }
 };
 
