@@ -140,6 +140,9 @@ int run(int argc, char** argv) {
   app.add_option("--seen-tolerance", occ.seen_tolerance, "--occluded: map pixels within which a point counts as seen")
       ->check(CLI::Range(0, 49))
       ->capture_default_str();
+  app.add_option("--point-errors", occ.point_errors_path,
+                 "--occluded: write every completed point of ours (U_shape, distance to the nearest observed point "
+                 "and to the true surface) as CSV");
   bool calibration = false;
   std::string png_path;
   int bins = 10;

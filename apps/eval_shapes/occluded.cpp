@@ -13,6 +13,7 @@
 #include "clutterest/eval/rank_statistics.hpp"
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/geometry/chamfer.hpp"
+#include "clutterest/geometry/mesh_distance.hpp"
 #include "clutterest/sensing/view_prism.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/interaction/random_push.hpp"
@@ -79,6 +80,11 @@ int run_occluded(const OccludedOptions& o) {
 
   std::vector<Sample> samples;
   std::size_t unseen = 0;
+  // scene, object, visible fraction, U_shape, distance to the nearest observed point of the object
+  // and to the true surface (mm; the latter capped at kCap), one row per completed point of ours.
+  constexpr float kCap = 0.05f;
+  std::ostringstream points_csv;
+  points_csv << "scene,object,visible,u_shape,d_observed_mm,d_true_mm\n";
   const auto t0 = std::chrono::steady_clock::now();
   BulletWorld::Settings ws;
   ws.sensor = clutterest::bullet::sensor_by_name(o.sensor);
@@ -144,6 +150,19 @@ int run_occluded(const OccludedOptions& o) {
       s.scene = k;
       s.object = static_cast<int>(i);
       samples.push_back(s);
+      if (!o.point_errors_path.empty() && ours->shape.points.cols() > 0 && ours->partial.cols() > 0) {
+        const MeshDistanceGrid surface(meshes[i], kCap);
+        const std::vector<Neighbor> near = KdTree(ours->partial).nearest_neighbors(ours->shape.points, o.threads);
+        char row[160];
+        for (Eigen::Index p = 0; p < ours->shape.points.cols(); ++p) {
+          const float d = std::min(surface.distance(ours->shape.points.col(p)), kCap);
+          std::snprintf(row, sizeof row, "%d,%zu,%.4f,%.5f,%.3f,%.3f\n", k, i, vis[i],
+                        static_cast<double>(ours->shape.uncertainty[p]),
+                        1e3 * static_cast<double>(near[static_cast<std::size_t>(p)].distance()),
+                        1e3 * static_cast<double>(d));
+          points_csv << row;
+        }
+      }
     }
     std::fprintf(stderr, "\rscene %d/%d", k + 1, o.scenes);
   }
@@ -217,6 +236,7 @@ int run_occluded(const OccludedOptions& o) {
                                {"cd", cd}});
   }
   if (!o.json_path.empty()) clutterest_app::write_text_atomic(o.json_path, j.dump(2) + "\n");
+  if (!o.point_errors_path.empty()) clutterest_app::write_text_atomic(o.point_errors_path, points_csv.str());
 
   std::ostringstream md;
   md << "Bin scenes: " << o.scenes << " " << o.difficulty << " scenes (seed " << o.seed << "), " << samples.size()

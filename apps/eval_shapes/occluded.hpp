@@ -28,6 +28,8 @@ struct OccludedOptions {
   bool freeze_at_rest = true;         ///< the simulator freezes objects at rest (PhysicsSettings::freeze_at_rest)
   bool support = true;                ///< completions rest on their support (sensing/support.hpp)
   std::string estimator = "learned";  ///< what the "ours" column runs (clutterest_app/estimators.hpp)
+  /// When set: every completed point of ours as a CSV row (calibration of U_shape).
+  std::string point_errors_path;
 };
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.

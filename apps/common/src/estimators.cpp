@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "clutterest/core/choice.hpp"
+#include "clutterest/estimate/calibrated_shape.hpp"
 #include "clutterest/estimate/known_objects.hpp"
 #include "clutterest/estimate/model_io.hpp"
 #include "clutterest/estimate/passthrough.hpp"
@@ -97,6 +98,11 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
   static constexpr std::string_view label =
       "the prism-guided estimate together with the paper's accepted points, the prism-guided scale, the default";
   static constexpr bool needs_model = true;
+  float guessed_floor = 0.5f;  ///< UnionShapeEstimator::second_min_uncertainty
+  static std::vector<clutterest::Preset<UnionEstimators>> presets() {
+    return {{"union-raw", "the same, the paper's points with their own U_shape (no floor; for calibration)",
+             [](UnionEstimators& e) { e.guessed_floor = 0.0f; }}};
+  }
   void load(const Inputs& in, const std::string& flag) {
     LearnedEstimators guided;
     guided.load(in, flag);
@@ -107,8 +113,47 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
     paper.refiner.settings.converged_step = in.converged_step;
     scale_est = guided.scale_est;
     clutterest::UnionShapeEstimator<Learned, Learned> u(*guided.shape_est, std::move(paper));
-    u.second_min_uncertainty = 0.5f;  // guessed, as the fallback prism (docs/training.md)
+    u.second_min_uncertainty = guessed_floor;  // 0.5: guessed, as the fallback prism (docs/training.md)
     shape_est = std::make_shared<const clutterest::UnionShapeEstimator<Learned, Learned>>(std::move(u));
+  }
+};
+
+/// The measured U_shape of the union on the 2 mm field (docs/uncertainty.md, "A measured U_shape"):
+/// per bin of its raw U_shape and of the distance to the nearest observed point, the rate of its
+/// points farther than the 2 mm label shell from the true surface on development bin scenes
+/// (seed 7000001, 10 hard scenes, 2.27 M points), made non-decreasing along both axes:
+///   eval_shapes --occluded --scenes 10 --seed 7000001 --estimator union-raw --point-errors F
+///   scripts/fit-point-calibration F
+clutterest::PointCalibration union_calibration_2mm() {
+  clutterest::PointCalibration c;
+  c.u_edges = {0.0f, 0.02f, 0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 0.8f};
+  c.d_edges = {0.0f, 0.0005f, 0.002f, 0.005f, 0.01f, 0.02f, 0.04f};
+  c.value = {0.000f, 0.000f, 0.121f, 0.121f, 0.121f, 0.121f, 0.426f,  //
+             0.000f, 0.000f, 0.300f, 0.301f, 0.301f, 0.382f, 0.648f,  //
+             0.000f, 0.000f, 0.430f, 0.478f, 0.491f, 0.529f, 0.731f,  //
+             0.000f, 0.000f, 0.525f, 0.568f, 0.607f, 0.689f, 0.803f,  //
+             0.000f, 0.000f, 0.623f, 0.647f, 0.697f, 0.761f, 0.893f,  //
+             0.000f, 0.000f, 0.654f, 0.748f, 0.786f, 0.856f, 0.920f,  //
+             0.000f, 0.000f, 0.686f, 0.804f, 0.809f, 0.878f, 0.920f,  //
+             0.000f, 0.000f, 0.686f, 0.804f, 0.809f, 0.878f, 0.965f};
+  return c;
+}
+
+/// The union with its U_shape measured instead of floored (CalibratedShapeEstimator).
+struct CalibratedUnionEstimators
+    : Loaded<LearnedScale, clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>> {
+  static constexpr std::string_view name = "union-calibrated";
+  static constexpr std::string_view label =
+      "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point";
+  static constexpr bool needs_model = true;
+  void load(const Inputs& in, const std::string& flag) {
+    UnionEstimators raw;
+    raw.guessed_floor = 0.0f;
+    raw.load(in, flag);
+    scale_est = raw.scale_est;
+    shape_est =
+        std::make_shared<const clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>>(
+            *raw.shape_est, union_calibration_2mm());
   }
 };
 
@@ -169,8 +214,8 @@ struct PassthroughEstimators {
   }
 };
 
-using EstimatorChoice =
-    clutterest::Choice<LearnedEstimators, UnionEstimators, PrismEstimators, KnownEstimators, PassthroughEstimators>;
+using EstimatorChoice = clutterest::Choice<LearnedEstimators, UnionEstimators, CalibratedUnionEstimators,
+                                           PrismEstimators, KnownEstimators, PassthroughEstimators>;
 
 std::vector<clutterest::ChoiceEntry> entries(bool with_passthrough) {
   std::vector<clutterest::ChoiceEntry> out;
