@@ -46,7 +46,8 @@ int scan_bin(const std::vector<float>& e, float x) {
 }
 }  // namespace
 
-TEST_CASE("point calibration: a value per bin of U_shape and distance - edges belong to the bin above", "[calibrated]") {
+TEST_CASE("point calibration: a value per bin of U_shape and distance - edges belong to the bin above",
+          "[calibrated]") {
   const PointCalibration c = small_table();
   REQUIRE_NOTHROW(c.validate());
   CHECK(c(0.0f, 0.0f) == 0.0f);
@@ -83,8 +84,8 @@ TEST_CASE("calibrated estimator: each point's U_shape is the table's at its brut
   Rng rng(5);
   Cloud partial(3, 60);
   for (Eigen::Index i = 0; i < partial.cols(); ++i)  // a noisy top around (0.1, 0, 0.05)
-    partial.col(i) = Vec3(0.1f + static_cast<float>(rng.uniform(-0.03, 0.03)),
-                          static_cast<float>(rng.uniform(-0.01, 0.01)), 0.05f);
+    partial.col(i) =
+        Vec3(0.1f + static_cast<float>(rng.uniform(-0.03, 0.03)), static_cast<float>(rng.uniform(-0.01, 0.01)), 0.05f);
   const RaisedCopies inner;
   const ObjectFrame frame = object_frame(partial);
   ScaleEstimate scale;
