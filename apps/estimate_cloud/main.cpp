@@ -22,7 +22,7 @@ using namespace clutterest;
 
 namespace {
 int run(int argc, char** argv) {
-  std::string input, output, model_path, estimator = "union";
+  std::string input, output, model_path, estimator = clutterest_app::default_estimator;
   std::uint64_t seed = 1;
   CLI::App app{"Estimate the scale and the full shape of one object from its partial cloud"};
   app.add_option("input", input, "partial cloud (.ply or .pcd), world frame, z up, table at z = 0")->required();

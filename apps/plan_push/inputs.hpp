@@ -9,6 +9,7 @@
 
 #include "clutterest/explore/exploration_step.hpp"
 #include "clutterest/eval/scoring.hpp"
+#include "clutterest_app/default_estimator.hpp"
 #include "clutterest_app/json.hpp"
 
 namespace plan_push {
@@ -20,7 +21,7 @@ using clutterest_app::json;
 
 struct Options {
   std::string depth, mask, camera, out = "plan_out", truth;
-  std::string estimator = "union";    // union | learned | paper | prism | passthrough
+  std::string estimator = clutterest_app::default_estimator;  // or union | learned | paper | prism | passthrough
   std::string model;                  // "" = the lookup of clutterest_app/default_model.hpp
   std::string strategy = "guided";    // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";        // fcl | fcl-shapes | heightmap | workspace

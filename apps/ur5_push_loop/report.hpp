@@ -8,6 +8,7 @@
 
 #include "clutterest/eval/segmentation.hpp"
 #include "clutterest/explore/exploration_step.hpp"
+#include "clutterest_app/default_estimator.hpp"
 #include "clutterest_app/recording_world.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 
@@ -18,7 +19,7 @@ struct Options {
   int objects = 0;             // 0 = the scene's count
   std::uint64_t seed = 1;
   std::string out = "out/demo";
-  std::string estimator = "union";     // union | learned | paper | prism | passthrough
+  std::string estimator = clutterest_app::default_estimator;  // or union | learned | paper | prism | passthrough
   std::string model;                   // "" = the lookup of clutterest_app/default_model.hpp
   std::string model_origin;            // where the lookup found it ("--model", "install prefix", ...)
   std::string strategy = "guided";     // guided | guided-fig4 | random | exposure

@@ -84,7 +84,7 @@ TEST_CASE("ur5_push_loop writes a valid summary.json on an easy scene", "[progra
   }
   CHECK(s["scene"]["seed"].get<int>() == 3);
   CHECK(s["settings"]["strategy"].get<std::string>() == "guided");
-  CHECK(s["settings"]["estimator"].get<std::string>() == "union");  // the default since 2026-12-24
+  CHECK(s["settings"]["estimator"].get<std::string>() == "union-calibrated");  // the default since 2026-12-24
   CHECK(s["scene"]["objects"].get<int>() == 5);
 
   const int motions = s["motions"].get<int>();

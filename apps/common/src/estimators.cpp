@@ -96,7 +96,8 @@ struct LearnedEstimators : Loaded<LearnedScale, Learned> {
 struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Learned, Learned>> {
   static constexpr std::string_view name = "union";
   static constexpr std::string_view label =
-      "the prism-guided estimate together with the paper's accepted points, the prism-guided scale, the default";
+      "the prism-guided estimate together with the paper's accepted points (U_shape at least 0.5), the prism-guided "
+      "scale (the default until 2026-12-24 11:00)";
   static constexpr bool needs_model = true;
   float guessed_floor = 0.5f;  ///< UnionShapeEstimator::second_min_uncertainty
   static std::vector<clutterest::Preset<UnionEstimators>> presets() {
@@ -144,7 +145,7 @@ struct CalibratedUnionEstimators
     : Loaded<LearnedScale, clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>> {
   static constexpr std::string_view name = "union-calibrated";
   static constexpr std::string_view label =
-      "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point";
+      "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point, the default";
   static constexpr bool needs_model = true;
   void load(const Inputs& in, const std::string& flag) {
     UnionEstimators raw;

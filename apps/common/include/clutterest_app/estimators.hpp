@@ -34,6 +34,7 @@
 #include "clutterest/estimate/estimate.hpp"
 #include "clutterest/geometry/mesh.hpp"
 #include "clutterest/sensing/observation.hpp"
+#include "clutterest_app/default_estimator.hpp"
 #include "clutterest_app/estimate_cache.hpp"
 
 namespace clutterest_app {

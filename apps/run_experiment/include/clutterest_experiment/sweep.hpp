@@ -21,6 +21,7 @@
 
 #include "clutterest/core/types.hpp"
 #include "clutterest/sensing/depth_processing.hpp"
+#include "clutterest_app/default_estimator.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_experiment/names.hpp"
 
@@ -38,7 +39,7 @@ struct SweepSettings {
   int threads = 2;          ///< episodes in parallel
   std::string objects_dir;  ///< "" = the procedural YCB catalogue
   std::string out = "experiment_out";
-  std::string estimator = "union";    ///< union (default, docs/training.md) | learned | paper | prism
+  std::string estimator = clutterest_app::default_estimator;  ///< docs/uncertainty.md; or union | learned | paper | prism
   std::string model;                  ///< model file of the learned estimators
   std::string checker = "heightmap";  ///< heightmap | workspace
   int per_object = 2;                 ///< the paper: 2 pushes per object
