@@ -22,9 +22,9 @@ using clutterest_app::json;
 struct Options {
   std::string depth, mask, camera, out = "plan_out", truth;
   std::string estimator = clutterest_app::default_estimator;  // or union | learned | paper | prism | passthrough
-  std::string model;                  // "" = the lookup of clutterest_app/default_model.hpp
-  std::string strategy = "guided";    // guided | guided-fig4 | random | exposure
-  std::string checker = "fcl";        // fcl | fcl-shapes | heightmap | workspace
+  std::string model;                                          // "" = the lookup of clutterest_app/default_model.hpp
+  std::string strategy = "guided";                            // guided | guided-fig4 | random | exposure
+  std::string checker = "fcl";                                // fcl | fcl-shapes | heightmap | workspace
   std::string arm = "ur5";            // ur5 (the simulated mount's reach, when built with Bullet) | none
   std::string masks = "given";        // given (--mask) | auto (PCL from the depth image alone)
   int depth_filter = 0;               // px radius of the depth smoothing inside each mask, 0 = off

@@ -20,7 +20,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::string out = "out/demo";
   std::string estimator = clutterest_app::default_estimator;  // or union | learned | paper | prism | passthrough
-  std::string model;                   // "" = the lookup of clutterest_app/default_model.hpp
+  std::string model;                                          // "" = the lookup of clutterest_app/default_model.hpp
   std::string model_origin;            // where the lookup found it ("--model", "install prefix", ...)
   std::string strategy = "guided";     // guided | guided-fig4 | random | exposure
   std::string checker = "fcl";         // fcl | fcl-shapes | heightmap | workspace

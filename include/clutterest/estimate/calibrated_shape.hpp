@@ -48,7 +48,9 @@ struct PointCalibration {
   }
 
   /// The measured U_shape of a point of raw U_shape u at distance d from the observed points.
-  float operator()(float u, float d) const { return value[static_cast<std::size_t>(bin(u_edges, u) * d_bins() + bin(d_edges, d))]; }
+  float operator()(float u, float d) const {
+    return value[static_cast<std::size_t>(bin(u_edges, u) * d_bins() + bin(d_edges, d))];
+  }
 
  private:
   static int bin(const std::vector<float>& edges, float x) {
