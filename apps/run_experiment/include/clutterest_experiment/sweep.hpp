@@ -39,13 +39,12 @@ struct SweepSettings {
   int threads = 2;          ///< episodes in parallel
   std::string objects_dir;  ///< "" = the procedural YCB catalogue
   std::string out = "experiment_out";
-  std::string estimator =
-      clutterest_app::default_estimator;  ///< docs/uncertainty.md; or union | learned | paper | prism
-  std::string model;                      ///< model file of the learned estimators
-  std::string checker = "heightmap";      ///< heightmap | workspace
-  int per_object = 2;                     ///< the paper: 2 pushes per object
-  int total = 10;                         ///< the paper: 10 pushes in all
-  int num_objects = 0;                    ///< > 0: overrides the difficulty's object count (tests)
+  std::string estimator = clutterest_app::default_estimator;  ///< estimators.hpp names
+  std::string model;                                          ///< model file of the learned estimators
+  std::string checker = "heightmap";                          ///< heightmap | workspace
+  int per_object = 2;                                         ///< the paper: 2 pushes per object
+  int total = 10;                                             ///< the paper: 10 pushes in all
+  int num_objects = 0;                                        ///< > 0: overrides the difficulty's object count (tests)
   int shard_index = 0, shard_count = 1;
   Eigen::Index truth_points = 16384;
   bool reuse_estimates = true;         ///< estimate_cache.hpp: unchanged partial clouds keep their estimate
