@@ -47,10 +47,16 @@ const clutterest_app::Estimators& learned_skipping() {
   return e;
 }
 
-// The default estimator of the programs since 2026-12-24 (`union`: prism-guided plus the paper's
-// refinement on the same scale).
+// The programs' default estimator (clutterest_app::default_estimator: the union of the prism-guided
+// and the paper's refinement, U_shape measured), and its paper part from 4096 proposals.
 const clutterest_app::Estimators& union_default() {
-  static const clutterest_app::Estimators e = clutterest_app::Estimators::make("union", CLUTTEREST_DEFAULT_MODEL);
+  static const clutterest_app::Estimators e =
+      clutterest_app::Estimators::make(clutterest_app::default_estimator, CLUTTEREST_DEFAULT_MODEL);
+  return e;
+}
+const clutterest_app::Estimators& union_4096() {
+  static const clutterest_app::Estimators e =
+      clutterest_app::Estimators::make("union-calibrated-4096", CLUTTEREST_DEFAULT_MODEL);
   return e;
 }
 
@@ -95,9 +101,11 @@ void run_perception(benchmark::State& state, const clutterest_app::Estimators& e
 void perception_step_20(benchmark::State& state) { run_perception(state, learned()); }
 void perception_step_20_skipping(benchmark::State& state) { run_perception(state, learned_skipping()); }
 void perception_step_20_union(benchmark::State& state) { run_perception(state, union_default()); }
+void perception_step_20_union_4096(benchmark::State& state) { run_perception(state, union_4096()); }
 BENCHMARK(perception_step_20)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(perception_step_20_skipping)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(perception_step_20_union)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(perception_step_20_union_4096)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // The maps alone (step 5: height map, uncertainty map, per-object means) on the same scene's
 // estimates, made once; Arg: threads of the uncertainty map. Counters: heights_s, uncertainty_s.

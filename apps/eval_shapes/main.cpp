@@ -89,6 +89,7 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"paper", "varied", "shifted"}))
       ->capture_default_str();
   float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1, converged_step = 0;
+  Eigen::Index union_proposals = 16384;
   int iterations = -1, proposals = -1, gaussian = -1;
   std::string optimizer = "adam";
   app.add_option("--optimizer", optimizer,
@@ -101,6 +102,11 @@ int run(int argc, char** argv) {
   app.add_option("--keep-fraction", keep_fraction, "override: relative acceptance (0 = absolute)");
   app.add_option("--max-uncertainty", max_uncertainty, "override: absolute acceptance threshold");
   app.add_option("--iterations", iterations, "override: refinement iterations");
+  app.add_option(
+         "--union-proposals", union_proposals,
+         "held-out views: Gaussian proposals of the union's paper part (the union-calibrated-4096 estimator: 4096)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--converged-step", converged_step,
                  "convergence skipping of ours and the paper's refinement: freeze proposals after 2 steps shorter than "
                  "this (0 = off)");
@@ -225,6 +231,7 @@ int run(int argc, char** argv) {
     PaperRefinement union_reading;
     union_reading.prism_scale = true;
     union_reading.max_points = shape_est.settings.prism_proposals;  // as the programs' union
+    union_reading.proposals = union_proposals;
     UnionShapeEstimator<PrismGuidedShapeEstimator<HyperSource, Optimizer>,
                         PrismGuidedShapeEstimator<HyperSource, Optimizer>>
         union_shape(shape_est, paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape), union_reading));

@@ -182,6 +182,21 @@ TEST_CASE(
   CHECK(e.points.cols() == 1000);
   CHECK(e.uncertainty.size() == 1000);
   CHECK(c.estimate(v.partial, frame, scale, 7).points == e.points);
+  // Fewer Gaussian proposals: as many refined, each iterate counted, still on the true box.
+  PaperRefinement fewer = every_reading;
+  fewer.proposals = 2048;
+  const auto f = paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, fewer);
+  CHECK(f.settings.gaussian_proposals == 2048);
+  const ShapeEstimate g = f.estimate(v.partial, frame, scale, 7);
+  CHECK(g.proposal_iterations == 2048 * 20);
+  CHECK(g.accepted > 0);
+  CHECK(g.accepted <= 2048 * 21);
+  double mean_fewer = 0.0;
+  for (Eigen::Index i = 0; i < g.points.cols(); ++i) mean_fewer += grid.distance(g.points.col(i));
+  CHECK(mean_fewer / static_cast<double>(g.points.cols()) < 0.004);
+  fewer.proposals = 0;
+  CHECK_THROWS_WITH(paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, fewer),
+                    Catch::Contains("proposals must be positive"));
   // The paper's scale refinement runs at its lr.
   CHECK(learning_rate(paper_scale_estimator(PrismSource{}).refiner.optimizer) == Approx(0.1f));
   CHECK_THROWS_WITH(paper_shape_estimator(FixedSource<BoxImplicit>{box, 4}, PaperRefinement{Keep::final, 0.1f, -1}),

@@ -99,7 +99,8 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
       "the prism-guided estimate together with the paper's accepted points (U_shape at least 0.5), the prism-guided "
       "scale (the default until 2026-12-24 11:00)";
   static constexpr bool needs_model = true;
-  float guessed_floor = 0.5f;  ///< UnionShapeEstimator::second_min_uncertainty
+  float guessed_floor = 0.5f;            ///< UnionShapeEstimator::second_min_uncertainty
+  Eigen::Index paper_proposals = 16384;  ///< PaperRefinement::proposals
   static std::vector<clutterest::Preset<UnionEstimators>> presets() {
     return {{"union-raw", "the same, the paper's points with their own U_shape (no floor; for calibration)",
              [](UnionEstimators& e) { e.guessed_floor = 0.0f; }}};
@@ -109,6 +110,7 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
     guided.load(in, flag);
     clutterest::PaperRefinement r;
     r.max_points = guided.shape_est->settings.prism_proposals;  // equal shares (docs/training.md)
+    r.proposals = paper_proposals;
     // The paper's refinement on the same networks (the source shares them), on guided's scale.
     Learned paper = clutterest::paper_shape_estimator(guided.shape_est->source, r);
     paper.refiner.settings.converged_step = in.converged_step;
@@ -147,9 +149,17 @@ struct CalibratedUnionEstimators
   static constexpr std::string_view label =
       "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point, the default";
   static constexpr bool needs_model = true;
+  Eigen::Index paper_proposals = 16384;  ///< PaperRefinement::proposals
+  static std::vector<clutterest::Preset<CalibratedUnionEstimators>> presets() {
+    return {
+        {"union-calibrated-4096",
+         "the same with the paper's part refined from 4096 Gaussian proposals instead of 16384 (docs/uncertainty.md)",
+         [](CalibratedUnionEstimators& e) { e.paper_proposals = 4096; }}};
+  }
   void load(const Inputs& in, const std::string& flag) {
     UnionEstimators raw;
     raw.guessed_floor = 0.0f;
+    raw.paper_proposals = paper_proposals;
     raw.load(in, flag);
     scale_est = raw.scale_est;
     shape_est =

@@ -343,6 +343,7 @@ struct PaperRefinement {
   /// (proposals around the prism's extents) instead of N(0.8, 0.3^2) at scale_lr.
   bool add_observed = false;
   bool prism_scale = false;
+  Eigen::Index proposals = 16384;  ///< Gaussian shape proposals (the paper's count)
 };
 
 /// The paper's configuration of the same networks (its Sec. III): scale proposals ~ N(0.8, 0.3^2)
@@ -364,9 +365,10 @@ PrismGuidedScaleEstimator<Source> paper_scale_estimator(Source s, const PaperRef
 template <ImplicitSource Source, ProposalOptimizer Optimizer = AdamOptimizer>
 PrismGuidedShapeEstimator<Source, Optimizer> paper_shape_estimator(Source s, const PaperRefinement& reading = {}) {
   CLUTTEREST_CHECK(reading.max_points >= 0, "paper_shape_estimator: max_points must be >= 0 (0 = no cap)");
+  CLUTTEREST_CHECK(reading.proposals > 0, "paper_shape_estimator: proposals must be positive");
   PrismGuidedShapeEstimator<Source, Optimizer> e(std::move(s));
   e.settings.prism_proposals = 0;
-  e.settings.gaussian_proposals = 16384;
+  e.settings.gaussian_proposals = reading.proposals;
   e.settings.keep_fraction = 0.0f;
   e.settings.max_uncertainty = 0.2f;
   e.settings.include_visible = reading.add_observed;
