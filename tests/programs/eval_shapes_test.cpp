@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "clutterest_app/json.hpp"
@@ -75,6 +77,57 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
   CHECK(below > 0);
   // Bad input: one line, exit 1.
   CHECK(eval_shapes_test::run("--occluded --scenes 0 --model " + kModelEval, "bad") == 1);
+}
+
+TEST_CASE(
+    "eval_shapes --point-errors: every completed point within its distance to the view of the true surface - "
+    "the measured U_shape moves no point",
+    "[programs][bullet]") {
+  using namespace eval_shapes_test;
+  REQUIRE(fs::exists(kExeEval));
+  const std::string stem = kDirEval + "/points_" + std::to_string(::getpid());
+  const std::string common =
+      "--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 --model " + kModelEval;
+  REQUIRE(eval_shapes_test::run(
+              common + " --estimator union-raw --json " + stem + "_raw.json --point-errors " + stem + ".csv",
+              "points_raw") == 0);
+  REQUIRE(eval_shapes_test::run(common + " --estimator union-calibrated --json " + stem + "_cal.json", "points_cal") ==
+          0);
+  std::ifstream in(stem + ".csv");
+  std::string line;
+  REQUIRE(std::getline(in, line));
+  CHECK(line == "scene,object,visible,u_shape,d_observed_mm,d_true_mm");
+  std::size_t rows = 0, near_view = 0, far_off = 0;
+  bool bounded = true, in_range = true;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f[6];
+    for (auto& x : f) std::getline(ss, x, ',');
+    const double u = std::stod(f[3]), d_obs = std::stod(f[4]), d_true = std::stod(f[5]);
+    ++rows;
+    in_range = in_range && u >= 0.0 && u <= 1.0 && d_obs >= 0.0 && d_true >= 0.0 && d_true <= 50.0;
+    // The observed points lie on the true surface (exact sensor): no point is farther from it than
+    // from the nearest of them (the triangle inequality; 0.05 mm for rendering and print rounding).
+    bounded = bounded && d_true <= d_obs + 0.05;
+    near_view += d_obs < 0.5;
+    far_off += d_true > 2.0;
+  }
+  CHECK(in_range);
+  CHECK(bounded);
+  CHECK(rows > 1000);
+  CHECK(near_view > 100);  // the observed points themselves
+  CHECK(far_off > 0);      // and guesses off the 2 mm shell
+  // The calibration changes U_shape only: every object's CD is the same to the bit.
+  const json raw = clutterest_app::read_json_file(stem + "_raw.json"),
+             cal = clutterest_app::read_json_file(stem + "_cal.json");
+  REQUIRE(raw.at("per_object").size() == cal.at("per_object").size());
+  bool same_cd = true, other_u = false;
+  for (std::size_t i = 0; i < raw["per_object"].size(); ++i) {
+    same_cd = same_cd && raw["per_object"][i]["cd"]["ours"] == cal["per_object"][i]["cd"]["ours"];
+    other_u = other_u || raw["per_object"][i]["uncertainty"] != cal["per_object"][i]["uncertainty"];
+  }
+  CHECK(same_cd);
+  CHECK(other_u);
 }
 
 TEST_CASE("eval_shapes --calibration: reliability bins that add up, an ECE recomputed from them, the surface profile",
