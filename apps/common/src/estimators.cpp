@@ -97,7 +97,7 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
   static constexpr std::string_view name = "union";
   static constexpr std::string_view label =
       "the prism-guided estimate together with the paper's accepted points (U_shape at least 0.5), the prism-guided "
-      "scale (the default until 2026-12-24 11:00)";
+      "scale (the default on the morning of 2026-12-24)";
   static constexpr bool needs_model = true;
   float guessed_floor = 0.5f;            ///< UnionShapeEstimator::second_min_uncertainty
   Eigen::Index paper_proposals = 16384;  ///< PaperRefinement::proposals
