@@ -77,6 +77,17 @@ TEST_CASE("point calibration rejects tables that do not fit their edges", "[cali
   c = small_table();
   c.value[2] = 1.5f;
   CHECK_THROWS_AS((CalibratedShapeEstimator<PassthroughShape>(PassthroughShape{}, c)), Error);
+  // A table broken after construction, and a non-finite U_shape from the inner estimator, are refused.
+  Cloud partial(3, 4);
+  partial << 0.0f, 0.01f, 0.0f, 0.01f, 0.0f, 0.0f, 0.01f, 0.01f, 0.05f, 0.05f, 0.05f, 0.05f;
+  const ObjectFrame frame = object_frame(partial);
+  CalibratedShapeEstimator<PassthroughShape> est(PassthroughShape{}, small_table());
+  REQUIRE_NOTHROW(est.estimate(partial, frame, ScaleEstimate{}, 1));
+  est.calibration.value.pop_back();
+  CHECK_THROWS_WITH(est.estimate(partial, frame, ScaleEstimate{}, 1), Catch::Contains("values for"));
+  est.calibration = small_table();
+  est.inner.settings.observed_uncertainty = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_WITH(est.estimate(partial, frame, ScaleEstimate{}, 1), Catch::Contains("non-finite U_shape"));
 }
 
 TEST_CASE("calibrated estimator: each point's U_shape is the table's at its brute-force nearest observed point",

@@ -70,9 +70,12 @@ class CalibratedShapeEstimator {
 
   ShapeEstimate estimate(const Cloud& partial_world, const ObjectFrame& frame, const ScaleEstimate& scale,
                          std::uint64_t seed) const {
+    calibration.validate();  // a public member: it may have changed since construction
     ShapeEstimate s = inner.estimate(partial_world, frame, scale, seed);
     CLUTTEREST_CHECK(s.uncertainty.size() == s.points.cols(),
                      "CalibratedShapeEstimator: the estimator returned points and uncertainties of different sizes");
+    CLUTTEREST_CHECK(s.uncertainty.allFinite(),
+                     "CalibratedShapeEstimator: the estimator returned a non-finite U_shape");
     if (s.points.cols() == 0 || partial_world.cols() == 0) return s;
     const std::vector<Neighbor> near = KdTree(partial_world).nearest_neighbors(s.points);
     for (Eigen::Index i = 0; i < s.points.cols(); ++i)
