@@ -85,9 +85,16 @@ TEST_CASE("point calibration rejects tables that do not fit their edges", "[cali
   REQUIRE_NOTHROW(est.estimate(partial, frame, ScaleEstimate{}, 1));
   est.calibration.value.pop_back();
   CHECK_THROWS_WITH(est.estimate(partial, frame, ScaleEstimate{}, 1), Catch::Contains("values for"));
-  est.calibration = small_table();
-  est.inner.settings.observed_uncertainty = std::numeric_limits<float>::quiet_NaN();
-  CHECK_THROWS_WITH(est.estimate(partial, frame, ScaleEstimate{}, 1), Catch::Contains("non-finite U_shape"));
+  struct NanShape {  // an estimator that breaks its contract
+    ShapeEstimate estimate(const Cloud& p, const ObjectFrame&, const ScaleEstimate&, std::uint64_t) const {
+      ShapeEstimate s;
+      s.points = p;
+      s.uncertainty = Scalars::Constant(p.cols(), std::numeric_limits<float>::quiet_NaN());
+      return s;
+    }
+  };
+  const CalibratedShapeEstimator<NanShape> nan(NanShape{}, small_table());
+  CHECK_THROWS_WITH(nan.estimate(partial, frame, ScaleEstimate{}, 1), Catch::Contains("non-finite U_shape"));
 }
 
 TEST_CASE("calibrated estimator: each point's U_shape is the table's at its brute-force nearest observed point",

@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 using namespace clutterest;
 
 static_assert(ScaleEstimatorLike<PassthroughScale>);
@@ -26,4 +28,10 @@ TEST_CASE("passthrough estimators: partial cloud plus mirrored points", "[explor
   plain.settings.mirror = false;
   CHECK(plain.estimate(partial, f, sc, 1).points.cols() == 2);
   CHECK_THROWS_AS(PassthroughShape{}.estimate(Cloud(3, 0), f, sc, 1), Error);
+  PassthroughShape bad;
+  bad.settings.mirrored_uncertainty = 1.5f;
+  CHECK_THROWS_WITH(bad.estimate(partial, f, sc, 1), Catch::Contains("uncertainties must be in [0, 1]"));
+  bad.settings.mirrored_uncertainty = 0.6f;
+  bad.settings.observed_uncertainty = std::nanf("");
+  CHECK_THROWS_WITH(bad.estimate(partial, f, sc, 1), Catch::Contains("uncertainties must be in [0, 1]"));
 }

@@ -42,6 +42,9 @@ struct PassthroughShape {
   ShapeEstimate estimate(const Cloud& partial, const ObjectFrame& frame, const ScaleEstimate& /*scale*/,
                          std::uint64_t /*seed*/) const {
     check_cloud(partial, "PassthroughShape: partial cloud");
+    CLUTTEREST_CHECK(settings.observed_uncertainty >= 0.0f && settings.observed_uncertainty <= 1.0f &&
+                         settings.mirrored_uncertainty >= 0.0f && settings.mirrored_uncertainty <= 1.0f,
+                     "PassthroughShape: uncertainties must be in [0, 1]");
     const Eigen::Index n = partial.cols();
     const Eigen::Index m = settings.mirror ? 2 * n : n;
     ShapeEstimate s;
