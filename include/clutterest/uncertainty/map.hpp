@@ -128,6 +128,40 @@ inline bool seen_near(const Image<std::uint16_t>& instance, int u0, int v0, std:
   return false;
 }
 
+/// The pixels that (2r+1)^2 squares around some centre pixels cover, as a box clipped to the grid;
+/// its cells are numbered row by row.
+struct SplatBox {
+  int u_lo = 0, v_lo = 0, width = 0, height = 0;  ///< width 0: empty
+
+  /// The box of the squares of radius r around `centres` (elements with members u and v).
+  template <class Centres>
+  static SplatBox around(const Centres& centres, int r, const MapGrid& g) {
+    SplatBox b;
+    if (centres.empty()) return b;
+    int u_lo = g.width, u_hi = -1, v_lo = g.height, v_hi = -1;
+    for (const auto& c : centres) {
+      u_lo = std::min(u_lo, c.u), u_hi = std::max(u_hi, c.u);
+      v_lo = std::min(v_lo, c.v), v_hi = std::max(v_hi, c.v);
+    }
+    b.u_lo = std::max(0, u_lo - r), b.v_lo = std::max(0, v_lo - r);
+    b.width = std::min(g.width - 1, u_hi + r) - b.u_lo + 1;
+    b.height = std::min(g.height - 1, v_hi + r) - b.v_lo + 1;
+    return b;
+  }
+  std::size_t cells() const { return static_cast<std::size_t>(width) * static_cast<std::size_t>(height); }
+  bool contains(int u, int v) const { return u >= u_lo && v >= v_lo && u < u_lo + width && v < v_lo + height; }
+  /// The cell of pixel (u, v), which the box contains.
+  std::size_t at(int u, int v) const {
+    return static_cast<std::size_t>(v - v_lo) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u - u_lo);
+  }
+  /// f(cell) for every cell of the square of radius r around (u0, v0) inside the box, row by row.
+  template <class F>
+  void square(int u0, int v0, int r, F&& f) const {
+    for (int v = std::max(v_lo, v0 - r); v <= std::min(v_lo + height - 1, v0 + r); ++v)
+      for (int u = std::max(u_lo, u0 - r); u <= std::min(u_lo + width - 1, u0 + r); ++u) f(at(u, v));
+  }
+};
+
 /// One object's points splatted onto the map grid, each as a (2r+1)^2 square, in a box around
 /// them (not the whole grid): add() records a point's pixel and value; finish() combines the values
 /// that land on each pixel (in the order they were added) and fills the footprint, pixels ascending.
@@ -142,29 +176,18 @@ class FootprintSplat {
   void finish(ObjectFootprint& fp, Seen&& seen) {
     fp = ObjectFootprint{};
     if (splats_.empty()) return;
-    int u_lo = g_.width, u_hi = -1, v_lo = g_.height, v_hi = -1;
-    for (const Splat& s : splats_) {
-      u_lo = std::min(u_lo, s.u), u_hi = std::max(u_hi, s.u);
-      v_lo = std::min(v_lo, s.v), v_hi = std::max(v_hi, s.v);
-    }
-    u_lo = std::max(0, u_lo - r_), u_hi = std::min(g_.width - 1, u_hi + r_);
-    v_lo = std::max(0, v_lo - r_), v_hi = std::min(g_.height - 1, v_hi + r_);
-    const int bw = u_hi - u_lo + 1;
-    const std::size_t cells = static_cast<std::size_t>(bw) * static_cast<std::size_t>(v_hi - v_lo + 1);
-    sum_.assign(cells, 0.0f);
-    hits_.assign(cells, 0);
+    const SplatBox box = SplatBox::around(splats_, r_, g_);
+    sum_.assign(box.cells(), 0.0f);
+    hits_.assign(box.cells(), 0);
     for (const Splat& s : splats_)
-      for (int v = std::max(v_lo, s.v - r_); v <= std::min(v_hi, s.v + r_); ++v)
-        for (int u = std::max(u_lo, s.u - r_); u <= std::min(u_hi, s.u + r_); ++u) {
-          const std::size_t at =
-              static_cast<std::size_t>(v - v_lo) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - u_lo);
-          sum_[at] = mean_ ? sum_[at] + s.value : std::max(sum_[at], s.value);
-          ++hits_[at];
-        }
+      box.square(s.u, s.v, r_, [&](std::size_t at) {
+        sum_[at] = mean_ ? sum_[at] + s.value : std::max(sum_[at], s.value);
+        ++hits_[at];
+      });
     double total = 0.0;
-    std::size_t at = 0;
-    for (int v = v_lo; v <= v_hi; ++v)
-      for (int u = u_lo; u <= u_hi; ++u, ++at) {
+    for (int v = box.v_lo; v < box.v_lo + box.height; ++v)
+      for (int u = box.u_lo; u < box.u_lo + box.width; ++u) {
+        const std::size_t at = box.at(u, v);
         if (hits_[at] == 0) continue;
         const int idx = v * g_.width + u;
         const float val = mean_ ? sum_[at] / static_cast<float>(hits_[at]) : sum_[at];
@@ -187,8 +210,8 @@ class FootprintSplat {
   int r_;
   bool mean_;
   std::vector<Splat> splats_;
-  std::vector<float> sum_;  // per box pixel: the sum (mean rule) or the maximum
-  std::vector<int> hits_;   // per box pixel: points splatted there
+  std::vector<float> sum_;  // per box cell: the sum (mean rule) or the maximum
+  std::vector<int> hits_;   // per box cell: points splatted there
 };
 
 /// Writes object `label`'s footprint into the map: a pixel belongs to the object of the highest

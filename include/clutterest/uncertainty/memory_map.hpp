@@ -122,14 +122,9 @@ struct MemoryMapBuilder {
  private:
   /// Per pixel, the largest view count of the remembered points splatted there, in a box around them.
   struct ViewCounts {
-    int u_lo = 0, v_lo = 0, w = 0, h = 0;
-    std::vector<std::uint16_t> n;
-    int at(int u, int v) const {
-      return u < u_lo || v < v_lo || u >= u_lo + w || v >= v_lo + h
-                 ? 0
-                 : n[static_cast<std::size_t>(v - v_lo) * static_cast<std::size_t>(w) +
-                     static_cast<std::size_t>(u - u_lo)];
-    }
+    SplatBox box;
+    std::vector<std::uint16_t> n;  ///< per box cell
+    int at(int u, int v) const { return box.contains(u, v) ? n[box.at(u, v)] : 0; }
   };
   ViewCounts view_counts(const RememberedSurface& rs, std::size_t k) const {
     rs.validate("MemoryMapBuilder::uncertainty: remembered surface " + std::to_string(k));
@@ -140,30 +135,17 @@ struct MemoryMapBuilder {
       std::uint16_t n;
     };
     std::vector<At> pts;
-    ViewCounts c;
-    int u_hi = -1, v_hi = -1;
-    c.u_lo = g.width, c.v_lo = g.height;
     for (Eigen::Index i = 0; i < rs.points.cols(); ++i) {
       const std::uint16_t n = rs.views[static_cast<std::size_t>(i)];
       const Vec3 p = rs.points.col(i);
       int u0 = 0, v0 = 0;
       if (n == 0 || !p.allFinite() || !g.pixel(p.x(), p.y(), u0, v0)) continue;
       pts.push_back({u0, v0, n});
-      c.u_lo = std::min(c.u_lo, u0), u_hi = std::max(u_hi, u0);
-      c.v_lo = std::min(c.v_lo, v0), v_hi = std::max(v_hi, v0);
     }
-    if (pts.empty()) return ViewCounts{};
-    c.u_lo = std::max(0, c.u_lo - r), u_hi = std::min(g.width - 1, u_hi + r);
-    c.v_lo = std::max(0, c.v_lo - r), v_hi = std::min(g.height - 1, v_hi + r);
-    c.w = u_hi - c.u_lo + 1, c.h = v_hi - c.v_lo + 1;
-    c.n.assign(static_cast<std::size_t>(c.w) * static_cast<std::size_t>(c.h), 0);
-    for (const At& a : pts)
-      for (int v = std::max(c.v_lo, a.v - r); v <= std::min(v_hi, a.v + r); ++v)
-        for (int u = std::max(c.u_lo, a.u - r); u <= std::min(u_hi, a.u + r); ++u) {
-          std::uint16_t& m = c.n[static_cast<std::size_t>(v - c.v_lo) * static_cast<std::size_t>(c.w) +
-                                 static_cast<std::size_t>(u - c.u_lo)];
-          m = std::max(m, a.n);
-        }
+    ViewCounts c;
+    c.box = SplatBox::around(pts, r, g);
+    c.n.assign(c.box.cells(), 0);
+    for (const At& a : pts) c.box.square(a.u, a.v, r, [&](std::size_t at) { c.n[at] = std::max(c.n[at], a.n); });
     return c;
   }
 };
