@@ -11,8 +11,8 @@
 
 option(CLUTTEREST_CCACHE "Use ccache as the compiler launcher when it is installed" ${PROJECT_IS_TOP_LEVEL})
 option(CLUTTEREST_PCH "Precompile the heavy third-party headers of tests, benchmarks and the header check" ON)
-option(CLUTTEREST_UNITY "Compile the test files of one module in batches (unity build)" ON)
-set(CLUTTEREST_UNITY_BATCH 4 CACHE STRING "Test files per unity batch")
+option(CLUTTEREST_UNITY "Compile the test files of one module, and the sources of one program or program library, in batches (unity build)" ON)
+set(CLUTTEREST_UNITY_BATCH 8 CACHE STRING "Test files per unity batch")
 
 if(CLUTTEREST_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(CLUTTEREST_CCACHE_PROGRAM ccache)
@@ -74,5 +74,23 @@ option(CLUTTEREST_GLUE_O2 "Compile tests and program glue at -O2 in Release buil
 function(clutterest_glue target)
   if(CLUTTEREST_GLUE_O2)
     target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O2>)
+  endif()
+endfunction()
+
+# The sources of one program or program library in one unit (or batches of BATCH): they share
+# the heavy headers (the estimators, PCL, FCL, Bullet, JSON), which one unit parses and whose
+# inline functions and templates it compiles once. Names local to a source (anonymous namespaces)
+# must then differ between the sources of a target; ALONE sources keep their own unit.
+function(clutterest_unity target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "BATCH" "ALONE")
+  if(NOT CLUTTEREST_UNITY)
+    return()
+  endif()
+  if(NOT DEFINED arg_BATCH)
+    set(arg_BATCH 0)
+  endif()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${arg_BATCH})
+  if(arg_ALONE)
+    set_source_files_properties(${arg_ALONE} TARGET_DIRECTORY ${target} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   endif()
 endfunction()

@@ -16,5 +16,6 @@ target_include_directories(clutterest_bullet SYSTEM PRIVATE ${BULLET_INCLUDE_DIR
 target_link_libraries(clutterest_bullet
   PUBLIC clutterest::clutterest clutterest_app ${BULLET_LIBRARIES}
   PRIVATE clutterest_dev)
+clutterest_unity(clutterest_bullet)
 target_compile_features(clutterest_bullet PUBLIC cxx_std_20)
 clutterest_glue(clutterest_bullet)

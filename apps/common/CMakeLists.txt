@@ -13,6 +13,7 @@ target_include_directories(clutterest_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_include_directories(clutterest_app SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(clutterest_app PUBLIC clutterest::clutterest clutterest::pcl clutterest::fcl
   nlohmann_json::nlohmann_json CLI11::CLI11 tinyobjloader::tinyobjloader PRIVATE clutterest_dev)
+clutterest_unity(clutterest_app ALONE src/estimators.cpp)  # its policies live in an anonymous namespace
 # The source tree's paths (the model, the plot scripts), in a generated header (not a -D flag, so every clone compiles
 # with the same flags: ccache and the shared precompiled headers keep working).
 configure_file(build_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/clutterest_app/build_paths.hpp @ONLY)

@@ -1,2 +1,3 @@
 add_executable(eval_segmentation main.cpp completion.cpp)
 target_link_libraries(eval_segmentation PRIVATE clutterest_bullet clutterest_app clutterest::pcl clutterest_dev)
+clutterest_unity(eval_segmentation)

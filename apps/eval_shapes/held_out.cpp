@@ -16,14 +16,6 @@ namespace eval_shapes {
 using namespace clutterest;
 using clutterest_app::json;
 
-namespace {
-std::string mm(double metres) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.2f", 1000.0 * metres);
-  return b;
-}
-}  // namespace
-
 void report_held_out(const std::vector<ViewResult>& results, const HeldOutRun& run) {
   const int views = run.views;
   const std::uint64_t seed = run.seed;

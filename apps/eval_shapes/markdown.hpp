@@ -1,6 +1,8 @@
 #pragma once
-// A marked section of a markdown file that a program rewrites in place.
+// A marked section of a markdown file that a program rewrites in place, and the tables' number format.
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -8,6 +10,13 @@
 #include "clutterest_app/atomic_file.hpp"
 
 namespace eval_shapes {
+
+/// Metres as millimetres with two decimals ("-" when not finite): the tables' cells.
+inline std::string mm(double metres) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", 1e3 * metres);
+  return std::isfinite(metres) ? b : "-";
+}
 
 /// Replaces the text between <!-- marker:begin --> and <!-- marker:end --> in `path` (appends the
 /// block when absent; creates the file when missing).

@@ -32,16 +32,16 @@ using namespace clutterest;
 using clutterest_app::json;
 using Explorer = InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, RadialExpFusion, RandomPush>;
 
-constexpr int kMethods = 7;
-const std::array<const char*, kMethods> kNames = {"ours",     "paper",   "prism_implicit", "ours_no_hidden",
-                                                  "extruded", "visible", "oracle"};
+constexpr int kOccludedMethods = 7;
+const std::array<const char*, kOccludedMethods> kNames = {"ours",     "paper",   "prism_implicit", "ours_no_hidden",
+                                                          "extruded", "visible", "oracle"};
 constexpr int kBins = 3;
 const std::array<const char*, kBins> kBinNames = {">= 0.9", "0.5-0.9", "< 0.5"};
 int bin_of(double visible) { return visible >= 0.9 ? 0 : (visible >= 0.5 ? 1 : 2); }
 
 struct Sample {
   double visible = 0.0;
-  std::array<double, kMethods> cd{};
+  std::array<double, kOccludedMethods> cd{};
   double uncertainty = 0.0;  // ours
   double rim_fraction = 0.0;
   double u_shape_median = 0.0, u_scale = 0.0;  // ours: of the completed points, and the scale's
@@ -49,11 +49,6 @@ struct Sample {
   bool ours_fallback = false, paper_fallback = false;  // the estimator returned its prism fallback
 };
 
-std::string mm(double m) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", 1e3 * m);
-  return std::isfinite(m) ? b : "-";
-}
 std::string f2(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f", x);
@@ -170,12 +165,12 @@ int run_occluded(const OccludedOptions& o) {
   std::fprintf(stderr, "\r%d scenes, %zu objects in %.1f s\n", o.scenes, samples.size(), seconds);
 
   // CD per bin and method.
-  std::array<std::array<double, kMethods>, kBins + 1> sum{};
-  std::array<std::array<int, kMethods>, kBins + 1> n{};
+  std::array<std::array<double, kOccludedMethods>, kBins + 1> sum{};
+  std::array<std::array<int, kOccludedMethods>, kBins + 1> n{};
   std::vector<double> u, cd_ours, u_visible;
   std::vector<bool> occluded;
   for (const Sample& s : samples) {
-    for (int m = 0; m < kMethods; ++m) {
+    for (int m = 0; m < kOccludedMethods; ++m) {
       if (!std::isfinite(s.cd[static_cast<std::size_t>(m)])) continue;
       for (int b : {bin_of(s.visible), kBins}) {
         sum[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)] += s.cd[static_cast<std::size_t>(m)];
@@ -207,7 +202,7 @@ int run_occluded(const OccludedOptions& o) {
   j["physics"] = o.freeze_at_rest ? "freeze" : "islands";
   for (int b = 0; b <= kBins; ++b) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
-    for (int m = 0; m < kMethods; ++m)
+    for (int m = 0; m < kOccludedMethods; ++m)
       j["by_visibility"][name][kNames[static_cast<std::size_t>(m)]] = {
           {"cd_mean", clutterest_app::number_or_null(mean(b, m))},
           {"objects", n[static_cast<std::size_t>(b)][static_cast<std::size_t>(m)]}};
@@ -224,7 +219,7 @@ int run_occluded(const OccludedOptions& o) {
   j["fallback_objects"] = {{"ours", fallbacks(&Sample::ours_fallback)}, {"paper", fallbacks(&Sample::paper_fallback)}};
   for (const Sample& s : samples) {
     json cd;
-    for (int m = 0; m < kMethods; ++m)
+    for (int m = 0; m < kOccludedMethods; ++m)
       cd[kNames[static_cast<std::size_t>(m)]] = clutterest_app::number_or_null(s.cd[static_cast<std::size_t>(m)]);
     j["per_object"].push_back({{"scene", s.scene},
                                {"object", s.object},
@@ -244,12 +239,12 @@ int run_occluded(const OccludedOptions& o) {
      << "fraction.\n\n| visible | objects |";
   for (const char* name : kNames) md << " " << name << " |";
   md << "\n|---|---:|";
-  for (int m = 0; m < kMethods; ++m) md << "---:|";
+  for (int m = 0; m < kOccludedMethods; ++m) md << "---:|";
   md << "\n";
   for (int b = 0; b <= kBins; ++b) {
     md << "| " << (b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "**all**") << " | "
        << n[static_cast<std::size_t>(b)][6] << " |";
-    for (int m = 0; m < kMethods; ++m) md << " " << mm(mean(b, m)) << " |";
+    for (int m = 0; m < kOccludedMethods; ++m) md << " " << mm(mean(b, m)) << " |";
     md << "\n";
   }
   md << "\nUncertainty (ours, per object, the map's mean): Spearman's rho against CD " << f2(rho)

@@ -3,6 +3,7 @@
 if(TARGET clutterest::fcl)
   add_executable(plan_push main.cpp inputs.cpp)
   target_link_libraries(plan_push PRIVATE clutterest_app clutterest::fcl clutterest_dev)
+  clutterest_unity(plan_push)
   if(TARGET clutterest_bullet)
     target_link_libraries(plan_push PRIVATE clutterest_bullet)
   endif()

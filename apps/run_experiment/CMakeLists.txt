@@ -9,6 +9,7 @@ if(TARGET clutterest_bullet)
     src/sweep_data.cpp src/aggregate.cpp src/results.cpp src/tables.cpp src/plots.cpp src/report.cpp src/confirm.cpp src/advantage.cpp src/dose.cpp)
   target_include_directories(clutterest_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(clutterest_experiment PUBLIC clutterest_bullet clutterest_app PRIVATE clutterest_dev)
+  clutterest_unity(clutterest_experiment)
   clutterest_glue(clutterest_experiment)
 
   add_executable(run_experiment main.cpp)

@@ -1,2 +1,3 @@
 add_executable(train_model main.cpp views_and_progress.cpp)
 target_link_libraries(train_model PRIVATE clutterest_app clutterest_dev)
+clutterest_unity(train_model)

@@ -30,8 +30,9 @@ TEST_CASE("colormap ends and arrows land on the right pixels", "[map]") {
   CHECK(img(20, 20).r == 0);
   CHECK(img(34, 22).r == 255);  // head, upper barb
   CHECK(img(34, 28).r == 255);  // head, lower barb
-  CHECK(instance_color(0).r == 40);
-  CHECK(!(instance_color(1).r == instance_color(2).r && instance_color(1).g == instance_color(2).g));
+  CHECK(clutterest_app::instance_color(0).r == 40);
+  CHECK(!(clutterest_app::instance_color(1).r == clutterest_app::instance_color(2).r &&
+          clutterest_app::instance_color(1).g == clutterest_app::instance_color(2).g));
   // map_pixel is the continuous form of MapGrid::pixel.
   const MapGrid g;
   const auto p = map_pixel(g, g.centre(123, 45).x(), g.centre(123, 45).y());
