@@ -17,7 +17,7 @@ oversubscribe them), and glibc gets the heap settings bench_train uses (mallopt:
 from the heap, no trimming), without which every fresh tensor is mapped and faulted in anew
 (measured: 4-5x slower elementwise operations on this machine).
 
-usage: /usr/bin/python3 benchmarks/torch_train_reference.py [--steps 20] [--threads 1,2]
+usage: /usr/bin/python3 benchmarks/torch_train_reference.py [--steps 20] [--threads 1,2] [--blas-threads 1]
 """
 import argparse
 import os
@@ -25,8 +25,8 @@ import subprocess
 import sys
 import time
 
-if __name__ == "__main__" and "--one" in sys.argv:  # a child: one thread count
-    os.environ["OPENBLAS_NUM_THREADS"] = "1"
+if __name__ == "__main__" and "--one" in sys.argv:  # a child: one thread count (the parent sets
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # OpenBLAS's threads, --blas-threads)
 import torch  # noqa: E402
 
 NETWORKS = {
@@ -126,6 +126,8 @@ def main():
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--blas-threads", type=int, default=1,
+                    help="OpenBLAS's own threads inside each PyTorch thread (default 1)")
     ap.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one is not None:
@@ -133,8 +135,10 @@ def main():
             measure(name, args.one, args.steps, args.batch)
         return
     blas = "OpenBLAS" if "openblas" in os.path.realpath("/usr/lib/x86_64-linux-gnu/libblas.so.3") else "system"
-    print(f"PyTorch {torch.__version__} ({blas} BLAS), batch {args.batch}, wall time per step")
-    env = dict(os.environ, MALLOC_MMAP_THRESHOLD_=str(512 << 20), MALLOC_TRIM_THRESHOLD_=str(1 << 30))
+    print(f"PyTorch {torch.__version__} ({blas} BLAS, {args.blas_threads} BLAS thread(s)), batch {args.batch}, "
+          "wall time per step")
+    env = dict(os.environ, MALLOC_MMAP_THRESHOLD_=str(512 << 20), MALLOC_TRIM_THRESHOLD_=str(1 << 30),
+               OPENBLAS_NUM_THREADS=str(args.blas_threads))
     for t in args.threads.split(","):
         subprocess.run([sys.executable, __file__, "--steps", str(args.steps), "--batch", str(args.batch),
                         "--one", t], check=True, env=env)
