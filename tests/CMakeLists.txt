@@ -79,14 +79,15 @@ foreach(dir IN LISTS test_dirs)
   endif()
   if(CLUTTEREST_UNITY)
     # Files of a module share their headers: a batch parses and instantiates them once.
-    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${CLUTTEREST_UNITY_BATCH})
     # Files whose file-local helpers clash with a neighbour's compile on their own.
+    set(alone_here)
     foreach(alone IN LISTS unity_alone)
       if(EXISTS ${dir}/${alone})
-        set_source_files_properties(${dir}/${alone} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON
-          SKIP_PRECOMPILE_HEADERS "${CLUTTEREST_PCH_SKIP_${alone}}")
+        list(APPEND alone_here ${dir}/${alone})
+        set_source_files_properties(${dir}/${alone} PROPERTIES SKIP_PRECOMPILE_HEADERS "${CLUTTEREST_PCH_SKIP_${alone}}")
       endif()
     endforeach()
+    clutterest_unity(${name} BATCH ${CLUTTEREST_UNITY_BATCH} ALONE ${alone_here})
   endif()
   foreach(src IN LISTS sources)
     get_filename_component(stem ${src} NAME_WE)
