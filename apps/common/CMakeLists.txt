@@ -15,6 +15,6 @@ target_link_libraries(clutterest_app PUBLIC clutterest::clutterest clutterest::p
   nlohmann_json::nlohmann_json CLI11::CLI11 tinyobjloader::tinyobjloader PRIVATE clutterest_dev)
 clutterest_unity(clutterest_app ALONE src/estimators.cpp)  # its policies live in an anonymous namespace
 # The source tree's paths (the model, the plot scripts), in a generated header (not a -D flag, so every clone compiles
-# with the same flags: ccache and the shared precompiled headers keep working).
+# with the same flags and the precompiled headers stay shared; the units that include it still differ per clone).
 configure_file(build_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/clutterest_app/build_paths.hpp @ONLY)
 target_include_directories(clutterest_app PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
