@@ -8,7 +8,8 @@ find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
 # A static library: what every program would otherwise compile again (the run-time choice of
 # estimators, which instantiates the networks and the refiner) is compiled once, in src/.
-add_library(clutterest_app STATIC src/depth_segmenter.cpp src/estimators.cpp src/png.cpp src/policies.cpp src/viewer.cpp src/viewer_page.cpp)
+add_library(clutterest_app STATIC src/depth_segmenter.cpp src/estimators.cpp src/png.cpp src/policies.cpp src/tracking.cpp
+  src/viewer.cpp src/viewer_page.cpp)
 target_include_directories(clutterest_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(clutterest_app SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(clutterest_app PUBLIC clutterest::clutterest clutterest::pcl clutterest::fcl

@@ -129,9 +129,9 @@ int run(int argc, char** argv) {
   ws.sensor = bullet::sensor_by_name(o.sensor);
   adapt_to_sensor(ex.checker, ws.sensor, ws.camera.camera_to_world.translation().z());  // the table's depth
   ws.noise_seed = derive_seed(o.seed, 77);
-  if (ex.checker.first.holds<PushFeasibility>()) {
-    PushFeasibility::Settings& fcl = ex.checker.first.get<PushFeasibility>().settings;
-    fcl.tip = PushFeasibility::Tip::box;
+  if (ex.checker.first.holds<FclCheck>()) {
+    FclCheck::Settings& fcl = ex.checker.first.get<FclCheck>().settings;
+    fcl.tip = FclCheck::Settings::Tip::box;
     fcl.tip_radius = static_cast<float>(0.5 * ws.arm.tool_width);
     fcl.approach_height = static_cast<float>(ws.arm.approach_height);
   }

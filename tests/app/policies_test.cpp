@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "../interaction/test_scene.hpp"
 #include "clutterest/core/random.hpp"
+#include "clutterest/fcl/push_feasibility.hpp"
 #include "clutterest_test/paths.hpp"
 
 using namespace clutterest;
@@ -18,8 +20,8 @@ TEST_CASE("policies: the flags make the named policies", "[app][policies]") {
   CHECK(make_strategy("guided").get<UncertaintyGuidedPush>().settings.reading ==
         UncertaintyGuidedPush::Reading::equations);
   const Checker shapes = make_checker("fcl-shapes");
-  REQUIRE(shapes.first.holds<PushFeasibility>());
-  CHECK(shapes.first.get<PushFeasibility>().settings.scene == PushFeasibility::Scene::estimated_shapes);
+  REQUIRE(shapes.first.holds<FclCheck>());
+  CHECK(shapes.first.get<FclCheck>().settings.scene == FclCheck::Settings::Scene::estimated_shapes);
   CHECK(make_checker("heightmap").first.holds<HeightMapClearance>());
   CHECK(make_checker("fcl").keep_out.settings.radius == 0.0f);  // no keep-out by default
   CHECK(make_fusion("max").holds<MaxFusion>());
@@ -38,19 +40,59 @@ TEST_CASE("policies: the flags make the named policies", "[app][policies]") {
 
 TEST_CASE("policies: a noisy sensor's table noise and lost pixels are not obstacles", "[app][policies]") {
   Checker exact = make_checker("fcl");
-  const PushFeasibility::Settings before = exact.first.get<PushFeasibility>().settings;
+  const FclCheck::Settings before = exact.first.get<FclCheck>().settings;
   adapt_to_sensor(exact, SensorModel::exact(), 1.0f);
-  CHECK(exact.first.get<PushFeasibility>().settings.min_height == before.min_height);
-  CHECK(exact.first.get<PushFeasibility>().settings.unknown_is_obstacle == before.unknown_is_obstacle);
+  CHECK(exact.first.get<FclCheck>().settings.min_height == before.min_height);
+  CHECK(exact.first.get<FclCheck>().settings.unknown_is_obstacle == before.unknown_is_obstacle);
 
   const SensorModel d435 = SensorModel::realsense_d435();
   Checker fcl = make_checker("fcl");
   adapt_to_sensor(fcl, d435, 1.0f);
-  CHECK(fcl.first.get<PushFeasibility>().settings.min_height == Approx(3.0 * d435.depth_sigma(1.0)));
-  CHECK_FALSE(fcl.first.get<PushFeasibility>().settings.unknown_is_obstacle);
+  CHECK(fcl.first.get<FclCheck>().settings.min_height == Approx(3.0 * d435.depth_sigma(1.0)));
+  CHECK_FALSE(fcl.first.get<FclCheck>().settings.unknown_is_obstacle);
   Checker hm = make_checker("heightmap");
   adapt_to_sensor(hm, d435, 1.0f);
   CHECK_FALSE(hm.first.get<HeightMapClearance>().settings.unknown_is_obstacle);
+}
+
+TEST_CASE("policies: the compiled FCL check answers as PushFeasibility with the same settings", "[app][policies]") {
+  // Two 5 cm blocks, pixels u 250-259 and 280-289, rows 250-259 (tests/fcl's scene).
+  test_scene::Scene scene;
+  for (int u : {250, 280})
+    scene.estimates.push_back(test_scene::square(
+        u, 250, 10, [](int, int) { return 0.5f; }, 0.05f));
+  scene.build();
+  int shifted = 0, refused = 0, n = 0;
+  for (const char* flag : {"fcl", "fcl-shapes"})
+    for (bool box_tip : {false, true}) {
+      Checker c = make_checker(flag);
+      if (box_tip) {  // a box tip that may not move back: a descent onto a block is refused
+        c.first.get<FclCheck>().settings.tip = FclCheck::Settings::Tip::box;
+        c.first.get<FclCheck>().settings.max_shift = 0.0f;
+      }
+      PushFeasibility reference;
+      reference.settings = c.first.get<FclCheck>().settings;
+      for (float x = -0.05f; x <= 0.12f; x += 0.013f)
+        for (const Vec2& d : {Vec2(1.0f, 0.0f), Vec2(0.0f, 1.0f), Vec2(-0.6f, 0.8f)}) {
+          Push p;
+          p.start = Vec3(x, -0.011f, 0.02f);
+          p.direction = Vec3(d.x(), d.y(), 0.0f).normalized();
+          p.distance = 0.12f;
+          const FeasibilityResult got = c.first.check(p, scene.context());
+          const FeasibilityResult want = reference.check(p, scene.context());
+          CHECK(got.feasible == want.feasible);
+          CHECK(got.reason == want.reason);
+          CHECK(got.shifted == want.shifted);
+          CHECK(got.push.start == want.push.start);
+          CHECK(got.push.distance == want.push.distance);
+          shifted += want.feasible && want.shifted > 0.0f;
+          refused += !want.feasible;
+          ++n;
+        }
+    }
+  CHECK(shifted > 0);  // the comparison covers moved and refused pushes, not only clear ones
+  CHECK(refused > 0);
+  CHECK(refused < n);
 }
 
 namespace {

@@ -2,6 +2,12 @@
 
 #include <algorithm>
 
+#include "clutterest/fcl/push_feasibility.hpp"
+
+template struct clutterest::InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale,
+                                                clutterest_app::Fusion, clutterest_app::Strategy,
+                                                clutterest_app::Checker>;
+
 namespace clutterest_app {
 
 using FirstCheck = decltype(Checker::first);
@@ -27,6 +33,12 @@ clutterest::FeasibilityResult ArmReach::check(const clutterest::Push& p, const c
   r.feasible = true;
   r.push = p;
   return r;
+}
+
+clutterest::FeasibilityResult FclCheck::check(const clutterest::Push& p, const clutterest::PushContext& ctx) const {
+  clutterest::PushFeasibility f;
+  f.settings = settings;
+  return f.check(p, ctx);
 }
 
 Fusion make_fusion(const std::string& flag) { return Fusion(flag); }

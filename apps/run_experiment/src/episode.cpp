@@ -3,6 +3,10 @@
 
 #include <ctime>
 
+template struct clutterest::MemoryExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, clutterest_app::Fusion,
+                                           clutterest_app::Strategy, clutterest_app::Checker,
+                                           clutterest_app::TrackingRegistration>;
+
 namespace clutterest_experiment {
 
 const char* to_string(ThresholdRule r) {

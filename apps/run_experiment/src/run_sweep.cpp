@@ -145,8 +145,8 @@ EpisodeFile run_item(const WorkItem& item, const SweepSettings& s, const Estimat
   f.scene_seconds = scene.wall_seconds;
   f.scene_cpu_seconds = clutterest_app::thread_cpu_seconds() - c0;  // this thread only
 
-  Explorer ex(clutterest::make_tracking_registration());
-  ex.screening = clutterest::make_screening_registration();  // pass 2's coarse screening (docs/memory.md)
+  Explorer ex{clutterest_app::TrackingRegistration()};
+  ex.screening = clutterest_app::TrackingRegistration::screening();  // pass 2's coarse screening (docs/memory.md)
   ex.memory.tracking.screening_voxel = clutterest::kScreeningVoxel;
   ex.memory.enabled = uses_memory(item.method);
   // Accumulate finer than the camera's pixel spacing (2 mm at the table): 3 mm voxels average

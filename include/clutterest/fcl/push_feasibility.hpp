@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "clutterest/core/choice.hpp"
+#include "clutterest/fcl/push_feasibility_settings.hpp"
 #include "clutterest/interaction/feasibility.hpp"
 #include "clutterest/interaction/strategy.hpp"
 #include "clutterest/uncertainty/map.hpp"
@@ -36,34 +37,16 @@
 namespace clutterest {
 
 struct PushFeasibility {
-  static constexpr std::string_view name = "fcl";  ///< its name in a Choice (core/choice.hpp)
-  enum class Scene {
-    height_map,        ///< the observed height map (what the camera saw)
-    estimated_shapes,  ///< the completed shapes of the estimates (includes hidden parts)
-  };
-  enum class Tip { capsule, box };
-  struct Settings {
-    Scene scene = Scene::height_map;
-    Tip tip = Tip::capsule;
-    float tip_radius = 0.01f;         ///< capsule radius / half-width of the box tip, metres
-    float tip_length = 0.06f;         ///< finger length above the tip centre, metres
-    float approach_height = 0.30f;    ///< the descent starts with the tip centre here, metres
-    float cell = 0.004f;              ///< column size, metres (a multiple of the map resolution)
-    float min_height = 0.003f;        ///< columns lower than this are table
-    bool unknown_is_obstacle = true;  ///< unobserved cells (height-map scene) are obstacles ...
-    float unknown_height = 0.30f;     ///< ... of this height
-    float step = 0.004f;              ///< shift step, metres
-    float max_shift = 0.10f;          ///< give up beyond this, metres
-    bool reject_other_first = false;  ///< reject a sweep that touches a non-target object first
-    float workspace_margin = 0.0f;
-    float min_distance = 0.03f;
-  };
+  using Settings = PushFeasibilitySettings;  ///< fcl/push_feasibility_settings.hpp (no FCL there)
+  using Scene = Settings::Scene;
+  using Tip = Settings::Tip;
+  static constexpr std::string_view name = Settings::name;  ///< its name in a Choice (core/choice.hpp)
+  static constexpr std::string_view label = Settings::label;
   Settings settings;
 
-  static constexpr std::string_view label = "FCL against the height map";
   static std::vector<Preset<PushFeasibility>> presets() {
-    return {{"fcl-shapes", "FCL against the estimated shapes",
-             [](PushFeasibility& p) { p.settings.scene = Scene::estimated_shapes; }}};
+    return {
+        {Settings::shapes_name, Settings::shapes_label, [](PushFeasibility& p) { p.settings.use_estimated_shapes(); }}};
   }
 
   /// The full answer: the feasibility result plus what the sweep touches.

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "clutterest/explore/explorer.hpp"
-#include "clutterest/fcl/push_feasibility.hpp"
+#include "clutterest/fcl/push_feasibility_settings.hpp"
 #include "clutterest/interaction/choice.hpp"
 #include "clutterest/interaction/exposure_push.hpp"
 #include "clutterest/interaction/memory_strategy.hpp"
@@ -47,10 +47,22 @@ struct ArmReach {
   }
 };
 
+/// The FCL check (clutterest::PushFeasibility: same name, preset, settings and answers) compiled
+/// once, in policies.cpp: FCL's headers, about 10 s of parsing, stay out of every program unit.
+struct FclCheck {
+  using Settings = clutterest::PushFeasibilitySettings;
+  static constexpr std::string_view name = Settings::name;
+  static constexpr std::string_view label = Settings::label;
+  static std::vector<clutterest::Preset<FclCheck>> presets() {
+    return {{Settings::shapes_name, Settings::shapes_label, [](FclCheck& c) { c.settings.use_estimated_shapes(); }}};
+  }
+  Settings settings;
+  clutterest::FeasibilityResult check(const clutterest::Push& p, const clutterest::PushContext& ctx) const;
+};
+
 /// The programs' feasibility check: the flag's check, then the keep-out disk, then the arm's reach.
 struct Checker {
-  clutterest::CheckerChoice<clutterest::PushFeasibility, clutterest::HeightMapClearance, clutterest::WorkspaceClip>
-      first;
+  clutterest::CheckerChoice<FclCheck, clutterest::HeightMapClearance, clutterest::WorkspaceClip> first;
   clutterest::KeepOutDisk keep_out;
   ArmReach reach;
   clutterest::FeasibilityResult check(const clutterest::Push& p, const clutterest::PushContext& ctx) const {
@@ -63,6 +75,12 @@ using Fusion = clutterest::FusionChoice<clutterest::RadialExpFusion, clutterest:
 /// The programs' explorer (run_experiment adds the memory: clutterest::MemoryExplorer with the
 /// same policies).
 using Explorer = clutterest::InteractiveExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker>;
+}  // namespace clutterest_app
+// Its members are compiled once, in policies.cpp (run(), a template over the world, is not).
+extern template struct clutterest::InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale,
+                                                       clutterest_app::Fusion, clutterest_app::Strategy,
+                                                       clutterest_app::Checker>;
+namespace clutterest_app {
 
 /// The flag values of each point (for CLI::IsMember), in the choices' entry order.
 std::vector<std::string> strategy_flags();

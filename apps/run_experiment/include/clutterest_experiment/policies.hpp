@@ -5,6 +5,7 @@
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/policies.hpp"
 #include "clutterest_app/recording_world.hpp"
+#include "clutterest_app/tracking.hpp"
 
 #include <algorithm>
 #include <string>
@@ -16,7 +17,6 @@
 #include "clutterest/interaction/memory_strategy.hpp"
 #include "clutterest/interaction/random_push.hpp"
 #include "clutterest/interaction/uncertainty_guided.hpp"
-#include "clutterest/pcl/registration.hpp"
 #include "clutterest/uncertainty/fusion.hpp"
 #include "clutterest_experiment/names.hpp"
 #include "clutterest_experiment/prefix_rule.hpp"
@@ -36,9 +36,15 @@ using clutterest_app::Strategy;
 
 /// The explorer of every method (policies: clutterest_app/policies.hpp): with memory.enabled =
 /// false (the paper's methods) its run() is InteractiveExplorer::run; the "-memory" methods track
-/// objects with PCL GICP + ICP.
+/// objects with PCL GICP + ICP (clutterest_app/tracking.hpp, compiled once).
 using Explorer =
-    clutterest::MemoryExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker, clutterest::TrackingRegistration>;
+    clutterest::MemoryExplorer<AnyShape, AnyScale, Fusion, Strategy, Checker, clutterest_app::TrackingRegistration>;
+}  // namespace clutterest_experiment
+// Its members are compiled once, in src/episode.cpp (run(), a template over the world, is not).
+extern template struct clutterest::MemoryExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale,
+                                                  clutterest_app::Fusion, clutterest_app::Strategy,
+                                                  clutterest_app::Checker, clutterest_app::TrackingRegistration>;
+namespace clutterest_experiment {
 
 /// The strategy of a method (names.hpp's table): its strategy flag (a policy or a preset:
 /// guided-fig4 reads the paper's Fig. 4 caption, random-region starts anywhere in the heap); the
