@@ -108,7 +108,7 @@ if(TARGET clutterest_app)
     add_test(NAME browser/demo_viewer
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/demo_viewer_test.sh $<TARGET_FILE:ur5_push_loop>
         $<TARGET_FILE:viewer_browser> ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/demo_viewer)
-    set_tests_properties(browser/demo_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+    set_tests_properties(browser/demo_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 COST 16)
   endif()
 endif()
 
@@ -163,7 +163,9 @@ if(TARGET clutterest::pcl)
       -DEXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
       -DLAUNCHER=${CLUTTEREST_CCACHE_PROGRAM}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-  set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 900 LABELS consumer)
+  # COST: ctest -j starts the costliest tests first; without it this one, declared last, ran alone
+  # at the end of a fresh clone's suite (89 s of the suite's 152 s wall time, 2026-12-24).
+  set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 900 LABELS consumer COST 90)
 endif()
 
 # Program tests run as scripts (tests/programs/*_test.sh), named like the Catch2 ones.
@@ -173,7 +175,7 @@ if(TARGET run_experiment)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/sweep_slurm_test.sh ${PROJECT_SOURCE_DIR}
       $<TARGET_FILE:run_experiment> ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/sweep_slurm)
   set_tests_properties("programs/sweep_slurm_test:array tasks and merge equal the unsharded run"
-    PROPERTIES TIMEOUT 900 LABELS programs)
+    PROPERTIES TIMEOUT 900 LABELS programs COST 10)
 endif()
 # The programs installed into a scratch prefix run from it alone (needs the whole build: it installs everything).
 if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experiment)

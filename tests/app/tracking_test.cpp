@@ -27,7 +27,8 @@ TEST_CASE("tracking registration: the compiled chain recovers a known transform,
   const RegistrationResult r = tracking.align(source, target, Pose::Identity());
   CHECK(r.converged);
   CHECK((r.transform.translation() - truth.translation()).norm() < 1e-3f);
-  CHECK(Eigen::AngleAxisf(r.transform.linear().transpose() * truth.linear()).angle() < 0.5f * 3.14159265f / 180.0f);  // half a degree
+  CHECK(Eigen::AngleAxisf(r.transform.linear().transpose() * truth.linear()).angle() <
+        0.5f * 3.14159265f / 180.0f);  // half a degree
 
   const clutterest_app::TrackingRegistration copy = tracking;  // shares the chain
   CHECK(copy.impl == tracking.impl);
@@ -35,7 +36,8 @@ TEST_CASE("tracking registration: the compiled chain recovers a known transform,
 
   // Pass 2's screening: one 2 cm GICP stage and one 8 mm ICP stage of 10 iterations each, so it
   // stops short of the tracking chain's answer.
-  const RegistrationResult s = clutterest_app::TrackingRegistration::screening().align(source, target, Pose::Identity());
+  const RegistrationResult s =
+      clutterest_app::TrackingRegistration::screening().align(source, target, Pose::Identity());
   CHECK(s.transform.matrix() != r.transform.matrix());
   CHECK((s.transform.translation() - truth.translation()).norm() < 0.01f);
 

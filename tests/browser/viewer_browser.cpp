@@ -192,12 +192,12 @@ int check_page(const std::string& browser, const fs::path& page, const fs::path&
     const std::vector<std::uint8_t> u =
         clutterest_app::base64_decode(data["blobs"][est["shape_u"].get<int>()].get<std::string>());
     if (u.empty()) continue;
-    const auto [lo, hi] = std::minmax_element(u.begin(), u.end());
+    const auto range = std::minmax_element(u.begin(), u.end());  // no structured binding: lambdas below read it
+    const double lo = *range.first / 255.0, hi = *range.second / 255.0;
     const int x = probe["estimates"][e][0], y = probe["estimates"][e][1];
     if (x < 0 || y < 0 || x >= shapes.width || y >= shapes.height) continue;
     ++probed;
-    coloured += pixel_near(shapes, x, y, 3,
-                           [&](clutterest::Rgb p) { return colormap_colour(p, *lo / 255.0, *hi / 255.0, 12); });
+    coloured += pixel_near(shapes, x, y, 3, [&](clutterest::Rgb p) { return colormap_colour(p, lo, hi, 12); });
   }
   check(probed > 0 && coloured * 4 >= probed * 3,
         "estimates drawn in their uncertainties' colours at their centroids: " + std::to_string(coloured) + " of " +

@@ -194,7 +194,7 @@ namespace {
 // A strategy that does not say how its candidates depend on the threshold: a StrategyChoice does
 // not take it (the programs' choice could not replay it by the right rule).
 struct Undeclared {
-  static constexpr std::string_view name = "undeclared";
+  [[maybe_unused]] static constexpr std::string_view name = "undeclared";  // read by the concepts only
   std::vector<Push> candidates(const PushContext&) const { return {}; }
 };
 template <class... Ts>
