@@ -2,26 +2,17 @@
 
 #include <catch2/catch.hpp>
 
-#include "clutterest/geometry/sampling.hpp"
-#include "clutterest/objects/primitives.hpp"
+#include "../explore/memory_fixtures.hpp"
 
 using namespace clutterest;
-
-namespace {
-// A box with a smaller box on one corner: no symmetry lets a registration land elsewhere.
-Cloud corner_boxes(Eigen::Index n, std::uint64_t seed) {
-  const TriangleMesh big = make_box(Vec3(0.08f, 0.05f, 0.04f));
-  const TriangleMesh small =
-      transformed(make_box(Vec3(0.03f, 0.02f, 0.03f)), pose_from_xyz_yaw(Vec3(0.02f, 0.01f, 0.03f), 0.0f));
-  return sample_surface(merged(big, small), n, seed);
-}
-}  // namespace
+using memory_test::asymmetric_surface;
 
 TEST_CASE("tracking registration: the compiled chain recovers a known transform, screening is coarser",
           "[app][registration]") {
-  const Cloud target = corner_boxes(3000, 1);
+  const Cloud target = asymmetric_surface(3000, 1);
   const Pose truth = pose_from_xyz_yaw(Vec3(0.012f, -0.008f, 0.003f), 0.2f);
-  const Cloud source = transform(truth.inverse(Eigen::Isometry), corner_boxes(2000, 2));  // truth * source ~ target
+  const Cloud source =
+      transform(truth.inverse(Eigen::Isometry), asymmetric_surface(2000, 2));  // truth * source ~ target
 
   const clutterest_app::TrackingRegistration tracking;
   const RegistrationResult r = tracking.align(source, target, Pose::Identity());

@@ -27,6 +27,15 @@
 namespace memory_test {
 using namespace clutterest;
 
+/// A registration test surface without symmetry: a box with a smaller box on one corner,
+/// `n` points sampled with `seed`.
+inline Cloud asymmetric_surface(Eigen::Index n, std::uint64_t seed) {
+  const TriangleMesh big = make_box(Vec3(0.08f, 0.05f, 0.04f));
+  const TriangleMesh small =
+      transformed(make_box(Vec3(0.03f, 0.02f, 0.03f)), pose_from_xyz_yaw(Vec3(0.02f, 0.01f, 0.03f), 0.0f));
+  return sample_surface(merged(big, small), n, seed);
+}
+
 /// An upright object resting on the table: mesh in its own frame (centred on its bounds).
 struct Placed {
   TriangleMesh mesh;  ///< object frame, bounds centred at the origin

@@ -11,14 +11,6 @@ using namespace clutterest;
 using namespace memory_test;
 
 namespace {
-// An asymmetric test surface: a box with a smaller box on one corner.
-Cloud asymmetric_surface(Eigen::Index n, std::uint64_t seed) {
-  TriangleMesh big = make_box(Vec3(0.08f, 0.05f, 0.04f));
-  TriangleMesh small =
-      transformed(make_box(Vec3(0.03f, 0.02f, 0.03f)), pose_from_xyz_yaw(Vec3(0.02f, 0.01f, 0.03f), 0.0f));
-  return sample_surface(merged(big, small), n, seed);
-}
-
 template <class Reg>
 void check_recovers_known_transform(const Reg& reg) {
   const Cloud target = asymmetric_surface(3000, 1);

@@ -1,5 +1,7 @@
 #include "clutterest_app/tracking.hpp"
 
+#include <utility>
+
 #include "clutterest/pcl/registration.hpp"
 
 namespace clutterest_app {
@@ -11,10 +13,10 @@ struct TrackingRegistration::Impl {
 TrackingRegistration::TrackingRegistration()
     : impl(std::make_shared<const Impl>(Impl{clutterest::make_tracking_registration()})) {}
 
+TrackingRegistration::TrackingRegistration(std::shared_ptr<const Impl> chain) : impl(std::move(chain)) {}
+
 TrackingRegistration TrackingRegistration::screening() {
-  TrackingRegistration r;
-  r.impl = std::make_shared<const Impl>(Impl{clutterest::make_screening_registration()});
-  return r;
+  return TrackingRegistration(std::make_shared<const Impl>(Impl{clutterest::make_screening_registration()}));
 }
 
 clutterest::RegistrationResult TrackingRegistration::align(const clutterest::Cloud& source,

@@ -23,6 +23,9 @@ struct TrackingRegistration {
 
   clutterest::RegistrationResult align(const clutterest::Cloud& source, const clutterest::Cloud& target,
                                        const clutterest::Pose& guess) const;
+
+ private:
+  explicit TrackingRegistration(std::shared_ptr<const Impl> chain);
 };
 static_assert(clutterest::Registration<TrackingRegistration>);
 
