@@ -9,8 +9,7 @@
 
 using namespace clutterest;
 
-TEST_CASE("FCL settings: PushFeasibility's settings, name and preset come from the FCL-free header",
-          "[feasibility]") {
+TEST_CASE("FCL settings: PushFeasibility's settings, name and preset come from the FCL-free header", "[feasibility]") {
   STATIC_REQUIRE(std::is_same_v<PushFeasibility::Settings, PushFeasibilitySettings>);
   STATIC_REQUIRE(PushFeasibility::name == PushFeasibilitySettings::name);
 
