@@ -177,6 +177,12 @@ if(TARGET run_experiment)
   set_tests_properties("programs/sweep_slurm_test:array tasks and merge equal the unsharded run"
     PROPERTIES TIMEOUT 900 LABELS programs COST 10)
 endif()
+# scripts/fit-point-calibration's table on a CSV of known rates, both monotone rules.
+add_test(NAME "programs/fit_point_calibration_test:the fitted rates of a CSV of known rates"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/fit_point_calibration_test.sh ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/fit_point_calibration)
+set_tests_properties("programs/fit_point_calibration_test:the fitted rates of a CSV of known rates"
+  PROPERTIES TIMEOUT 120 LABELS programs)
 # The programs installed into a scratch prefix run from it alone (needs the whole build: it installs everything).
 if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experiment)
   add_test(NAME "programs/install_prefix_test:the installed programs use the prefix's model and scripts"

@@ -138,6 +138,7 @@ int run(int argc, char** argv) {
   app.add_option("--sensor", occ.sensor, "--occluded: depth sensor, exact or realistic (docs/sensor.md)")
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
+  clutterest_app::add_depth_flags(app, occ.depth_filter, occ.depth_completion);
   bool no_freeze = false;
   clutterest_app::add_physics_flag(app, no_freeze);
   bool no_support = false;

@@ -14,6 +14,7 @@
 #include "clutterest/explore/explorer.hpp"
 #include "clutterest/geometry/chamfer.hpp"
 #include "clutterest/geometry/mesh_distance.hpp"
+#include "clutterest/sensing/depth_processing.hpp"
 #include "clutterest/sensing/view_prism.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/interaction/random_push.hpp"
@@ -85,14 +86,20 @@ int run_occluded(const OccludedOptions& o) {
   ws.sensor = clutterest::bullet::sensor_by_name(o.sensor);
   ws.physics.freeze_at_rest = o.freeze_at_rest;
   BulletWorld world(ws);
+  // The frame as the loop sees it (run_experiment's depth_processing): the estimators read the
+  // processed frame; the visible fractions come from the renderer's own masks.
+  const clutterest::DepthProcessing processing =
+      clutterest::DepthProcessing::for_sensor(o.sensor != "exact", o.depth_filter, o.depth_completion);
   for (int k = 0; k < o.scenes; ++k) {
     const std::uint64_t seed = derive_seed(o.seed, static_cast<std::uint64_t>(k));
     world.generate(models, clutter, seed);
-    const Observation obs = world.observe();
+    const Observation raw = world.observe();
+    Observation obs = raw;
+    processing.apply(obs);
     std::vector<TriangleMesh> meshes = world.world_meshes();
     for (int i = 0; i < world.num_objects(); ++i)
       if (world.off_table(i)) meshes[static_cast<std::size_t>(i)] = TriangleMesh{};
-    const std::vector<double> vis = visible_fractions(obs.camera, meshes, obs.mask);
+    const std::vector<double> vis = visible_fractions(raw.camera, meshes, raw.mask);
     // Every method's estimates by object index (mask id - 1), and ours' uncertainty.
     std::array<std::vector<const ObjectEstimate*>, 4> by_object;
     std::array<ExplorationStep, 4> steps;
@@ -200,6 +207,9 @@ int run_occluded(const OccludedOptions& o) {
   j["seen_tolerance"] = o.seen_tolerance;
   j["support"] = o.support;
   j["physics"] = o.freeze_at_rest ? "freeze" : "islands";
+  j["sensor"] = o.sensor;
+  j["depth_processing"] = {{"filter", processing.filter ? processing.filter->radius : 0},
+                           {"completion", processing.completion.has_value()}};
   for (int b = 0; b <= kBins; ++b) {
     const std::string name = b < kBins ? kBinNames[static_cast<std::size_t>(b)] : "all";
     for (int m = 0; m < kOccludedMethods; ++m)

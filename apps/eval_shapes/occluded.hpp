@@ -25,6 +25,8 @@ struct OccludedOptions {
   std::string pixel_rule = "mean";    ///< the map's PixelRule: max or mean
   int seen_tolerance = 0;             ///< the map's MapBuilder::Settings::seen_tolerance
   std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
+  int depth_filter = -1;              ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
+  bool depth_completion = false;      ///< fill the pixels the sensor lost inside each mask first
   bool freeze_at_rest = true;         ///< the simulator freezes objects at rest (PhysicsSettings::freeze_at_rest)
   bool support = true;                ///< completions rest on their support (sensing/support.hpp)
   std::string estimator = "learned";  ///< what the "ours" column runs (clutterest_app/estimators.hpp)

@@ -142,6 +142,27 @@ clutterest::PointCalibration union_calibration_2mm() {
   return c;
 }
 
+/// The same measurement with the realistic sensor (docs/sensor.md) and the loop's processing of
+/// its frames (the 4 px depth filter inside each mask), on the same development scenes (2.09 M
+/// points), made non-decreasing along U_shape only: with a noisy sensor the nearest points are not
+/// always the most certain (docs/uncertainty.md):
+///   eval_shapes --occluded --scenes 10 --seed 7000001 --sensor realistic --estimator union-raw --point-errors F
+///   scripts/fit-point-calibration F --monotone u
+clutterest::PointCalibration union_calibration_2mm_realistic() {
+  clutterest::PointCalibration c;
+  c.u_edges = {0.0f, 0.02f, 0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 0.8f};
+  c.d_edges = {0.0f, 0.0005f, 0.002f, 0.005f, 0.01f, 0.02f, 0.04f};
+  c.value = {0.021f, 0.014f, 0.253f, 0.126f, 0.130f, 0.132f, 0.275f,  //
+             0.021f, 0.043f, 0.373f, 0.303f, 0.299f, 0.352f, 0.482f,  //
+             0.021f, 0.086f, 0.531f, 0.544f, 0.510f, 0.544f, 0.629f,  //
+             0.027f, 0.123f, 0.599f, 0.643f, 0.637f, 0.691f, 0.746f,  //
+             0.027f, 0.164f, 0.627f, 0.643f, 0.637f, 0.691f, 0.810f,  //
+             0.027f, 0.195f, 0.661f, 0.786f, 0.758f, 0.764f, 0.869f,  //
+             0.027f, 0.207f, 0.684f, 0.898f, 0.887f, 0.834f, 0.869f,  //
+             0.027f, 0.339f, 0.848f, 0.943f, 0.887f, 0.834f, 0.909f};
+  return c;
+}
+
 /// The union with its U_shape measured instead of floored (CalibratedShapeEstimator).
 struct CalibratedUnionEstimators
     : Loaded<LearnedScale, clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>> {
@@ -149,12 +170,16 @@ struct CalibratedUnionEstimators
   static constexpr std::string_view label =
       "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point, the default";
   static constexpr bool needs_model = true;
-  Eigen::Index paper_proposals = 16384;  ///< PaperRefinement::proposals
+  Eigen::Index paper_proposals = 16384;                             ///< PaperRefinement::proposals
+  clutterest::PointCalibration (*table)() = union_calibration_2mm;  ///< the sensor it was measured with
   static std::vector<clutterest::Preset<CalibratedUnionEstimators>> presets() {
     return {
         {"union-calibrated-4096",
          "the same with the paper's part refined from 4096 Gaussian proposals instead of 16384 (docs/uncertainty.md)",
-         [](CalibratedUnionEstimators& e) { e.paper_proposals = 4096; }}};
+         [](CalibratedUnionEstimators& e) { e.paper_proposals = 4096; }},
+        {"union-calibrated-realistic",
+         "the same, its U_shape measured with the realistic sensor and the 4 px depth filter (docs/uncertainty.md)",
+         [](CalibratedUnionEstimators& e) { e.table = union_calibration_2mm_realistic; }}};
   }
   void load(const Inputs& in, const std::string& flag) {
     UnionEstimators raw;
@@ -164,7 +189,7 @@ struct CalibratedUnionEstimators
     scale_est = raw.scale_est;
     shape_est =
         std::make_shared<const clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>>(
-            *raw.shape_est, union_calibration_2mm());
+            *raw.shape_est, table());
   }
 };
 

@@ -23,6 +23,19 @@ inline void add_physics_flag(CLI::App& app, bool& no_freeze) {
                "scenes made before 2026-12-24 (docs/bullet.md, \"Frozen objects\")");
 }
 
+/// --depth-filter and --depth-completion: the frames' processing inside their masks
+/// (sensing/depth_processing.hpp, DepthProcessing::for_sensor).
+inline void add_depth_flags(CLI::App& app, int& filter_radius, bool& completion) {
+  app.add_option("--depth-filter", filter_radius,
+                 "px radius of the depth smoothing inside each mask before estimation (sensing/depth_filter.hpp), "
+                 "0 = off, -1 = 4 px with a noisy sensor, off with exact depth")
+      ->check(CLI::Range(-1, 32))
+      ->capture_default_str();
+  app.add_flag("--depth-completion", completion,
+               "fill the pixels the sensor lost inside each mask from the surface seen around them, before the "
+               "filter (sensing/depth_completion.hpp)");
+}
+
 /// Parses the command line. Returns false after --help (printed; the caller returns 0); a parse
 /// error propagates as CLI::ParseError, which run_main turns into one line.
 inline bool parse_args(CLI::App& app, int argc, char** argv) {

@@ -1,13 +1,13 @@
 #pragma once
 // The policy flags of every loop program (ur5_push_loop, plan_push), defined once: --estimator,
 // --model, --strategy, --checker and --fusion, their values and help texts from the choices
-// (policies.hpp, estimators.hpp); and the depth processing flags of every program that runs a
-// noisy sensor (ur5_push_loop, run_experiment).
+// (policies.hpp, estimators.hpp). The depth processing flags are in cli.hpp.
 
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "clutterest_app/cli.hpp"  // add_depth_flags
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/policies.hpp"
 
@@ -34,19 +34,6 @@ inline void add_policy_flags(CLI::App& app, const PolicyFlagTargets& t) {
       ->capture_default_str();
   app.add_option("--checker", t.checker, checker_help())->check(CLI::IsMember(checker_flags()))->capture_default_str();
   app.add_option("--fusion", t.fusion, fusion_help())->check(CLI::IsMember(fusion_flags()))->capture_default_str();
-}
-
-/// --depth-filter and --depth-completion: the frames' processing inside their masks
-/// (sensing/depth_processing.hpp, DepthProcessing::for_sensor).
-inline void add_depth_flags(CLI::App& app, int& filter_radius, bool& completion) {
-  app.add_option("--depth-filter", filter_radius,
-                 "px radius of the depth smoothing inside each mask before estimation (sensing/depth_filter.hpp), "
-                 "0 = off, -1 = 4 px with a noisy sensor, off with exact depth")
-      ->check(CLI::Range(-1, 32))
-      ->capture_default_str();
-  app.add_flag("--depth-completion", completion,
-               "fill the pixels the sensor lost inside each mask from the surface seen around them, before the "
-               "filter (sensing/depth_completion.hpp)");
 }
 
 }  // namespace clutterest_app
