@@ -105,7 +105,9 @@ int main(int argc, char** argv) {
     app.add_option("--checker", s.checker, "push feasibility check: heightmap or workspace")
         ->check(CLI::IsMember({"heightmap", "workspace"}))
         ->capture_default_str();
-    app.add_option("--sensor", s.sensor, "depth sensor: exact or realistic (docs/sensor.md)")
+    app.add_option("--sensor", s.sensor,
+                   "depth sensor: exact or realistic (docs/sensor.md; without --estimator, realistic runs "
+                   "union-calibrated-realistic)")
         ->check(CLI::IsMember({"exact", "realistic"}))
         ->capture_default_str();
     app.add_option("--segmentation", s.segmentation,
@@ -149,6 +151,7 @@ int main(int argc, char** argv) {
     s.methods = split_list(methods);
     s.thresholds = parse_thresholds(thresholds);
     const bool estimator_given = est_opt->count() > 0;
+    if (!estimator_given) s.estimator = clutterest_app::default_estimator_for(s.sensor);
     s.progress = !no_progress;
     s.reuse_estimates = !no_reuse;
     s.hidden_extent = !no_hidden;

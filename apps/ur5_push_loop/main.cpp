@@ -83,7 +83,8 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   add_depth_flags(app, o.depth_filter, o.depth_completion);
   app.add_option("--sensor", o.sensor,
-                 "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md)")
+                 "depth sensor: exact or realistic (a RealSense D435-like camera, docs/sensor.md; without "
+                 "--estimator, realistic runs union-calibrated-realistic)")
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
   app.add_option("--depth-noise", o.depth_noise, "sigma of Gaussian depth noise, metres")->capture_default_str();
@@ -91,6 +92,7 @@ int run(int argc, char** argv) {
   add_physics_flag(app, no_freeze);
   if (!clutterest_app::parse_args(app, argc, argv)) return 0;
   CLUTTEREST_CHECK(o.objects >= 0, "--num-objects must be >= 0");
+  if (app.count("--estimator") == 0) o.estimator = default_estimator_for(o.sensor);
 
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = clutterest::process_cpu_seconds();

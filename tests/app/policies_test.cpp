@@ -192,3 +192,40 @@ TEST_CASE("estimators: union returns learned's completion, then the paper's acce
   CHECK(found == nu);
   CHECK(u.accepted == a.accepted + b.accepted);
 }
+
+TEST_CASE("estimators: the realistic sensor's table changes U_shape only - the observed points get its measured rate",
+          "[app][policies]") {
+  // Every program's default names a real estimator, and the realistic sensor has its own.
+  const std::vector<std::string> names = estimator_names();
+  for (const char* s : {"exact", "realistic"})
+    CHECK(std::find(names.begin(), names.end(), default_estimator_for(s)) != names.end());
+  CHECK(std::string(default_estimator_for("exact")) == default_estimator);
+  CHECK(std::string(default_estimator_for("realistic")) == "union-calibrated-realistic");
+  // A box top seen from above, as above.
+  Cloud partial(3, 96);
+  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  const ObjectFrame frame = object_frame(partial);
+  const Estimators raw = Estimators::make("union-raw", CLUTTEREST_DEFAULT_MODEL);
+  const Estimators exact = Estimators::make("union-calibrated", CLUTTEREST_DEFAULT_MODEL);
+  const Estimators real = Estimators::make("union-calibrated-realistic", CLUTTEREST_DEFAULT_MODEL);
+  const ScaleEstimate s = AnyScale{exact, nullptr}.estimate(partial, frame, 1);
+  const ShapeEstimate r = AnyShape{raw, nullptr}.estimate(partial, frame, s, 2);
+  const ShapeEstimate a = AnyShape{exact, nullptr}.estimate(partial, frame, s, 2);
+  const ShapeEstimate b = AnyShape{real, nullptr}.estimate(partial, frame, s, 2);
+  REQUIRE(a.points == r.points);
+  REQUIRE(b.points == r.points);
+  // Points within 0.5 mm of an observed one with a raw U_shape under 0.02: the exact table's rate
+  // there is 0, the realistic one's 0.021 (estimators.cpp, both fitted tables' first bin).
+  int near = 0;
+  bool other = false;
+  for (Eigen::Index i = 0; i < r.points.cols(); ++i) {
+    other = other || a.uncertainty[i] != b.uncertainty[i];
+    const float d = (partial.colwise() - r.points.col(i)).colwise().norm().minCoeff();
+    if (d >= 0.0005f || r.uncertainty[i] >= 0.02f) continue;
+    ++near;
+    CHECK(a.uncertainty[i] == 0.0f);
+    CHECK(b.uncertainty[i] == Approx(0.021f));
+  }
+  CHECK(near >= partial.cols());  // the observed points themselves at least
+  CHECK(other);
+}

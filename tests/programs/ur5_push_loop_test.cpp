@@ -170,6 +170,7 @@ TEST_CASE("ur5_push_loop from depth alone counts the segmentation's errors in ev
   REQUIRE(r.code == 0);
   const json s = json::parse(slurp(out + "/summary.json"));
   CHECK(s["settings"]["segmentation"] == "remembering");
+  CHECK(s["settings"]["estimator"] == "union-calibrated-realistic");  // the realistic sensor's default
   REQUIRE(s["steps"].size() >= 2);
   for (const json& st : s["steps"]) {
     REQUIRE(st.contains("segmentation"));
