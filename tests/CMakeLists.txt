@@ -183,6 +183,12 @@ add_test(NAME "programs/fit_point_calibration_test:the fitted rates of a CSV of 
     ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/fit_point_calibration)
 set_tests_properties("programs/fit_point_calibration_test:the fitted rates of a CSV of known rates"
   PROPERTIES TIMEOUT 120 LABELS programs)
+# scripts/fit-scale-calibration's table on a JSON of known rates.
+add_test(NAME "programs/fit_scale_calibration_test:the fitted rates of a JSON of known rates"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/programs/fit_scale_calibration_test.sh ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/test_scratch/fit_scale_calibration)
+set_tests_properties("programs/fit_scale_calibration_test:the fitted rates of a JSON of known rates"
+  PROPERTIES TIMEOUT 120 LABELS programs)
 # The programs installed into a scratch prefix run from it alone (needs the whole build: it installs everything).
 if(CLUTTEREST_INSTALL_PROGRAMS AND TARGET ur5_push_loop AND TARGET run_experiment)
   add_test(NAME "programs/install_prefix_test:the installed programs use the prefix's model and scripts"

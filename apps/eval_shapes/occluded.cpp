@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "clutterest/estimate/network_input.hpp"
 #include "clutterest/eval/occlusion.hpp"
 #include "clutterest/eval/rank_statistics.hpp"
 #include "clutterest/explore/explorer.hpp"
@@ -16,6 +17,7 @@
 #include "clutterest/geometry/mesh_distance.hpp"
 #include "clutterest/sensing/depth_processing.hpp"
 #include "clutterest/sensing/view_prism.hpp"
+#include "clutterest/train/examples.hpp"
 #include "clutterest/geometry/sampling.hpp"
 #include "clutterest/interaction/random_push.hpp"
 #include "clutterest/objects/catalogue.hpp"
@@ -46,6 +48,8 @@ struct Sample {
   double uncertainty = 0.0;  // ours
   double rim_fraction = 0.0;
   double u_shape_median = 0.0, u_scale = 0.0;  // ours: of the completed points, and the scale's
+  double scale_error = 0.0;                    // ours: max over the axes of |ln(estimated / true scale factor)|
+  double scale_iou = 0.0;  // ours: IoU of the estimated and true scaled boxes (Eq. 2's label: >= 0.75)
   int scene = 0, object = 0;
   bool ours_fallback = false, paper_fallback = false;  // the estimator returned its prism fallback
 };
@@ -147,6 +151,12 @@ int run_occluded(const OccludedOptions& o) {
       s.u_shape_median = median(std::vector<double>(ours->shape.uncertainty.data(),
                                                     ours->shape.uncertainty.data() + ours->shape.uncertainty.size()));
       s.u_scale = ours->scale.uncertainty;
+      {  // the true factors in the normalisation the held-out evaluation un-scales by (main.cpp)
+        const nn::Normalization nz = normalize_object(ours->partial, ours->frame, {}).normalization;
+        const Vec3 truth = true_scale_factors(meshes[i], ours->frame, nz);
+        s.scale_error = (ours->scale.factors.array() / truth.array()).log().abs().maxCoeff();
+        s.scale_iou = scaled_iou(ours->scale.factors, truth);
+      }
       s.ours_fallback = ours->shape.fallback;
       s.paper_fallback = by_object[1][i] && by_object[1][i]->shape.fallback;
       s.scene = k;
@@ -174,7 +184,7 @@ int run_occluded(const OccludedOptions& o) {
   // CD per bin and method.
   std::array<std::array<double, kOccludedMethods>, kBins + 1> sum{};
   std::array<std::array<int, kOccludedMethods>, kBins + 1> n{};
-  std::vector<double> u, cd_ours, u_visible;
+  std::vector<double> u, cd_ours, u_visible, u_scale, scale_error;
   std::vector<bool> occluded;
   for (const Sample& s : samples) {
     for (int m = 0; m < kOccludedMethods; ++m) {
@@ -186,6 +196,8 @@ int run_occluded(const OccludedOptions& o) {
     }
     u.push_back(s.uncertainty);
     cd_ours.push_back(s.cd[0]);
+    u_scale.push_back(s.u_scale);
+    scale_error.push_back(s.scale_error);
     occluded.push_back(s.visible < 0.5);
     if (s.visible >= 0.9) u_visible.push_back(s.uncertainty);
   }
@@ -221,7 +233,10 @@ int run_occluded(const OccludedOptions& o) {
                       {"auroc_occluded", clutterest_app::number_or_null(roc)},
                       {"median_visible", clutterest_app::number_or_null(med)},
                       {"occluded", std::count(occluded.begin(), occluded.end(), true)},
-                      {"visible", u_visible.size()}};
+                      {"visible", u_visible.size()},
+                      // U_scale alone (Eq. 4), against ours' CD and against the scale's own error
+                      {"spearman_u_scale_cd", clutterest_app::number_or_null(spearman(u_scale, cd_ours))},
+                      {"spearman_u_scale_scale_error", clutterest_app::number_or_null(spearman(u_scale, scale_error))}};
   j["seconds"] = seconds;
   const auto fallbacks = [&](bool Sample::*f) {
     return std::count_if(samples.begin(), samples.end(), [&](const Sample& x) { return x.*f; });
@@ -238,6 +253,8 @@ int run_occluded(const OccludedOptions& o) {
                                {"uncertainty", s.uncertainty},
                                {"u_shape_median", s.u_shape_median},
                                {"u_scale", s.u_scale},
+                               {"scale_error", s.scale_error},
+                               {"scale_iou", s.scale_iou},
                                {"cd", cd}});
   }
   if (!o.json_path.empty()) clutterest_app::write_text_atomic(o.json_path, j.dump(2) + "\n");

@@ -229,3 +229,27 @@ TEST_CASE("estimators: the realistic sensor's table changes U_shape only - the o
   CHECK(near >= partial.cols());  // the observed points themselves at least
   CHECK(other);
 }
+
+TEST_CASE("estimators: union-calibrated-scale keeps the points and U_shape - U_scale from the measured table",
+          "[app][policies]") {
+  Cloud partial(3, 96);
+  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  const ObjectFrame frame = object_frame(partial);
+  const Estimators plain = Estimators::make("union-calibrated", CLUTTEREST_DEFAULT_MODEL);
+  const Estimators both = Estimators::make("union-calibrated-scale", CLUTTEREST_DEFAULT_MODEL);
+  const ScaleEstimate a = AnyScale{plain, nullptr}.estimate(partial, frame, 1);
+  const ScaleEstimate b = AnyScale{both, nullptr}.estimate(partial, frame, 1);
+  CHECK(b.factors == a.factors);
+  // scale_calibration_2mm() in estimators.cpp: the bin of the raw U_scale gives the value.
+  const std::vector<float> edges = {0.0f, 0.0001f, 0.001f, 0.003f, 0.01f, 0.03f, 0.1f, 0.3f};
+  const std::vector<float> values = {0.051f, 0.111f, 0.227f, 0.255f, 0.405f, 0.581f, 0.714f, 0.714f};
+  std::size_t bin = 0;
+  for (std::size_t k = 0; k < edges.size(); ++k)
+    if (a.uncertainty >= edges[k]) bin = k;
+  CHECK(b.uncertainty == values[bin]);
+  // The shape does not read U_scale: the same points and U_shape from either scale estimate.
+  const ShapeEstimate sa = AnyShape{plain, nullptr}.estimate(partial, frame, a, 2);
+  const ShapeEstimate sb = AnyShape{both, nullptr}.estimate(partial, frame, b, 2);
+  CHECK(sb.points == sa.points);
+  CHECK(sb.uncertainty == sa.uncertainty);
+}

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "clutterest/core/choice.hpp"
+#include "clutterest/estimate/calibrated_scale.hpp"
 #include "clutterest/estimate/calibrated_shape.hpp"
 #include "clutterest/estimate/known_objects.hpp"
 #include "clutterest/estimate/model_io.hpp"
@@ -163,15 +164,32 @@ clutterest::PointCalibration union_calibration_2mm_realistic() {
   return c;
 }
 
-/// The union with its U_shape measured instead of floored (CalibratedShapeEstimator).
+/// The measured U_scale of the 2 mm field's prism-guided scale (docs/uncertainty.md, "A measured
+/// U_scale"): per bin of its raw U_scale, the rate of objects whose scale misses Eq. (2)'s label
+/// (IoU of the scaled boxes below 0.75) on development bin scenes (seed 7000001, 30 hard scenes,
+/// 575 objects, the exact sensor), made non-decreasing:
+///   eval_shapes --occluded --scenes 30 --seed 7000001 --estimator union-calibrated --json F
+///   scripts/fit-scale-calibration F
+clutterest::ScaleCalibration scale_calibration_2mm() {
+  clutterest::ScaleCalibration c;
+  c.u_edges = {0.0f, 0.0001f, 0.001f, 0.003f, 0.01f, 0.03f, 0.1f, 0.3f};
+  c.value = {0.051f, 0.111f, 0.227f, 0.255f, 0.405f, 0.581f, 0.714f, 0.714f};
+  return c;
+}
+
+using MeasuredScale = clutterest::CalibratedScaleEstimator<LearnedScale>;
+
+/// The union with its U_shape measured instead of floored (CalibratedShapeEstimator); with a scale
+/// table, its U_scale too (CalibratedScaleEstimator; without one the raw U_scale is kept).
 struct CalibratedUnionEstimators
-    : Loaded<LearnedScale, clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>> {
+    : Loaded<MeasuredScale, clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>> {
   static constexpr std::string_view name = "union-calibrated";
   static constexpr std::string_view label =
       "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point, the default";
   static constexpr bool needs_model = true;
   Eigen::Index paper_proposals = 16384;                             ///< PaperRefinement::proposals
   clutterest::PointCalibration (*table)() = union_calibration_2mm;  ///< the sensor it was measured with
+  clutterest::ScaleCalibration (*scale_table)() = nullptr;          ///< none: the raw U_scale
   static std::vector<clutterest::Preset<CalibratedUnionEstimators>> presets() {
     return {
         {"union-calibrated-4096",
@@ -179,14 +197,18 @@ struct CalibratedUnionEstimators
          [](CalibratedUnionEstimators& e) { e.paper_proposals = 4096; }},
         {"union-calibrated-realistic",
          "the same, its U_shape measured with the realistic sensor and the 4 px depth filter (docs/uncertainty.md)",
-         [](CalibratedUnionEstimators& e) { e.table = union_calibration_2mm_realistic; }}};
+         [](CalibratedUnionEstimators& e) { e.table = union_calibration_2mm_realistic; }},
+        {"union-calibrated-scale",
+         "the same points, U_shape and U_scale both measured (the exact sensor's tables, docs/uncertainty.md)",
+         [](CalibratedUnionEstimators& e) { e.scale_table = scale_calibration_2mm; }}};
   }
   void load(const Inputs& in, const std::string& flag) {
     UnionEstimators raw;
     raw.guessed_floor = 0.0f;
     raw.paper_proposals = paper_proposals;
     raw.load(in, flag);
-    scale_est = raw.scale_est;
+    scale_est = std::make_shared<const MeasuredScale>(*raw.scale_est,
+                                                      scale_table ? scale_table() : clutterest::ScaleCalibration{});
     shape_est =
         std::make_shared<const clutterest::CalibratedShapeEstimator<clutterest::UnionShapeEstimator<Learned, Learned>>>(
             *raw.shape_est, table());
