@@ -62,6 +62,8 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
   REQUIRE(u.contains("spearman_cd"));
   REQUIRE(u.contains("auroc_occluded"));
   REQUIRE(u.contains("median_visible"));
+  REQUIRE(u.contains("spearman_u_scale_cd"));
+  REQUIRE(u.contains("spearman_u_scale_scale_error"));
   if (!u["median_visible"].is_null())
     CHECK((u["median_visible"].get<double>() >= 0.0 && u["median_visible"].get<double>() <= 1.0));
   REQUIRE(j.at("per_object").size() == static_cast<std::size_t>(objects));
@@ -70,6 +72,11 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
     const double rim = o.at("rim_fraction").get<double>();
     CHECK((rim >= 0.0 && rim <= 1.0));
     CHECK((o.at("uncertainty").get<double>() >= 0.0 && o.at("uncertainty").get<double>() <= 1.0));
+    const double iou = o.at("scale_iou").get<double>(), err = o.at("scale_error").get<double>();
+    CHECK((iou > 0.0 && iou <= 1.0));
+    CHECK(err >= 0.0);
+    // The IoU of the scaled boxes is at most the worst axis ratio: IoU <= exp(-max |ln ratio|).
+    CHECK(iou <= std::exp(-err) + 1e-4);
     if (rim < 0.3) {
       ++below;
       CHECK(o["cd"]["ours"].get<double>() == o["cd"]["ours_no_hidden"].get<double>());
