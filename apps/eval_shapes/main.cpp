@@ -139,6 +139,10 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
   clutterest_app::add_depth_flags(app, occ.depth_filter, occ.depth_completion);
+  app.add_option("--fusion", occ.fusion,
+                 "--occluded: uncertainty fusion, Eq. (7) (radial-exp) or the same with another lambda")
+      ->check(CLI::IsMember(eval_shapes::occluded_fusion_names()))
+      ->capture_default_str();
   bool no_freeze = false;
   clutterest_app::add_physics_flag(app, no_freeze);
   bool no_support = false;

@@ -62,6 +62,12 @@ std::string f2(double x) {
 
 }  // namespace
 
+std::vector<std::string> occluded_fusion_names() {
+  std::vector<std::string> names = {std::string(RadialExpFusion::name)};
+  for (const Preset<RadialExpFusion>& p : RadialExpFusion::presets()) names.emplace_back(p.name);
+  return names;
+}
+
 int run_occluded(const OccludedOptions& o) {
   using namespace clutterest::bullet;
   CLUTTEREST_CHECK(o.scenes > 0, "--scenes must be positive");
@@ -77,6 +83,16 @@ int run_occluded(const OccludedOptions& o) {
   const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
   const std::array<clutterest_app::Estimators, 4> est = {learned, paper, prism, learned};
   const ClutterSettings clutter = ClutterSettings::for_difficulty(o.difficulty);
+  RadialExpFusion fusion;
+  {
+    bool known = o.fusion == RadialExpFusion::name;
+    for (const Preset<RadialExpFusion>& p : RadialExpFusion::presets())
+      if (o.fusion == p.name) {
+        p.apply(fusion);
+        known = true;
+      }
+    CLUTTEREST_CHECK(known, "--fusion: unknown fusion '" + o.fusion + "'");
+  }
 
   std::vector<Sample> samples;
   std::size_t unseen = 0;
@@ -109,6 +125,7 @@ int run_occluded(const OccludedOptions& o) {
     std::array<ExplorationStep, 4> steps;
     for (int m = 0; m < 4; ++m) {
       Explorer ex;
+      ex.fusion = fusion;
       ex.shape.est = ex.scale.est = est[static_cast<std::size_t>(m)];
       ex.settings.seed = derive_seed(seed, 1);
       ex.settings.threads = o.threads;
@@ -220,6 +237,7 @@ int run_occluded(const OccludedOptions& o) {
   j["support"] = o.support;
   j["physics"] = o.freeze_at_rest ? "freeze" : "islands";
   j["sensor"] = o.sensor;
+  j["fusion"] = {{"name", o.fusion}, {"lambda", fusion.settings.lambda}};
   j["depth_processing"] = {{"filter", processing.filter ? processing.filter->radius : 0},
                            {"completion", processing.completion.has_value()}};
   for (int b = 0; b <= kBins; ++b) {

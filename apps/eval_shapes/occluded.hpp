@@ -12,6 +12,7 @@
 // Spearman's rho against ours' CD, AUROC for "visible < 0.5", median of objects >= 0.9 visible.
 
 #include <string>
+#include <vector>
 
 namespace eval_shapes {
 
@@ -24,6 +25,7 @@ struct OccludedOptions {
   int truth_points = 4096;
   std::string pixel_rule = "mean";    ///< the map's PixelRule: max or mean
   int seen_tolerance = 0;             ///< the map's MapBuilder::Settings::seen_tolerance
+  std::string fusion = "radial-exp";  ///< Eq. (7), or one of RadialExpFusion's presets (another lambda)
   std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
   int depth_filter = -1;              ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
   bool depth_completion = false;      ///< fill the pixels the sensor lost inside each mask first
@@ -33,6 +35,9 @@ struct OccludedOptions {
   /// When set: every completed point of ours as a CSV row (calibration of U_shape).
   std::string point_errors_path;
 };
+
+/// The names --fusion accepts: Eq. (7) and its presets.
+std::vector<std::string> occluded_fusion_names();
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.
 int run_occluded(const OccludedOptions& o);

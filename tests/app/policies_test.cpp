@@ -28,7 +28,8 @@ TEST_CASE("policies: the flags make the named policies", "[app][policies]") {
   for (const std::string& f : strategy_flags()) CHECK_NOTHROW(make_strategy(f));
   for (const std::string& f : checker_flags()) CHECK_NOTHROW(make_checker(f));
   for (const std::string& f : fusion_flags()) CHECK_NOTHROW(make_fusion(f));
-  CHECK_THROWS_WITH(make_fusion("radial"), Catch::Contains("expected radial-exp, linear or max"));
+  CHECK_THROWS_WITH(make_fusion("radial"),
+                    Catch::Contains("expected radial-exp, radial-exp-0.6, radial-exp-0.4, linear or max"));
 
   Strategy s = make_strategy("random");
   set_push_geometry(s, 0.1f, 0.03f);

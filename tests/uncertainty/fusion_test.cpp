@@ -53,6 +53,20 @@ TEST_CASE("Eq. (7) matches hand-computed values", "[fusion]") {
   CHECK(c[2] == Approx(e));
 }
 
+TEST_CASE("Eq. (7)'s presets: another lambda - by name through a fusion choice", "[fusion]") {
+  const double e = std::exp(-0.5);
+  for (const auto& [flag, lambda] : {std::pair{"radial-exp-0.6", 0.6}, {"radial-exp-0.4", 0.4}}) {
+    INFO(flag);
+    const FusionChoice<RadialExpFusion, LinearFusion> f(flag);
+    const Scalars u = f.fuse(four_points(), scale_u(0.5f));
+    CHECK(u[0] == Approx(lambda * 0.1 + (1.0 - lambda) * 0.5 * 1.0));
+    CHECK(u[3] == Approx(lambda * 0.4 + (1.0 - lambda) * 0.5 * e));
+  }
+  // The plain name is the paper's lambda.
+  const Scalars p = FusionChoice<RadialExpFusion, LinearFusion>("radial-exp").fuse(four_points(), scale_u(0.5f));
+  CHECK(p[0] == Approx(0.8 * 0.1 + 0.2 * 0.5));
+}
+
 TEST_CASE("linear and max fusion", "[fusion]") {
   const Scalars l = LinearFusion{}.fuse(four_points(), scale_u(0.5f));
   CHECK(l[0] == Approx(0.18f));

@@ -11,6 +11,7 @@
 #include <concepts>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "clutterest/core/choice.hpp"
 #include "clutterest/core/error.hpp"
@@ -64,6 +65,14 @@ struct RadialExpFusion {
     float lambda = 0.8f;  ///< weight of the shape term (the paper: 0.8)
   };
   Settings settings;
+  /// The same with a smaller shape weight, so that a measured U_scale counts for more
+  /// (docs/uncertainty.md, "Eq. (7)'s weight"); not the paper's.
+  static std::vector<Preset<RadialExpFusion>> presets() {
+    return {{"radial-exp-0.6", "Eq. (7) with lambda 0.6 instead of the paper's 0.8",
+             [](RadialExpFusion& f) { f.settings.lambda = 0.6f; }},
+            {"radial-exp-0.4", "Eq. (7) with lambda 0.4 instead of the paper's 0.8",
+             [](RadialExpFusion& f) { f.settings.lambda = 0.4f; }}};
+  }
 
   Scalars fuse(const ShapeEstimate& shape, const ScaleEstimate& scale) const {
     detail::check_fusion_input(shape, scale, "RadialExpFusion");
