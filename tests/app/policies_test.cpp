@@ -106,6 +106,12 @@ struct RefuseFar {  // refuses starts right of x = 0.25
     return r;
   }
 };
+// A box top seen from above: 12 x 8 points at 6 cm.
+Cloud box_top() {
+  Cloud partial(3, 96);
+  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  return partial;
+}
 }  // namespace
 
 TEST_CASE("policies: the arm's reach is the last check, empty by default", "[app][policies]") {
@@ -162,9 +168,7 @@ TEST_CASE("estimators: a policy holds its estimators by value, so nothing dangle
 
 TEST_CASE("estimators: union returns learned's completion, then the paper's accepted points on the same scale",
           "[app][policies]") {
-  // A box top seen from above: 12 x 8 points at 6 cm.
-  Cloud partial(3, 96);
-  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  const Cloud partial = box_top();
   const ObjectFrame frame = object_frame(partial);
   const Estimators learned = Estimators::make("learned", CLUTTEREST_DEFAULT_MODEL);
   const Estimators paper_seen = Estimators::make("paper-seen", CLUTTEREST_DEFAULT_MODEL);
@@ -202,9 +206,7 @@ TEST_CASE("estimators: the realistic sensor's table changes U_shape only - the o
     CHECK(std::find(names.begin(), names.end(), default_estimator_for(s)) != names.end());
   CHECK(std::string(default_estimator_for("exact")) == default_estimator);
   CHECK(std::string(default_estimator_for("realistic")) == "union-calibrated-realistic");
-  // A box top seen from above, as above.
-  Cloud partial(3, 96);
-  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  const Cloud partial = box_top();
   const ObjectFrame frame = object_frame(partial);
   const Estimators raw = Estimators::make("union-raw", CLUTTEREST_DEFAULT_MODEL);
   const Estimators exact = Estimators::make("union-calibrated", CLUTTEREST_DEFAULT_MODEL);
@@ -233,8 +235,7 @@ TEST_CASE("estimators: the realistic sensor's table changes U_shape only - the o
 
 TEST_CASE("estimators: union-calibrated-scale keeps the points and U_shape - U_scale from the measured table",
           "[app][policies]") {
-  Cloud partial(3, 96);
-  for (int i = 0; i < 96; ++i) partial.col(i) = Vec3(0.005f * (i % 12), 0.005f * (i / 12), 0.06f);
+  const Cloud partial = box_top();
   const ObjectFrame frame = object_frame(partial);
   const Estimators plain = Estimators::make("union-calibrated", CLUTTEREST_DEFAULT_MODEL);
   const Estimators both = Estimators::make("union-calibrated-scale", CLUTTEREST_DEFAULT_MODEL);
