@@ -63,6 +63,8 @@ TEST_CASE("eval_shapes --occluded reports every bin and method, and the hidden e
   REQUIRE(u.contains("auroc_occluded"));
   REQUIRE(u.contains("median_visible"));
   REQUIRE(u.contains("spearman_u_scale_cd"));
+  CHECK(j.at("sensor") == "exact");  // exact depth: no processing of the frames
+  CHECK(j.at("depth_processing").at("filter") == 0);
   REQUIRE(u.contains("spearman_u_scale_scale_error"));
   if (!u["median_visible"].is_null())
     CHECK((u["median_visible"].get<double>() >= 0.0 && u["median_visible"].get<double>() <= 1.0));
@@ -138,53 +140,39 @@ TEST_CASE(
   CHECK(other_u);
 }
 
-TEST_CASE(
-    "eval_shapes --sensor realistic: the loop's 4 px depth filter by default and recorded - the realistic table "
-    "moves no point",
-    "[programs][bullet]") {
+TEST_CASE("eval_shapes --sensor realistic: the loop's 4 px depth filter by default and recorded",
+          "[programs][bullet]") {
+  // The analytic prism estimator (the paper's column still refines 16384 proposals, minutes under
+  // ASan: two runs only); that the realistic table moves no point is app/policies_test's.
   using namespace eval_shapes_test;
   REQUIRE(fs::exists(kExeEval));
   const std::string stem = kDirEval + "/realistic_" + std::to_string(::getpid());
   const std::string common =
-      "--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 --sensor "
-      "realistic --model " +
-      kModelEval;
-  REQUIRE(eval_shapes_test::run(common + " --estimator union-calibrated --json " + stem + "_exact_table.json",
-                                "realistic_exact") == 0);
-  REQUIRE(eval_shapes_test::run(common + " --estimator union-calibrated-realistic --json " + stem + "_table.json",
-                                "realistic_table") == 0);
+      "--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 --estimator prism --model " + kModelEval;
+  REQUIRE(eval_shapes_test::run(common + " --sensor realistic --json " + stem + "_filtered.json",
+                                "realistic_filtered") == 0);
+  // Unfiltered, and with another lambda (the fusion moves no point: the CDs compare as they would).
   REQUIRE(eval_shapes_test::run(
-              common + " --estimator union-calibrated --depth-filter 0 --json " + stem + "_unfiltered.json",
-              "realistic_unfiltered") == 0);
-  const json a = clutterest_app::read_json_file(stem + "_exact_table.json"),
-             b = clutterest_app::read_json_file(stem + "_table.json"),
-             c = clutterest_app::read_json_file(stem + "_unfiltered.json");
+              common + " --sensor realistic --depth-filter 0 --fusion radial-exp-0.4 --json " + stem + "_raw.json",
+              "realistic_raw") == 0);
+  const json a = clutterest_app::read_json_file(stem + "_filtered.json"),
+             c = clutterest_app::read_json_file(stem + "_raw.json");
   CHECK(a.at("sensor") == "realistic");
   CHECK(a.at("depth_processing").at("filter") == 4);
   CHECK(a.at("depth_processing").at("completion") == false);
   CHECK(c.at("depth_processing").at("filter") == 0);
-  REQUIRE(a.at("per_object").size() == b.at("per_object").size());
-  REQUIRE(a["per_object"].size() > 0);
-  bool same_cd = true, other_u = false;
-  for (std::size_t i = 0; i < a["per_object"].size(); ++i) {
-    same_cd = same_cd && a["per_object"][i]["cd"]["ours"] == b["per_object"][i]["cd"]["ours"];
-    other_u = other_u || a["per_object"][i]["uncertainty"] != b["per_object"][i]["uncertainty"];
-  }
-  CHECK(same_cd);  // the table changes U_shape only
-  CHECK(other_u);
+  CHECK(a.at("fusion").at("name") == "radial-exp");
+  CHECK(a.at("fusion").at("lambda").get<double>() == Approx(0.8));
+  CHECK(c.at("fusion").at("name") == "radial-exp-0.4");
+  CHECK(c.at("fusion").at("lambda").get<double>() == Approx(0.4));
   // The filter changes what the estimators see: some object's completion moves without it.
+  REQUIRE(a.at("per_object").size() > 0);
   bool filter_matters = false;
   for (std::size_t i = 0; i < std::min(a["per_object"].size(), c["per_object"].size()); ++i)
     filter_matters = filter_matters || a["per_object"][i]["cd"]["ours"] != c["per_object"][i]["cd"]["ours"];
   CHECK(filter_matters);
-  // The exact sensor records no processing.
-  REQUIRE(eval_shapes_test::run("--occluded --scenes 1 --difficulty easy --threads 1 --truth-points 1024 "
-                                "--estimator prism --model " +
-                                    kModelEval + " --json " + stem + "_exact.json",
-                                "exact_sensor") == 0);
-  const json e = clutterest_app::read_json_file(stem + "_exact.json");
-  CHECK(e.at("sensor") == "exact");
-  CHECK(e.at("depth_processing").at("filter") == 0);
+  // An unknown fusion is refused before anything runs.
+  CHECK(eval_shapes_test::run(common + " --fusion radial", "bad_fusion") != 0);
 }
 
 TEST_CASE("eval_shapes --calibration: reliability bins that add up, an ECE recomputed from them, the surface profile",
