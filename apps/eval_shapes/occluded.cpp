@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "clutterest/core/choice.hpp"
 #include "clutterest/estimate/network_input.hpp"
 #include "clutterest/eval/occlusion.hpp"
 #include "clutterest/eval/rank_statistics.hpp"
@@ -62,11 +63,7 @@ std::string f2(double x) {
 
 }  // namespace
 
-std::vector<std::string> occluded_fusion_names() {
-  std::vector<std::string> names = {std::string(RadialExpFusion::name)};
-  for (const Preset<RadialExpFusion>& p : RadialExpFusion::presets()) names.emplace_back(p.name);
-  return names;
-}
+std::vector<std::string> occluded_fusion_names() { return Choice<RadialExpFusion>::flags(); }
 
 int run_occluded(const OccludedOptions& o) {
   using namespace clutterest::bullet;
@@ -83,16 +80,7 @@ int run_occluded(const OccludedOptions& o) {
   const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
   const std::array<clutterest_app::Estimators, 4> est = {learned, paper, prism, learned};
   const ClutterSettings clutter = ClutterSettings::for_difficulty(o.difficulty);
-  RadialExpFusion fusion;
-  {
-    bool known = o.fusion == RadialExpFusion::name;
-    for (const Preset<RadialExpFusion>& p : RadialExpFusion::presets())
-      if (o.fusion == p.name) {
-        p.apply(fusion);
-        known = true;
-      }
-    CLUTTEREST_CHECK(known, "--fusion: unknown fusion '" + o.fusion + "'");
-  }
+  const RadialExpFusion fusion = Choice<RadialExpFusion>(o.fusion).get<RadialExpFusion>();  // Eq. (7) or a preset
 
   std::vector<Sample> samples;
   std::size_t unseen = 0;

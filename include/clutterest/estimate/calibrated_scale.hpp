@@ -3,7 +3,7 @@
 // U_scale = 1 - g(alpha) (Eq. 4) is the probability that the scale estimate misses Eq. (2)'s label
 // (IoU of the scaled boxes >= 0.75) only where the scale field is calibrated. Measured on
 // development bin scenes (docs/uncertainty.md, "A measured U_scale"), it ranks objects well and
-// is far too small: of objects with U_scale between 0.01 and 0.05, most miss the label. A
+// is far too small: 41 % of objects with U_scale between 0.01 and 0.03 miss the label. A
 // ScaleCalibration is that measurement as a table: per bin of the raw U_scale, the rate of
 // estimates that miss the label.
 
