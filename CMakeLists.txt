@@ -62,6 +62,37 @@ target_compile_options(clutterest_dev INTERFACE -Wall -Wextra -Werror
 if(CLUTTEREST_NATIVE)
   target_compile_options(clutterest_dev INTERFACE -march=native)
 endif()
+# The same flags without separate compilation: the header check (every header header-only) and
+# the separately compiled definitions themselves.
+add_library(clutterest_warnings INTERFACE)
+target_compile_options(clutterest_warnings INTERFACE $<TARGET_PROPERTY:clutterest_dev,INTERFACE_COMPILE_OPTIONS>)
+
+# Separate compilation for our own targets (include/clutterest/core/config.hpp): the functions
+# marked CLUTTEREST_INLINE are compiled once, in clutterest_compiled, instead of in every unit
+# that includes their header. Installed headers stay header-only; users see none of this.
+option(CLUTTEREST_SEPARATE_COMPILATION "Compile the core's CLUTTEREST_INLINE functions once for our own targets" ON)
+if(CLUTTEREST_SEPARATE_COMPILATION)
+  # Every header that marks a function, included by one generated unit (paths relative to
+  # include/, so every clone compiles the same text).
+  file(GLOB_RECURSE marked_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/include/clutterest/*.hpp)
+  set(definitions "// generated: the definitions of every CLUTTEREST_INLINE function\n")
+  foreach(h IN LISTS marked_headers)
+    if(h MATCHES "^clutterest/(pcl|fcl)/")
+      continue()  # adapters: none marked, and the core library needs neither PCL nor FCL
+    endif()
+    file(STRINGS ${PROJECT_SOURCE_DIR}/include/${h} marked REGEX "^CLUTTEREST_INLINE ")
+    if(marked)
+      string(APPEND definitions "#include \"${h}\"\n")
+    endif()
+  endforeach()
+  file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/clutterest_compiled/definitions.cpp CONTENT "${definitions}" @ONLY)
+  add_library(clutterest_compiled STATIC ${PROJECT_BINARY_DIR}/clutterest_compiled/definitions.cpp)
+  target_compile_definitions(clutterest_compiled PRIVATE CLUTTEREST_SOURCE)
+  target_link_libraries(clutterest_compiled PUBLIC clutterest PRIVATE clutterest_warnings)
+  target_compile_definitions(clutterest_dev INTERFACE CLUTTEREST_SEPARATE_COMPILATION)
+  target_link_libraries(clutterest_dev INTERFACE clutterest_compiled)
+endif()
 
 # ---- install + export -------------------------------------------------------------------------
 install(DIRECTORY include/clutterest DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

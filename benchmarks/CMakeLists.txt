@@ -1,5 +1,8 @@
-# One Google Benchmark executable per benchmarks/bench_*.cpp.
+# One Google Benchmark executable per benchmarks/bench_*.cpp. Not part of `all` (the tests need none
+# of them, and they were an eighth of the build's CPU): `--target benchmarks` builds them all, as
+# `.ci/run` does, and `--target bench_<name>` one.
 find_package(benchmark REQUIRED)
+add_custom_target(benchmarks)
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src IN LISTS bench_sources)
   get_filename_component(name ${src} NAME_WE)
@@ -13,7 +16,8 @@ foreach(src IN LISTS bench_sources)
     endif()
     set(libs clutterest_bullet clutterest_app)
   endif()
-  add_executable(${name} ${src})
+  add_executable(${name} EXCLUDE_FROM_ALL ${src})
+  add_dependencies(benchmarks ${name})
   target_link_libraries(${name} PRIVATE ${libs} clutterest_dev benchmark::benchmark)
   if(libs STREQUAL "clutterest::pcl")
     clutterest_pch(${name} bench_pcl)

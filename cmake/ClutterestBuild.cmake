@@ -34,10 +34,8 @@ set(clutterest_pch_dir ${PROJECT_SOURCE_DIR}/cmake/pch)
 # 100 MB, so only headers nearly every unit of a flavour parses go in (CLI11, nlohmann-json and
 # PCL stay out: most units never include them).
 set(clutterest_pch_parts_test_core std eigen catch)
-set(clutterest_pch_parts_test_pcl std eigen catch)
+set(clutterest_pch_parts_test_pcl std eigen catch)  # also app/, bullet/, programs/, examples/: PCL's flags
 set(clutterest_pch_parts_test_fcl std fcl eigen catch)
-set(clutterest_pch_parts_test_app std eigen catch)
-set(clutterest_pch_parts_test_bullet std eigen catch)
 set(clutterest_pch_parts_header_check eigen_only)
 set(clutterest_pch_parts_header_check_pcl eigen_only)
 set(clutterest_pch_parts_header_check_fcl eigen_only)

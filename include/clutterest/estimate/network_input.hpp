@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/core/types.hpp"
@@ -42,8 +43,10 @@ inline constexpr float kMaxCoordinate = 100.0f;
 /// insensitive to the density change.
 inline constexpr Eigen::Index kMaxEstimatorPoints = 16384;
 
-inline NormalizedObject normalize_object(const Cloud& partial_world, const ObjectFrame& frame,
-                                         const nn::NormalizationSettings& s) {
+CLUTTEREST_INLINE NormalizedObject normalize_object(const Cloud& partial_world, const ObjectFrame& frame,
+                                                    const nn::NormalizationSettings& s)
+#if CLUTTEREST_DEFINE
+{
   check_cloud(partial_world, "estimate: partial cloud");
   const float reach = partial_world.cwiseAbs().maxCoeff();
   CLUTTEREST_CHECK(reach <= kMaxCoordinate,
@@ -63,6 +66,9 @@ inline NormalizedObject normalize_object(const Cloud& partial_world, const Objec
   o.normalized = o.normalization.normalize(o.object_points);
   return o;
 }
+#else
+    ;
+#endif
 
 /// Network input (channels x N) from normalised points: channels = 3 gives xyz; channels = 4
 /// appends a constant 1 per point (the "observed point" flag the trainer may use).

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/sensing/free_space.hpp"
@@ -28,7 +29,9 @@ struct PartialView {
 
 /// The partial cloud of every mask id with at least `min_points` valid depth pixels, in ascending
 /// id order (the explorer's order of estimates).
-inline std::vector<PartialView> partial_views(const Observation& obs, int min_points = 10) {
+CLUTTEREST_INLINE std::vector<PartialView> partial_views(const Observation& obs, int min_points = 10)
+#if CLUTTEREST_DEFINE
+{
   obs.camera.validate();
   CLUTTEREST_CHECK(obs.depth.width == obs.camera.intrinsics.width && obs.depth.height == obs.camera.intrinsics.height,
                    "observation: depth image " + std::to_string(obs.depth.width) + " x " +
@@ -59,6 +62,9 @@ inline std::vector<PartialView> partial_views(const Observation& obs, int min_po
   }
   return out;
 }
+#else
+    ;
+#endif
 
 /// The clouds of the views, in order.
 inline std::vector<Cloud> view_clouds(const std::vector<PartialView>& views) {

@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/geometry/mesh.hpp"
 
 namespace clutterest {
@@ -37,7 +38,9 @@ inline std::uint64_t hull_edge_key(int a, int b) {
 
 /// Convex hull of `points` (3 x N). Throws clutterest::Error when the points are fewer than four,
 /// not finite, or (numerically) coplanar.
-inline TriangleMesh convex_hull(const Cloud& points, const ConvexHullSettings& settings = {}) {
+CLUTTEREST_INLINE TriangleMesh convex_hull(const Cloud& points, const ConvexHullSettings& settings = {})
+#if CLUTTEREST_DEFINE
+{
   check_cloud(points, "convex_hull: points", 4);
   CLUTTEREST_CHECK(settings.relative_epsilon >= 0.0 && std::isfinite(settings.relative_epsilon),
                    "convex_hull: relative_epsilon must be finite and >= 0");
@@ -235,6 +238,9 @@ inline TriangleMesh convex_hull(const Cloud& points, const ConvexHullSettings& s
   }
   return hull;
 }
+#else
+    ;
+#endif
 
 /// Convex hull of a mesh's vertices.
 inline TriangleMesh convex_hull(const TriangleMesh& mesh, const ConvexHullSettings& settings = {}) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/core/types.hpp"
 
@@ -91,14 +92,7 @@ class KdTree {
 
   /// Builds the tree over `points` (copied, or moved in). Throws on an empty or non-finite
   /// cloud or a non-positive leaf size.
-  explicit KdTree(Cloud points, const Settings& settings = Settings()) {
-    check_cloud(points, "KdTree: points");
-    CLUTTEREST_CHECK(settings.leaf_size > 0,
-                     "KdTree: leaf_size must be > 0, got " + std::to_string(settings.leaf_size));
-    CLUTTEREST_CHECK(points.cols() < std::numeric_limits<std::uint32_t>::max(),
-                     "KdTree: too many points (" + std::to_string(points.cols()) + ")");
-    impl_ = std::make_unique<Impl>(std::move(points), settings);
-  }
+  explicit KdTree(Cloud points, const Settings& settings = Settings());
 
   KdTree(KdTree&&) noexcept = default;
   KdTree& operator=(KdTree&&) noexcept = default;
@@ -193,5 +187,15 @@ class KdTree {
   };
   std::unique_ptr<Impl> impl_;
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE KdTree::KdTree(Cloud points, const Settings& settings) {
+  check_cloud(points, "KdTree: points");
+  CLUTTEREST_CHECK(settings.leaf_size > 0, "KdTree: leaf_size must be > 0, got " + std::to_string(settings.leaf_size));
+  CLUTTEREST_CHECK(points.cols() < std::numeric_limits<std::uint32_t>::max(),
+                   "KdTree: too many points (" + std::to_string(points.cols()) + ")");
+  impl_ = std::make_unique<Impl>(std::move(points), settings);
+}
+#endif
 
 }  // namespace clutterest

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/types.hpp"
 
 namespace clutterest {
@@ -151,7 +152,9 @@ inline bool is_closed(const TriangleMesh& mesh) {
 
 /// All meshes in one (vertices concatenated, face indices offset). Empty input parts are
 /// skipped; the result must have at least one face.
-inline TriangleMesh merged(const std::vector<TriangleMesh>& parts) {
+CLUTTEREST_INLINE TriangleMesh merged(const std::vector<TriangleMesh>& parts)
+#if CLUTTEREST_DEFINE
+{
   Eigen::Index nv = 0, nf = 0;
   for (std::size_t p = 0; p < parts.size(); ++p) {
     if (parts[p].empty()) continue;
@@ -174,6 +177,9 @@ inline TriangleMesh merged(const std::vector<TriangleMesh>& parts) {
   }
   return out;
 }
+#else
+    ;
+#endif
 
 /// Two meshes in one.
 inline TriangleMesh merged(const TriangleMesh& a, const TriangleMesh& b) {

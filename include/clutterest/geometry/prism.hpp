@@ -15,6 +15,7 @@
 #include <limits>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/image.hpp"
 #include "clutterest/core/types.hpp"
 
@@ -105,7 +106,9 @@ struct CloudPrismSettings {
 /// of `cell`-sized squares; the occupied cells (after a closing that fills sampling holes) are
 /// the footprint; the walls drop from the outline cells, starting at the lowest visible point of
 /// the cell (where the visible surface ends); the top is the cloud itself.
-inline PrismSurface extruded_prism(const Cloud& visible, const CloudPrismSettings& settings = {}) {
+CLUTTEREST_INLINE PrismSurface extruded_prism(const Cloud& visible, const CloudPrismSettings& settings = {})
+#if CLUTTEREST_DEFINE
+{
   check_cloud(visible, "extruded_prism: visible cloud");
   CLUTTEREST_CHECK(settings.cell > 0.0f && std::isfinite(settings.cell), "extruded_prism: cell size must be positive");
   CLUTTEREST_CHECK(settings.closing >= 0, "extruded_prism: closing radius must be >= 0");
@@ -186,5 +189,8 @@ inline PrismSurface extruded_prism(const Cloud& visible, const CloudPrismSetting
   }
   return b.finish();
 }
+#else
+    ;
+#endif
 
 }  // namespace clutterest

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/geometry/mesh.hpp"
 
@@ -23,7 +24,10 @@ struct SurfaceSamples {
 /// / total area; within a face uniform, via the square-root barycentric map), with their faces
 /// and normals. Deterministic for a seed; sample_surface(mesh, n, seed) returns the same points.
 /// Throws if the mesh is invalid or has zero total area, or n < 0.
-inline SurfaceSamples sample_surface_with_normals(const TriangleMesh& mesh, Eigen::Index n, std::uint64_t seed) {
+CLUTTEREST_INLINE SurfaceSamples sample_surface_with_normals(const TriangleMesh& mesh, Eigen::Index n,
+                                                             std::uint64_t seed)
+#if CLUTTEREST_DEFINE
+{
   check_mesh(mesh, "sample_surface: mesh");
   CLUTTEREST_CHECK(n >= 0, "sample_surface: sample count must be >= 0, got " + std::to_string(n));
   const Eigen::VectorXd areas = face_areas(mesh);
@@ -60,6 +64,9 @@ inline SurfaceSamples sample_surface_with_normals(const TriangleMesh& mesh, Eige
   }
   return out;
 }
+#else
+    ;
+#endif
 
 /// `n` points distributed uniformly over the surface of `mesh` (see sample_surface_with_normals).
 inline Cloud sample_surface(const TriangleMesh& mesh, Eigen::Index n, std::uint64_t seed) {

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/nn/implicit_mlp.hpp"
@@ -61,19 +62,7 @@ class HyperNetwork {
 
   HyperNetwork() = default;
   explicit HyperNetwork(const HyperNetworkArchitecture& a, std::uint64_t seed = 1,
-                        const HyperInitSettings& init_settings = {})
-      : architecture(a) {
-    a.validate();
-    encoder = PointEncoder(a.encoder, derive_seed(seed, 0));
-    int in = a.encoder.feature_size();
-    for (std::size_t k = 0; k < a.trunk.size(); ++k) {
-      trunk.emplace_back(in, a.trunk[k]);
-      trunk.back().init(derive_seed(seed, 100 + k));
-      in = a.trunk[k];
-    }
-    head = Dense(in, static_cast<int>(a.implicit.parameter_count()));
-    init_head(derive_seed(seed, 1000), init_settings);
-  }
+                        const HyperInitSettings& init_settings = {});
 
   /// Head weights small and random; head bias = a randomly initialised base implicit MLP
   /// (W_l ~ N(0, 2 / in_l), s_l = 1, b_l ~ N(0, bias_std^2)), so that an untrained network emits
@@ -153,5 +142,22 @@ class HyperNetwork {
     return out;
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE HyperNetwork::HyperNetwork(const HyperNetworkArchitecture& a, std::uint64_t seed,
+                                             const HyperInitSettings& init_settings)
+    : architecture(a) {
+  a.validate();
+  encoder = PointEncoder(a.encoder, derive_seed(seed, 0));
+  int in = a.encoder.feature_size();
+  for (std::size_t k = 0; k < a.trunk.size(); ++k) {
+    trunk.emplace_back(in, a.trunk[k]);
+    trunk.back().init(derive_seed(seed, 100 + k));
+    in = a.trunk[k];
+  }
+  head = Dense(in, static_cast<int>(a.implicit.parameter_count()));
+  init_head(derive_seed(seed, 1000), init_settings);
+}
+#endif
 
 }  // namespace clutterest::nn

@@ -24,6 +24,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/nn/implicit_mlp.hpp"
 #include "clutterest/nn/kernel_backends.hpp"
@@ -58,7 +59,9 @@ struct PackedImplicit {
 /// Repacks `k` for the parameters p (flat layout of implicit_mlp.hpp) of architecture a into its
 /// existing storage: the same values as PackedImplicit(a, p), and no allocation once k has held
 /// a network with as many hidden layers.
-inline void repack(PackedImplicit& k, const ImplicitArchitecture& a, const float* p) {
+CLUTTEREST_INLINE void repack(PackedImplicit& k, const ImplicitArchitecture& a, const float* p)
+#if CLUTTEREST_DEFINE
+{
   CLUTTEREST_CHECK(supports(a), "implicit kernel: unsupported architecture (3 -> 32 x k -> 1, k <= " +
                                     std::to_string(kMaxHidden) + ")");
   CLUTTEREST_CHECK(a.leaky_slope >= 0.0f && a.leaky_slope < 1.0f, "implicit kernel: leaky slope must be in [0, 1)");
@@ -95,6 +98,9 @@ inline void repack(PackedImplicit& k, const ImplicitArchitecture& a, const float
   }
   fold(k.hidden, k.w_last.data(), nullptr, &k.b_last);
 }
+#else
+    ;
+#endif
 
 inline PackedImplicit::PackedImplicit(const ImplicitArchitecture& a, const float* p) { repack(*this, a, p); }
 

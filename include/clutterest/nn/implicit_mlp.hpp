@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/nn/layers.hpp"
 
@@ -67,8 +68,10 @@ using RowMajorMutMap = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dy
 
 /// Forward pass of the implicit MLP with parameters `params` (layout above) over the query
 /// points X (in_0 x Q). Confidences land in cache.g.
-inline void implicit_forward(const ImplicitArchitecture& a, const float* params, const Eigen::Ref<const Matrix>& X,
-                             ImplicitCache& c) {
+CLUTTEREST_INLINE void implicit_forward(const ImplicitArchitecture& a, const float* params,
+                                        const Eigen::Ref<const Matrix>& X, ImplicitCache& c)
+#if CLUTTEREST_DEFINE
+{
   CLUTTEREST_CHECK(X.rows() == a.in(0), "implicit_forward: queries have " + std::to_string(X.rows()) +
                                             " rows, the network takes " + std::to_string(a.in(0)));
   const int L = a.layers();
@@ -90,6 +93,9 @@ inline void implicit_forward(const ImplicitArchitecture& a, const float* params,
   c.logit = c.hidden_out.row(0);
   c.g = c.logit.unaryExpr([](float z) { return sigmoid(z); });
 }
+#else
+    ;
+#endif
 
 /// dL/dlogit from dL/dg and the confidences: dg * g * (1 - g).
 inline Eigen::RowVectorXf logit_gradient(const Eigen::RowVectorXf& dg, const Eigen::RowVectorXf& g) {
@@ -99,8 +105,10 @@ inline Eigen::RowVectorXf logit_gradient(const Eigen::RowVectorXf& dg, const Eig
 /// Backward pass from dL/dlogit (1 x Q). Accumulates dL/dparams into `dparams` (same layout as
 /// params; may be null) and writes dL/dX (in_0 x Q) into `dX` (may be null).
 /// For a loss on g, pass logit_gradient(dL/dg, cache.g); a BCE loss on logits gives g - y directly.
-inline void implicit_backward(const ImplicitArchitecture& a, const float* params, const ImplicitCache& c,
-                              const Eigen::RowVectorXf& dlogit, float* dparams, Matrix* dX) {
+CLUTTEREST_INLINE void implicit_backward(const ImplicitArchitecture& a, const float* params, const ImplicitCache& c,
+                                         const Eigen::RowVectorXf& dlogit, float* dparams, Matrix* dX)
+#if CLUTTEREST_DEFINE
+{
   const int L = a.layers();
   CLUTTEREST_CHECK(static_cast<int>(c.pre.size()) == L && dlogit.size() == c.g.size(),
                    "implicit_backward: cache and gradient do not match the forward pass");
@@ -130,10 +138,16 @@ inline void implicit_backward(const ImplicitArchitecture& a, const float* params
     }
   }
 }
+#else
+    ;
+#endif
 
 /// Parameters of a plain (non-hyper) implicit MLP with HyperPCR-like initialisation, for tests
 /// and benchmarks: W ~ N(0, 2 / in), s = 1, b ~ N(0, bias_std^2). Seeded.
-inline Vector random_implicit_parameters(const ImplicitArchitecture& a, std::uint64_t seed, float bias_std = 0.1f) {
+CLUTTEREST_INLINE Vector random_implicit_parameters(const ImplicitArchitecture& a, std::uint64_t seed,
+                                                    float bias_std = 0.1f)
+#if CLUTTEREST_DEFINE
+{
   a.validate();
   Rng rng(seed);
   Vector p(a.parameter_count());
@@ -148,5 +162,8 @@ inline Vector random_implicit_parameters(const ImplicitArchitecture& a, std::uin
   }
   return p;
 }
+#else
+    ;
+#endif
 
 }  // namespace clutterest::nn

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/nn/hyper_network.hpp"
 #include "clutterest/nn/layers.hpp"
@@ -152,7 +153,9 @@ class Reader {
 }  // namespace detail
 
 /// The file's bytes (docs/model-format.md).
-inline std::vector<std::uint8_t> serialize_model(const ModelFile& m) {
+CLUTTEREST_INLINE std::vector<std::uint8_t> serialize_model(const ModelFile& m)
+#if CLUTTEREST_DEFINE
+{
   detail::Writer p;
   p.u32(static_cast<std::uint32_t>(m.metadata.size()));
   for (const auto& [k, v] : m.metadata) {
@@ -185,9 +188,14 @@ inline std::vector<std::uint8_t> serialize_model(const ModelFile& m) {
   f.u64(fnv1a64(f.bytes.data(), f.bytes.size()));
   return f.bytes;
 }
+#else
+    ;
+#endif
 
 /// Parses and verifies a model file's bytes; `what` names the source in error messages.
-inline ModelFile parse_model(const std::vector<std::uint8_t>& b, const std::string& what = "model") {
+CLUTTEREST_INLINE ModelFile parse_model(const std::vector<std::uint8_t>& b, const std::string& what = "model")
+#if CLUTTEREST_DEFINE
+{
   const std::size_t n = b.size();
   if (n >= 8 && std::memcmp(b.data(), kModelMagic, 8) != 0)
     throw Error(what + ": not a clutterest model file (bad magic)");
@@ -243,6 +251,9 @@ inline ModelFile parse_model(const std::vector<std::uint8_t>& b, const std::stri
   if (!r.done()) r.malformed("unexpected bytes after the last network");
   return m;
 }
+#else
+    ;
+#endif
 
 inline void save_model(const std::string& path, const ModelFile& m) {
   const std::vector<std::uint8_t> bytes = serialize_model(m);
@@ -270,7 +281,10 @@ inline NetworkRecord make_record(const std::string& name, const HyperNetwork& ne
 
 /// Builds the network a record describes. Throws "wrong architecture" when the record's tensors
 /// do not match its architecture, or when `expected` is given and differs from it.
-inline HyperNetwork network_from_record(const NetworkRecord& r, const HyperNetworkArchitecture* expected = nullptr) {
+CLUTTEREST_INLINE HyperNetwork network_from_record(const NetworkRecord& r,
+                                                   const HyperNetworkArchitecture* expected = nullptr)
+#if CLUTTEREST_DEFINE
+{
   const std::string who = "network '" + r.name + "'";
   if (expected && !(*expected == r.architecture))
     throw Error(who + ": wrong architecture (the file's architecture differs from the expected one)");
@@ -316,6 +330,9 @@ inline HyperNetwork network_from_record(const NetworkRecord& r, const HyperNetwo
   }
   return net;
 }
+#else
+    ;
+#endif
 
 /// The network `name` of a model file (optionally checked against an expected architecture).
 inline HyperNetwork load_network(const ModelFile& m, const std::string& name,

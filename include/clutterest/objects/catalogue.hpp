@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/geometry/convex_hull.hpp"
 #include "clutterest/geometry/mesh_topology.hpp"
 #include "clutterest/objects/object_model.hpp"
@@ -18,6 +19,7 @@
 
 namespace clutterest {
 
+#if CLUTTEREST_DEFINE
 namespace detail {
 
 /// Re-centres mesh and parts on the bounding-box centre of the mesh.
@@ -268,10 +270,13 @@ inline ObjectModel make_bleach_cleanser() {
 }
 
 }  // namespace detail
+#endif  // CLUTTEREST_DEFINE
 
 /// The YCB-like catalogue (16 objects), in a fixed order. Dimensions (bounding box, metres) and
 /// masses follow the published YCB values; see docs/objects.md for the table.
-inline std::vector<ObjectModel> ycb_catalogue() {
+CLUTTEREST_INLINE std::vector<ObjectModel> ycb_catalogue()
+#if CLUTTEREST_DEFINE
+{
   using detail::convex_object;
   std::vector<ObjectModel> c;
   c.push_back(convex_object("master_chef_can", "cylinder", make_cylinder(0.051f, 0.139f), 0.414f));
@@ -292,6 +297,9 @@ inline std::vector<ObjectModel> ycb_catalogue() {
   c.push_back(convex_object("foam_brick", "box", make_box(Vec3(0.075f, 0.050f, 0.050f)), 0.028f));
   return c;
 }
+#else
+    ;
+#endif
 
 /// The object called `name`; throws clutterest::Error (listing the names) when there is none.
 inline const ObjectModel& find_object(const std::vector<ObjectModel>& objects, std::string_view name) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/geometry/mesh.hpp"
 
 namespace clutterest {
@@ -20,7 +21,9 @@ inline constexpr float kPi = 3.14159265358979323846f;
 /// last only); a first/last ring of several vertices is closed with a flat cap around its
 /// centroid. Ring j runs counter-clockwise about the direction of travel (ring i -> ring i+1),
 /// which makes the faces point outwards.
-inline TriangleMesh stitch_rings(const std::vector<std::vector<Vec3>>& rings) {
+CLUTTEREST_INLINE TriangleMesh stitch_rings(const std::vector<std::vector<Vec3>>& rings)
+#if CLUTTEREST_DEFINE
+{
   CLUTTEREST_CHECK(rings.size() >= 2, "stitch_rings: need at least two rings");
   std::size_t m = 0;
   for (std::size_t i = 0; i < rings.size(); ++i) {
@@ -89,6 +92,9 @@ inline TriangleMesh stitch_rings(const std::vector<std::vector<Vec3>>& rings) {
   for (std::size_t k = 0; k < tris.size(); ++k) mesh.faces.col(static_cast<Eigen::Index>(k)) = tris[k];
   return mesh;
 }
+#else
+    ;
+#endif
 
 inline void check_segments(int segments, const char* who) {
   CLUTTEREST_CHECK(segments >= 3, std::string(who) + ": segments must be >= 3, got " + std::to_string(segments));
@@ -97,7 +103,9 @@ inline void check_segments(int segments, const char* who) {
 }  // namespace detail
 
 /// Axis-aligned box of edge lengths `size`, centred at the origin (8 vertices, 12 faces).
-inline TriangleMesh make_box(const Vec3& size) {
+CLUTTEREST_INLINE TriangleMesh make_box(const Vec3& size)
+#if CLUTTEREST_DEFINE
+{
   CLUTTEREST_CHECK(size.allFinite() && (size.array() > 0.0f).all(), "make_box: size must be positive and finite");
   const Vec3 h = 0.5f * size;
   TriangleMesh m;
@@ -111,6 +119,9 @@ inline TriangleMesh make_box(const Vec3& size) {
       3, 1, 7, 6, 5, 4, 3, 7, 6, 2, 7, 5;
   return m;
 }
+#else
+    ;
+#endif
 
 /// One cross-section of a loft: the superellipse |x/rx|^e + |y/ry|^e = 1 (e = 2: ellipse) at
 /// height z, centred at (cx, cy). rx = ry = 0 at the first or last section makes a pole.
@@ -128,7 +139,9 @@ struct LoftSection {
 /// of 4 the extreme x and y of every section are vertices. The sections must run so that the
 /// solid lies on the inner side of a counter-clockwise walk in the (r, z) half-plane from the first
 /// section to the last (e.g. bottom to top for a can).
-inline TriangleMesh make_loft(const std::vector<LoftSection>& sections, int segments = 48) {
+CLUTTEREST_INLINE TriangleMesh make_loft(const std::vector<LoftSection>& sections, int segments = 48)
+#if CLUTTEREST_DEFINE
+{
   detail::check_segments(segments, "make_loft");
   CLUTTEREST_CHECK(sections.size() >= 2, "make_loft: need at least two sections");
   std::vector<std::vector<Vec3>> rings;
@@ -158,11 +171,16 @@ inline TriangleMesh make_loft(const std::vector<LoftSection>& sections, int segm
   }
   return detail::stitch_rings(rings);
 }
+#else
+    ;
+#endif
 
 /// Surface of revolution about z of the profile points (r, z). A profile from the axis
 /// (r = 0) around the solid's cross-section back to the axis gives a closed solid (e.g. a bowl:
 /// bottom centre -> outer wall -> rim -> inner wall -> inner bottom centre).
-inline TriangleMesh make_revolved(const std::vector<Vec2>& profile, int segments = 48) {
+CLUTTEREST_INLINE TriangleMesh make_revolved(const std::vector<Vec2>& profile, int segments = 48)
+#if CLUTTEREST_DEFINE
+{
   std::vector<LoftSection> sections;
   sections.reserve(profile.size());
   for (const Vec2& rz : profile) {
@@ -171,6 +189,9 @@ inline TriangleMesh make_revolved(const std::vector<Vec2>& profile, int segments
   }
   return make_loft(sections, segments);
 }
+#else
+    ;
+#endif
 
 /// Cylinder of `radius` and `height` about z, centred at the origin.
 inline TriangleMesh make_cylinder(float radius, float height, int segments = 48) {
@@ -181,7 +202,9 @@ inline TriangleMesh make_cylinder(float radius, float height, int segments = 48)
 
 /// Ellipsoid of semi-axes `radii`, centred at the origin (poles on z). `rings` latitude steps
 /// (even, so that the equator is a ring); `segments` a multiple of 4 puts vertices at the extremes.
-inline TriangleMesh make_ellipsoid(const Vec3& radii, int segments = 32, int rings = 16) {
+CLUTTEREST_INLINE TriangleMesh make_ellipsoid(const Vec3& radii, int segments = 32, int rings = 16)
+#if CLUTTEREST_DEFINE
+{
   CLUTTEREST_CHECK(radii.allFinite() && (radii.array() > 0.0f).all(),
                    "make_ellipsoid: radii must be positive and finite");
   CLUTTEREST_CHECK(rings >= 2, "make_ellipsoid: rings must be >= 2");
@@ -193,6 +216,9 @@ inline TriangleMesh make_ellipsoid(const Vec3& radii, int segments = 32, int rin
   }
   return make_loft(sections, segments);
 }
+#else
+    ;
+#endif
 
 /// Sphere of `radius` centred at the origin.
 inline TriangleMesh make_sphere(float radius, int segments = 32, int rings = 16) {
@@ -203,8 +229,10 @@ inline TriangleMesh make_sphere(float radius, int segments = 32, int rings = 16)
 /// centre). A zero radius at an end makes a pointed (pole) end, otherwise the end is capped flat.
 /// Sections are perpendicular to the centre line; their frames are parallel-transported from
 /// `up` (projected on the first section's plane), and ring vertex 0 points along that frame axis.
-inline TriangleMesh make_swept_tube(const std::vector<Vec3>& centers, const std::vector<float>& radii,
-                                    int segments = 24, const Vec3& up = Vec3::UnitZ()) {
+CLUTTEREST_INLINE TriangleMesh make_swept_tube(const std::vector<Vec3>& centers, const std::vector<float>& radii,
+                                               int segments = 24, const Vec3& up = Vec3::UnitZ())
+#if CLUTTEREST_DEFINE
+{
   detail::check_segments(segments, "make_swept_tube");
   CLUTTEREST_CHECK(centers.size() >= 2, "make_swept_tube: need at least two centres");
   CLUTTEREST_CHECK(radii.size() == centers.size(), "make_swept_tube: need one radius per centre, got " +
@@ -247,5 +275,8 @@ inline TriangleMesh make_swept_tube(const std::vector<Vec3>& centers, const std:
   }
   return detail::stitch_rings(rings);
 }
+#else
+    ;
+#endif
 
 }  // namespace clutterest

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/image.hpp"
 #include "clutterest/core/types.hpp"
@@ -102,8 +103,10 @@ inline Space classify_point(const Vec3& pc, const DepthImage& depth, const Camer
 }
 
 /// The label of every column of `points` (world frame) against `depth` seen by `camera`.
-inline std::vector<Space> classify_space(const Cloud& points, const DepthImage& depth, const Camera& camera,
-                                         const FreeSpaceSettings& settings = {}) {
+CLUTTEREST_INLINE std::vector<Space> classify_space(const Cloud& points, const DepthImage& depth, const Camera& camera,
+                                                    const FreeSpaceSettings& settings = {})
+#if CLUTTEREST_DEFINE
+{
   settings.validate();
   camera.validate();
   CLUTTEREST_CHECK(depth.width == camera.intrinsics.width && depth.height == camera.intrinsics.height,
@@ -117,6 +120,9 @@ inline std::vector<Space> classify_space(const Cloud& points, const DepthImage& 
     out[static_cast<std::size_t>(i)] = classify_point(to_camera * Vec3(points.col(i)), depth, camera, settings);
   return out;
 }
+#else
+    ;
+#endif
 
 /// The columns of `points` that are not in observed free space (the rest of a completion), and
 /// their indices in `points` (so that per-point values can follow).

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/sensing/observation.hpp"
@@ -50,7 +51,10 @@ struct HiddenExtent {
 };
 
 /// The occluded rim and hidden extent of mask id `instance` in `obs` (see the file comment).
-inline HiddenExtent hidden_extent(const Observation& obs, int instance, const HiddenExtentSettings& settings = {}) {
+CLUTTEREST_INLINE HiddenExtent hidden_extent(const Observation& obs, int instance,
+                                             const HiddenExtentSettings& settings = {})
+#if CLUTTEREST_DEFINE
+{
   settings.validate();
   obs.camera.validate();
   const int w = obs.depth.width, h = obs.depth.height;
@@ -128,5 +132,8 @@ inline HiddenExtent hidden_extent(const Observation& obs, int instance, const Hi
   for (std::size_t i = 0; i < top.size(); ++i) out.top.col(static_cast<Eigen::Index>(i)) = top[i];
   return out;
 }
+#else
+    ;
+#endif
 
 }  // namespace clutterest

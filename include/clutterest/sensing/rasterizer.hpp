@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/image.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/geometry/mesh.hpp"
@@ -87,6 +88,7 @@ inline Rgb instance_color(std::size_t k) {
   return Rgb{byte(r), byte(g), byte(b)};
 }
 
+#if CLUTTEREST_DEFINE
 namespace detail {
 
 /// Rasteriser state for one frame: inverse-depth buffer, ids, colours.
@@ -268,14 +270,18 @@ class FrameRasterizer {
 };
 
 }  // namespace detail
+#endif  // CLUTTEREST_DEFINE
 
 /// Renders the world-frame meshes (mesh k gets instance id k + 1 and colour colors[k], or
 /// instance_color(k) when `colors` is empty) and, when settings.render_table, the table square
 /// at z = 0 (id 0). Throws clutterest::Error on invalid camera, meshes, colours or settings.
 /// `frame` is overwritten; its buffers are reused when it already has the camera's size (no
 /// allocation per frame in a camera loop).
-inline void render_into(RenderedFrame& frame, const Camera& camera, const std::vector<TriangleMesh>& world_meshes,
-                        const std::vector<Rgb>& colors = {}, const RenderSettings& settings = {}) {
+CLUTTEREST_INLINE void render_into(RenderedFrame& frame, const Camera& camera,
+                                   const std::vector<TriangleMesh>& world_meshes, const std::vector<Rgb>& colors = {},
+                                   const RenderSettings& settings = {})
+#if CLUTTEREST_DEFINE
+{
   camera.validate();
   CLUTTEREST_CHECK(colors.empty() || colors.size() == world_meshes.size(),
                    "render: got " + std::to_string(colors.size()) + " colours for " +
@@ -313,6 +319,9 @@ inline void render_into(RenderedFrame& frame, const Camera& camera, const std::v
   }
   raster.finish();
 }
+#else
+    ;
+#endif
 
 /// As render_into(), into a new frame.
 inline RenderedFrame render(const Camera& camera, const std::vector<TriangleMesh>& world_meshes,

@@ -20,6 +20,7 @@
 #include <limits>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/sensing/observation.hpp"
@@ -51,7 +52,9 @@ struct SupportEstimate {
 };
 
 /// The support of mask id `instance` in `obs` (see the file comment).
-inline SupportEstimate support_height(const Observation& obs, int instance, const SupportSettings& s = {}) {
+CLUTTEREST_INLINE SupportEstimate support_height(const Observation& obs, int instance, const SupportSettings& s = {})
+#if CLUTTEREST_DEFINE
+{
   s.validate();
   obs.camera.validate();
   const int w = obs.depth.width, h = obs.depth.height;
@@ -118,6 +121,9 @@ inline SupportEstimate support_height(const Observation& obs, int instance, cons
   }
   return out;
 }
+#else
+    ;
+#endif
 
 /// Lifts the points of `points` below `z` onto it (the completion's bottom on its support).
 /// Returns how many moved.

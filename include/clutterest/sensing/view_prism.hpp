@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/image.hpp"
 #include "clutterest/geometry/prism.hpp"
@@ -16,8 +17,10 @@ namespace clutterest {
 /// Prism from a camera view: `object_mask` (non-zero = the object's pixels) and the depth image
 /// of the same camera. The top is the object's unprojected pixels, the walls drop from the
 /// outline pixels of the mask, the bottom is the vertical projection of the top to the table.
-inline PrismSurface extruded_prism(const DepthImage& depth, const Image<std::uint8_t>& object_mask,
-                                   const Camera& camera, const PrismSettings& settings = {}) {
+CLUTTEREST_INLINE PrismSurface extruded_prism(const DepthImage& depth, const Image<std::uint8_t>& object_mask,
+                                              const Camera& camera, const PrismSettings& settings = {})
+#if CLUTTEREST_DEFINE
+{
   camera.validate();
   CLUTTEREST_CHECK(depth.width == camera.intrinsics.width && depth.height == camera.intrinsics.height,
                    "extruded_prism: depth image size does not match the camera");
@@ -50,6 +53,9 @@ inline PrismSurface extruded_prism(const DepthImage& depth, const Image<std::uin
   }
   return b.finish();
 }
+#else
+    ;
+#endif
 
 /// Same, with the mask given as an instance mask and the object's instance id.
 inline PrismSurface extruded_prism(const DepthImage& depth, const InstanceMask& mask, std::uint16_t instance,

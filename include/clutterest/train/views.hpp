@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/geometry/convex_hull.hpp"
@@ -148,7 +149,9 @@ inline Vec3 random_direction(Rng& rng) {
 
 /// A random resting orientation of `mesh` (its own frame): the rotation that puts a stable hull
 /// face down (normal -> -z), then a random yaw.
-inline Mat3 resting_rotation(const TriangleMesh& mesh, const TriangleMesh& hull, Rng& rng) {
+CLUTTEREST_INLINE Mat3 resting_rotation(const TriangleMesh& mesh, const TriangleMesh& hull, Rng& rng)
+#if CLUTTEREST_DEFINE
+{
   const Vec3 com = volume_centroid(mesh);
   const Cloud normals = face_normals(hull);
   auto plane_offset = [&](Eigen::Index f) { return normals.col(f).dot(hull.vertices.col(hull.faces(0, f))); };
@@ -192,6 +195,9 @@ inline Mat3 resting_rotation(const TriangleMesh& mesh, const TriangleMesh& hull,
   const float yaw = static_cast<float>(rng.uniform(-3.14159265358979, 3.14159265358979));
   return Eigen::AngleAxisf(yaw, Vec3::UnitZ()).toRotationMatrix() * tilt;
 }
+#else
+    ;
+#endif
 
 /// Top surface of the scene on a grid: the highest z over each cell (0 = table).
 struct HeightField {
@@ -264,7 +270,9 @@ struct RestingObject {
   float radius = 0.0f;  ///< circumscribed radius of the footprint
 };
 
-inline RestingObject rest_object(const ObjectModel& model, const ViewSettings& s, Rng& rng) {
+CLUTTEREST_INLINE RestingObject rest_object(const ObjectModel& model, const ViewSettings& s, Rng& rng)
+#if CLUTTEREST_DEFINE
+{
   RestingObject r;
   for (int k = 0; k < 3; ++k)
     r.deformation[k] = std::clamp(static_cast<float>(1.0 + rng.normal(0.0, s.deformation_sigma)), s.deformation_min,
@@ -289,6 +297,9 @@ inline RestingObject rest_object(const ObjectModel& model, const ViewSettings& s
   r.radius = r.mesh.vertices.topRows<2>().colwise().norm().maxCoeff();
   return r;
 }
+#else
+    ;
+#endif
 
 inline void translate(RestingObject& r, const Vec3& t) {
   r.mesh.vertices.colwise() += t;
@@ -331,8 +342,10 @@ inline std::size_t count_instance(const InstanceMask& m, std::uint16_t id) {
 
 /// One view of a random target from `objects`, deterministic for `seed` (see the file comment).
 /// `target` >= 0 forces the target object. Throws when no acceptable view is found.
-inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSettings& s, std::uint64_t seed,
-                        int target = -1) {
+CLUTTEREST_INLINE View sample_view(const std::vector<ObjectModel>& objects, const ViewSettings& s, std::uint64_t seed,
+                                   int target = -1)
+#if CLUTTEREST_DEFINE
+{
   CLUTTEREST_CHECK(!objects.empty(), "sample_view: no objects");
   CLUTTEREST_CHECK(target < static_cast<int>(objects.size()),
                    "sample_view: target index " + std::to_string(target) + " out of range");
@@ -437,5 +450,8 @@ inline View sample_view(const std::vector<ObjectModel>& objects, const ViewSetti
                               " attempts (seed " + std::to_string(seed) + ")");
   return {};
 }
+#else
+    ;
+#endif
 
 }  // namespace clutterest
