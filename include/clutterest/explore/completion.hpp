@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/estimate/estimate.hpp"
@@ -55,7 +56,9 @@ inline ShapeEstimate hidden_prism(const HiddenExtent& he, float bottom, float un
 }
 
 /// `a` followed by `b` (points and their uncertainties).
-inline ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& b) {
+CLUTTEREST_INLINE ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& b)
+#if CLUTTEREST_DEFINE
+{
   ShapeEstimate c;
   c.points.resize(3, a.points.cols() + b.points.cols());
   c.points << a.points, b.points;
@@ -66,5 +69,8 @@ inline ShapeEstimate concat_shapes(const ShapeEstimate& a, const ShapeEstimate& 
   c.proposal_iterations = a.proposal_iterations + b.proposal_iterations;
   return c;
 }
+#else
+    ;
+#endif
 
 }  // namespace clutterest

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/parallel.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/geometry/kdtree.hpp"
@@ -79,7 +80,9 @@ namespace detail {
 /// The columns of a cloud in Morton (z-curve) order of their cells on a 1024^3 grid over its
 /// bounds: consecutive queries then visit the same part of the target tree (about 2x faster
 /// than random order on 100k points).
-inline std::vector<std::uint32_t> spatial_order(const Cloud& cloud) {
+CLUTTEREST_INLINE std::vector<std::uint32_t> spatial_order(const Cloud& cloud)
+#if CLUTTEREST_DEFINE
+{
   const Vec3 lo = cloud.rowwise().minCoeff();
   const Vec3 extent = cloud.rowwise().maxCoeff() - lo;
   const float scale = 1023.0f / std::max(extent.maxCoeff(), 1e-30f);
@@ -104,6 +107,9 @@ inline std::vector<std::uint32_t> spatial_order(const Cloud& cloud) {
   for (std::size_t i = 0; i < keys.size(); ++i) order[i] = static_cast<std::uint32_t>(keys[i]);
   return order;
 }
+#else
+    ;
+#endif
 }  // namespace detail
 
 /// Mean distance from every point of `queries` (non-empty, finite) to its nearest point in

@@ -6,6 +6,7 @@
 #include <memory>
 #include <utility>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/types.hpp"
 #include "clutterest/implicit/implicit.hpp"
@@ -63,16 +64,7 @@ class HyperImplicit {
     nn::implicit_forward(arch_, params_.data(), points, c);
     g = c.g.transpose();
   }
-  void gradient_reference(const Cloud& points, Scalars& g, Cloud& dg) const {
-    check_ready();
-    nn::ImplicitCache c;
-    nn::implicit_forward(arch_, params_.data(), points, c);
-    g = c.g.transpose();
-    const Eigen::RowVectorXf dlogit = (c.g.array() * (1.0f - c.g.array())).matrix();
-    nn::Matrix dX;
-    nn::implicit_backward(arch_, params_.data(), c, dlogit, nullptr, &dX);
-    dg = dX;
-  }
+  void gradient_reference(const Cloud& points, Scalars& g, Cloud& dg) const;
 
  private:
   void check_ready() const {
@@ -82,6 +74,19 @@ class HyperImplicit {
   nn::Vector params_;
   std::shared_ptr<const nn::kernel::PackedImplicit> packed_;
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void HyperImplicit::gradient_reference(const Cloud& points, Scalars& g, Cloud& dg) const {
+  check_ready();
+  nn::ImplicitCache c;
+  nn::implicit_forward(arch_, params_.data(), points, c);
+  g = c.g.transpose();
+  const Eigen::RowVectorXf dlogit = (c.g.array() * (1.0f - c.g.array())).matrix();
+  nn::Matrix dX;
+  nn::implicit_backward(arch_, params_.data(), c, dlogit, nullptr, &dX);
+  dg = dX;
+}
+#endif
 
 /// The hyper-network as an ImplicitSource: one forward pass per object.
 struct HyperSource {

@@ -24,6 +24,7 @@
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/interaction/strategy.hpp"
 
 namespace clutterest {
@@ -149,103 +150,108 @@ struct ExposurePush {
   }
 
   /// Appends object k's candidates, one per direction whose start is free (file comment).
-  void score_object(const PushContext& ctx, const Layers& L, std::size_t k, std::vector<Scored>& all) const {
-    const Settings& st = settings;
-    const MapGrid& g = ctx.uncertainty.grid;
-    const HeightMap& hm = ctx.heights;
-    const std::vector<int>& vis = L.visible[k];
-    if (!pushable(ctx, k) || vis.empty()) return;
-    const float travel = st.distance - st.standoff;
-    const int max_steps = std::max(1, static_cast<int>(std::floor(travel / st.step + 1e-4f)));
-    const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
-    const ObjectFootprint& fp = ctx.uncertainty.objects[k];
-    double mass = 0.0;
-    for (float u : fp.uncertainty) mass += u;
-    Eigen::Vector2d c = Eigen::Vector2d::Zero();
-    for (int idx : vis) c += g.centre(idx).cast<double>();
-    const Vec2 centroid = (c / static_cast<double>(vis.size())).cast<float>();
-
-    for (int j = 0; j < st.directions; ++j) {
-      const double a = 6.283185307179586 * j / st.directions;
-      const Vec2 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
-      const Vec2 lat(-d.y(), d.x());
-      // Back edge: the smallest projection on d within the strip around the centre line.
-      float back = 0.0f, back_all = 0.0f;
-      bool in_band = false;
-      for (std::size_t i = 0; i < vis.size(); ++i) {
-        const Vec2 q = g.centre(vis[i]) - centroid;
-        const float s = q.dot(d);
-        back_all = i == 0 ? s : std::min(back_all, s);
-        if (std::abs(q.dot(lat)) <= st.band) {
-          back = in_band ? std::min(back, s) : s;
-          in_band = true;
-        }
-      }
-      if (!in_band) back = back_all;
-      const Vec2 start = centroid + (back - st.standoff) * d;
-      // Access: the fingertip must be able to descend there (no object above its bottom).
-      if (st.require_access && !descent_free(hm, start, st.push_height - st.pusher_radius)) continue;
-
-      // Clearance: slide V_o along d until it overlaps another object or leaves the grid.
-      int free_steps = 0;
-      for (int s = 1; s <= max_steps; ++s) {
-        const Vec2 t = (static_cast<float>(s) * st.step) * d;
-        bool blocked = false;
-        for (int idx : vis) {
-          const Vec2 q = g.centre(idx) + t;
-          int u = 0, v = 0;
-          if (!g.pixel(q.x(), q.y(), u, v)) {
-            blocked = true;
-            break;
-          }
-          const std::uint16_t l = hm.instance(u, v);
-          if (l == label) continue;
-          if (l != 0 || (hm.observed(u, v) && hm.height(u, v) > st.table_height)) {
-            blocked = true;
-            break;
-          }
-        }
-        if (blocked) break;
-        free_steps = s;
-      }
-      const float clearance = static_cast<float>(free_steps) * st.step;
-      const Vec2 t = clearance * d;
-
-      // Revealed uncertainty after moving o by t.
-      double revealed = 0.0;
-      if (free_steps > 0) {
-        for (int idx : vis) {
-          const std::size_t i = static_cast<std::size_t>(idx);
-          if (L.hidden_owner.data[i] == 0 || L.hidden_owner.data[i] == label) continue;
-          const Vec2 q = g.centre(idx) - t;  // which pixel of o ends up here
-          int u = 0, v = 0;
-          const bool still = g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == label;
-          if (!still) revealed += L.hidden.data[i];
-        }
-        for (std::size_t i = 0; i < fp.pixels.size(); ++i) {
-          if (fp.seen[i]) continue;
-          const std::size_t idx = static_cast<std::size_t>(fp.pixels[i]);
-          const std::uint16_t now = hm.instance.data[idx];
-          if (now == 0 || now == label) continue;  // not hidden by a neighbour
-          const Vec2 q = g.centre(fp.pixels[i]) + t;
-          int u = 0, v = 0;
-          if (g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == 0 && hm.observed(u, v) &&
-              hm.height(u, v) <= st.table_height) {
-            revealed += fp.uncertainty[i];
-          }
-        }
-      }
-      Scored sc;
-      sc.push.start = Vec3(start.x(), start.y(), st.push_height);
-      sc.push.direction = Vec3(d.x(), d.y(), 0.0f);
-      sc.push.distance = st.distance;
-      sc.push.object = static_cast<int>(k);
-      sc.clearance = clearance;
-      sc.revealed = static_cast<float>(revealed);
-      sc.score = static_cast<float>(revealed + st.separation_weight * (clearance / travel) * mass);
-      all.push_back(sc);
-    }
-  }
+  void score_object(const PushContext& ctx, const Layers& L, std::size_t k, std::vector<Scored>& all) const;
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void ExposurePush::score_object(const PushContext& ctx, const Layers& L, std::size_t k,
+                                                  std::vector<Scored>& all) const {
+  const Settings& st = settings;
+  const MapGrid& g = ctx.uncertainty.grid;
+  const HeightMap& hm = ctx.heights;
+  const std::vector<int>& vis = L.visible[k];
+  if (!pushable(ctx, k) || vis.empty()) return;
+  const float travel = st.distance - st.standoff;
+  const int max_steps = std::max(1, static_cast<int>(std::floor(travel / st.step + 1e-4f)));
+  const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+  const ObjectFootprint& fp = ctx.uncertainty.objects[k];
+  double mass = 0.0;
+  for (float u : fp.uncertainty) mass += u;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (int idx : vis) c += g.centre(idx).cast<double>();
+  const Vec2 centroid = (c / static_cast<double>(vis.size())).cast<float>();
+
+  for (int j = 0; j < st.directions; ++j) {
+    const double a = 6.283185307179586 * j / st.directions;
+    const Vec2 d(static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
+    const Vec2 lat(-d.y(), d.x());
+    // Back edge: the smallest projection on d within the strip around the centre line.
+    float back = 0.0f, back_all = 0.0f;
+    bool in_band = false;
+    for (std::size_t i = 0; i < vis.size(); ++i) {
+      const Vec2 q = g.centre(vis[i]) - centroid;
+      const float s = q.dot(d);
+      back_all = i == 0 ? s : std::min(back_all, s);
+      if (std::abs(q.dot(lat)) <= st.band) {
+        back = in_band ? std::min(back, s) : s;
+        in_band = true;
+      }
+    }
+    if (!in_band) back = back_all;
+    const Vec2 start = centroid + (back - st.standoff) * d;
+    // Access: the fingertip must be able to descend there (no object above its bottom).
+    if (st.require_access && !descent_free(hm, start, st.push_height - st.pusher_radius)) continue;
+
+    // Clearance: slide V_o along d until it overlaps another object or leaves the grid.
+    int free_steps = 0;
+    for (int s = 1; s <= max_steps; ++s) {
+      const Vec2 t = (static_cast<float>(s) * st.step) * d;
+      bool blocked = false;
+      for (int idx : vis) {
+        const Vec2 q = g.centre(idx) + t;
+        int u = 0, v = 0;
+        if (!g.pixel(q.x(), q.y(), u, v)) {
+          blocked = true;
+          break;
+        }
+        const std::uint16_t l = hm.instance(u, v);
+        if (l == label) continue;
+        if (l != 0 || (hm.observed(u, v) && hm.height(u, v) > st.table_height)) {
+          blocked = true;
+          break;
+        }
+      }
+      if (blocked) break;
+      free_steps = s;
+    }
+    const float clearance = static_cast<float>(free_steps) * st.step;
+    const Vec2 t = clearance * d;
+
+    // Revealed uncertainty after moving o by t.
+    double revealed = 0.0;
+    if (free_steps > 0) {
+      for (int idx : vis) {
+        const std::size_t i = static_cast<std::size_t>(idx);
+        if (L.hidden_owner.data[i] == 0 || L.hidden_owner.data[i] == label) continue;
+        const Vec2 q = g.centre(idx) - t;  // which pixel of o ends up here
+        int u = 0, v = 0;
+        const bool still = g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == label;
+        if (!still) revealed += L.hidden.data[i];
+      }
+      for (std::size_t i = 0; i < fp.pixels.size(); ++i) {
+        if (fp.seen[i]) continue;
+        const std::size_t idx = static_cast<std::size_t>(fp.pixels[i]);
+        const std::uint16_t now = hm.instance.data[idx];
+        if (now == 0 || now == label) continue;  // not hidden by a neighbour
+        const Vec2 q = g.centre(fp.pixels[i]) + t;
+        int u = 0, v = 0;
+        if (g.pixel(q.x(), q.y(), u, v) && hm.instance(u, v) == 0 && hm.observed(u, v) &&
+            hm.height(u, v) <= st.table_height) {
+          revealed += fp.uncertainty[i];
+        }
+      }
+    }
+    Scored sc;
+    sc.push.start = Vec3(start.x(), start.y(), st.push_height);
+    sc.push.direction = Vec3(d.x(), d.y(), 0.0f);
+    sc.push.distance = st.distance;
+    sc.push.object = static_cast<int>(k);
+    sc.clearance = clearance;
+    sc.revealed = static_cast<float>(revealed);
+    sc.score = static_cast<float>(revealed + st.separation_weight * (clearance / travel) * mass);
+    all.push_back(sc);
+  }
+}
+#endif
 
 }  // namespace clutterest

@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/choice.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/interaction/exposure_push.hpp"
@@ -82,50 +83,7 @@ struct UncertaintyGuidedPush {
 
   /// One candidate per uncertain, pushable object, by decreasing mean uncertainty (Eq. (8));
   /// the first one is the paper's choice.
-  std::vector<Push> candidates(const PushContext& ctx) const {
-    ctx.validate();
-    CLUTTEREST_CHECK(settings.distance > 0.0f, "UncertaintyGuidedPush: distance must be positive");
-    CLUTTEREST_CHECK(settings.push_height >= 0.0f, "UncertaintyGuidedPush: push_height must be non-negative");
-    std::vector<std::size_t> order;
-    for (std::size_t k = 0; k < ctx.estimates.size(); ++k) {
-      if (uncertain_target(ctx, k)) order.push_back(k);
-    }
-    const auto& objects = ctx.uncertainty.objects;
-    Rng rng(ctx.seed);
-    if (settings.target == Target::uncertainty) {
-      std::stable_sort(order.begin(), order.end(),
-                       [&](std::size_t a, std::size_t b) { return objects[a].mean > objects[b].mean; });
-    } else {
-      for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);  // Fisher-Yates
-    }
-    if (settings.max_candidates > 0 && order.size() > static_cast<std::size_t>(settings.max_candidates)) {
-      order.resize(static_cast<std::size_t>(settings.max_candidates));
-    }
-    std::vector<Push> out;
-    out.reserve(order.size());
-    ExposurePush aim;
-    aim.settings = settings.exposure;
-    aim.settings.distance = settings.distance;
-    aim.settings.push_height = settings.push_height;
-    for (std::size_t k : order) {
-      if (settings.reading == Reading::exposure) {
-        const std::vector<ExposurePush::Scored> s = aim.scored_for(ctx, k);
-        out.push_back(s.empty() ? eq9(ctx.uncertainty, k, true) : s.front().push);
-        continue;
-      }
-      if (settings.reading != Reading::random) {
-        out.push_back(push_for(ctx.uncertainty, k));
-        continue;
-      }
-      CLUTTEREST_CHECK(settings.direction_tries >= 1, "UncertaintyGuidedPush: direction_tries must be >= 1");
-      const ObjectFootprint& fp = objects[k];
-      const Vec2 s = ctx.uncertainty.grid.centre(fp.pixels[rng.below(fp.pixels.size())]);
-      if (auto p = random_direction_push(ctx.uncertainty.grid, s, k, rng, settings.distance, settings.push_height,
-                                         settings.direction_tries))
-        out.push_back(*p);
-    }
-    return out;
-  }
+  std::vector<Push> candidates(const PushContext& ctx) const;
 
   /// Eq. (9) for object k of the map (either reading; not Reading::random, which draws, nor
   /// Reading::exposure, which needs the height map).
@@ -155,5 +113,52 @@ struct UncertaintyGuidedPush {
     return p;
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE std::vector<Push> UncertaintyGuidedPush::candidates(const PushContext& ctx) const {
+  ctx.validate();
+  CLUTTEREST_CHECK(settings.distance > 0.0f, "UncertaintyGuidedPush: distance must be positive");
+  CLUTTEREST_CHECK(settings.push_height >= 0.0f, "UncertaintyGuidedPush: push_height must be non-negative");
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < ctx.estimates.size(); ++k) {
+    if (uncertain_target(ctx, k)) order.push_back(k);
+  }
+  const auto& objects = ctx.uncertainty.objects;
+  Rng rng(ctx.seed);
+  if (settings.target == Target::uncertainty) {
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return objects[a].mean > objects[b].mean; });
+  } else {
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);  // Fisher-Yates
+  }
+  if (settings.max_candidates > 0 && order.size() > static_cast<std::size_t>(settings.max_candidates)) {
+    order.resize(static_cast<std::size_t>(settings.max_candidates));
+  }
+  std::vector<Push> out;
+  out.reserve(order.size());
+  ExposurePush aim;
+  aim.settings = settings.exposure;
+  aim.settings.distance = settings.distance;
+  aim.settings.push_height = settings.push_height;
+  for (std::size_t k : order) {
+    if (settings.reading == Reading::exposure) {
+      const std::vector<ExposurePush::Scored> s = aim.scored_for(ctx, k);
+      out.push_back(s.empty() ? eq9(ctx.uncertainty, k, true) : s.front().push);
+      continue;
+    }
+    if (settings.reading != Reading::random) {
+      out.push_back(push_for(ctx.uncertainty, k));
+      continue;
+    }
+    CLUTTEREST_CHECK(settings.direction_tries >= 1, "UncertaintyGuidedPush: direction_tries must be >= 1");
+    const ObjectFootprint& fp = objects[k];
+    const Vec2 s = ctx.uncertainty.grid.centre(fp.pixels[rng.below(fp.pixels.size())]);
+    if (auto p = random_direction_push(ctx.uncertainty.grid, s, k, rng, settings.distance, settings.push_height,
+                                       settings.direction_tries))
+      out.push_back(*p);
+  }
+  return out;
+}
+#endif
 
 }  // namespace clutterest

@@ -77,21 +77,9 @@ class HyperNetwork {
   Eigen::Index parameter_count() const { return architecture.implicit.parameter_count(); }
 
   /// The head's input (head_inputs() x B): the encoder and the trunk.
-  Matrix features(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const {
-    CLUTTEREST_CHECK(!empty(), "hyper-network: no network loaded");
-    c.trunk.resize(trunk.size() + 1);
-    c.trunk[0] = encoder.forward(X, offsets, c.encoder);
-    for (std::size_t k = 0; k < trunk.size(); ++k) {
-      trunk[k].forward(c.trunk[k], c.trunk[k + 1]);
-      relu_inplace(c.trunk[k + 1]);
-    }
-    return c.trunk.back();
-  }
+  Matrix features(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const;
   /// Implicit parameters (P x B) for the B objects whose points are the columns of X.
-  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const {
-    features(X, offsets, c);
-    return head.forward(c.trunk.back());
-  }
+  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const;
   /// Single object: implicit parameters of the object whose points are the columns of X.
   Vector forward_one(const Matrix& X) const {
     HyperNetworkCache c;
@@ -99,28 +87,10 @@ class HyperNetwork {
   }
 
   /// Backward from dL/dparams (P x B); accumulates every parameter gradient; dL/dX if dX.
-  void backward(const HyperNetworkCache& c, const Matrix& dparams, Matrix* dX = nullptr) {
-    CLUTTEREST_CHECK(
-        c.trunk.size() == trunk.size() + 1 && dparams.rows() == head.out() && dparams.cols() == c.trunk.back().cols(),
-        "hyper-network backward: gradient does not match the forward pass");
-    Matrix d;
-    head.backward(c.trunk.back(), dparams, &d);
-    backward_features(c, d, dX);
-  }
+  void backward(const HyperNetworkCache& c, const Matrix& dparams, Matrix* dX = nullptr);
   /// Backward from dL/dfeatures (head_inputs() x B) through the trunk and the encoder (the head
   /// untouched: a trainer may run it once for many feature batches).
-  void backward_features(const HyperNetworkCache& c, Matrix d, Matrix* dX = nullptr) {
-    CLUTTEREST_CHECK(
-        c.trunk.size() == trunk.size() + 1 && d.rows() == c.trunk.back().rows() && d.cols() == c.trunk.back().cols(),
-        "hyper-network backward: feature gradient does not match the forward pass");
-    Matrix dprev;
-    for (std::size_t k = trunk.size(); k-- > 0;) {
-      relu_backward_inplace(d, c.trunk[k + 1]);
-      trunk[k].backward(c.trunk[k], d, &dprev);
-      d.swap(dprev);
-    }
-    encoder.backward(c.encoder, d, dX);
-  }
+  void backward_features(const HyperNetworkCache& c, Matrix d, Matrix* dX = nullptr);
 
   void zero_grad() {
     encoder.zero_grad();
@@ -142,6 +112,54 @@ class HyperNetwork {
     return out;
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void HyperNetwork::backward_features(const HyperNetworkCache& c, Matrix d, Matrix* dX) {
+  CLUTTEREST_CHECK(
+      c.trunk.size() == trunk.size() + 1 && d.rows() == c.trunk.back().rows() && d.cols() == c.trunk.back().cols(),
+      "hyper-network backward: feature gradient does not match the forward pass");
+  Matrix dprev;
+  for (std::size_t k = trunk.size(); k-- > 0;) {
+    relu_backward_inplace(d, c.trunk[k + 1]);
+    trunk[k].backward(c.trunk[k], d, &dprev);
+    d.swap(dprev);
+  }
+  encoder.backward(c.encoder, d, dX);
+}
+#endif
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void HyperNetwork::backward(const HyperNetworkCache& c, const Matrix& dparams, Matrix* dX) {
+  CLUTTEREST_CHECK(
+      c.trunk.size() == trunk.size() + 1 && dparams.rows() == head.out() && dparams.cols() == c.trunk.back().cols(),
+      "hyper-network backward: gradient does not match the forward pass");
+  Matrix d;
+  head.backward(c.trunk.back(), dparams, &d);
+  backward_features(c, d, dX);
+}
+#endif
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE Matrix HyperNetwork::forward(const Matrix& X, const std::vector<Eigen::Index>& offsets,
+                                               HyperNetworkCache& c) const {
+  features(X, offsets, c);
+  return head.forward(c.trunk.back());
+}
+#endif
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE Matrix HyperNetwork::features(const Matrix& X, const std::vector<Eigen::Index>& offsets,
+                                                HyperNetworkCache& c) const {
+  CLUTTEREST_CHECK(!empty(), "hyper-network: no network loaded");
+  c.trunk.resize(trunk.size() + 1);
+  c.trunk[0] = encoder.forward(X, offsets, c.encoder);
+  for (std::size_t k = 0; k < trunk.size(); ++k) {
+    trunk[k].forward(c.trunk[k], c.trunk[k + 1]);
+    relu_inplace(c.trunk[k + 1]);
+  }
+  return c.trunk.back();
+}
+#endif
 
 #if CLUTTEREST_DEFINE
 CLUTTEREST_INLINE HyperNetwork::HyperNetwork(const HyperNetworkArchitecture& a, std::uint64_t seed,

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
 
@@ -93,18 +94,10 @@ struct Dense {
   int out() const { return static_cast<int>(W.value.rows()); }
 
   /// Weights ~ N(0, gain^2 / in) (gain sqrt(2) suits ReLU), bias = 0. Seeded.
-  void init(std::uint64_t seed, float gain = 1.41421356f) {
-    Rng rng(seed);
-    const double std = gain / std::sqrt(static_cast<double>(in()));
-    for (Eigen::Index i = 0; i < W.value.size(); ++i) W.value.data()[i] = static_cast<float>(rng.normal(0.0, std));
-    b.value.setZero();
-  }
+  void init(std::uint64_t seed, float gain = 1.41421356f);
 
   /// Y = W X + b.
-  void forward(const Matrix& X, Matrix& Y) const {
-    Y.noalias() = W.value * X;
-    Y.colwise() += b.value.col(0);
-  }
+  void forward(const Matrix& X, Matrix& Y) const;
   Matrix forward(const Matrix& X) const {
     Matrix Y;
     forward(X, Y);
@@ -113,11 +106,7 @@ struct Dense {
 
   /// Accumulates dL/dW += dY X^T and dL/db += sum over columns of dY; writes dX = W^T dY when
   /// dX is non-null.
-  void backward(const Matrix& X, const Matrix& dY, Matrix* dX) {
-    W.grad.noalias() += dY * X.transpose();
-    b.grad.col(0) += dY.rowwise().sum();
-    if (dX) dX->noalias() = W.value.transpose() * dY;
-  }
+  void backward(const Matrix& X, const Matrix& dY, Matrix* dX);
 
   void zero_grad() {
     W.zero_grad();
@@ -128,5 +117,29 @@ struct Dense {
     out.push_back({prefix + ".b", &b});
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void Dense::backward(const Matrix& X, const Matrix& dY, Matrix* dX) {
+  W.grad.noalias() += dY * X.transpose();
+  b.grad.col(0) += dY.rowwise().sum();
+  if (dX) dX->noalias() = W.value.transpose() * dY;
+}
+#endif
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void Dense::forward(const Matrix& X, Matrix& Y) const {
+  Y.noalias() = W.value * X;
+  Y.colwise() += b.value.col(0);
+}
+#endif
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void Dense::init(std::uint64_t seed, float gain) {
+  Rng rng(seed);
+  const double std = gain / std::sqrt(static_cast<double>(in()));
+  for (Eigen::Index i = 0; i < W.value.size(); ++i) W.value.data()[i] = static_cast<float>(rng.normal(0.0, std));
+  b.value.setZero();
+}
+#endif
 
 }  // namespace clutterest::nn

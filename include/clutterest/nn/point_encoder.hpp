@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
 #include "clutterest/nn/layers.hpp"
@@ -68,84 +69,13 @@ class PointEncoder {
   }
 
   /// Global features (F x B) of the objects whose points are the columns of X (C_in x N_total).
-  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, PointEncoderCache& c) const {
-    CLUTTEREST_CHECK(X.rows() == architecture.in_channels, "point encoder: input has " + std::to_string(X.rows()) +
-                                                               " channels, the encoder takes " +
-                                                               std::to_string(architecture.in_channels));
-    CLUTTEREST_CHECK(X.allFinite(), "point encoder: input contains NaN or infinite values");
-    check_offsets(offsets, X.cols(), "point encoder");
-    c.offsets = offsets;
-    c.act.resize(layers.size() + 1);
-    c.act[0] = X;
-    for (std::size_t k = 0; k < layers.size(); ++k) {
-      layers[k].forward(c.act[k], c.act[k + 1]);
-      relu_inplace(c.act[k + 1]);
-    }
-    const Matrix& H = c.act.back();
-    const Eigen::Index B = static_cast<Eigen::Index>(offsets.size()) - 1;
-    Matrix F(H.rows(), B);
-    c.argmax.resize(H.rows(), B);
-    // Max-pool, column by column (contiguous in H); ties keep the first point.
-    for (Eigen::Index b = 0; b < B; ++b) {
-      const Eigen::Index lo = offsets[static_cast<std::size_t>(b)];
-      const Eigen::Index hi = offsets[static_cast<std::size_t>(b) + 1];
-      float* best = F.col(b).data();
-      int* arg = c.argmax.col(b).data();
-      const Eigen::Index rows = H.rows();
-      for (Eigen::Index f = 0; f < rows; ++f) best[f] = H(f, lo), arg[f] = static_cast<int>(lo);
-      for (Eigen::Index i = lo + 1; i < hi; ++i) {
-        const float* h = H.col(i).data();
-        const int ii = static_cast<int>(i);
-        for (Eigen::Index f = 0; f < rows; ++f) {
-          const bool more = h[f] > best[f];
-          best[f] = more ? h[f] : best[f];
-          arg[f] = more ? ii : arg[f];
-        }
-      }
-    }
-    return F;
-  }
+  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, PointEncoderCache& c) const;
 
   /// Backward from dL/dF (F x B): routes each feature's gradient to its argmax point, then
   /// through the shared MLP; accumulates parameter gradients; writes dL/dX when dX is non-null.
   /// Only the argmax points receive a gradient, so the MLP's backward runs over those columns
   /// alone (the other columns contribute exact zeros): at most F x B of the N points.
-  void backward(const PointEncoderCache& c, const Matrix& dF, Matrix* dX) {
-    CLUTTEREST_CHECK(c.act.size() == layers.size() + 1 && dF.rows() == c.argmax.rows() && dF.cols() == c.argmax.cols(),
-                     "point encoder backward: gradient does not match the forward pass");
-    const Eigen::Index n = c.act.back().cols();
-    std::vector<int> slot(static_cast<std::size_t>(n), -1);
-    for (Eigen::Index b = 0; b < dF.cols(); ++b)
-      for (Eigen::Index f = 0; f < dF.rows(); ++f) slot[static_cast<std::size_t>(c.argmax(f, b))] = 0;
-    std::vector<Eigen::Index> cols;  // the argmax points, in increasing order
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (slot[static_cast<std::size_t>(i)] == 0) {
-        slot[static_cast<std::size_t>(i)] = static_cast<int>(cols.size());
-        cols.push_back(i);
-      }
-    const Eigen::Index m = static_cast<Eigen::Index>(cols.size());
-    auto gather = [&](const Matrix& a) {
-      Matrix g(a.rows(), m);
-      for (Eigen::Index j = 0; j < m; ++j) g.col(j) = a.col(cols[static_cast<std::size_t>(j)]);
-      return g;
-    };
-    Matrix d = Matrix::Zero(c.act.back().rows(), m);
-    for (Eigen::Index b = 0; b < dF.cols(); ++b)
-      for (Eigen::Index f = 0; f < dF.rows(); ++f) d(f, slot[static_cast<std::size_t>(c.argmax(f, b))]) += dF(f, b);
-    Matrix out = gather(c.act.back()), dprev;
-    for (std::size_t k = layers.size(); k-- > 0;) {
-      relu_backward_inplace(d, out);
-      Matrix in = gather(c.act[k]);
-      const bool need_input_grad = k > 0 || dX != nullptr;
-      layers[k].backward(in, d, need_input_grad ? &dprev : nullptr);
-      if (need_input_grad) d.swap(dprev);
-      out.swap(in);
-    }
-    if (dX) {
-      dX->setZero(c.act[0].rows(), n);
-      for (Eigen::Index j = 0; j < m; ++j) dX->col(cols[static_cast<std::size_t>(j)]) = d.col(j);
-    }
-  }
+  void backward(const PointEncoderCache& c, const Matrix& dF, Matrix* dX);
   void zero_grad() {
     for (auto& l : layers) l.zero_grad();
   }
@@ -153,5 +83,85 @@ class PointEncoder {
     for (std::size_t k = 0; k < layers.size(); ++k) layers[k].collect(out, prefix + "." + std::to_string(k));
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE void PointEncoder::backward(const PointEncoderCache& c, const Matrix& dF, Matrix* dX) {
+  CLUTTEREST_CHECK(c.act.size() == layers.size() + 1 && dF.rows() == c.argmax.rows() && dF.cols() == c.argmax.cols(),
+                   "point encoder backward: gradient does not match the forward pass");
+  const Eigen::Index n = c.act.back().cols();
+  std::vector<int> slot(static_cast<std::size_t>(n), -1);
+  for (Eigen::Index b = 0; b < dF.cols(); ++b)
+    for (Eigen::Index f = 0; f < dF.rows(); ++f) slot[static_cast<std::size_t>(c.argmax(f, b))] = 0;
+  std::vector<Eigen::Index> cols;  // the argmax points, in increasing order
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (slot[static_cast<std::size_t>(i)] == 0) {
+      slot[static_cast<std::size_t>(i)] = static_cast<int>(cols.size());
+      cols.push_back(i);
+    }
+  const Eigen::Index m = static_cast<Eigen::Index>(cols.size());
+  auto gather = [&](const Matrix& a) {
+    Matrix g(a.rows(), m);
+    for (Eigen::Index j = 0; j < m; ++j) g.col(j) = a.col(cols[static_cast<std::size_t>(j)]);
+    return g;
+  };
+  Matrix d = Matrix::Zero(c.act.back().rows(), m);
+  for (Eigen::Index b = 0; b < dF.cols(); ++b)
+    for (Eigen::Index f = 0; f < dF.rows(); ++f) d(f, slot[static_cast<std::size_t>(c.argmax(f, b))]) += dF(f, b);
+  Matrix out = gather(c.act.back()), dprev;
+  for (std::size_t k = layers.size(); k-- > 0;) {
+    relu_backward_inplace(d, out);
+    Matrix in = gather(c.act[k]);
+    const bool need_input_grad = k > 0 || dX != nullptr;
+    layers[k].backward(in, d, need_input_grad ? &dprev : nullptr);
+    if (need_input_grad) d.swap(dprev);
+    out.swap(in);
+  }
+  if (dX) {
+    dX->setZero(c.act[0].rows(), n);
+    for (Eigen::Index j = 0; j < m; ++j) dX->col(cols[static_cast<std::size_t>(j)]) = d.col(j);
+  }
+}
+#endif
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE Matrix PointEncoder::forward(const Matrix& X, const std::vector<Eigen::Index>& offsets,
+                                               PointEncoderCache& c) const {
+  CLUTTEREST_CHECK(X.rows() == architecture.in_channels, "point encoder: input has " + std::to_string(X.rows()) +
+                                                             " channels, the encoder takes " +
+                                                             std::to_string(architecture.in_channels));
+  CLUTTEREST_CHECK(X.allFinite(), "point encoder: input contains NaN or infinite values");
+  check_offsets(offsets, X.cols(), "point encoder");
+  c.offsets = offsets;
+  c.act.resize(layers.size() + 1);
+  c.act[0] = X;
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    layers[k].forward(c.act[k], c.act[k + 1]);
+    relu_inplace(c.act[k + 1]);
+  }
+  const Matrix& H = c.act.back();
+  const Eigen::Index B = static_cast<Eigen::Index>(offsets.size()) - 1;
+  Matrix F(H.rows(), B);
+  c.argmax.resize(H.rows(), B);
+  // Max-pool, column by column (contiguous in H); ties keep the first point.
+  for (Eigen::Index b = 0; b < B; ++b) {
+    const Eigen::Index lo = offsets[static_cast<std::size_t>(b)];
+    const Eigen::Index hi = offsets[static_cast<std::size_t>(b) + 1];
+    float* best = F.col(b).data();
+    int* arg = c.argmax.col(b).data();
+    const Eigen::Index rows = H.rows();
+    for (Eigen::Index f = 0; f < rows; ++f) best[f] = H(f, lo), arg[f] = static_cast<int>(lo);
+    for (Eigen::Index i = lo + 1; i < hi; ++i) {
+      const float* h = H.col(i).data();
+      const int ii = static_cast<int>(i);
+      for (Eigen::Index f = 0; f < rows; ++f) {
+        const bool more = h[f] > best[f];
+        best[f] = more ? h[f] : best[f];
+        arg[f] = more ? ii : arg[f];
+      }
+    }
+  }
+  return F;
+}
+#endif
 
 }  // namespace clutterest::nn

@@ -19,6 +19,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/image.hpp"
 #include "clutterest/core/parallel.hpp"
@@ -316,43 +317,7 @@ struct MapBuilder {
   /// against `observed`, and summarises each object. Objects are splatted on up to `threads`
   /// threads (0 = all cores); the map does not depend on the count.
   UncertaintyMap uncertainty(const std::vector<ObjectEstimate>& estimates, const HeightMap& observed,
-                             int threads = 1) const {
-    const MapGrid& g = settings.grid;
-    g.validate();
-    CLUTTEREST_CHECK(settings.splat_radius >= 0 && settings.splat_radius < 50,
-                     "MapBuilder: splat_radius must be in [0, 50), got " + std::to_string(settings.splat_radius));
-    CLUTTEREST_CHECK(settings.unseen_raise >= 0.0f && settings.unseen_raise <= 1.0f,
-                     "MapBuilder: unseen_raise must be in [0, 1], got " + std::to_string(settings.unseen_raise));
-    CLUTTEREST_CHECK(settings.seen_tolerance >= 0 && settings.seen_tolerance < 50,
-                     "MapBuilder: seen_tolerance must be in [0, 50), got " + std::to_string(settings.seen_tolerance));
-    CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
-                         observed.instance.width == g.width && observed.instance.height == g.height,
-                     "MapBuilder::uncertainty: the height map's size does not match the grid");
-    CLUTTEREST_CHECK(estimates.size() < 65535, "MapBuilder: too many objects");
-    const bool mean_rule = settings.pixel == PixelRule::mean;
-    const int r = settings.splat_radius;
-    const float keep = 1.0f - settings.unseen_raise;
-    return assemble_map(g, estimates.size(), threads, [&](std::size_t k, ObjectFootprint& fp) {
-      const ObjectEstimate& e = estimates[k];
-      const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
-      check_estimate_sizes(e, "MapBuilder::uncertainty: object " + std::to_string(k));
-      FootprintSplat splat(g, r, mean_rule);
-      const Eigen::Index ns = e.shape.points.cols();
-      for (Eigen::Index i = 0; i < ns + e.hidden.cols(); ++i) {  // the shape, then its hidden extent
-        const Vec3 p = i < ns ? Vec3(e.shape.points.col(i)) : Vec3(e.hidden.col(i - ns));
-        const float f = i < ns ? e.fused[i] : e.hidden_fused[i - ns];
-        if (!p.allFinite() || !std::isfinite(f)) continue;
-        int u0 = 0, v0 = 0;
-        if (!g.pixel(p.x(), p.y(), u0, v0)) continue;
-        // The unseen-pixel rule is judged at the point's own pixel, then the value is splatted:
-        // the splat ring must not turn into "unseen" table pixels.
-        const float c = std::clamp(f, 0.0f, 1.0f);
-        splat.add(u0, v0,
-                  seen_near(observed.instance, u0, v0, label, settings.seen_tolerance) ? c : 1.0f - (1.0f - c) * keep);
-      }
-      splat.finish(fp, [&](int idx) { return observed.instance.data[static_cast<std::size_t>(idx)] == label; });
-    });
-  }
+                             int threads = 1) const;
 
  private:
   HeightMap empty_heights() const {
@@ -376,5 +341,46 @@ struct MapBuilder {
     }
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE UncertaintyMap MapBuilder::uncertainty(const std::vector<ObjectEstimate>& estimates,
+                                                         const HeightMap& observed, int threads) const {
+  const MapGrid& g = settings.grid;
+  g.validate();
+  CLUTTEREST_CHECK(settings.splat_radius >= 0 && settings.splat_radius < 50,
+                   "MapBuilder: splat_radius must be in [0, 50), got " + std::to_string(settings.splat_radius));
+  CLUTTEREST_CHECK(settings.unseen_raise >= 0.0f && settings.unseen_raise <= 1.0f,
+                   "MapBuilder: unseen_raise must be in [0, 1], got " + std::to_string(settings.unseen_raise));
+  CLUTTEREST_CHECK(settings.seen_tolerance >= 0 && settings.seen_tolerance < 50,
+                   "MapBuilder: seen_tolerance must be in [0, 50), got " + std::to_string(settings.seen_tolerance));
+  CLUTTEREST_CHECK(observed.height.width == g.width && observed.height.height == g.height &&
+                       observed.instance.width == g.width && observed.instance.height == g.height,
+                   "MapBuilder::uncertainty: the height map's size does not match the grid");
+  CLUTTEREST_CHECK(estimates.size() < 65535, "MapBuilder: too many objects");
+  const bool mean_rule = settings.pixel == PixelRule::mean;
+  const int r = settings.splat_radius;
+  const float keep = 1.0f - settings.unseen_raise;
+  return assemble_map(g, estimates.size(), threads, [&](std::size_t k, ObjectFootprint& fp) {
+    const ObjectEstimate& e = estimates[k];
+    const std::uint16_t label = static_cast<std::uint16_t>(k + 1);
+    check_estimate_sizes(e, "MapBuilder::uncertainty: object " + std::to_string(k));
+    FootprintSplat splat(g, r, mean_rule);
+    const Eigen::Index ns = e.shape.points.cols();
+    for (Eigen::Index i = 0; i < ns + e.hidden.cols(); ++i) {  // the shape, then its hidden extent
+      const Vec3 p = i < ns ? Vec3(e.shape.points.col(i)) : Vec3(e.hidden.col(i - ns));
+      const float f = i < ns ? e.fused[i] : e.hidden_fused[i - ns];
+      if (!p.allFinite() || !std::isfinite(f)) continue;
+      int u0 = 0, v0 = 0;
+      if (!g.pixel(p.x(), p.y(), u0, v0)) continue;
+      // The unseen-pixel rule is judged at the point's own pixel, then the value is splatted:
+      // the splat ring must not turn into "unseen" table pixels.
+      const float c = std::clamp(f, 0.0f, 1.0f);
+      splat.add(u0, v0,
+                seen_near(observed.instance, u0, v0, label, settings.seen_tolerance) ? c : 1.0f - (1.0f - c) * keep);
+    }
+    splat.finish(fp, [&](int idx) { return observed.instance.data[static_cast<std::size_t>(idx)] == label; });
+  });
+}
+#endif
 
 }  // namespace clutterest
