@@ -16,8 +16,7 @@ configure_file(test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/clutteres
 # way PCL's headers include it, 1.6 degrees with Eigen precompiled first (the 1-degree bound of its
 # tracking test is a measured property of that build; the ASan build skips it for the same reason).
 set(CLUTTEREST_PCH_SKIP_registration_test.cpp ON)
-set(unity_alone layering_test.cpp choice_test.cpp memory_explorer_test.cpp object_memory_test.cpp kdtree_test.cpp io_test.cpp explorer_test.cpp
-  ur5_push_loop_test.cpp registration_test.cpp)
+set(unity_alone layering_test.cpp choice_test.cpp kdtree_test.cpp io_test.cpp ur5_push_loop_test.cpp registration_test.cpp)
 
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT test_dirs)

@@ -7,6 +7,7 @@
 #include "clutterest/explore/scripted_world.hpp"
 #include "clutterest/interaction/uncertainty_guided.hpp"
 
+namespace determinism_test {  // its own: a unity batch holds other files with helpers of the same names
 using namespace clutterest;
 
 namespace {
@@ -63,3 +64,5 @@ TEST_CASE("explorer: bit-identical estimates and pushes with 1 and 2 threads", "
   const Cloud& pa = a.steps[0].estimates[0].shape.points;
   CHECK_FALSE((pc.cols() == pa.cols() && pc == pa));  // Eigen's == needs equal sizes
 }
+
+}  // namespace determinism_test

@@ -10,6 +10,7 @@
 #include "clutterest/interaction/random_push.hpp"
 #include "clutterest/interaction/uncertainty_guided.hpp"
 
+namespace explorer_test {  // its own: a unity batch holds other files with helpers of the same names
 using namespace clutterest;
 
 namespace {
@@ -348,3 +349,5 @@ TEST_CASE("explorer: a failed push is not chosen again after the checker moved i
   }
   CHECK(r.executed == 2);
 }
+
+}  // namespace explorer_test

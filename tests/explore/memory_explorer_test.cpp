@@ -10,6 +10,7 @@
 #include "clutterest/interaction/uncertainty_guided.hpp"
 #include "memory_fixtures.hpp"
 
+namespace memory_explorer_test {  // its own: a unity batch holds other files with helpers of the same names
 using namespace clutterest;
 using memory_test::ReferenceRegistration;
 
@@ -129,3 +130,5 @@ TEST_CASE("memory explorer validates its settings as the base loop does", "[memo
     CHECK(w.pushes.empty());  // refused before any push
   }
 }
+
+}  // namespace memory_explorer_test

@@ -9,6 +9,7 @@
 
 #include "memory_scenarios.hpp"
 
+namespace object_memory_test {  // its own: a unity batch holds other files with helpers of the same names
 using namespace clutterest;
 using namespace memory_test;
 
@@ -165,3 +166,5 @@ TEST_CASE("object memory settings: bad tight-fit settings are refused", "[memory
   s.tight_inlier_fraction = 1.5f;
   CHECK_THROWS_WITH(s.validate(), Catch::Contains("tight_inlier_fraction"));
 }
+
+}  // namespace object_memory_test
