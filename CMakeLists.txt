@@ -71,6 +71,10 @@ target_compile_options(clutterest_warnings INTERFACE $<TARGET_PROPERTY:clutteres
 # marked CLUTTEREST_INLINE are compiled once, in clutterest_compiled, instead of in every unit
 # that includes their header. Installed headers stay header-only; users see none of this.
 option(CLUTTEREST_SEPARATE_COMPILATION "Compile the core's CLUTTEREST_INLINE functions once for our own targets" ON)
+if(CLUTTEREST_SEPARATE_COMPILATION AND CLUTTEREST_BUILD_FUZZERS)
+  # The fuzzers compile the core header-only, instrumented; programs' libraries they link must too.
+  message(FATAL_ERROR "CLUTTEREST_BUILD_FUZZERS needs -DCLUTTEREST_SEPARATE_COMPILATION=OFF (the `fuzz` preset sets it)")
+endif()
 if(CLUTTEREST_SEPARATE_COMPILATION)
   # Every header that marks a function, included by one generated unit (paths relative to
   # include/, so every clone compiles the same text).
