@@ -4,8 +4,9 @@
 // threads (the result is bit-identical for any thread count, trainer.hpp). Counters:
 // samples_per_s and GFLOP/s (multiply-adds of the forward pass counted twice, backward = twice
 // the forward). The emitted implicit runs through the fused training kernel
-// (nn/implicit_train_kernel.hpp); the *_eigen cases run it through the Eigen reference instead
-// (TrainerSettings::implicit_kernel = false), the path before that kernel.
+// (nn/implicit_train_kernel.hpp) and the encoder's layers through the dense + ReLU kernel
+// (nn/dense_kernel.hpp); the *_eigen cases run both through Eigen instead
+// (TrainerSettings::implicit_kernel = encoder_kernel = false), the path before those kernels.
 //
 //   bench_train [--benchmark_filter=train_step_shape]
 
@@ -62,10 +63,11 @@ const Batches& batches() {
 }
 
 void run_step(benchmark::State& state, const nn::HyperNetworkArchitecture& arch,
-              const std::vector<TrainingExample>& examples, bool implicit_kernel = true) {
+              const std::vector<TrainingExample>& examples, bool kernels = true) {
   TrainerSettings ts;
   ts.threads = static_cast<int>(state.range(0));
-  ts.implicit_kernel = implicit_kernel;
+  ts.implicit_kernel = kernels;
+  ts.encoder_kernel = kernels;
   HyperTrainer trainer(nn::HyperNetwork(arch, 11), ts);
   std::vector<const TrainingExample*> batch;
   for (const auto& e : examples) batch.push_back(&e);

@@ -56,6 +56,9 @@ int run(int argc, char** argv) {
   app.add_flag("--resume", o.resume, "continue from the checkpoints in --work");
   app.add_flag("--overwrite", o.overwrite, "replace an existing --out model file");
   app.add_flag("!--no-scale", o.scale, "train the shape network only");
+  app.add_flag("!--eigen-encoder", o.encoder_kernel,
+               "the encoders' layers through Eigen's product, as for the models trained before 2026-12-25 "
+               "(the fused kernel's sums differ in the last bits; a run with it does not repeat theirs bit for bit)");
   app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper or varied")
       ->check(CLI::IsMember({"paper", "varied"}))
       ->capture_default_str();
@@ -124,6 +127,7 @@ int run(int argc, char** argv) {
     scale_ts.adam.lr = o.scale_lr > 0.0f ? o.scale_lr : o.lr;
     shape_ts.threads = scale_ts.threads = o.threads;
     shape_ts.clip_norm = scale_ts.clip_norm = o.clip;
+    shape_ts.encoder_kernel = scale_ts.encoder_kernel = o.encoder_kernel;
     nn::HyperNetwork shape_net(shape_architecture(), derive_seed(o.seed, 11));
     nn::HyperNetwork scale_net(scale_architecture(), derive_seed(o.seed, 12));
     if (start) {
@@ -182,6 +186,7 @@ int run(int argc, char** argv) {
                                                               {"train_shell", std::to_string(o.shell)},
                                                               {"train_shell_units", o.shell_units},
                                                               {"train_queries", query_mix(o)},
+                                                              {"train_encoder", o.encoder_kernel ? "kernel" : "eigen"},
                                                               {"trainer", "apps/train_model"}};
     };
     auto save_all = [&] {

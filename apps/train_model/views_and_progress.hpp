@@ -31,6 +31,7 @@ struct Options {
   std::string profile = "varied";
   std::string init;                        // start both networks from this model file
   float clip = 0.0f;                       // global gradient-norm clip (0 = off)
+  bool encoder_kernel = true;              // false: --eigen-encoder (the arithmetic before 2026-12-25)
   float shell = 0.005f;                    // shape label shell width
   std::string shell_units = "normalised";  // normalised | metres
   // Shape queries per example (labels.hpp, ShapeQuerySettings): uniform, near the surface (sigma),

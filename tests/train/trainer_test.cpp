@@ -147,6 +147,37 @@ TEST_CASE("the implicit kernel's training step has the Eigen path's loss and gra
   }
 }
 
+TEST_CASE("the encoder kernel's training step has the Eigen path's loss and gradient") {
+  const auto examples = box_examples(6);
+  const auto batch = pointers(examples);
+  TrainerSettings s;
+  s.shards = 3;
+  REQUIRE(s.encoder_kernel);  // the default
+  HyperTrainer fused(nn::HyperNetwork(tiny_architecture(), 6), s);
+  s.encoder_kernel = false;
+  HyperTrainer eigen(nn::HyperNetwork(tiny_architecture(), 6), s);
+  // Biases off 0 (they start at 0, where the kernel's sum from the bias is Eigen's sum), the same
+  // in both.
+  for (std::size_t k = 0; k < fused.net.encoder.layers.size(); ++k) {
+    Rng rng(derive_seed(7, k));
+    nn::Matrix& b = fused.net.encoder.layers[k].b.value;
+    for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = static_cast<float>(rng.uniform(-0.2, 0.2));
+    eigen.net.encoder.layers[k].b.value = b;
+  }
+  const BatchLoss lf = fused.step(batch), le = eigen.step(batch);
+  CHECK(lf.loss == Approx(le.loss).epsilon(1e-5));
+  CHECK(lf.grad_norm == Approx(le.grad_norm).epsilon(1e-4));
+  const auto pf = fused.net.parameters(), pe = eigen.net.parameters();
+  bool differs = false;
+  for (std::size_t k = 0; k < pf.size(); ++k) {
+    INFO(pf[k].name);
+    const nn::Matrix& g = pe[k].tensor->grad;
+    CHECK((pf[k].tensor->grad - g).norm() <= 1e-4f * g.norm() + 1e-12f);
+    differs = differs || pf[k].tensor->grad != g;
+  }
+  CHECK(differs);
+}
+
 TEST_CASE("a training step's gradient equals one backward pass over the whole batch") {
   // The trainer splits the batch into shards, runs the head once over all of them and skips
   // the encoder columns without gradient; the reference does none of that.

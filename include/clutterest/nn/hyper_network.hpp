@@ -77,7 +77,8 @@ class HyperNetwork {
   Eigen::Index parameter_count() const { return architecture.implicit.parameter_count(); }
 
   /// The head's input (head_inputs() x B): the encoder and the trunk.
-  Matrix features(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const;
+  Matrix features(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c,
+                  bool fused_layers = false) const;
   /// Implicit parameters (P x B) for the B objects whose points are the columns of X.
   Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, HyperNetworkCache& c) const;
   /// Single object: implicit parameters of the object whose points are the columns of X.
@@ -149,10 +150,10 @@ CLUTTEREST_INLINE Matrix HyperNetwork::forward(const Matrix& X, const std::vecto
 
 #if CLUTTEREST_DEFINE
 CLUTTEREST_INLINE Matrix HyperNetwork::features(const Matrix& X, const std::vector<Eigen::Index>& offsets,
-                                                HyperNetworkCache& c) const {
+                                                HyperNetworkCache& c, bool fused_layers) const {
   CLUTTEREST_CHECK(!empty(), "hyper-network: no network loaded");
   c.trunk.resize(trunk.size() + 1);
-  c.trunk[0] = encoder.forward(X, offsets, c.encoder);
+  c.trunk[0] = encoder.forward(X, offsets, c.encoder, fused_layers);
   for (std::size_t k = 0; k < trunk.size(); ++k) {
     trunk[k].forward(c.trunk[k], c.trunk[k + 1]);
     relu_inplace(c.trunk[k + 1]);

@@ -61,6 +61,9 @@ struct Avx2Pair {
     return {_mm256_fmadd_ps(a.lo, b.lo, c.lo), _mm256_fmadd_ps(a.hi, b.hi, c.hi)};
   }
   static V mul(const V& a, const V& b) { return {_mm256_mul_ps(a.lo, b.lo), _mm256_mul_ps(a.hi, b.hi)}; }
+  static V relu(const V& z) {
+    return {_mm256_max_ps(z.lo, _mm256_setzero_ps()), _mm256_max_ps(z.hi, _mm256_setzero_ps())};
+  }
   static V leaky(const V& z, float slope) {  // max(z, slope z) for slope in [0, 1)
     const __m256 s = _mm256_set1_ps(slope);
     return {_mm256_max_ps(z.lo, _mm256_mul_ps(z.lo, s)), _mm256_max_ps(z.hi, _mm256_mul_ps(z.hi, s))};

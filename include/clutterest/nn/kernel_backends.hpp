@@ -49,6 +49,11 @@ struct Portable {
     for (int k = 0; k < lanes; ++k) r.v[k] = a.v[k] * b.v[k];
     return r;
   }
+  static V relu(const V& z) {  // max(z, +0)
+    V r;
+    for (int k = 0; k < lanes; ++k) r.v[k] = z.v[k] > 0.0f ? z.v[k] : 0.0f;
+    return r;
+  }
   static V leaky(const V& z, float slope) {
     V r;
     for (int k = 0; k < lanes; ++k) r.v[k] = z.v[k] > 0.0f ? z.v[k] : slope * z.v[k];
@@ -102,6 +107,7 @@ struct Avx2 {
   static V zero() { return _mm256_setzero_ps(); }
   static V fma(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
   static V mul(V a, V b) { return _mm256_mul_ps(a, b); }
+  static V relu(V z) { return _mm256_max_ps(z, _mm256_setzero_ps()); }
   static V leaky(V z, float slope) { return _mm256_max_ps(z, _mm256_mul_ps(z, _mm256_set1_ps(slope))); }
   static V leaky_back(V d, V h, float slope) {
     const V neg = _mm256_cmp_ps(h, _mm256_setzero_ps(), _CMP_LE_OQ);
@@ -203,6 +209,7 @@ struct Avx512 {
   static V zero() { return _mm512_setzero_ps(); }
   static V fma(V a, V b, V c) { return _mm512_fmadd_ps(a, b, c); }
   static V mul(V a, V b) { return _mm512_mul_ps(a, b); }
+  static V relu(V z) { return _mm512_max_ps(z, _mm512_setzero_ps()); }
   static V leaky(V z, float slope) {  // max(z, slope z) for slope in [0, 1)
     return _mm512_max_ps(z, _mm512_mul_ps(z, _mm512_set1_ps(slope)));
   }

@@ -13,6 +13,7 @@
 #include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
+#include "clutterest/nn/dense_kernel.hpp"
 #include "clutterest/nn/layers.hpp"
 
 namespace clutterest::nn {
@@ -69,7 +70,11 @@ class PointEncoder {
   }
 
   /// Global features (F x B) of the objects whose points are the columns of X (C_in x N_total).
-  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, PointEncoderCache& c) const;
+  /// `fused_layers`: each layer's W x + b and ReLU in one pass (nn/dense_kernel.hpp) where the
+  /// kernel takes it; the sums run in another order than Eigen's product, so the activations
+  /// differ from the default path by float rounding (training uses it; estimation does not).
+  Matrix forward(const Matrix& X, const std::vector<Eigen::Index>& offsets, PointEncoderCache& c,
+                 bool fused_layers = false) const;
 
   /// Backward from dL/dF (F x B): routes each feature's gradient to its argmax point, then
   /// through the shared MLP; accumulates parameter gradients; writes dL/dX when dX is non-null.
@@ -125,7 +130,7 @@ CLUTTEREST_INLINE void PointEncoder::backward(const PointEncoderCache& c, const 
 
 #if CLUTTEREST_DEFINE
 CLUTTEREST_INLINE Matrix PointEncoder::forward(const Matrix& X, const std::vector<Eigen::Index>& offsets,
-                                               PointEncoderCache& c) const {
+                                               PointEncoderCache& c, bool fused_layers) const {
   CLUTTEREST_CHECK(X.rows() == architecture.in_channels, "point encoder: input has " + std::to_string(X.rows()) +
                                                              " channels, the encoder takes " +
                                                              std::to_string(architecture.in_channels));
@@ -134,9 +139,17 @@ CLUTTEREST_INLINE Matrix PointEncoder::forward(const Matrix& X, const std::vecto
   c.offsets = offsets;
   c.act.resize(layers.size() + 1);
   c.act[0] = X;
+  using K = kernel::TrainBest;
   for (std::size_t k = 0; k < layers.size(); ++k) {
-    layers[k].forward(c.act[k], c.act[k + 1]);
-    relu_inplace(c.act[k + 1]);
+    const Dense& l = layers[k];
+    Matrix& y = c.act[k + 1];
+    y.resize(l.out(), X.cols());
+    if (fused_layers && kernel::dense_relu_supports<K>(l.out(), l.W.value.data(), l.b.value.data(), y.data())) {
+      kernel::dense_relu<K>(l.W.value.data(), l.b.value.data(), c.act[k].data(), y.data(), l.out(), l.in(), X.cols());
+      continue;
+    }
+    l.forward(c.act[k], y);
+    relu_inplace(y);
   }
   const Matrix& H = c.act.back();
   const Eigen::Index B = static_cast<Eigen::Index>(offsets.size()) - 1;

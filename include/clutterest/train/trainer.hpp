@@ -50,6 +50,9 @@ struct TrainerSettings {
   /// The emitted implicit through the fused kernel where it supports the architecture
   /// (nn::kernel::supports); false: always the Eigen reference (the kernel's "before").
   bool implicit_kernel = true;
+  /// The point encoder's layers through the fused dense + ReLU kernel (nn/dense_kernel.hpp) where
+  /// it takes them; false: Eigen's product, then the bias and the ReLU (the estimators' path).
+  bool encoder_kernel = true;
 
   void validate() const {
     nn::check_adam_settings(adam);
@@ -140,10 +143,11 @@ class HyperTrainer {
       buffers_.assign(static_cast<std::size_t>(shards), TrainerShardBuffers{});
     }
     std::vector<BatchLoss> shard_loss(static_cast<std::size_t>(shards));
+    ThreadPool& pool = pool_.get(settings.threads);  // four loops a step: no thread start in each
     const Eigen::Index n = static_cast<Eigen::Index>(batch.size());
     head_in_.resize(net.architecture.head_inputs(), n);
     head_grad_.resize(net.head.out(), n);
-    parallel_for(static_cast<std::size_t>(shards), settings.threads, [&](std::size_t s) {
+    pool.run(static_cast<std::size_t>(shards), [&](std::size_t s) {
       nn::HyperNetwork& r = replicas_[s];
       copy_values(net, r);  // the encoder and the trunk: the head is the master's
       r.encoder.zero_grad();
@@ -154,7 +158,7 @@ class HyperTrainer {
     // example were kept by run()); the other tensors: deterministic reduction in shard order.
     // In fixed row blocks (independent of the thread count), in parallel.
     const Eigen::Index hp = net.head.out(), block = (hp + kBlocks - 1) / kBlocks;
-    parallel_for(static_cast<std::size_t>(kBlocks), settings.threads, [&](std::size_t i) {
+    pool.run(static_cast<std::size_t>(kBlocks), [&](std::size_t i) {
       const Eigen::Index r0 = static_cast<Eigen::Index>(i) * block, nr = std::min(block, hp - r0);
       if (nr <= 0) return;
       net.head.W.grad.middleRows(r0, nr).noalias() = head_grad_.middleRows(r0, nr) * head_in_.transpose();
@@ -180,7 +184,7 @@ class HyperTrainer {
     const std::vector<Chunk>& chunks = chunks_;
     partial_.assign(chunks.size(), 0.0);
     std::vector<double>& partial = partial_;
-    parallel_for(chunks.size(), settings.threads, [&](std::size_t i) {
+    pool.run(chunks.size(), [&](std::size_t i) {
       const Chunk& ch = chunks[i];
       auto g = Eigen::Map<Eigen::VectorXf>(master[ch.tensor].tensor->grad.data() + ch.begin, ch.size);
       if (ch.tensor + heads < master.size()) {
@@ -203,7 +207,7 @@ class HyperTrainer {
     }
     ++t_;
     const nn::AdamStepConstants c = nn::adam_step_constants(settings.adam, t_);
-    parallel_for(chunks.size(), settings.threads, [&](std::size_t i) {
+    pool.run(chunks.size(), [&](std::size_t i) {
       const Chunk& ch = chunks[i];
       nn::Tensor& p = *master[ch.tensor].tensor;
       nn::adam_update(p.value.data() + ch.begin, p.grad.data() + ch.begin, m_[ch.tensor].data() + ch.begin,
@@ -313,7 +317,7 @@ class HyperTrainer {
     for (std::size_t i = lo; i < hi; ++i) w.X.middleCols(offsets[i - lo], batch[i]->input.cols()) = batch[i]->input;
     // The encoder and the trunk of `r`, the head of the master network (replicas do not copy it).
     nn::HyperNetworkCache& cache = w.cache;
-    r.features(w.X, offsets, cache);
+    r.features(w.X, offsets, cache, settings.encoder_kernel);
     net.head.forward(cache.trunk.back(), w.params);
     const nn::Matrix& params = w.params;
     nn::Matrix& dparams = w.dparams;
@@ -389,6 +393,7 @@ class HyperTrainer {
   nn::Matrix head_in_, head_grad_;  // per example of the batch: the head's input, dL/dparams
   long t_ = 0;
   std::vector<nn::HyperNetwork> replicas_;
+  ThreadPoolSlot pool_;  // step()'s workers, kept across steps
 };
 
 }  // namespace clutterest
