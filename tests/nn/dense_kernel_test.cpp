@@ -89,7 +89,9 @@ TEST_CASE("the point encoder's fused layers give the default path's features", "
   PointEncoderArchitecture a;
   a.in_channels = 4;
   a.widths = {32, 64, 24};  // the last layer is not whole vectors: the default path runs it
-  const PointEncoder enc(a, 5);
+  PointEncoder enc(a, 5);
+  for (std::size_t k = 0; k < enc.layers.size(); ++k)  // off 0, where a sum from the bias is Eigen's sum
+    enc.layers[k].b.value = dense_kernel_test::random_matrix(enc.layers[k].out(), 1, 20 + k);
   const Matrix X = dense_kernel_test::random_matrix(4, 300, 9);
   const std::vector<Eigen::Index> offsets{0, 100, 130, 300};
   PointEncoderCache plain, fused;
