@@ -108,7 +108,7 @@ BENCHMARK(perception_step_20_union)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecon
 BENCHMARK(perception_step_20_union_4096)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // The maps alone (step 5: height map, uncertainty map, per-object means) on the same scene's
-// estimates, made once; Arg: threads of the uncertainty map. Counters: heights_s, uncertainty_s.
+// estimates, made once; Arg: threads of the height and uncertainty maps. Counters: heights_s, uncertainty_s.
 void map_step_20(benchmark::State& state) {
   const Observation& obs = hard_scene();
   Explorer ex;
@@ -124,7 +124,7 @@ void map_step_20(benchmark::State& state) {
   const MapBuilder builder{ex.settings.map};
   for (auto _ : state) {
     const auto t0 = clock::now();
-    rec.heights = builder.heights(obs, rec.estimates);
+    rec.heights = builder.heights(obs, rec.estimates, ex.settings.threads);
     const auto t1 = clock::now();
     rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights, ex.settings.threads);
     const auto t2 = clock::now();

@@ -325,4 +325,16 @@ TEST_CASE("height map of an observation equals the height map of its point cloud
     same_heights = same_heights && ((std::isnan(a) && std::isnan(c)) || a == c);
   }
   CHECK(same_heights);
+  // Unprojected on threads: the same map for any count.
+  for (int threads : {2, 3, 0}) {
+    INFO("threads " << threads);
+    const HeightMap t = b.heights(obs, est, threads);
+    CHECK((t.instance.data == direct.instance.data));
+    bool same = true;
+    for (std::size_t i = 0; i < direct.height.data.size(); ++i) {
+      const float a = direct.height.data[i], c = t.height.data[i];
+      same = same && ((std::isnan(a) && std::isnan(c)) || a == c);
+    }
+    CHECK(same);
+  }
 }

@@ -198,7 +198,7 @@ struct InteractiveExplorer {
   /// Step 5 for estimated objects: height map, uncertainty map, per-object means.
   void map_step(const Observation& obs, ExplorationStep& rec) const {
     const MapBuilder builder{settings.map};
-    rec.heights = builder.heights(obs, rec.estimates);
+    rec.heights = builder.heights(obs, rec.estimates, settings.threads);
     rec.uncertainty = builder.uncertainty(rec.estimates, rec.heights, settings.threads);
     rec.object_uncertainty = rec.uncertainty.object_means();
     rec.push_counts.assign(rec.estimates.size(), 0);
@@ -277,7 +277,7 @@ struct InteractiveExplorer {
           ExplorationStep rec;
           rec.index = step;
           rec.estimates = segment(obs);
-          rec.heights = MapBuilder{settings.map}.heights(obs, rec.estimates);
+          rec.heights = MapBuilder{settings.map}.heights(obs, rec.estimates, settings.threads);
           const std::vector<int> match = prev ? match_objects(prev_heights, prev->estimates, rec.heights, rec.estimates,
                                                               settings.match_iou, settings.match_distance)
                                               : std::vector<int>(rec.estimates.size(), -1);

@@ -76,7 +76,7 @@ struct MemoryExplorer : InteractiveExplorer<ShapeEst, ScaleEst, Fusion, Strategy
     builder.settings.map = s.map;
     builder.settings.view_decay = memory.view_decay;
     builder.settings.max_views = memory.max_views;
-    rec.heights = builder.heights(obs, rec.estimates);
+    rec.heights = builder.heights(obs, rec.estimates, s.threads);
     rec.uncertainty = memory.memory_map ? builder.uncertainty(rec.estimates, rec.heights, remembered, s.threads)
                                         : MapBuilder{s.map}.uncertainty(rec.estimates, rec.heights, s.threads);
     rec.object_uncertainty = rec.uncertainty.object_means();

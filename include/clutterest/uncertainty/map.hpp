@@ -283,34 +283,9 @@ struct MapBuilder {
 
   /// Height map of an observation. Mask ids are mapped to estimate indices through
   /// ObjectEstimate::instance; ids without an estimate (and the background) get label 0. The
-  /// points are those of depth_to_cloud(obs.depth, obs.camera), in its order.
-  HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates) const {
-    CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
-                     "MapBuilder::heights: instance mask is " + std::to_string(obs.mask.width) + " x " +
-                         std::to_string(obs.mask.height) + " but depth is " + std::to_string(obs.depth.width) + " x " +
-                         std::to_string(obs.depth.height));
-    const Camera& camera = obs.camera;
-    camera.validate();
-    CLUTTEREST_CHECK(obs.depth.width == camera.intrinsics.width && obs.depth.height == camera.intrinsics.height,
-                     "MapBuilder::heights: depth image size " + std::to_string(obs.depth.width) + " x " +
-                         std::to_string(obs.depth.height) + " does not match the camera's " +
-                         std::to_string(camera.intrinsics.width) + " x " + std::to_string(camera.intrinsics.height));
-    std::vector<std::uint16_t> label_of(std::size_t{1} << 16, 0);  // mask id -> label (a later estimate wins)
-    for (std::size_t k = 0; k < estimates.size(); ++k) {
-      const int id = estimates[k].instance;
-      if (id > 0 && id < (1 << 16)) label_of[static_cast<std::size_t>(id)] = static_cast<std::uint16_t>(k + 1);
-    }
-    HeightMap m = empty_heights();
-    for (int v = 0; v < obs.depth.height; ++v) {
-      for (int u = 0; u < obs.depth.width; ++u) {
-        const float d = obs.depth(u, v);
-        if (!(d > 0.0f) || !std::isfinite(d)) continue;
-        const Vec3 p = camera.camera_to_world * camera.unproject(static_cast<float>(u), static_cast<float>(v), d);
-        add_height(m, p, label_of[obs.mask(u, v)]);
-      }
-    }
-    return m;
-  }
+  /// points are those of depth_to_cloud(obs.depth, obs.camera), in its order. The pixels are
+  /// unprojected on up to `threads` threads (0 = all cores); the map does not depend on the count.
+  HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates, int threads = 1) const;
 
   /// Projects each estimate's completed points (and its hidden extent, ObjectEstimate::hidden)
   /// with their fused uncertainties (per pixel combined by Settings::pixel), applies the unseen-pixel rule
@@ -341,6 +316,69 @@ struct MapBuilder {
     }
   }
 };
+
+#if CLUTTEREST_DEFINE
+CLUTTEREST_INLINE HeightMap MapBuilder::heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates,
+                                                int threads) const {
+  CLUTTEREST_CHECK(obs.mask.width == obs.depth.width && obs.mask.height == obs.depth.height,
+                   "MapBuilder::heights: instance mask is " + std::to_string(obs.mask.width) + " x " +
+                       std::to_string(obs.mask.height) + " but depth is " + std::to_string(obs.depth.width) + " x " +
+                       std::to_string(obs.depth.height));
+  const Camera& camera = obs.camera;
+  camera.validate();
+  CLUTTEREST_CHECK(obs.depth.width == camera.intrinsics.width && obs.depth.height == camera.intrinsics.height,
+                   "MapBuilder::heights: depth image size " + std::to_string(obs.depth.width) + " x " +
+                       std::to_string(obs.depth.height) + " does not match the camera's " +
+                       std::to_string(camera.intrinsics.width) + " x " + std::to_string(camera.intrinsics.height));
+  std::vector<std::uint16_t> label_of(std::size_t{1} << 16, 0);  // mask id -> label (a later estimate wins)
+  for (std::size_t k = 0; k < estimates.size(); ++k) {
+    const int id = estimates[k].instance;
+    if (id > 0 && id < (1 << 16)) label_of[static_cast<std::size_t>(id)] = static_cast<std::uint16_t>(k + 1);
+  }
+  HeightMap m = empty_heights();
+  auto world = [&](int u, int v, Vec3& p) {
+    const float d = obs.depth(u, v);
+    if (!(d > 0.0f) || !std::isfinite(d)) return false;
+    p = camera.camera_to_world * camera.unproject(static_cast<float>(u), static_cast<float>(v), d);
+    return true;
+  };
+  if (resolve_threads(threads) <= 1) {
+    Vec3 p;
+    for (int v = 0; v < obs.depth.height; ++v)
+      for (int u = 0; u < obs.depth.width; ++u)
+        if (world(u, v, p)) add_height(m, p, label_of[obs.mask(u, v)]);
+    return m;
+  }
+  // Unprojected and binned in bands of rows on the threads, then kept in pixel order (the
+  // first of equal heights wins, as above): the map does not depend on the thread count.
+  const int w = obs.depth.width, rows = obs.depth.height, band = 16;
+  std::vector<std::int32_t> cell(static_cast<std::size_t>(w) * static_cast<std::size_t>(rows), -1);
+  std::vector<float> z(cell.size());
+  parallel_for(static_cast<std::size_t>((rows + band - 1) / band), threads, [&](std::size_t b) {
+    Vec3 p;
+    for (int v = static_cast<int>(b) * band; v < std::min(rows, (static_cast<int>(b) + 1) * band); ++v)
+      for (int u = 0; u < w; ++u) {
+        int mu = 0, mv = 0;
+        if (!world(u, v, p) || !p.allFinite() || !m.grid.pixel(p.x(), p.y(), mu, mv)) continue;
+        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
+        cell[i] = mv * m.grid.width + mu;
+        z[i] = p.z();
+      }
+  });
+  for (int v = 0; v < rows; ++v)
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
+      if (cell[i] < 0) continue;
+      const std::size_t c = static_cast<std::size_t>(cell[i]);  // Image's index of (mu, mv)
+      float& h = m.height.data[c];
+      if (std::isnan(h) || z[i] > h) {
+        h = z[i];
+        m.instance.data[c] = label_of[obs.mask(u, v)];
+      }
+    }
+  return m;
+}
+#endif
 
 #if CLUTTEREST_DEFINE
 CLUTTEREST_INLINE UncertaintyMap MapBuilder::uncertainty(const std::vector<ObjectEstimate>& estimates,

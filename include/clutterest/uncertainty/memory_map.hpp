@@ -55,8 +55,8 @@ struct MemoryMapBuilder {
   Settings settings;
 
   /// As MapBuilder::heights.
-  HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates) const {
-    return MapBuilder{settings.map}.heights(obs, estimates);
+  HeightMap heights(const Observation& obs, const std::vector<ObjectEstimate>& estimates, int threads = 1) const {
+    return MapBuilder{settings.map}.heights(obs, estimates, threads);
   }
 
   /// The uncertainty map with the memory rule (file comment). `remembered` is empty (no memory)
