@@ -318,23 +318,18 @@ TEST_CASE("height map of an observation equals the height map of its point cloud
   for (std::uint16_t l : direct.instance.data) ++labelled[std::min<int>(l, 2)];
   CHECK(labelled[1] > 100);
   CHECK(labelled[2] > 100);
-  CHECK((direct.instance.data == via_cloud.instance.data));
-  bool same_heights = true;
-  for (std::size_t i = 0; i < direct.height.data.size(); ++i) {
-    const float a = direct.height.data[i], c = via_cloud.height.data[i];
-    same_heights = same_heights && ((std::isnan(a) && std::isnan(c)) || a == c);
-  }
-  CHECK(same_heights);
-  // Unprojected on threads: the same map for any count.
-  for (int threads : {2, 3, 0}) {
-    INFO("threads " << threads);
-    const HeightMap t = b.heights(obs, est, threads);
-    CHECK((t.instance.data == direct.instance.data));
-    bool same = true;
-    for (std::size_t i = 0; i < direct.height.data.size(); ++i) {
-      const float a = direct.height.data[i], c = t.height.data[i];
-      same = same && ((std::isnan(a) && std::isnan(c)) || a == c);
+  // The same labels and heights (NaN where nothing was seen).
+  auto same = [](const HeightMap& x, const HeightMap& y) {
+    if (x.instance.data != y.instance.data || x.height.data.size() != y.height.data.size()) return false;
+    for (std::size_t i = 0; i < x.height.data.size(); ++i) {
+      const float a = x.height.data[i], c = y.height.data[i];
+      if (!((std::isnan(a) && std::isnan(c)) || a == c)) return false;
     }
-    CHECK(same);
+    return true;
+  };
+  CHECK(same(direct, via_cloud));
+  for (int threads : {2, 3, 0}) {  // unprojected on threads: the same map for any count
+    INFO("threads " << threads);
+    CHECK(same(b.heights(obs, est, threads), direct));
   }
 }
