@@ -13,8 +13,10 @@
 #include "clutterest/core/config.hpp"
 #include "clutterest/core/error.hpp"
 #include "clutterest/core/random.hpp"
-#include "clutterest/nn/dense_kernel.hpp"
 #include "clutterest/nn/layers.hpp"
+#if CLUTTEREST_DEFINE
+#include "clutterest/nn/dense_kernel.hpp"  // forward()'s fused layers: its definition only
+#endif
 
 namespace clutterest::nn {
 
