@@ -26,39 +26,6 @@ inline int resolve_threads(int threads) {
   return threads;
 }
 
-/// Calls f(i) for i in [0, n) on up to `threads` threads (0 = all cores). Items are handed out
-/// dynamically; the first exception thrown by any item is rethrown after all threads joined.
-template <class F>
-void parallel_for(std::size_t n, int threads, F&& f) {
-  const int t = static_cast<int>(std::min<std::size_t>(resolve_threads(threads), n));
-  if (t <= 1) {
-    for (std::size_t i = 0; i < n; ++i) f(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
-        f(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next.store(n);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(t - 1));
-  for (int k = 1; k < t; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
-
 /// A fixed set of worker threads for loops that repeat many times a second (a training step runs
 /// four per batch): `run(n, f)` keeps parallel_for's contract (every item exactly once, handed out
 /// dynamically, the first exception rethrown after all items stopped) without starting and
@@ -195,5 +162,18 @@ class ThreadPoolSlot {
  private:
   std::unique_ptr<ThreadPool> pool_;
 };
+
+/// Calls f(i) for i in [0, n) on up to `threads` threads (0 = all cores). Items are handed out
+/// dynamically; the first exception thrown by any item is rethrown after all threads joined.
+/// The threads live for this call only; a loop that runs many times a second keeps a ThreadPool.
+template <class F>
+void parallel_for(std::size_t n, int threads, F&& f) {
+  const int t = static_cast<int>(std::min<std::size_t>(resolve_threads(threads), n));
+  if (t <= 1) {
+    for (std::size_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  ThreadPool(t).run(n, f);
+}
 
 }  // namespace clutterest

@@ -309,10 +309,15 @@ struct MapBuilder {
     if (!p.allFinite()) return;
     int u = 0, v = 0;
     if (!m.grid.pixel(p.x(), p.y(), u, v)) return;
-    float& h = m.height(u, v);
-    if (std::isnan(h) || p.z() > h) {
-      h = p.z();
-      m.instance(u, v) = label;
+    keep_highest(m, static_cast<std::size_t>(v) * static_cast<std::size_t>(m.grid.width) + static_cast<std::size_t>(u),
+                 p.z(), label);
+  }
+  /// Map pixel c (Image's index) keeps z and label when z is its first or a strictly higher point.
+  static void keep_highest(HeightMap& m, std::size_t c, float z, std::uint16_t label) {
+    float& h = m.height.data[c];
+    if (std::isnan(h) || z > h) {
+      h = z;
+      m.instance.data[c] = label;
     }
   }
 };
@@ -368,13 +373,7 @@ CLUTTEREST_INLINE HeightMap MapBuilder::heights(const Observation& obs, const st
   for (int v = 0; v < rows; ++v)
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
-      if (cell[i] < 0) continue;
-      const std::size_t c = static_cast<std::size_t>(cell[i]);  // Image's index of (mu, mv)
-      float& h = m.height.data[c];
-      if (std::isnan(h) || z[i] > h) {
-        h = z[i];
-        m.instance.data[c] = label_of[obs.mask(u, v)];
-      }
+      if (cell[i] >= 0) keep_highest(m, static_cast<std::size_t>(cell[i]), z[i], label_of[obs.mask(u, v)]);
     }
   return m;
 }
