@@ -90,6 +90,7 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1, converged_step = 0;
   Eigen::Index union_proposals = 16384;
+  float union_voxel = 0.0f;
   int iterations = -1, proposals = -1, gaussian = -1;
   std::string optimizer = "adam";
   app.add_option("--optimizer", optimizer,
@@ -107,6 +108,10 @@ int run(int argc, char** argv) {
          "held-out views: Gaussian proposals of the union's paper part (the union-calibrated-4096 estimator: 4096)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--union-voxel", union_voxel,
+                 "held-out views: > 0 = the union's paper part capped by a stratified subsample over voxels of this "
+                 "size (normalised units)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--converged-step", converged_step,
                  "convergence skipping of ours and the paper's refinement: freeze proposals after 2 steps shorter than "
                  "this (0 = off)");
@@ -139,8 +144,9 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"exact", "realistic"}))
       ->capture_default_str();
   clutterest_app::add_depth_flags(app, occ.depth_filter, occ.depth_completion);
-  app.add_option("--fusion", occ.fusion,
-                 "--occluded: uncertainty fusion, Eq. (7) (radial-exp) or the same with another lambda")
+  app.add_option(
+         "--fusion", occ.fusion,
+         "--occluded: uncertainty fusion, Eq. (7) (radial-exp), the same with another lambda, or another policy")
       ->check(CLI::IsMember(eval_shapes::occluded_fusion_names()))
       ->capture_default_str();
   bool no_freeze = false;
@@ -241,6 +247,7 @@ int run(int argc, char** argv) {
                         PrismGuidedShapeEstimator<HyperSource, Optimizer>>
         union_shape(shape_est, paper_shape_estimator<HyperSource, Optimizer>(HyperSource(model.shape), union_reading));
     union_shape.second_min_uncertainty = 0.5f;  // as the programs' union (U only: no CD changes)
+    union_shape.second.settings.subsample_voxel = union_voxel;
     use_optimizer(union_shape.second.refiner.optimizer, optimizer);
     union_shape.second.refiner.settings.converged_step = converged_step;
     const PrismScaleEstimator prism_scale;

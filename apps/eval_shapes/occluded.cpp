@@ -26,6 +26,7 @@
 #include "clutterest_app/estimators.hpp"
 #include "clutterest_app/json.hpp"
 #include "clutterest_app/obj_loader.hpp"
+#include "clutterest_app/policies.hpp"
 #include "clutterest_bullet/bullet_world.hpp"
 #include "markdown.hpp"
 
@@ -34,7 +35,8 @@ namespace {
 
 using namespace clutterest;
 using clutterest_app::json;
-using Explorer = InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, RadialExpFusion, RandomPush>;
+using Explorer =
+    InteractiveExplorer<clutterest_app::AnyShape, clutterest_app::AnyScale, clutterest_app::Fusion, RandomPush>;
 
 constexpr int kOccludedMethods = 7;
 const std::array<const char*, kOccludedMethods> kNames = {"ours",     "paper",   "prism_implicit", "ours_no_hidden",
@@ -63,7 +65,7 @@ std::string f2(double x) {
 
 }  // namespace
 
-std::vector<std::string> occluded_fusion_names() { return Choice<RadialExpFusion>::flags(); }
+std::vector<std::string> occluded_fusion_names() { return clutterest_app::fusion_flags(); }
 
 int run_occluded(const OccludedOptions& o) {
   using namespace clutterest::bullet;
@@ -80,7 +82,7 @@ int run_occluded(const OccludedOptions& o) {
   const clutterest_app::Estimators prism = clutterest_app::Estimators::make("prism", "");
   const std::array<clutterest_app::Estimators, 4> est = {learned, paper, prism, learned};
   const ClutterSettings clutter = ClutterSettings::for_difficulty(o.difficulty);
-  const RadialExpFusion fusion = Choice<RadialExpFusion>(o.fusion).get<RadialExpFusion>();  // Eq. (7) or a preset
+  const clutterest_app::Fusion fusion = clutterest_app::make_fusion(o.fusion);  // Eq. (7), a preset or another policy
 
   std::vector<Sample> samples;
   std::size_t unseen = 0;
@@ -225,7 +227,10 @@ int run_occluded(const OccludedOptions& o) {
   j["support"] = o.support;
   j["physics"] = o.freeze_at_rest ? "freeze" : "islands";
   j["sensor"] = o.sensor;
-  j["fusion"] = {{"name", o.fusion}, {"lambda", fusion.settings.lambda}};
+  j["fusion"] = {{"name", o.fusion}};
+  fusion.visit([&](const auto& f) {
+    if constexpr (requires { f.settings.lambda; }) j["fusion"]["lambda"] = f.settings.lambda;
+  });
   j["depth_processing"] = {{"filter", processing.filter ? processing.filter->radius : 0},
                            {"completion", processing.completion.has_value()}};
   for (int b = 0; b <= kBins; ++b) {

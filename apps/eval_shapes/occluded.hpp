@@ -23,9 +23,10 @@ struct OccludedOptions {
   std::string model_path, objects_dir, json_path, markdown_path;
   int threads = 2;
   int truth_points = 4096;
-  std::string pixel_rule = "mean";    ///< the map's PixelRule: max or mean
-  int seen_tolerance = 0;             ///< the map's MapBuilder::Settings::seen_tolerance
-  std::string fusion = "radial-exp";  ///< Eq. (7), or one of RadialExpFusion's presets (another lambda)
+  std::string pixel_rule = "mean";  ///< the map's PixelRule: max or mean
+  int seen_tolerance = 0;           ///< the map's MapBuilder::Settings::seen_tolerance
+  std::string fusion =
+      "radial-exp";  ///< Eq. (7), one of its presets (another lambda), or another policy (clutterest_app::Fusion)
   std::string sensor = "exact";       ///< exact | realistic (docs/sensor.md)
   int depth_filter = -1;              ///< px smoothing inside the masks; -1: 4 with a noisy sensor, 0 = off
   bool depth_completion = false;      ///< fill the pixels the sensor lost inside each mask first
@@ -36,7 +37,7 @@ struct OccludedOptions {
   std::string point_errors_path;
 };
 
-/// The names --fusion accepts: Eq. (7) and its presets.
+/// The names --fusion accepts: the programs' fusion flags (clutterest_app::fusion_flags()).
 std::vector<std::string> occluded_fusion_names();
 
 /// Runs the evaluation and prints (and optionally writes) the tables; returns the exit code.

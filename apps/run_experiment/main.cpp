@@ -117,7 +117,9 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"given", "auto", "remembering"}))
         ->capture_default_str();
     clutterest_app::add_depth_flags(app, s.depth_filter, s.depth_completion);
-    app.add_option("--fusion", s.fusion, "uncertainty fusion: radial-exp (Eq. 7), linear or max")
+    app.add_option(
+           "--fusion", s.fusion,
+           "uncertainty fusion: radial-exp (Eq. 7), its lambda presets, linear, max or either (docs/uncertainty.md)")
         ->check(CLI::IsMember(clutterest_app::fusion_flags()))
         ->capture_default_str();
     app.add_option("--shard", shard, "run shard i of n (0-based), e.g. 0/4; join with `merge`");

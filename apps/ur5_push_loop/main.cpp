@@ -13,7 +13,7 @@
 //   ur5_push_loop [--scene easy|normal|hard|challenging|sparse|corner] [--seed 1] [--out out/demo]
 //                 [--estimator learned|paper|prism|passthrough] [--model FILE] [--strategy guided|...]
 //                 [--objects DIR] [--threshold 0.15] [--max-pushes 10] [--per-object 2]
-//                 [--fusion radial-exp|radial-exp-0.6|radial-exp-0.4|linear|max] [--sensor exact|realistic] [--segmentation given|auto]
+//                 [--fusion radial-exp|radial-exp-0.6|radial-exp-0.4|linear|max|either] [--sensor exact|realistic] [--segmentation given|auto]
 
 #include <CLI/CLI.hpp>
 

@@ -25,11 +25,12 @@ TEST_CASE("policies: the flags make the named policies", "[app][policies]") {
   CHECK(make_checker("heightmap").first.holds<HeightMapClearance>());
   CHECK(make_checker("fcl").keep_out.settings.radius == 0.0f);  // no keep-out by default
   CHECK(make_fusion("max").holds<MaxFusion>());
+  CHECK(make_fusion("either").holds<EitherFusion>());
   for (const std::string& f : strategy_flags()) CHECK_NOTHROW(make_strategy(f));
   for (const std::string& f : checker_flags()) CHECK_NOTHROW(make_checker(f));
   for (const std::string& f : fusion_flags()) CHECK_NOTHROW(make_fusion(f));
   CHECK_THROWS_WITH(make_fusion("radial"),
-                    Catch::Contains("expected radial-exp, radial-exp-0.6, radial-exp-0.4, linear or max"));
+                    Catch::Contains("expected radial-exp, radial-exp-0.6, radial-exp-0.4, linear, max or either"));
 
   Strategy s = make_strategy("random");
   set_push_geometry(s, 0.1f, 0.03f);

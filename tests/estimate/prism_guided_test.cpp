@@ -182,6 +182,21 @@ TEST_CASE(
   CHECK(e.points.cols() == 1000);
   CHECK(e.uncertainty.size() == 1000);
   CHECK(c.estimate(v.partial, frame, scale, 7).points == e.points);
+  // The cap spread over voxels: as many points, drawn from the same accepted ones, and nearer to
+  // every part of the true surface than the uniform draw (the iterates crowd where proposals meet).
+  auto spread = c;
+  spread.settings.subsample_voxel = 0.04f;
+  const ShapeEstimate sp = spread.estimate(v.partial, frame, scale, 7);
+  CHECK(sp.accepted == b.accepted);
+  CHECK(sp.points.cols() == 1000);
+  CHECK(sp.uncertainty.maxCoeff() < 0.2f);
+  CHECK(spread.estimate(v.partial, frame, scale, 7).points == sp.points);
+  const KdTree truth(sample_surface(v.mesh, 4000, 11));
+  const double uniform_cover = chamfer_distance(KdTree(e.points), truth).mean_b_to_a;
+  const double spread_cover = chamfer_distance(KdTree(sp.points), truth).mean_b_to_a;
+  CHECK(spread_cover < uniform_cover);
+  spread.settings.subsample_voxel = -1.0f;
+  CHECK_THROWS_WITH(spread.estimate(v.partial, frame, scale, 7), Catch::Contains("subsample_voxel must be >= 0"));
   // Fewer Gaussian proposals: as many refined, each iterate counted, still on the true box.
   PaperRefinement fewer = every_reading;
   fewer.proposals = 2048;

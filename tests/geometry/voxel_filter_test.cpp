@@ -2,10 +2,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <tuple>
+#include <vector>
 
 #include "clutterest/core/random.hpp"
 
@@ -100,4 +102,68 @@ TEST_CASE("voxel filters reject bad input", "[voxel]") {
   BoundedVoxelSettings s;
   s.growth = 1.0f;
   CHECK_THROWS_AS(bounded_voxel_merge(WeightedCloud{}, WeightedCloud{}, s), Error);
+}
+
+namespace stratified_test {
+// k voxels of size 0.01 along x, voxel i holding 1 + i * crowd points.
+Cloud voxel_rows(int k, int crowd) {
+  std::vector<Vec3> pts;
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j <= i * crowd; ++j) pts.emplace_back(0.01f * i + 0.005f + 1e-5f * (j % 100), 0.005f, 0.005f);
+  Cloud c(3, static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) c.col(static_cast<Eigen::Index>(i)) = pts[i];
+  return c;
+}
+int voxel_of(const Cloud& c, Eigen::Index i) { return static_cast<int>(std::floor(c(0, i) / 0.01f)); }
+}  // namespace stratified_test
+
+TEST_CASE("stratified subsample: one point per voxel first, then the rest, all distinct", "[voxel]") {
+  using namespace stratified_test;
+  const Cloud c = voxel_rows(10, 5);  // 10 voxels, 1 + 5 i points each: 235 points
+  REQUIRE(c.cols() == 235);
+  for (const Eigen::Index n : {Eigen::Index{4}, Eigen::Index{10}, Eigen::Index{37}, Eigen::Index{235}}) {
+    const std::vector<Eigen::Index> idx = stratified_subsample(c, n, 0.01f, 3);
+    REQUIRE(static_cast<Eigen::Index>(idx.size()) == n);
+    CHECK(std::set<Eigen::Index>(idx.begin(), idx.end()).size() == idx.size());
+    std::set<int> voxels;
+    for (const Eigen::Index i : idx) voxels.insert(voxel_of(c, i));
+    CHECK(static_cast<Eigen::Index>(voxels.size()) == std::min<Eigen::Index>(n, 10));  // every voxel before a second
+    // The first min(n, 10) indices are in distinct voxels.
+    std::set<int> head;
+    for (Eigen::Index i = 0; i < std::min<Eigen::Index>(n, 10); ++i)
+      head.insert(voxel_of(c, idx[static_cast<std::size_t>(i)]));
+    CHECK(static_cast<Eigen::Index>(head.size()) == std::min<Eigen::Index>(n, 10));
+  }
+  CHECK(stratified_subsample(c, 1000, 0.01f, 3).size() == 235);  // n beyond the cloud: every point
+  CHECK(stratified_subsample(c, 0, 0.01f, 3).empty());
+  CHECK(stratified_subsample(c, 20, 0.01f, 3) == stratified_subsample(c, 20, 0.01f, 3));
+  CHECK(stratified_subsample(c, 20, 0.01f, 3) != stratified_subsample(c, 20, 0.01f, 4));
+}
+
+TEST_CASE("stratified subsample: a crowded voxel is kept no more often than any other", "[voxel]") {
+  using namespace stratified_test;
+  // Voxel 0 holds 2000 points, voxels 1..99 one each: 3 of 100 voxels are drawn, so voxel 0 should
+  // be among them in 3 % of seeds (a draw of points instead would keep it in ~95 %).
+  std::vector<Vec3> pts;
+  for (int j = 0; j < 2000; ++j) pts.emplace_back(0.005f + 1e-6f * j, 0.005f, 0.005f);
+  for (int i = 1; i < 100; ++i) pts.emplace_back(0.01f * i + 0.005f, 0.005f, 0.005f);
+  Cloud c(3, static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) c.col(static_cast<Eigen::Index>(i)) = pts[i];
+  int crowded = 0;
+  const int seeds = 4000;
+  for (int s = 0; s < seeds; ++s) {
+    const std::vector<Eigen::Index> idx = stratified_subsample(c, 3, 0.01f, static_cast<std::uint64_t>(s));
+    for (const Eigen::Index i : idx) crowded += voxel_of(c, i) == 0;
+  }
+  // Binomial(4000, 0.03): mean 120, sd 10.8; +-5 sd.
+  CHECK(crowded > 66);
+  CHECK(crowded < 174);
+}
+
+TEST_CASE("stratified subsample rejects bad input", "[voxel]") {
+  Cloud c = random_cloud(10, 0.1f, 1);
+  CHECK_THROWS_WITH(stratified_subsample(c, 5, 0.0f, 1), Catch::Contains("voxel size must be positive"));
+  CHECK_THROWS_WITH(stratified_subsample(c, -1, 0.01f, 1), Catch::Contains("n must be >= 0"));
+  c(2, 4) = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_WITH(stratified_subsample(c, 5, 0.01f, 1), Catch::Contains("NaN"));
 }

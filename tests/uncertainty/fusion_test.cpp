@@ -28,6 +28,7 @@ ScaleEstimate scale_u(float u) {
 static_assert(UncertaintyFusion<RadialExpFusion>);
 static_assert(UncertaintyFusion<LinearFusion>);
 static_assert(UncertaintyFusion<MaxFusion>);
+static_assert(UncertaintyFusion<EitherFusion>);
 
 TEST_CASE("Eq. (7) matches hand-computed values", "[fusion]") {
   // Centre (0, 0) in x-y, r = 1; d = 1, 1, 0.5, 0.5; U_scale = 0.5, lambda = 0.8.
@@ -75,6 +76,34 @@ TEST_CASE("linear and max fusion", "[fusion]") {
   CHECK(m[0] == Approx(0.25f));
   CHECK(m[2] == Approx(0.3f));
   CHECK(m[3] == Approx(0.4f));
+}
+
+TEST_CASE("either fusion: a point is right only when its shape and its scale are", "[fusion]") {
+  // 1 - (1 - U_shape)(1 - U_scale), by hand for U_scale = 0.25 and 0.
+  const Scalars e = EitherFusion{}.fuse(four_points(), scale_u(0.25f));
+  REQUIRE(e.size() == 4);
+  CHECK(e[0] == Approx(1.0 - 0.9 * 0.75));
+  CHECK(e[1] == Approx(0.4));
+  CHECK(e[2] == Approx(1.0 - 0.7 * 0.75));
+  CHECK(e[3] == Approx(0.55));
+  const Scalars shape_only = EitherFusion{}.fuse(four_points(), scale_u(0.0f));
+  for (Eigen::Index i = 0; i < 4; ++i) CHECK(shape_only[i] == Approx(four_points().uncertainty[i]));
+  CHECK((EitherFusion{}.fuse(four_points(), scale_u(1.0f)).array() == 1.0f).all());
+  // Never below either input, and symmetric in the two: swapping a point's U_shape with U_scale
+  // gives the same value.
+  for (const float us : {0.0f, 0.1f, 0.5f, 0.9f}) {
+    const Scalars f = EitherFusion{}.fuse(four_points(), scale_u(us));
+    for (Eigen::Index i = 0; i < 4; ++i) {
+      const float ush = four_points().uncertainty[i];
+      CHECK(f[i] >= std::max(ush, us) - 1e-6f);
+      ShapeEstimate swapped = four_points();
+      swapped.uncertainty.setConstant(us);
+      CHECK(EitherFusion{}.fuse(swapped, scale_u(ush))[i] == Approx(f[i]));
+    }
+  }
+  ShapeEstimate bad = four_points();
+  bad.uncertainty[2] = std::nanf("");
+  CHECK_THROWS_WITH(EitherFusion{}.fuse(bad, scale_u(0.5f)), Catch::Contains("EitherFusion"));
 }
 
 TEST_CASE("fusion output stays in [0, 1], a single point is its own rim", "[fusion]") {

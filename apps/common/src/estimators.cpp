@@ -102,6 +102,7 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
   static constexpr bool needs_model = true;
   float guessed_floor = 0.5f;            ///< UnionShapeEstimator::second_min_uncertainty
   Eigen::Index paper_proposals = 16384;  ///< PaperRefinement::proposals
+  float paper_voxel = 0.0f;              ///< the paper part's Settings::subsample_voxel (0: a uniform draw)
   static std::vector<clutterest::Preset<UnionEstimators>> presets() {
     return {{"union-raw", "the same, the paper's points with their own U_shape (no floor; for calibration)",
              [](UnionEstimators& e) { e.guessed_floor = 0.0f; }}};
@@ -115,6 +116,7 @@ struct UnionEstimators : Loaded<LearnedScale, clutterest::UnionShapeEstimator<Le
     // The paper's refinement on the same networks (the source shares them), on guided's scale.
     Learned paper = clutterest::paper_shape_estimator(guided.shape_est->source, r);
     paper.refiner.settings.converged_step = in.converged_step;
+    paper.settings.subsample_voxel = paper_voxel;
     scale_est = guided.scale_est;
     clutterest::UnionShapeEstimator<Learned, Learned> u(*guided.shape_est, std::move(paper));
     u.second_min_uncertainty = guessed_floor;  // 0.5: guessed, as the fallback prism (docs/training.md)
@@ -164,6 +166,27 @@ clutterest::PointCalibration union_calibration_2mm_realistic() {
   return c;
 }
 
+/// The same measurement against the paper's label shell read in metres (5 mm, docs/training.md
+/// "Two readings of the shell"): the rate of the union's points farther than 5 mm from the true
+/// surface, on the same development scenes and points (docs/uncertainty.md, "The paper's shell
+/// read in metres"):
+///   eval_shapes --occluded --scenes 10 --seed 7000001 --estimator union-raw --point-errors F
+///   scripts/fit-point-calibration F --shell 5
+clutterest::PointCalibration union_calibration_5mm() {
+  clutterest::PointCalibration c;
+  c.u_edges = {0.0f, 0.02f, 0.05f, 0.1f, 0.2f, 0.3f, 0.5f, 0.8f};
+  c.d_edges = {0.0f, 0.0005f, 0.002f, 0.005f, 0.01f, 0.02f, 0.04f};
+  c.value = {0.000f, 0.000f, 0.000f, 0.045f, 0.045f, 0.056f, 0.395f,  //
+             0.000f, 0.000f, 0.000f, 0.168f, 0.168f, 0.235f, 0.573f,  //
+             0.000f, 0.000f, 0.000f, 0.255f, 0.293f, 0.341f, 0.625f,  //
+             0.000f, 0.000f, 0.000f, 0.277f, 0.357f, 0.487f, 0.657f,  //
+             0.000f, 0.000f, 0.000f, 0.277f, 0.401f, 0.524f, 0.787f,  //
+             0.000f, 0.000f, 0.000f, 0.291f, 0.491f, 0.611f, 0.813f,  //
+             0.000f, 0.000f, 0.000f, 0.332f, 0.491f, 0.611f, 0.813f,  //
+             0.000f, 0.000f, 0.000f, 0.403f, 0.564f, 0.685f, 0.817f};
+  return c;
+}
+
 /// The measured U_scale of the 2 mm field's prism-guided scale (docs/uncertainty.md, "A measured
 /// U_scale"): per bin of its raw U_scale, the rate of objects whose scale misses Eq. (2)'s label
 /// (IoU of the scaled boxes below 0.75) on development bin scenes (seed 7000001, 30 hard scenes,
@@ -188,6 +211,7 @@ struct CalibratedUnionEstimators
       "the union, its U_shape measured by the raw U_shape and the distance to the nearest observed point, the default";
   static constexpr bool needs_model = true;
   Eigen::Index paper_proposals = 16384;                             ///< PaperRefinement::proposals
+  float paper_voxel = 0.0f;                                         ///< UnionEstimators::paper_voxel
   clutterest::PointCalibration (*table)() = union_calibration_2mm;  ///< the sensor it was measured with
   clutterest::ScaleCalibration (*scale_table)() = nullptr;          ///< none: the raw U_scale
   static std::vector<clutterest::Preset<CalibratedUnionEstimators>> presets() {
@@ -200,12 +224,21 @@ struct CalibratedUnionEstimators
          [](CalibratedUnionEstimators& e) { e.table = union_calibration_2mm_realistic; }},
         {"union-calibrated-scale",
          "the same points, U_shape and U_scale both measured (the exact sensor's tables, docs/uncertainty.md)",
-         [](CalibratedUnionEstimators& e) { e.scale_table = scale_calibration_2mm; }}};
+         [](CalibratedUnionEstimators& e) { e.scale_table = scale_calibration_2mm; }},
+        {"union-calibrated-spread",
+         "the same, the paper's part capped by one point per 0.04-unit voxel first instead of a uniform draw "
+         "(docs/training.md)",
+         [](CalibratedUnionEstimators& e) { e.paper_voxel = 0.04f; }},
+        {"union-calibrated-5mm",
+         "the same points, U_shape measured against the paper's shell read in metres (5 mm, not 2; "
+         "docs/uncertainty.md)",
+         [](CalibratedUnionEstimators& e) { e.table = union_calibration_5mm; }}};
   }
   void load(const Inputs& in, const std::string& flag) {
     UnionEstimators raw;
     raw.guessed_floor = 0.0f;
     raw.paper_proposals = paper_proposals;
+    raw.paper_voxel = paper_voxel;
     raw.load(in, flag);
     scale_est = std::make_shared<const MeasuredScale>(*raw.scale_est,
                                                       scale_table ? scale_table() : clutterest::ScaleCalibration{});

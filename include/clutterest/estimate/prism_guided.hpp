@@ -27,6 +27,7 @@
 #include "clutterest/core/random.hpp"
 #include "clutterest/estimate/estimate.hpp"
 #include "clutterest/estimate/network_input.hpp"
+#include "clutterest/geometry/voxel_filter.hpp"
 #include "clutterest/implicit/hyper_implicit.hpp"
 #include "clutterest/implicit/implicit.hpp"
 #include "clutterest/implicit/prism_implicit.hpp"
@@ -176,6 +177,9 @@ class PrismGuidedShapeEstimator {
     /// > 0: at most this many accepted points are returned (a seeded subsample; collecting every
     /// iterate can accept N x (iterations + 1) points).
     Eigen::Index max_points = 0;
+    /// > 0: the cap keeps points spread over voxels of this size (un-scaled normalised units,
+    /// stratified_subsample) instead of a uniform draw, which follows where the iterates crowd.
+    float subsample_voxel = 0.0f;
     float fallback_uncertainty = 0.5f;  ///< U_shape of the fallback prism points
   };
   Source source;
@@ -239,6 +243,8 @@ class PrismGuidedShapeEstimator {
     CLUTTEREST_CHECK(settings.prism_proposals + settings.gaussian_proposals > 0,
                      "PrismGuidedShapeEstimator: needs at least one proposal");
     CLUTTEREST_CHECK(settings.max_points >= 0, "PrismGuidedShapeEstimator: max_points must be >= 0 (0 = no cap)");
+    CLUTTEREST_CHECK(settings.subsample_voxel >= 0.0f && std::isfinite(settings.subsample_voxel),
+                     "PrismGuidedShapeEstimator: subsample_voxel must be >= 0 and finite");
     CLUTTEREST_CHECK(settings.keep_fraction <= 0.0f || refiner.settings.keep == Keep::final,
                      "PrismGuidedShapeEstimator: the relative acceptance (keep_fraction > 0) ranks the final "
                      "proposals; use the absolute acceptance with Keep::every_iteration");
@@ -290,7 +296,18 @@ class PrismGuidedShapeEstimator {
       e.uncertainty = std::move(r.uncertainty);
     }
     if (e.accepted >= settings.min_accepted) {
-      if (settings.max_points > 0 && local.cols() > settings.max_points) {  // a seeded subsample
+      if (settings.max_points > 0 && local.cols() > settings.max_points && settings.subsample_voxel > 0.0f) {
+        const std::vector<Eigen::Index> keep =
+            stratified_subsample(local, settings.max_points, settings.subsample_voxel, derive_seed(seed, 4));
+        Cloud p(3, settings.max_points);
+        Scalars u(settings.max_points);
+        for (Eigen::Index i = 0; i < settings.max_points; ++i) {
+          p.col(i) = local.col(keep[static_cast<std::size_t>(i)]);
+          u[i] = e.uncertainty[keep[static_cast<std::size_t>(i)]];
+        }
+        local = std::move(p);
+        e.uncertainty = std::move(u);
+      } else if (settings.max_points > 0 && local.cols() > settings.max_points) {  // a seeded subsample
         Rng pick(derive_seed(seed, 4));
         for (Eigen::Index i = 0; i < settings.max_points; ++i) {
           const Eigen::Index j =

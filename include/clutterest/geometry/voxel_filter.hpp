@@ -15,10 +15,12 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
 #include "clutterest/core/error.hpp"
+#include "clutterest/core/random.hpp"
 #include "clutterest/core/types.hpp"
 
 namespace clutterest {
@@ -180,6 +182,36 @@ inline BoundedVoxelResult bounded_voxel_merge(const WeightedCloud& a, const Weig
     r.cloud = voxel_filter(r.cloud, r.voxel);
   }
   return r;
+}
+
+/// Indices of `n` columns of `cloud` spread over its voxels: one point of each occupied voxel
+/// (of size `voxel`, a uniform draw among the voxels) first, then, when there are fewer voxels than n,
+/// the other points in the same order. Where points crowd (a refinement that keeps every iterate
+/// piles points onto a few maxima) it keeps coverage that a uniform draw would give to the crowd.
+/// Returns every index (permuted) when n >= cloud.cols(). Same seed, same indices.
+inline std::vector<Eigen::Index> stratified_subsample(const Cloud& cloud, Eigen::Index n, float voxel,
+                                                      std::uint64_t seed) {
+  detail::check_voxel(voxel, "stratified_subsample");
+  CLUTTEREST_CHECK(n >= 0, "stratified_subsample: n must be >= 0, got " + std::to_string(n));
+  CLUTTEREST_CHECK(cloud.allFinite(), "stratified_subsample: cloud contains NaN or infinite coordinates");
+  const Eigen::Index m = cloud.cols();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(m));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  Rng rng(seed);
+  for (Eigen::Index i = m - 1; i > 0; --i)  // Fisher-Yates
+    std::swap(order[static_cast<std::size_t>(i)],
+              order[static_cast<std::size_t>(rng.below(static_cast<std::uint64_t>(i + 1)))]);
+  const double inv = 1.0 / static_cast<double>(voxel);
+  std::unordered_set<std::uint64_t> seen;
+  std::vector<Eigen::Index> first, rest;
+  for (const Eigen::Index i : order)
+    (seen.insert(detail::voxel_key(cloud.col(i), inv)).second ? first : rest).push_back(i);
+  // A voxel's first point in `order` is a uniform pick within it; the voxels themselves are
+  // drawn again so that a crowded voxel is not more likely to be kept.
+  for (std::size_t i = first.size(); i > 1; --i) std::swap(first[i - 1], first[rng.below(i)]);
+  first.insert(first.end(), rest.begin(), rest.end());
+  first.resize(static_cast<std::size_t>(std::min(m, n)));
+  return first;
 }
 
 }  // namespace clutterest

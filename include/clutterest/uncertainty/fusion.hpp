@@ -3,8 +3,8 @@
 // uncertainty U_shape_ij and the per-object scale uncertainty U_scale_j.
 //
 // A fusion policy is a small type with `fuse(shape, scale) -> Scalars` (one value per shape
-// point, in [0, 1]). RadialExpFusion is the paper's Eq. (7); LinearFusion and MaxFusion are
-// alternatives without the radial term.
+// point, in [0, 1]). RadialExpFusion is the paper's Eq. (7); LinearFusion, MaxFusion and
+// EitherFusion are alternatives without the radial term.
 
 #include <algorithm>
 #include <cmath>
@@ -127,6 +127,24 @@ struct MaxFusion {
     for (Eigen::Index i = 0; i < out.size(); ++i) {
       out[i] = std::clamp(std::max(shape.uncertainty[i], scale.uncertainty), 0.0f, 1.0f);
     }
+    return out;
+  }
+};
+
+/// U_ij = 1 - (1 - U_shape_ij) (1 - U_scale_j): a point is right only when its shape and its
+/// object's scale both are, the two read as independent probabilities of error. Meant for measured
+/// uncertainties (CalibratedShapeEstimator, CalibratedScaleEstimator), where each is such a rate.
+struct EitherFusion {
+  static constexpr std::string_view name = "either";  ///< its name in a Choice (core/choice.hpp)
+  struct Settings {};
+  Settings settings;
+
+  Scalars fuse(const ShapeEstimate& shape, const ScaleEstimate& scale) const {
+    detail::check_fusion_input(shape, scale, "EitherFusion");
+    const float right_scale = 1.0f - std::clamp(scale.uncertainty, 0.0f, 1.0f);
+    Scalars out(shape.uncertainty.size());
+    for (Eigen::Index i = 0; i < out.size(); ++i)
+      out[i] = 1.0f - (1.0f - std::clamp(shape.uncertainty[i], 0.0f, 1.0f)) * right_scale;
     return out;
   }
 };

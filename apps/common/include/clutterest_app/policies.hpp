@@ -70,7 +70,8 @@ struct Checker {
   }
 };
 static_assert(clutterest::PushChecker<Checker>);
-using Fusion = clutterest::FusionChoice<clutterest::RadialExpFusion, clutterest::LinearFusion, clutterest::MaxFusion>;
+using Fusion = clutterest::FusionChoice<clutterest::RadialExpFusion, clutterest::LinearFusion, clutterest::MaxFusion,
+                                        clutterest::EitherFusion>;
 
 /// The programs' explorer (run_experiment adds the memory: clutterest::MemoryExplorer with the
 /// same policies).
