@@ -86,7 +86,7 @@ int run(int argc, char** argv) {
   app.add_option("--truth-points", truth_points, "surface samples of the true shape");
   std::string profile = "paper";
   app.add_option("--profile", profile, "held-out view distribution (train/views.hpp): paper, varied or shifted")
-      ->check(CLI::IsMember({"paper", "varied", "shifted"}))
+      ->check(CLI::IsMember({"paper", "varied", "shifted", "tilted"}))
       ->capture_default_str();
   float shape_lr = -1, jitter = -1, keep_fraction = -1, max_uncertainty = -1, converged_step = 0;
   Eigen::Index union_proposals = 16384;

@@ -3,7 +3,7 @@
 // with a progress bar, periodic checkpoints, resume, and the final model file.
 //
 //   train_model --views 20000 --minutes 62 --out models/default.clt --work build/train/run
-// --profile varied (default) or paper chooses the training views (train/views.hpp); --init
+// --profile varied (default), paper or tilted chooses the training views (train/views.hpp); --init
 // starts from an existing model file.
 
 #include "clutterest/train/dataset.hpp"
@@ -59,8 +59,8 @@ int run(int argc, char** argv) {
   app.add_flag("!--eigen-encoder", o.encoder_kernel,
                "the encoders' layers through Eigen's product, as for the models trained before 2026-12-25 "
                "(the fused kernel's sums differ in the last bits; a run with it does not repeat theirs bit for bit)");
-  app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper or varied")
-      ->check(CLI::IsMember({"paper", "varied"}))
+  app.add_option("--profile", o.profile, "training view distribution (train/views.hpp): paper, varied or tilted")
+      ->check(CLI::IsMember({"paper", "varied", "tilted"}))
       ->capture_default_str();
   app.add_option("--clip", o.clip, "scale each network's batch gradient down to this L2 norm when larger (0 = off)");
   app.add_option("--shell", o.shell, "shape labels: 1 within this distance of the true surface (units: --shell-units)")

@@ -23,6 +23,7 @@ void prepare_views(const Options& o, const std::vector<ObjectModel>& objects, co
                    std::vector<PreparedView>& val_views) {
   std::uint64_t key = derive_seed(o.seed, o.views * 1000003ull + kModelInputVersion);
   if (o.profile == "varied") key = derive_seed(key, 0x7A21EDull);  // the paper profile keeps its old key
+  if (o.profile == "tilted") key = derive_seed(key, 0x711EDull);
   const std::string cache = o.work + "/views.bin";
   if (fs::exists(cache)) {
     try {

@@ -152,6 +152,8 @@ TEST_CASE("view profiles: named ones, and the shifted sensor lies outside the va
   CHECK(sh.camera_height_min > v.camera_height_max);
   CHECK(sh.focal_scale_max < v.focal_scale_min);
   CHECK(sh.depth_noise > v.depth_noise_max);
+  CHECK(ViewSettings::named("tilted").tilt_probability > 0.0f);
+  CHECK(v.tilt_probability == 0.0f);  // the shipped models' views are never tilted
   CHECK_THROWS_WITH(ViewSettings::named("bogus"), Catch::Contains("bogus"));
   // Deterministic per seed in every profile.
   const auto objects = ycb_catalogue();
@@ -164,4 +166,53 @@ TEST_CASE("view profiles: named ones, and the shifted sensor lies outside the va
   bad = v;
   bad.camera_height_min = 0.0f;
   CHECK_THROWS_AS(sample_view(objects, bad, 1), Error);
+}
+
+TEST_CASE("tilted views: a target on others is turned about a horizontal axis, its pose still exact") {
+  const auto objects = ycb_catalogue();
+  ViewSettings flat;
+  flat.heap_probability = 1.0f;
+  flat.under_probability = 1.0f;
+  flat.heap_min_neighbors = flat.heap_max_neighbors = 6;
+  flat.heap_near = 0.1f;
+  flat.heap_far = 0.3f;
+  ViewSettings tilted = flat;
+  tilted.tilt_probability = 1.0f;
+  tilted.tilt_max = 0.8f;
+  int compared = 0;
+  for (std::uint64_t seed = 40; seed < 52; ++seed) {
+    const View a = sample_view(objects, flat, seed), b = sample_view(objects, tilted, seed);
+    INFO("seed " << seed << " " << b.name);
+    const TriangleMesh m = transformed(scaled(objects[static_cast<std::size_t>(b.object)].mesh, b.deformation), b.pose);
+    CHECK((m.vertices - b.mesh.vertices).cwiseAbs().maxCoeff() < 1e-4f);
+    for (const auto& n : b.neighbors) CHECK(n.vertices.row(2).minCoeff() >= -1e-4f);
+    if (a.object != b.object || a.deformation != b.deformation) continue;  // a rejected draw went another way
+    // Same target drawn: the tilted rotation is the resting one turned by at most tilt_max about
+    // a horizontal axis.
+    ++compared;
+    const Eigen::AngleAxisf turn(Mat3(b.pose.linear() * a.pose.linear().transpose()));
+    CHECK(turn.angle() <= tilted.tilt_max + 1e-4f);
+    if (turn.angle() > 0.05f) CHECK(std::abs(turn.axis().z()) < 1e-3f);
+  }
+  CHECK(compared >= 6);
+  // A box turned by hand: footprint centre and lowest point kept, the pose follows the mesh.
+  detail::RestingObject r;
+  r.mesh = make_box(Vec3(0.1f, 0.06f, 0.04f));
+  r.mesh.vertices.colwise() += Vec3(0.2f, -0.1f, 0.02f);
+  r.pose = Pose::Identity();
+  r.pose.translation() = Vec3(0.2f, -0.1f, 0.02f);
+  const TriangleMesh original = make_box(Vec3(0.1f, 0.06f, 0.04f));
+  detail::tilt(r, 0.5f, 0.0f);  // about world x
+  const Vec3 lo = r.mesh.vertices.rowwise().minCoeff(), hi = r.mesh.vertices.rowwise().maxCoeff();
+  CHECK(0.5f * (lo.x() + hi.x()) == Approx(0.2f).margin(1e-5));
+  CHECK(0.5f * (lo.y() + hi.y()) == Approx(-0.1f).margin(1e-5));
+  CHECK(lo.z() == Approx(0.0f).margin(1e-5));  // the box's lowest point was at 0.02 - 0.02
+  // Turned about x by 0.5 rad: the y-z extent of a 0.06 x 0.04 rectangle.
+  CHECK(hi.y() - lo.y() == Approx(0.06 * std::cos(0.5) + 0.04 * std::sin(0.5)).epsilon(1e-4));
+  CHECK(hi.z() - lo.z() == Approx(0.06 * std::sin(0.5) + 0.04 * std::cos(0.5)).epsilon(1e-4));
+  CHECK(hi.x() - lo.x() == Approx(0.1f).epsilon(1e-5));
+  CHECK((transformed(original, r.pose).vertices - r.mesh.vertices).cwiseAbs().maxCoeff() < 1e-5f);
+  ViewSettings bad = tilted;
+  bad.tilt_probability = 1.5f;
+  CHECK_THROWS_WITH(sample_view(objects, bad, 1), Catch::Contains("tilt_probability"));
 }

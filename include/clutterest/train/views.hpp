@@ -62,6 +62,11 @@ struct ViewSettings {
   float heap_near = 0.15f, heap_far = 0.8f;
   float under_probability = 0.3f;
   float heap_min_visible = 0.1f;
+  /// A target that lies on others is tilted with this probability, by U(0, tilt_max) radians
+  /// about a random horizontal axis through its centre (the heaps of the simulator hold cans,
+  /// boxes and bowls at 30-60 degrees on top of others; a resting pose alone never does).
+  float tilt_probability = 0.0f;
+  float tilt_max = 1.0471976f;
 
   /// The paper's training views (the defaults).
   static ViewSettings paper() { return {}; }
@@ -79,6 +84,12 @@ struct ViewSettings {
     s.depth_noise = 0.0005f;
     s.depth_noise_max = 0.002f;
     s.heap_probability = 0.5f;
+    return s;
+  }
+  /// varied() with the targets that lie on others tilted half of the time, by up to 60 degrees.
+  static ViewSettings tilted() {
+    ViewSettings s = varied();
+    s.tilt_probability = 0.5f;
     return s;
   }
   /// Held-out views outside varied(): a coarse sensor (camera 1.35-1.6 m, focal x 0.6-0.75,
@@ -100,7 +111,8 @@ struct ViewSettings {
     if (name == "paper") return paper();
     if (name == "varied") return varied();
     if (name == "shifted") return shifted();
-    throw Error("view profile '" + name + "' is not one of paper, varied, shifted");
+    if (name == "tilted") return tilted();
+    throw Error("view profile '" + name + "' is not one of paper, varied, shifted, tilted");
   }
 };
 
@@ -306,6 +318,22 @@ inline void translate(RestingObject& r, const Vec3& t) {
   r.pose.pretranslate(t);
 }
 
+/// Rotates `r` by `angle` about the horizontal axis at `heading` through its box centre, then
+/// puts it back with its footprint centred where it was and its lowest point at its old height.
+inline void tilt(RestingObject& r, float angle, float heading) {
+  const Vec3 lo = r.mesh.vertices.rowwise().minCoeff(), hi = r.mesh.vertices.rowwise().maxCoeff();
+  const Vec3 centre = 0.5f * (lo + hi);
+  const Mat3 rot = Eigen::AngleAxisf(angle, Vec3(std::cos(heading), std::sin(heading), 0.0f)).toRotationMatrix();
+  r.mesh.vertices = (rot * (r.mesh.vertices.colwise() - centre)).colwise() + centre;
+  Pose about = Pose::Identity();
+  about.linear() = rot;
+  about.translation() = centre - rot * centre;
+  r.pose = about * r.pose;
+  const Vec3 nlo = r.mesh.vertices.rowwise().minCoeff(), nhi = r.mesh.vertices.rowwise().maxCoeff();
+  translate(r, Vec3(centre.x() - 0.5f * (nlo.x() + nhi.x()), centre.y() - 0.5f * (nlo.y() + nhi.y()), lo.z() - nlo.z()));
+  r.radius = (r.mesh.vertices.topRows<2>().colwise() - Vec2(centre.x(), centre.y())).colwise().norm().maxCoeff();
+}
+
 /// The crop of `camera` that covers the world box [lo, hi] plus `margin` pixels: the same rays
 /// as the full camera over that window.
 inline Camera crop_camera(const Camera& camera, const Vec3& lo, const Vec3& hi, int margin) {
@@ -363,6 +391,9 @@ CLUTTEREST_INLINE View sample_view(const std::vector<ObjectModel>& objects, cons
                                       s.focal_scale_min > 0.0f && s.focal_scale_max >= s.focal_scale_min),
       "sample_view: need 0 < camera_height_min <= camera_height_max, 0 < focal_scale_min <= focal_scale_max");
   CLUTTEREST_CHECK(s.depth_noise >= 0.0f, "sample_view: depth_noise must be >= 0");
+  CLUTTEREST_CHECK(s.tilt_probability >= 0.0f && s.tilt_probability <= 1.0f && s.tilt_max >= 0.0f &&
+                       std::isfinite(s.tilt_max),
+                   "sample_view: need tilt_probability in [0, 1] and a finite tilt_max >= 0");
   for (int attempt = 0; attempt < s.max_attempts; ++attempt) {
     Rng rng(derive_seed(seed, static_cast<std::uint64_t>(attempt)));
     View view;
@@ -400,6 +431,10 @@ CLUTTEREST_INLINE View sample_view(const std::vector<ObjectModel>& objects, cons
     for (int j = 0; j < n; ++j)
       if (under[static_cast<std::size_t>(j)]) drop(others[static_cast<std::size_t>(j)]);
     if (std::find(under.begin(), under.end(), 1) != under.end()) {
+      if (s.tilt_probability > 0.0f && rng.uniform() < s.tilt_probability) {
+        const float angle = static_cast<float>(rng.uniform(0.0, s.tilt_max));
+        detail::tilt(t, angle, static_cast<float>(rng.uniform(0.0, 6.283185307179586)));
+      }
       drop(t);
     } else {
       field.add(t.mesh);  // on the table
