@@ -330,7 +330,8 @@ inline void tilt(RestingObject& r, float angle, float heading) {
   about.translation() = centre - rot * centre;
   r.pose = about * r.pose;
   const Vec3 nlo = r.mesh.vertices.rowwise().minCoeff(), nhi = r.mesh.vertices.rowwise().maxCoeff();
-  translate(r, Vec3(centre.x() - 0.5f * (nlo.x() + nhi.x()), centre.y() - 0.5f * (nlo.y() + nhi.y()), lo.z() - nlo.z()));
+  translate(r,
+            Vec3(centre.x() - 0.5f * (nlo.x() + nhi.x()), centre.y() - 0.5f * (nlo.y() + nhi.y()), lo.z() - nlo.z()));
   r.radius = (r.mesh.vertices.topRows<2>().colwise() - Vec2(centre.x(), centre.y())).colwise().norm().maxCoeff();
 }
 
@@ -391,9 +392,9 @@ CLUTTEREST_INLINE View sample_view(const std::vector<ObjectModel>& objects, cons
                                       s.focal_scale_min > 0.0f && s.focal_scale_max >= s.focal_scale_min),
       "sample_view: need 0 < camera_height_min <= camera_height_max, 0 < focal_scale_min <= focal_scale_max");
   CLUTTEREST_CHECK(s.depth_noise >= 0.0f, "sample_view: depth_noise must be >= 0");
-  CLUTTEREST_CHECK(s.tilt_probability >= 0.0f && s.tilt_probability <= 1.0f && s.tilt_max >= 0.0f &&
-                       std::isfinite(s.tilt_max),
-                   "sample_view: need tilt_probability in [0, 1] and a finite tilt_max >= 0");
+  CLUTTEREST_CHECK(
+      s.tilt_probability >= 0.0f && s.tilt_probability <= 1.0f && s.tilt_max >= 0.0f && std::isfinite(s.tilt_max),
+      "sample_view: need tilt_probability in [0, 1] and a finite tilt_max >= 0");
   for (int attempt = 0; attempt < s.max_attempts; ++attempt) {
     Rng rng(derive_seed(seed, static_cast<std::uint64_t>(attempt)));
     View view;
