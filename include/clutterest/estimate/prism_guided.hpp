@@ -296,27 +296,29 @@ class PrismGuidedShapeEstimator {
       e.uncertainty = std::move(r.uncertainty);
     }
     if (e.accepted >= settings.min_accepted) {
-      if (settings.max_points > 0 && local.cols() > settings.max_points && settings.subsample_voxel > 0.0f) {
-        const std::vector<Eigen::Index> keep =
-            stratified_subsample(local, settings.max_points, settings.subsample_voxel, derive_seed(seed, 4));
-        Cloud p(3, settings.max_points);
-        Scalars u(settings.max_points);
-        for (Eigen::Index i = 0; i < settings.max_points; ++i) {
-          p.col(i) = local.col(keep[static_cast<std::size_t>(i)]);
-          u[i] = e.uncertainty[keep[static_cast<std::size_t>(i)]];
+      if (settings.max_points > 0 && local.cols() > settings.max_points) {
+        if (settings.subsample_voxel > 0.0f) {  // spread over voxels
+          const std::vector<Eigen::Index> keep =
+              stratified_subsample(local, settings.max_points, settings.subsample_voxel, derive_seed(seed, 4));
+          Cloud p(3, settings.max_points);
+          Scalars u(settings.max_points);
+          for (Eigen::Index i = 0; i < settings.max_points; ++i) {
+            p.col(i) = local.col(keep[static_cast<std::size_t>(i)]);
+            u[i] = e.uncertainty[keep[static_cast<std::size_t>(i)]];
+          }
+          local = std::move(p);
+          e.uncertainty = std::move(u);
+        } else {  // a seeded uniform draw
+          Rng pick(derive_seed(seed, 4));
+          for (Eigen::Index i = 0; i < settings.max_points; ++i) {
+            const Eigen::Index j =
+                i + static_cast<Eigen::Index>(pick.below(static_cast<std::uint64_t>(local.cols() - i)));
+            local.col(i).swap(local.col(j));
+            std::swap(e.uncertainty[i], e.uncertainty[j]);
+          }
+          local.conservativeResize(3, settings.max_points);
+          e.uncertainty.conservativeResize(settings.max_points);
         }
-        local = std::move(p);
-        e.uncertainty = std::move(u);
-      } else if (settings.max_points > 0 && local.cols() > settings.max_points) {  // a seeded subsample
-        Rng pick(derive_seed(seed, 4));
-        for (Eigen::Index i = 0; i < settings.max_points; ++i) {
-          const Eigen::Index j =
-              i + static_cast<Eigen::Index>(pick.below(static_cast<std::uint64_t>(local.cols() - i)));
-          local.col(i).swap(local.col(j));
-          std::swap(e.uncertainty[i], e.uncertainty[j]);
-        }
-        local.conservativeResize(3, settings.max_points);
-        e.uncertainty.conservativeResize(settings.max_points);
       }
     } else {  // the field accepted (almost) nothing: the prism, marked uncertain
       local = q;
